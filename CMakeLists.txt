@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.18)
+# The one place the version is written: pyproject.toml and version.hpp read it from here.
+project(finger_lq VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(FINGER_LQ_BUILD_TESTS "Build the C++ tests (doctest, ctest)" ON)
+option(FINGER_LQ_BUILD_CLI "Build the finger_lq command-line program (needs yaml-cpp, CLI11)" ON)
+option(FINGER_LQ_BUILD_BENCHMARKS "Build the benchmark programs" ON)
+option(FINGER_LQ_BUILD_PYTHON "Build the nanobind extension finger_lq._core" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/finger_lq/version.hpp @ONLY)
+
+# The engine: header-only, needs Eigen only. This is what a C++ controller links.
+add_library(finger_lq INTERFACE)
+add_library(finger_lq::finger_lq ALIAS finger_lq)
+target_include_directories(finger_lq INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(finger_lq INTERFACE Eigen3::Eigen)
+target_compile_features(finger_lq INTERFACE cxx_std_17)
+
+# The non-template parts shared by the front ends (task loading, CSV/summary output).
+add_subdirectory(cpp/src)
+
+if(NOT SKBUILD)
+  install(TARGETS finger_lq EXPORT finger_lqTargets COMPONENT dev)
+  install(DIRECTORY cpp/include/finger_lq DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
+  install(FILES ${PROJECT_BINARY_DIR}/include/finger_lq/version.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/finger_lq COMPONENT dev)
+  set(FINGER_LQ_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/finger_lq)
+  install(EXPORT finger_lqTargets NAMESPACE finger_lq:: DESTINATION ${FINGER_LQ_CMAKE_DIR} COMPONENT dev)
+  configure_package_config_file(cmake/finger_lqConfig.cmake.in
+    ${PROJECT_BINARY_DIR}/finger_lqConfig.cmake INSTALL_DESTINATION ${FINGER_LQ_CMAKE_DIR})
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/finger_lqConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+  install(FILES ${PROJECT_BINARY_DIR}/finger_lqConfig.cmake ${PROJECT_BINARY_DIR}/finger_lqConfigVersion.cmake
+          DESTINATION ${FINGER_LQ_CMAKE_DIR} COMPONENT dev)
+endif()
+
+if(FINGER_LQ_BUILD_CLI)
+  add_subdirectory(apps)
+endif()
+if(FINGER_LQ_BUILD_TESTS AND NOT SKBUILD)
+  enable_testing()
+  add_subdirectory(cpp/tests)
+endif()
+if(FINGER_LQ_BUILD_BENCHMARKS AND NOT SKBUILD)
+  add_subdirectory(benchmarks)
+endif()
+if(FINGER_LQ_BUILD_PYTHON OR SKBUILD)
+  add_subdirectory(python/bindings)
+endif()

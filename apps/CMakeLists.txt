@@ -1,0 +1,10 @@
+find_package(CLI11 REQUIRED)
+add_executable(finger_lq_cli main.cpp)
+set_target_properties(finger_lq_cli PROPERTIES OUTPUT_NAME finger_lq)
+target_link_libraries(finger_lq_cli PRIVATE finger_lq_io CLI11::CLI11)
+if(SKBUILD)
+  # The wheel puts the CLI on PATH next to python.
+  install(TARGETS finger_lq_cli RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR} COMPONENT python)
+else()
+  install(TARGETS finger_lq_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)
+endif()

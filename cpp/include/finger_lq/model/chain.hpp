@@ -1,0 +1,252 @@
+#pragma once
+//! The n-link planar chain: kinematics (p = H(theta), eq. 2) and rigid-body dynamics
+//! M(theta), C(theta, thetadot), G(theta) of eq. 1, with analytic derivatives.
+//!
+//! Method. With absolute link angles phi = L theta (L lower-triangular ones) the kinetic
+//! energy is T = 1/2 sum_jk h_jk cos(phi_j - phi_k) phidot_j phidot_k (+ inertias on the
+//! diagonal), where h_jk = sum_{i >= max(j,k)} m_i a_ij a_ik and a_ij is the lever of link j
+//! in the centre of mass of link i (l_j for j < i, the offset d_i for j = i). The joint-space
+//! quantities are M = L^T Mabs L, C = L^T Cabs, G = L^T Gabs, where multiplying by L^T is a
+//! reverse cumulative sum. For point masses at the distal ends and n = 3 these are eqs. 40-51
+//! (with the M11 correction of problem.md).
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
+#include "finger_lq/model/chain_params.hpp"
+
+namespace finger_lq {
+
+namespace detail {
+//! y = L x: cumulative sum (absolute from relative angles). In place is allowed.
+template <class In, class Out>
+void cumulative_sum(const In& x, Out& y) {
+  Scalar acc = 0;
+  for (Eigen::Index i = 0; i < x.size(); ++i) {
+    acc += x[i];
+    y[i] = acc;
+  }
+}
+//! y = L^T x: reverse cumulative sum (joint torques from absolute-angle forces).
+template <class In, class Out>
+void reverse_cumulative_sum(const In& x, Out& y) {
+  Scalar acc = 0;
+  for (Eigen::Index i = x.size() - 1; i >= 0; --i) {
+    acc += x[i];
+    y[i] = acc;
+  }
+}
+//! Y = L^T X L for a square X: two-dimensional reverse cumulative sum, in place.
+template <class MatT>
+void congruence_with_cumsum(MatT& X) {
+  const Eigen::Index n = X.rows();
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = n - 2; i >= 0; --i) X(i, j) += X(i + 1, j);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = n - 2; j >= 0; --j) X(i, j) += X(i, j + 1);
+}
+}  // namespace detail
+
+//! A planar serial chain of N revolute joints (N = Dynamic: chosen at run time).
+//! Constant after construction; every method is const, allocation-free for fixed N.
+template <int N>
+class Chain {
+ public:
+  static constexpr int Joints = N;
+  static constexpr int States = state_dim(N);
+  using VecN = Vec<N>;
+  using MatN = Mat<N, N>;
+  using Mat2N = Mat<2, N>;
+  using Positions = Mat<2, plus_one(N)>;
+
+  //! Validates `params` (InvalidArgument names the field) and its size against N.
+  explicit Chain(const ChainParams& params) : params_(params) {
+    params_.validate();
+    if (N != Dynamic) detail::require_size(params_.dof(), N, "Chain", "params.lengths");
+    const int n = params_.dof();
+    lengths_ = params_.lengths;
+    h_.setZero(n, n);
+    lever_sum_.setZero(n);
+    // a_ij: lever of link j in the centre of mass of link i (j <= i).
+    for (int i = 0; i < n; ++i) {
+      for (int j = 0; j <= i; ++j) {
+        const Scalar aij = (j < i) ? params_.lengths[j] : params_.com_offsets[i];
+        lever_sum_[j] += params_.masses[i] * aij;
+        for (int k = 0; k <= i; ++k) {
+          const Scalar aik = (k < i) ? params_.lengths[k] : params_.com_offsets[i];
+          h_(j, k) += params_.masses[i] * aij * aik;
+        }
+      }
+      h_(i, i) += params_.inertias[i];
+    }
+  }
+
+  int dof() const { return static_cast<int>(lengths_.size()); }
+  const ChainParams& params() const { return params_; }
+
+  // ---------------------------------------------------------------- kinematics
+
+  //! Absolute link angles phi_i = theta_1 + ... + theta_i [rad] (n).
+  VecN absolute_angles(const VecN& theta) const {
+    check(theta, "theta");
+    VecN phi(dof());
+    detail::cumulative_sum(theta, phi);
+    return phi;
+  }
+
+  //! Base, every joint and the fingertip in the plane [m] (2 x n+1); column 0 is the base (0, 0).
+  Positions joint_positions(const VecN& theta) const {
+    const VecN phi = absolute_angles(theta);
+    Positions P(2, dof() + 1);
+    P.col(0).setZero();
+    for (int i = 0; i < dof(); ++i)
+      P.col(i + 1) = P.col(i) + lengths_[i] * Vec2(std::cos(phi[i]), std::sin(phi[i]));
+    return P;
+  }
+
+  //! Fingertip position p = H(theta) [m] (2).
+  Vec2 fingertip(const VecN& theta) const {
+    const VecN phi = absolute_angles(theta);
+    Vec2 p = Vec2::Zero();
+    for (int i = 0; i < dof(); ++i) p += lengths_[i] * Vec2(std::cos(phi[i]), std::sin(phi[i]));
+    return p;
+  }
+
+  //! J(theta) = dH/dtheta (eq. 2) [m/rad] (2 x n).
+  Mat2N jacobian(const VecN& theta) const {
+    const VecN phi = absolute_angles(theta);
+    Mat2N J(2, dof());
+    Vec2 acc = Vec2::Zero();
+    for (int i = dof() - 1; i >= 0; --i) {
+      acc += lengths_[i] * Vec2(-std::sin(phi[i]), std::cos(phi[i]));
+      J.col(i) = acc;
+    }
+    return J;
+  }
+
+  //! Jdot(theta, thetadot) thetadot: the velocity-product part of the fingertip acceleration [m/s^2] (2).
+  Vec2 jacobian_dot_times_velocity(const VecN& theta, const VecN& thetadot) const {
+    check(thetadot, "thetadot");
+    const VecN phi = absolute_angles(theta);
+    Vec2 a = Vec2::Zero();
+    Scalar w = 0;
+    for (int i = 0; i < dof(); ++i) {
+      w += thetadot[i];
+      a -= lengths_[i] * w * w * Vec2(std::cos(phi[i]), std::sin(phi[i]));
+    }
+    return a;
+  }
+
+  // ---------------------------------------------------------------- dynamics (eq. 1)
+
+  //! Inertia matrix M(theta) [kg m^2] (n x n), symmetric positive definite (eqs. 40-45 for the paper).
+  MatN mass_matrix(const VecN& theta) const {
+    const VecN phi = absolute_angles(theta);
+    MatN M(dof(), dof());
+    for (int j = 0; j < dof(); ++j)
+      for (int k = 0; k < dof(); ++k) M(j, k) = h_(j, k) * std::cos(phi[j] - phi[k]);
+    detail::congruence_with_cumsum(M);
+    return M;
+  }
+
+  //! Centripetal and Coriolis torques C(theta, thetadot) [N m] (n) (eqs. 46-48 for the paper).
+  VecN coriolis(const VecN& theta, const VecN& thetadot) const {
+    check(thetadot, "thetadot");
+    const VecN phi = absolute_angles(theta);
+    VecN w(dof()), c(dof());
+    detail::cumulative_sum(thetadot, w);
+    for (int j = 0; j < dof(); ++j) {
+      Scalar s = 0;
+      for (int k = 0; k < dof(); ++k) s += h_(j, k) * std::sin(phi[j] - phi[k]) * w[k] * w[k];
+      c[j] = s;
+    }
+    detail::reverse_cumulative_sum(c, c);
+    return c;
+  }
+
+  //! Gravity torques G(theta) [N m] (n); zero for the paper's horizontal plane.
+  VecN gravity(const VecN& theta) const {
+    const VecN phi = absolute_angles(theta);
+    VecN g(dof());
+    const Vec2& gv = params_.gravity;
+    for (int j = 0; j < dof(); ++j)
+      g[j] = -lever_sum_[j] * (-std::sin(phi[j]) * gv.x() + std::cos(phi[j]) * gv.y());
+    detail::reverse_cumulative_sum(g, g);
+    return g;
+  }
+
+  //! C(theta, thetadot) + G(theta) [N m] (n).
+  VecN nonlinear_effects(const VecN& theta, const VecN& thetadot) const {
+    return coriolis(theta, thetadot) + gravity(theta);
+  }
+
+  //! J(theta)^T f: joint torques balancing a force f [N] applied by the fingertip (n).
+  VecN tip_force_torque(const VecN& theta, const Vec2& f) const { return jacobian(theta).transpose() * f; }
+
+  //! Inverse dynamics tau = M thetaddot + C + G + J^T f [N m] (n), where f is the force the
+  //! fingertip applies to the environment (eq. 4 with f of eq. 5).
+  VecN inverse_dynamics(const VecN& theta, const VecN& thetadot, const VecN& thetaddot,
+                        const Vec2& tip_force = Vec2::Zero()) const {
+    check(thetaddot, "thetaddot");
+    return mass_matrix(theta) * thetaddot + nonlinear_effects(theta, thetadot) + tip_force_torque(theta, tip_force);
+  }
+
+  //! Partial derivatives of inverse_dynamics with respect to theta and thetadot (n x n each),
+  //! holding thetaddot and the tip force fixed. Either output may be null.
+  void inverse_dynamics_derivatives(const VecN& theta, const VecN& thetadot, const VecN& thetaddot,
+                                    const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const {
+    check(thetadot, "thetadot");
+    check(thetaddot, "thetaddot");
+    const int n = dof();
+    const VecN phi = absolute_angles(theta);
+    VecN w(n), a(n);
+    detail::cumulative_sum(thetadot, w);
+    detail::cumulative_sum(thetaddot, a);
+    if (dtau_dtheta) {
+      MatN& D = *dtau_dtheta;
+      D.resize(n, n);
+      for (int j = 0; j < n; ++j) {
+        Scalar row = 0;
+        for (int m = 0; m < n; ++m) {
+          const Scalar d = phi[j] - phi[m];
+          D(j, m) = h_(j, m) * (std::sin(d) * a[m] - std::cos(d) * w[m] * w[m]);
+          row += D(j, m);
+        }
+        const Vec2 e(std::cos(phi[j]), std::sin(phi[j]));
+        D(j, j) += -row + lever_sum_[j] * e.dot(params_.gravity) - lengths_[j] * e.dot(tip_force);
+      }
+      detail::congruence_with_cumsum(D);
+    }
+    if (dtau_dthetadot) {
+      MatN& D = *dtau_dthetadot;
+      D.resize(n, n);
+      for (int j = 0; j < n; ++j)
+        for (int m = 0; m < n; ++m) D(j, m) = 2 * h_(j, m) * std::sin(phi[j] - phi[m]) * w[m];
+      detail::congruence_with_cumsum(D);
+    }
+  }
+
+  //! Kinetic energy 1/2 thetadot^T M thetadot [J].
+  Scalar kinetic_energy(const VecN& theta, const VecN& thetadot) const {
+    return Scalar(0.5) * thetadot.dot(mass_matrix(theta) * thetadot);
+  }
+
+  //! Gravitational potential energy -sum_i m_i g . c_i [J] (zero without gravity).
+  Scalar potential_energy(const VecN& theta) const {
+    const VecN phi = absolute_angles(theta);
+    Scalar v = 0;
+    for (int j = 0; j < dof(); ++j) v -= lever_sum_[j] * Vec2(std::cos(phi[j]), std::sin(phi[j])).dot(params_.gravity);
+    return v;
+  }
+
+ private:
+  template <class V>
+  void check(const V& v, const char* field) const {
+    if (N == Dynamic) detail::require_size(v.size(), dof(), "Chain", field);
+  }
+
+  ChainParams params_;
+  VecN lengths_;     // l_i [m] (n)
+  MatN h_;           // mass-weighted lever products h_jk [kg m^2] (n x n), inertias on the diagonal
+  VecN lever_sum_;   // sum_{i >= j} m_i a_ij [kg m] (n), for gravity
+};
+
+}  // namespace finger_lq

@@ -1,0 +1,84 @@
+#pragma once
+//! Holonomic constraints on the fingertip, Phi(p) = 0 (eq. 3), with Phi: R^2 -> R^m.
+//!
+//! The constraints here are affine, Phi(p) = N p - b: a line (m = 1; the paper's eq. 52 is
+//! the line x = 0, normal (1, 0), offset 0) and a pinned fingertip (m = 2). For an affine
+//! Phi the curvature term of the acceleration-level constraint, pdot^T (d^2 Phi/dp^2) pdot,
+//! is zero; `curvature()` is still part of the interface so that the dynamics code does
+//! not assume it.
+#include <Eigen/SVD>
+#include <string>
+
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
+
+namespace finger_lq {
+
+//! m affine constraints Phi(p) = N p - b on the fingertip (M = m, or Dynamic).
+template <int M>
+class Constraint {
+ public:
+  static constexpr int Count = M;
+  using VecM = Vec<M>;
+  using MatM2 = Mat<M, 2>;
+
+  //! General affine constraint: `normal` (m x 2) of full row rank, `offset` (m).
+  Constraint(const MatM2& normal, const VecM& offset) : normal_(normal), offset_(offset) {
+    detail::require(normal_.rows() >= 1 && normal_.rows() <= 2,
+                    "Constraint: normal must have 1 or 2 rows (m constraints on a planar fingertip), got " +
+                        std::to_string(normal_.rows()));
+    detail::require_size(offset_.size(), normal_.rows(), "Constraint", "offset");
+    detail::require_finite(normal_, "Constraint", "normal");
+    detail::require_finite(offset_, "Constraint", "offset");
+    for (Eigen::Index i = 0; i < normal_.rows(); ++i)
+      detail::require(normal_.row(i).norm() > 0, "Constraint: normal row " + std::to_string(i) + " must be non-zero");
+    Eigen::JacobiSVD<Mat<M, 2>> svd(normal_);
+    const Scalar smax = svd.singularValues()(0);
+    const Scalar smin = svd.singularValues()(normal_.rows() - 1);
+    if (smin <= 1e-12 * smax)
+      throw InvalidArgument("Constraint: normal rows must be linearly independent (rank " +
+                            std::to_string(normal_.rows()) + "), got rank 1");
+  }
+
+  //! The line {p : n . p = offset} with normal n != 0 (normalised here, offset scaled with it,
+  //! so Phi is the signed distance). Phi < 0 is the free side.
+  static Constraint line(const Vec2& normal, Scalar offset) {
+    static_assert(M == 1 || M == Dynamic, "Constraint::line has m = 1");
+    detail::require_finite(normal, "Constraint::line", "normal");
+    detail::require(std::isfinite(offset), "Constraint::line: offset must be finite, got " + detail::fmt(offset));
+    const Scalar len = normal.norm();
+    detail::require(len > 0, "Constraint::line: normal must be non-zero, got (0, 0)");
+    MatM2 N(1, 2);
+    N.row(0) = normal.transpose() / len;
+    VecM b(1);
+    b[0] = offset / len;
+    return Constraint(N, b);
+  }
+
+  //! The fingertip pinned at `point`: Phi(p) = p - point (m = 2).
+  static Constraint pinned(const Vec2& point) {
+    static_assert(M == 2 || M == Dynamic, "Constraint::pinned has m = 2");
+    detail::require_finite(point, "Constraint::pinned", "point");
+    return Constraint(MatM2::Identity(2, 2), point);
+  }
+
+  //! The paper's surface (eq. 52): the line x = 0, Phi(p) = p_x.
+  static Constraint paper_surface() { return line(Vec2(1, 0), 0); }
+
+  int count() const { return static_cast<int>(normal_.rows()); }
+
+  //! Phi(p) [m] (m).
+  VecM value(const Vec2& p) const { return normal_ * p - offset_; }
+  //! dPhi/dp (m x 2), constant for an affine constraint.
+  const MatM2& jacobian() const { return normal_; }
+  //! pdot^T (d^2 Phi_i/dp^2) pdot [m/s^2] (m): zero for an affine constraint.
+  VecM curvature(const Vec2& /*p*/, const Vec2& /*pdot*/) const { return VecM::Zero(count()); }
+  //! The offset b [m] (m).
+  const VecM& offset() const { return offset_; }
+
+ private:
+  MatM2 normal_;  // dPhi/dp (m x 2)
+  VecM offset_;   // b [m] (m)
+};
+
+}  // namespace finger_lq

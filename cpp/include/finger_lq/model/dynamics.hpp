@@ -1,0 +1,153 @@
+#pragma once
+//! Forward dynamics of the chain: free (eq. 6), with a given multiplier (eq. 17), and in
+//! contact, where the DAE (eqs. 3-5) is solved for (thetaddot, lambda). Each returns the state
+//! derivative xdot = (thetadot, thetaddot) and optionally its analytic Jacobians
+//! (outputs named F_<out wrt>: F_x = dF/dx, F_u = dF/du, F_lambda = dF/dlambda).
+#include <Eigen/Cholesky>
+#include <Eigen/SVD>
+#include <string>
+
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
+#include "finger_lq/model/chain.hpp"
+#include "finger_lq/model/constraint.hpp"
+
+namespace finger_lq {
+
+//! J_Phi = dPhi/dp J(theta) (m x n): the constraint Jacobian in joint space.
+template <int N, int M>
+Mat<M, N> constraint_jacobian(const Chain<N>& chain, const Constraint<M>& constraint, const no_deduce<Vec<N>>& theta) {
+  return constraint.jacobian() * chain.jacobian(theta);
+}
+
+namespace detail {
+
+//! Fills F_x = [0 I; -M^-1 dtau/dtheta, -M^-1 dtau/dthetadot] and F_u = [0; M^-1] from the
+//! inverse-dynamics derivatives at the solved acceleration (implicit function theorem).
+template <int N, class LLT>
+void forward_dynamics_jacobians(const Chain<N>& chain, const Vec<N>& q, const Vec<N>& qd, const Vec<N>& qdd,
+                                const Vec2& tip_force, const LLT& llt, Mat<state_dim(N), state_dim(N)>* F_x,
+                                Mat<state_dim(N), N>* F_u) {
+  const int n = chain.dof();
+  if (F_x) {
+    Mat<N, N> d_q(n, n), d_qd(n, n);
+    chain.inverse_dynamics_derivatives(q, qd, qdd, tip_force, &d_q, &d_qd);
+    F_x->setZero(2 * n, 2 * n);
+    F_x->topRightCorner(n, n).setIdentity();
+    F_x->bottomLeftCorner(n, n) = -llt.solve(d_q);
+    F_x->bottomRightCorner(n, n) = -llt.solve(d_qd);
+  }
+  if (F_u) {
+    F_u->setZero(2 * n, n);
+    F_u->bottomRows(n) = llt.solve(Mat<N, N>::Identity(n, n));
+  }
+}
+
+template <int N>
+void check_state(const Chain<N>& chain, Eigen::Index x_size, Eigen::Index u_size, const char* where) {
+  if (N == Dynamic) {
+    require_size(x_size, 2 * chain.dof(), where, "x");
+    require_size(u_size, chain.dof(), where, "u");
+  }
+}
+
+}  // namespace detail
+
+//! Free forward dynamics xdot = F(x, u) (eq. 6): thetaddot = M^-1 (u - C - G).
+//! x = (theta, thetadot) [rad, rad/s] (2n), u = tau [N m] (n).
+template <int N>
+Vec<state_dim(N)> free_dynamics(const Chain<N>& chain, const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u,
+                                Mat<state_dim(N), state_dim(N)>* F_x = nullptr, Mat<state_dim(N), N>* F_u = nullptr) {
+  detail::check_state(chain, x.size(), u.size(), "free_dynamics");
+  const int n = chain.dof();
+  const Vec<N> q = x.head(n), qd = x.tail(n);
+  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(q));
+  const Vec<N> qdd = llt.solve(u - chain.nonlinear_effects(q, qd));
+  detail::forward_dynamics_jacobians(chain, q, qd, qdd, Vec2::Zero().eval(), llt, F_x, F_u);
+  Vec<state_dim(N)> xdot(2 * n);
+  xdot << qd, qdd;
+  return xdot;
+}
+
+//! Forward dynamics with a given multiplier, xdot = F(x, u, lambda) (eq. 17):
+//! thetaddot = M^-1 (u - C - G - J_Phi^T lambda). lambda > 0 presses on the surface.
+template <int N, int M>
+Vec<state_dim(N)> constrained_dynamics(const Chain<N>& chain, const Constraint<M>& constraint,
+                                       const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u, const no_deduce<Vec<M>>& lambda,
+                                       Mat<state_dim(N), state_dim(N)>* F_x = nullptr,
+                                       Mat<state_dim(N), N>* F_u = nullptr,
+                                       Mat<state_dim(N), M>* F_lambda = nullptr) {
+  detail::check_state(chain, x.size(), u.size(), "constrained_dynamics");
+  if (M == Dynamic) detail::require_size(lambda.size(), constraint.count(), "constrained_dynamics", "lambda");
+  const int n = chain.dof();
+  const Vec<N> q = x.head(n), qd = x.tail(n);
+  const Vec2 f = constraint.jacobian().transpose() * lambda;  // eq. 5
+  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(q));
+  const Vec<N> qdd = llt.solve(u - chain.nonlinear_effects(q, qd) - chain.tip_force_torque(q, f));
+  detail::forward_dynamics_jacobians(chain, q, qd, qdd, f, llt, F_x, F_u);
+  if (F_lambda) {
+    F_lambda->setZero(2 * n, constraint.count());
+    F_lambda->bottomRows(n) = -llt.solve(constraint_jacobian(chain, constraint, q).transpose());
+  }
+  Vec<state_dim(N)> xdot(2 * n);
+  xdot << qd, qdd;
+  return xdot;
+}
+
+//! The solution of the contact DAE at one instant.
+template <int N, int M>
+struct ContactSolution {
+  Vec<state_dim(N)> xdot;  //!< (thetadot, thetaddot) [rad/s, rad/s^2] (2n)
+  Vec<M> lambda;           //!< multipliers [N] (m); lambda > 0 presses
+};
+
+//! Solves the constrained dynamics (eqs. 3-5) for (thetaddot, lambda):
+//!   [M  J_Phi^T] [thetaddot]   [u - C - G                          ]
+//!   [J_Phi   0 ] [lambda   ] = [phi_ddot_target - Jdot_Phi thetadot]
+//! by the Schur complement J_Phi M^-1 J_Phi^T. `phi_ddot_target` (m) is the constraint
+//! acceleration asked for: zero for the ideal DAE, a Baumgarte term in a simulator.
+//! Throws NumericalError naming the rank if rank(J_Phi) < m at theta.
+template <int N, int M>
+ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M>& constraint,
+                                       const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u,
+                                       const no_deduce<Vec<M>>& phi_ddot_target) {
+  detail::check_state(chain, x.size(), u.size(), "contact_dynamics");
+  const int n = chain.dof(), m = constraint.count();
+  if (M == Dynamic) detail::require_size(phi_ddot_target.size(), m, "contact_dynamics", "phi_ddot_target");
+  const Vec<N> q = x.head(n), qd = x.tail(n);
+  const Mat<M, N> JPhi = constraint_jacobian(chain, constraint, q);
+  const Vec2 p = chain.fingertip(q);
+  const Vec2 pdot = chain.jacobian(q) * qd;
+  const Vec<M> gamma =
+      constraint.jacobian() * chain.jacobian_dot_times_velocity(q, qd) + constraint.curvature(p, pdot);
+  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(q));
+  const Vec<N> qdd_free = llt.solve(u - chain.nonlinear_effects(q, qd));
+  const Mat<N, M> Y = llt.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
+  const Mat<M, M> S = JPhi * Y;                      // Schur complement (m x m), SPD iff rank m
+  const Eigen::LDLT<Mat<M, M>> ldlt(S);
+  const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
+  const Scalar dmin = ldlt.vectorD().minCoeff();
+  if (!(dmin > 1e-14 * dmax) || !(dmax > 0)) {
+    const Eigen::JacobiSVD<Mat<M, N>> svd(JPhi);
+    Eigen::Index rank = 0;
+    const Scalar s0 = svd.singularValues()(0);
+    for (Eigen::Index i = 0; i < svd.singularValues().size(); ++i)
+      if (svd.singularValues()(i) > 1e-7 * s0 && s0 > 0) ++rank;
+    throw NumericalError("contact_dynamics: the constraint Jacobian dPhi/dp J must have rank m = " +
+                         std::to_string(m) + ", got rank " + std::to_string(rank) + " at this posture");
+  }
+  ContactSolution<N, M> out;
+  out.lambda = ldlt.solve(JPhi * qdd_free + gamma - phi_ddot_target);
+  out.xdot.resize(2 * n);
+  out.xdot << qd, qdd_free - Y * out.lambda;
+  return out;
+}
+
+//! contact_dynamics with phi_ddot_target = 0: the ideal DAE.
+template <int N, int M>
+ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M>& constraint,
+                                       const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u) {
+  return contact_dynamics(chain, constraint, x, u, Vec<M>::Zero(constraint.count()).eval());
+}
+
+}  // namespace finger_lq

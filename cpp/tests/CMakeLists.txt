@@ -1,0 +1,26 @@
+find_package(doctest REQUIRED)
+
+add_library(finger_lq_test_main OBJECT test_main.cpp)
+target_link_libraries(finger_lq_test_main PUBLIC doctest::doctest)
+
+# One executable per test file, registered with ctest under its own name.
+function(finger_lq_add_test name)
+  add_executable(${name} ${name}.cpp $<TARGET_OBJECTS:finger_lq_test_main>)
+  target_link_libraries(${name} PRIVATE finger_lq::finger_lq doctest::doctest ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+finger_lq_add_test(test_chain)
+finger_lq_add_test(test_dynamics)
+finger_lq_add_test(test_model_errors)
+
+# The real-time path makes no heap allocation: Eigen's runtime check is compiled in here.
+finger_lq_add_test(test_no_malloc)
+target_compile_definitions(test_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+
+# An outside C++ project finds the installed package and links finger_lq::finger_lq.
+add_test(NAME test_install_consumer
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DGENERATOR=${CMAKE_GENERATOR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)

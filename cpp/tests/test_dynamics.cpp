@@ -1,0 +1,123 @@
+// Free and constrained forward dynamics: analytic Jacobians against central differences,
+// and the DAE solution against the constraint and a dense KKT solve.
+#include <Eigen/LU>
+#include <cmath>
+
+#include "finger_lq/model/dynamics.hpp"
+#include "finger_lq/model/numdiff.hpp"
+#include "test_utils.hpp"
+
+using namespace finger_lq;
+using namespace finger_lq::test;
+
+namespace {
+ChainParams rich_params(int n) {
+  ChainParams p = ChainParams::uniform(n);
+  for (int i = 0; i < n; ++i) {
+    p.com_offsets[i] = p.lengths[i] * 0.6;
+    p.inertias[i] = p.masses[i] * p.lengths[i] * p.lengths[i] / 12.0;
+  }
+  p.gravity = Vec2(0.5, -9.81);
+  return p;
+}
+const double deg = M_PI / 180.0;
+}  // namespace
+
+TEST_CASE("FreeDynamicsJacobiansMatchCentralDifferences") {
+  for (int n : {3, 6}) {
+    const Chain<Dynamic> chain(n == 3 ? ChainParams::paper() : rich_params(n));
+    for (int trial = 0; trial < 5; ++trial) {
+      const VecX x = random_vector(2 * n, -2, 2), u = random_vector(n, -0.05, 0.05);
+      MatX Fx, Fu, Fx_fd, Fu_fd;
+      free_dynamics(chain, x, u, &Fx, &Fu);
+      free_dynamics_numdiff(chain, x, u, &Fx_fd, &Fu_fd);
+      INFO("n = " << n << " rel err F_x " << rel_err(Fx, Fx_fd) << ", F_u " << rel_err(Fu, Fu_fd));
+      CHECK(close_rel(Fx, Fx_fd, kCentralDiff));
+      CHECK(close_rel(Fu, Fu_fd, kCentralDiff));
+      CHECK(Fx != Fx_fd);  // not bit-identical: the analytic path is really analytic
+    }
+  }
+}
+
+TEST_CASE("FixedSizeDynamicsEqualsRunTimeSize") {
+  const Chain<3> fixed(ChainParams::paper());
+  const Chain<Dynamic> dyn(ChainParams::paper());
+  const Vec<6> x = random_vector(6, -1, 1);
+  const Vec<3> u = random_vector(3, -0.1, 0.1);
+  Mat<6, 6> Fx3;
+  MatX FxX;
+  const Vec<6> a = free_dynamics(fixed, x, u, &Fx3);
+  const VecX b = free_dynamics(dyn, VecX(x), VecX(u), &FxX);
+  CHECK(close_rel(a, b, kRoundOff));
+  CHECK(close_rel(Fx3, FxX, kRoundOff));
+}
+
+TEST_CASE("ConstrainedDynamicsJacobiansMatchCentralDifferences") {
+  const Chain<Dynamic> chain(rich_params(4));
+  const auto line = Constraint<Dynamic>::line(Vec2(std::cos(0.3), std::sin(0.3)), 0.05);
+  const auto pin = Constraint<Dynamic>::pinned(Vec2(0.1, 0.05));
+  for (const auto* c : {&line, &pin}) {
+    const VecX x = random_vector(8, -2, 2), u = random_vector(4, -0.05, 0.05);
+    const VecX lambda = random_vector(c->count(), -0.5, 0.5);
+    MatX Fx, Fu, Fl, Fx_fd, Fu_fd, Fl_fd;
+    constrained_dynamics(chain, *c, x, u, lambda, &Fx, &Fu, &Fl);
+    constrained_dynamics_numdiff(chain, *c, x, u, lambda, &Fx_fd, &Fu_fd, &Fl_fd);
+    CHECK(close_rel(Fx, Fx_fd, kCentralDiff));
+    CHECK(close_rel(Fu, Fu_fd, kCentralDiff));
+    CHECK(close_rel(Fl, Fl_fd, kCentralDiff));
+    CHECK(Fl != Fl_fd);
+  }
+}
+
+TEST_CASE("ContactDynamicsSatisfiesAccelerationConstraint") {
+  // J_Phi thetaddot + Jdot_Phi thetadot = 0 (the twice-differentiated eq. 3) to round-off,
+  // and the same (thetaddot, lambda) as a dense LU solve of the full KKT matrix.
+  const Chain<Dynamic> chain(rich_params(4));
+  const auto line = Constraint<Dynamic>::line(Vec2(1, 0.4), 0.02);
+  const auto pin = Constraint<Dynamic>::pinned(Vec2(0.1, 0.05));
+  for (const auto* c : {&line, &pin}) {
+    const int m = c->count();
+    const VecX x = random_vector(8, -2, 2), u = random_vector(4, -0.05, 0.05);
+    const auto sol = contact_dynamics(chain, *c, x, u);
+    const VecX q = x.head(4), qd = x.tail(4), qdd = sol.xdot.tail(4);
+    const MatX JPhi = constraint_jacobian(chain, *c, q);
+    const VecX gamma = c->jacobian() * chain.jacobian_dot_times_velocity(q, qd);
+    const VecX residual = JPhi * qdd + gamma;
+    CHECK(residual.cwiseAbs().maxCoeff() <= kRoundOff * (JPhi.cwiseAbs().maxCoeff() * qdd.cwiseAbs().maxCoeff() +
+                                                         gamma.cwiseAbs().maxCoeff()));
+    MatX K = MatX::Zero(4 + m, 4 + m);
+    K.topLeftCorner(4, 4) = chain.mass_matrix(q);
+    K.topRightCorner(4, m) = JPhi.transpose();
+    K.bottomLeftCorner(m, 4) = JPhi;
+    VecX rhs(4 + m);
+    rhs << u - chain.nonlinear_effects(q, qd), -gamma;
+    const VecX z = K.fullPivLu().solve(rhs);
+    // The KKT matrix of a chain with 1 cm links has condition ~1e6, so the two solves agree
+    // to ~1e-10 relative rather than machine precision.
+    CHECK(close_rel(qdd, VecX(z.head(4)), 1e-9));
+    CHECK(close_rel(sol.lambda, VecX(z.tail(m)), 1e-9));
+    // With that lambda, constrained_dynamics gives the same acceleration (eq. 17).
+    CHECK(close_rel(constrained_dynamics(chain, *c, x, u, sol.lambda), sol.xdot, 1e-9));
+  }
+}
+
+TEST_CASE("PaperEquilibriumTorqueHoldsTheFingerAtRestWithLambda0") {
+  // u0 = J_Phi^T lambda0 at the contact posture: contact_dynamics returns zero acceleration
+  // and lambda = lambda0 (the sign convention of problem.md: lambda > 0 presses).
+  const Chain<3> chain(ChainParams::paper());
+  const auto surface = Constraint<1>::paper_surface();
+  const Vec<3> theta0(60 * deg, 30 * deg, std::acos(-0.6) - 90 * deg);
+  // acos(-0.6) is phi_3 = theta1 + theta2 + theta3 => theta3 = acos(-0.6) - 90 deg = 36.87 deg.
+  CHECK(std::abs(theta0[2] / deg - 36.8699) < 1e-4);
+  CHECK(std::abs(surface.value(chain.fingertip(theta0))[0]) < 1e-15);
+  const Vec<1> lambda0(0.1);
+  const Vec<3> u0 = constraint_jacobian(chain, surface, theta0).transpose() * lambda0;
+  Vec<6> x0;
+  x0 << theta0, Vec<3>::Zero();
+  const auto sol = contact_dynamics(chain, surface, x0, u0);
+  CHECK(sol.lambda[0] == doctest::Approx(0.1).epsilon(1e-12));
+  CHECK(sol.xdot.cwiseAbs().maxCoeff() < 1e-12);
+  // The printed 37 deg leaves the fingertip 0.09 mm short of the surface (problem.md).
+  const Vec<3> printed(60 * deg, 30 * deg, 37 * deg);
+  CHECK(surface.value(chain.fingertip(printed))[0] == doctest::Approx(-9.08e-5).epsilon(1e-2));
+}
