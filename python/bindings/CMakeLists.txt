@@ -1,0 +1,20 @@
+# finger_lq._core: marshalling only, no numerics (one bind_<concept>.cpp per engine concept).
+find_package(Python 3.8 COMPONENTS Interpreter Development.Module REQUIRED)
+execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+                OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
+find_package(nanobind CONFIG REQUIRED)
+
+nanobind_add_module(_core NB_STATIC
+  module.cpp
+  bind_model.cpp)
+target_link_libraries(_core PRIVATE finger_lq::finger_lq finger_lq_io)
+target_compile_definitions(_core PRIVATE FINGER_LQ_VERSION_INFO="${PROJECT_VERSION}")
+
+if(SKBUILD)
+  install(TARGETS _core LIBRARY DESTINATION finger_lq COMPONENT python)
+  # Type stubs generated from the compiled module (checked for drift by the tests).
+  nanobind_add_stub(_core_stub MODULE finger_lq._core OUTPUT _core.pyi
+    PYTHON_PATH $<TARGET_FILE_DIR:_core>/.. DEPENDS _core MARKER_FILE py.typed INSTALL_TIME)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/_core.pyi ${CMAKE_CURRENT_BINARY_DIR}/py.typed
+          DESTINATION finger_lq COMPONENT python OPTIONAL)
+endif()

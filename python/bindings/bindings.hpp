@@ -1,0 +1,23 @@
+#pragma once
+// Shared helpers for the binding files: input checks that turn bad numpy input into
+// ValueError with a message naming the argument (InvalidArgument maps to ValueError).
+#include <nanobind/eigen/dense.h>
+#include <nanobind/nanobind.h>
+
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
+
+namespace finger_lq::python {
+
+namespace nb = nanobind;
+
+void bind_model(nb::module_& m);
+
+//! Throws InvalidArgument "<where>: <field> must have size n, got k" / "... must be finite".
+template <class V>
+void check_vector(const V& v, Eigen::Index n, const char* where, const char* field) {
+  detail::require_size(v.size(), n, where, field);
+  detail::require_finite(v, where, field);
+}
+
+}  // namespace finger_lq::python

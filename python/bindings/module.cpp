@@ -1,0 +1,12 @@
+// finger_lq._core: the engine's Python module. Each bind_<concept>.cpp registers one concept.
+#include <nanobind/nanobind.h>
+
+#include "bindings.hpp"
+
+namespace nb = nanobind;
+
+NB_MODULE(_core, m) {
+  m.doc() = "finger_lq engine (C++/Eigen), bound with nanobind. Use the finger_lq package.";
+  m.attr("__version__") = FINGER_LQ_VERSION_INFO;
+  finger_lq::python::bind_model(m);
+}

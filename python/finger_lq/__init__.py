@@ -1,0 +1,18 @@
+"""finger_lq: optimal control of a fingertip's transition from free motion to contact force.
+
+An implementation of Li & Valero-Cuevas, "Linear Quadratic Optimal Control of Contact
+Transition with Fingertip": the n-link planar finger, free-motion iLQR (Theorem 1), the
+contact-constrained LQ regulator (Theorem 2) and the tapping task. The numerics live in the
+C++ engine (``finger_lq._core``); this package re-exports it.
+"""
+from ._core import (  # noqa: F401
+    Chain,
+    ChainParams,
+    Constraint,
+    __version__,
+    constrained_dynamics,
+    constraint_jacobian,
+    contact_dynamics,
+    free_dynamics,
+    free_dynamics_numdiff,
+)
