@@ -1,0 +1,94 @@
+#pragma once
+//! The impact at touchdown and the projections onto the constraint manifold that keep a
+//! contact simulation on it.
+//!
+//! Impact (rigid, frictionless, instantaneous): integrating eq. 4 over an impact of zero
+//! duration leaves theta unchanged and gives M (thetadot+ - thetadot-) = -J_Phi^T P, with the
+//! impulse P = integral of lambda dt [N s]. Newton's restitution law J_Phi thetadot+ =
+//! -e J_Phi thetadot- then gives
+//!   P = (1 + e) (J_Phi M^-1 J_Phi^T)^-1 J_Phi thetadot-,
+//!   thetadot+ = thetadot- - M^-1 J_Phi^T P,
+//! the plastic impact for e = 0. The same formula with e = 0 is the mass-weighted projection
+//! of a velocity onto J_Phi thetadot = 0.
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
+#include "finger_lq/model/chain.hpp"
+#include "finger_lq/model/constraint.hpp"
+#include "finger_lq/model/dynamics.hpp"
+
+namespace finger_lq {
+
+//! The velocity jump of an impact.
+template <int N, int M = 1>
+struct ImpactResult {
+  Vec<N> thetadot;       //!< thetadot+ [rad/s] (n)
+  Vec<M> impulse;        //!< P [N s] (m); > 0 presses on the surface
+  Scalar energy_loss;    //!< T- - T+ = (1 - e^2)/2 (J_Phi thetadot-)^T S^-1 (J_Phi thetadot-) [J] >= 0
+  bool ok;               //!< false if S = J_Phi M^-1 J_Phi^T is singular (nothing changed then)
+};
+
+//! Impact of the chain at posture theta with pre-impact velocity thetadot- on `constraint`,
+//! restitution e in [0, 1] (0: plastic). Allocation-free for fixed N, M.
+template <int N, int M>
+ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& constraint,
+                                const no_deduce<Vec<N>>& theta, const no_deduce<Vec<N>>& thetadot_minus,
+                                Scalar restitution = 0) {
+  const Mat<M, N> JPhi = constraint_jacobian(chain, constraint, theta);
+  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(theta));
+  const Mat<N, M> Y = llt.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
+  const Mat<M, M> S = JPhi * Y;                      // (m x m), SPD iff rank m
+  const Eigen::LDLT<Mat<M, M>> ldlt(S);
+  ImpactResult<N, M> r;
+  const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
+  r.ok = (ldlt.vectorD().minCoeff() > 1e-14 * dmax) && (dmax > 0);
+  if (!r.ok) {
+    r.thetadot = thetadot_minus;
+    r.impulse.setZero(constraint.count());
+    r.energy_loss = 0;
+    return r;
+  }
+  const Vec<M> v_minus = JPhi * thetadot_minus;
+  r.impulse = (1 + restitution) * ldlt.solve(v_minus);
+  r.thetadot = thetadot_minus - Y * r.impulse;
+  r.energy_loss = Scalar(0.5) * (1 - restitution * restitution) * v_minus.dot(ldlt.solve(v_minus));
+  return r;
+}
+
+//! Result of the position projection onto Phi(H(theta)) = 0.
+template <int N>
+struct ProjectionResult {
+  Vec<N> theta;       //!< projected joint angles [rad] (n)
+  Scalar residual;    //!< max |Phi_i| after the projection [m]
+  int iterations;     //!< Gauss-Newton iterations used
+  bool converged;     //!< residual <= tolerance
+};
+
+//! Gauss-Newton projection of theta onto the surface: theta <- theta - M^-1 J_Phi^T S^-1 Phi,
+//! the correction of least kinetic-metric norm (M-weighted), until max |Phi| <= tolerance [m].
+//! Allocation-free for fixed N, M.
+template <int N, int M>
+ProjectionResult<N> project_onto_surface(const Chain<N>& chain, const Constraint<M>& constraint,
+                                         const no_deduce<Vec<N>>& theta, Scalar tolerance, int max_iterations) {
+  ProjectionResult<N> r;
+  r.theta = theta;
+  r.iterations = 0;
+  Vec<M> phi = constraint.value(chain.fingertip(r.theta));
+  r.residual = phi.cwiseAbs().maxCoeff();
+  while (!(r.residual <= tolerance) && r.iterations < max_iterations) {
+    const Mat<M, N> JPhi = constraint_jacobian(chain, constraint, r.theta);
+    const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(r.theta));
+    const Mat<N, M> Y = llt.solve(JPhi.transpose());
+    const Mat<M, M> S = JPhi * Y;
+    r.theta -= Y * Eigen::LDLT<Mat<M, M>>(S).solve(phi);
+    ++r.iterations;
+    phi = constraint.value(chain.fingertip(r.theta));
+    r.residual = phi.cwiseAbs().maxCoeff();
+  }
+  r.converged = r.residual <= tolerance;
+  return r;
+}
+
+}  // namespace finger_lq

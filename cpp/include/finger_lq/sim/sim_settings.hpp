@@ -1,0 +1,115 @@
+#pragma once
+//! Settings of the hybrid contact-transition simulator (HybridSimulator), with documented
+//! defaults and validate().
+#include <cmath>
+#include <string>
+
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
+
+namespace finger_lq {
+
+//! How the contact holds once it is established.
+enum class ContactModel {
+  //! The paper's model (eqs. 3-5): once in contact the fingertip stays on the surface, whatever
+  //! the sign of lambda. A pulling lambda (< 0) is flagged in every sample where it occurs.
+  Bilateral = 0,
+  //! A real surface: when lambda would become negative (the finger pulls on the surface) the
+  //! fingertip lifts off, free motion resumes, and a later touchdown is detected again.
+  Unilateral = 1,
+};
+
+inline const char* to_string(ContactModel m) { return m == ContactModel::Bilateral ? "bilateral" : "unilateral"; }
+
+//! Settings of HybridSimulator. Times in [s], SI units throughout.
+struct SimSettings {
+  //! Control period dt [s]: the policy is evaluated at t_k = k dt and its torque held
+  //! (zero-order hold) until t_{k+1}. The paper: 1 ms.
+  Scalar dt = 1e-3;
+  //! RK4 substeps per control period (>= 1): the integration step is h = dt / substeps.
+  int substeps = 10;
+  //! Final time [s], a whole number of control periods: K = t_final / dt steps, K + 1 samples.
+  Scalar t_final = 0.6;
+  //! Event time tolerance [s]: a touchdown (Phi crossing 0 from below) or a unilateral liftoff
+  //! (lambda crossing 0 from above) inside a substep is bracketed by Illinois/bisection on the
+  //! RK4 step from the substep start, until the bracket is no wider than this.
+  Scalar event_tolerance = 1e-9;
+  //! Coefficient of restitution e in [0, 1] of the impact: J_Phi thetadot+ = -e J_Phi thetadot-.
+  //! 0 (the default) is a plastic impact: the normal velocity is removed and contact begins.
+  Scalar restitution = 0;
+  //! Approach speeds J_Phi thetadot- [m/s] below this are treated as plastic even when e > 0,
+  //! so a bouncing fingertip comes to rest after finitely many impacts (no Zeno sequence).
+  Scalar min_bounce_velocity = 1e-3;
+  //! Bilateral (the paper) or unilateral contact.
+  ContactModel contact_model = ContactModel::Bilateral;
+  //! Baumgarte stabilisation rate alpha [1/s] of the constraint drift, used in every RK4 stage
+  //! of the contact phase: lambda is solved for Phi_ddot = -2 alpha Phidot - alpha^2 Phi
+  //! (critically damped drift, time constant 1/alpha). 0 turns it off. It must stay well
+  //! inside RK4's stability region: alpha h <= 1 is checked.
+  Scalar baumgarte_alpha = 100;
+  //! After every contact substep, project theta onto Phi = 0 (Gauss-Newton, mass-weighted
+  //! minimum-norm correction) and thetadot onto J_Phi thetadot = 0 (the plastic impulse). With
+  //! it |Phi| stays at round-off; without it Baumgarte alone bounds the drift.
+  bool project = true;
+  //! Tolerance |Phi| [m] of the position projection (and of a touchdown's projection).
+  Scalar projection_tolerance = 1e-13;
+  //! Gauss-Newton iterations allowed for the position projection (quadratic convergence: 2-3 suffice).
+  int projection_max_iterations = 10;
+  //! Most iterations of the event locator (each is one RK4 step); 200 halvings cover any bracket.
+  int event_max_iterations = 200;
+  //! Capacity of the event list (touchdowns and liftoffs), reserved before the run so the step
+  //! loop never allocates. Exceeding it stops the run with SimStatus::TooManyEvents.
+  int max_events = 64;
+  //! Start on the surface: x0 must satisfy |Phi| <= start_contact_tolerance; it is projected
+  //! onto Phi = 0, J_Phi thetadot = 0 and the run begins in the contact phase. Otherwise (the
+  //! default) x0 must be strictly on the free side, Phi(x0) < 0.
+  bool start_in_contact = false;
+  //! Largest |Phi(x0)| [m] accepted with start_in_contact.
+  Scalar start_contact_tolerance = 1e-6;
+
+  //! Number of control steps K = t_final / dt (call after validate()).
+  int steps() const { return static_cast<int>(std::llround(t_final / dt)); }
+  //! RK4 substep h = dt / substeps [s].
+  Scalar substep() const { return dt / substeps; }
+
+  //! Throws InvalidArgument naming the field, what was expected and what came.
+  void validate() const {
+    using detail::fmt;
+    using detail::require;
+    auto finite_positive = [](Scalar v, const char* field) {
+      require(std::isfinite(v) && v > 0,
+              std::string("SimSettings: ") + field + " must be finite and > 0, got " + fmt(v));
+    };
+    finite_positive(dt, "dt [s]");
+    require(substeps >= 1, "SimSettings: substeps must be >= 1, got " + std::to_string(substeps));
+    finite_positive(t_final, "t_final [s]");
+    const double ratio = t_final / dt;
+    require(ratio < 1e9, "SimSettings: t_final / dt must be < 1e9 steps, got " + fmt(ratio));
+    require(std::llround(ratio) >= 1 && std::abs(ratio - std::llround(ratio)) <= 1e-6,
+            "SimSettings: t_final (" + fmt(t_final) + " s) must be a whole number of control periods dt (" +
+                fmt(dt) + " s), got t_final / dt = " + fmt(ratio));
+    finite_positive(event_tolerance, "event_tolerance [s]");
+    require(std::isfinite(restitution) && restitution >= 0 && restitution <= 1,
+            "SimSettings: restitution must be in [0, 1], got " + fmt(restitution));
+    require(std::isfinite(min_bounce_velocity) && min_bounce_velocity >= 0,
+            "SimSettings: min_bounce_velocity [m/s] must be finite and >= 0, got " + fmt(min_bounce_velocity));
+    require(contact_model == ContactModel::Bilateral || contact_model == ContactModel::Unilateral,
+            "SimSettings: contact_model must be Bilateral or Unilateral, got " +
+                std::to_string(static_cast<int>(contact_model)));
+    require(std::isfinite(baumgarte_alpha) && baumgarte_alpha >= 0,
+            "SimSettings: baumgarte_alpha [1/s] must be finite and >= 0, got " + fmt(baumgarte_alpha));
+    require(baumgarte_alpha * substep() <= 1,
+            "SimSettings: baumgarte_alpha * (dt / substeps) must be <= 1 (RK4 stability of the drift "
+            "dynamics), got " + fmt(baumgarte_alpha * substep()) + " (alpha = " + fmt(baumgarte_alpha) +
+                " 1/s, substep = " + fmt(substep()) + " s)");
+    finite_positive(projection_tolerance, "projection_tolerance [m]");
+    require(projection_max_iterations >= 1,
+            "SimSettings: projection_max_iterations must be >= 1, got " + std::to_string(projection_max_iterations));
+    require(event_max_iterations >= 1,
+            "SimSettings: event_max_iterations must be >= 1, got " + std::to_string(event_max_iterations));
+    require(max_events >= 0, "SimSettings: max_events must be >= 0, got " + std::to_string(max_events));
+    finite_positive(start_contact_tolerance, "start_contact_tolerance [m]");
+  }
+};
+
+}  // namespace finger_lq
