@@ -139,10 +139,11 @@ class Chain {
 
   //! Inertia matrix M(theta) [kg m^2] (n x n), symmetric positive definite (eqs. 40-45 for the paper).
   MatN mass_matrix(const VecN& theta) const {
-    const VecN phi = absolute_angles(theta);
+    VecN c(dof()), s(dof());
+    link_trig(theta, c, s);
     MatN M(dof(), dof());
     for (int j = 0; j < dof(); ++j)
-      for (int k = 0; k < dof(); ++k) M(j, k) = h_(j, k) * std::cos(phi[j] - phi[k]);
+      for (int k = 0; k < dof(); ++k) M(j, k) = h_(j, k) * (c[j] * c[k] + s[j] * s[k]);  // cos(phi_j - phi_k)
     detail::congruence_with_cumsum(M);
     return M;
   }
@@ -150,25 +151,29 @@ class Chain {
   //! Centripetal and Coriolis torques C(theta, thetadot) [N m] (n) (eqs. 46-48 for the paper).
   VecN coriolis(const VecN& theta, const VecN& thetadot) const {
     check(thetadot, "thetadot");
-    const VecN phi = absolute_angles(theta);
-    VecN w(dof()), c(dof());
+    VecN cs(dof()), sn(dof()), w(dof()), out(dof());
+    link_trig(theta, cs, sn);
     detail::cumulative_sum(thetadot, w);
     for (int j = 0; j < dof(); ++j) {
-      Scalar s = 0;
-      for (int k = 0; k < dof(); ++k) s += h_(j, k) * std::sin(phi[j] - phi[k]) * w[k] * w[k];
-      c[j] = s;
+      Scalar acc = 0;
+      for (int k = 0; k < dof(); ++k) acc += h_(j, k) * (sn[j] * cs[k] - cs[j] * sn[k]) * w[k] * w[k];  // sin(phi_j - phi_k)
+      out[j] = acc;
     }
-    detail::reverse_cumulative_sum(c, c);
-    return c;
+    detail::reverse_cumulative_sum(out, out);
+    return out;
   }
 
   //! Gravity torques G(theta) [N m] (n); zero for the paper's horizontal plane.
   VecN gravity(const VecN& theta) const {
-    const VecN phi = absolute_angles(theta);
     VecN g(dof());
     const Vec2& gv = params_.gravity;
-    for (int j = 0; j < dof(); ++j)
-      g[j] = -lever_sum_[j] * (-std::sin(phi[j]) * gv.x() + std::cos(phi[j]) * gv.y());
+    if (gv.isZero(0)) {  // the paper's horizontal plane: skip the trigonometry
+      g.setZero();
+      return g;
+    }
+    VecN c(dof()), s(dof());
+    link_trig(theta, c, s);
+    for (int j = 0; j < dof(); ++j) g[j] = -lever_sum_[j] * (-s[j] * gv.x() + c[j] * gv.y());
     detail::reverse_cumulative_sum(g, g);
     return g;
   }
@@ -196,8 +201,8 @@ class Chain {
     check(thetadot, "thetadot");
     check(thetaddot, "thetaddot");
     const int n = dof();
-    const VecN phi = absolute_angles(theta);
-    VecN w(n), a(n);
+    VecN c(n), s(n), w(n), a(n);
+    link_trig(theta, c, s);
     detail::cumulative_sum(thetadot, w);
     detail::cumulative_sum(thetaddot, a);
     if (dtau_dtheta) {
@@ -206,11 +211,11 @@ class Chain {
       for (int j = 0; j < n; ++j) {
         Scalar row = 0;
         for (int m = 0; m < n; ++m) {
-          const Scalar d = phi[j] - phi[m];
-          D(j, m) = h_(j, m) * (std::sin(d) * a[m] - std::cos(d) * w[m] * w[m]);
+          const Scalar sin_d = s[j] * c[m] - c[j] * s[m], cos_d = c[j] * c[m] + s[j] * s[m];
+          D(j, m) = h_(j, m) * (sin_d * a[m] - cos_d * w[m] * w[m]);
           row += D(j, m);
         }
-        const Vec2 e(std::cos(phi[j]), std::sin(phi[j]));
+        const Vec2 e(c[j], s[j]);
         D(j, j) += -row + lever_sum_[j] * e.dot(params_.gravity) - lengths_[j] * e.dot(tip_force);
       }
       detail::congruence_with_cumsum(D);
@@ -219,7 +224,7 @@ class Chain {
       MatN& D = *dtau_dthetadot;
       D.resize(n, n);
       for (int j = 0; j < n; ++j)
-        for (int m = 0; m < n; ++m) D(j, m) = 2 * h_(j, m) * std::sin(phi[j] - phi[m]) * w[m];
+        for (int m = 0; m < n; ++m) D(j, m) = 2 * h_(j, m) * (s[j] * c[m] - c[j] * s[m]) * w[m];
       detail::congruence_with_cumsum(D);
     }
   }
@@ -238,6 +243,18 @@ class Chain {
   }
 
  private:
+  //! cos and sin of the absolute link angles phi_i (each n): the only trigonometry the dynamics need,
+  //! since cos(phi_j - phi_k) and sin(phi_j - phi_k) follow from them.
+  void link_trig(const VecN& theta, VecN& c, VecN& s) const {
+    check(theta, "theta");
+    Scalar phi = 0;
+    for (int i = 0; i < dof(); ++i) {
+      phi += theta[i];
+      c[i] = std::cos(phi);
+      s[i] = std::sin(phi);
+    }
+  }
+
   template <class V>
   void check(const V& v, const char* field) const {
     if (N == Dynamic) detail::require_size(v.size(), dof(), "Chain", field);
