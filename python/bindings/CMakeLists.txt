@@ -13,8 +13,8 @@ target_compile_definitions(_core PRIVATE FINGER_LQ_VERSION_INFO="${PROJECT_VERSI
 if(SKBUILD)
   install(TARGETS _core LIBRARY DESTINATION finger_lq COMPONENT python)
   # Type stubs generated from the compiled module (checked for drift by the tests).
-  nanobind_add_stub(_core_stub MODULE finger_lq._core OUTPUT _core.pyi
-    PYTHON_PATH $<TARGET_FILE_DIR:_core>/.. DEPENDS _core MARKER_FILE py.typed INSTALL_TIME)
+  nanobind_add_stub(_core_stub MODULE _core OUTPUT _core.pyi
+    PYTHON_PATH $<TARGET_FILE_DIR:_core> DEPENDS _core MARKER_FILE py.typed)
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/_core.pyi ${CMAKE_CURRENT_BINARY_DIR}/py.typed
-          DESTINATION finger_lq COMPONENT python OPTIONAL)
+          DESTINATION finger_lq COMPONENT python)
 endif()
