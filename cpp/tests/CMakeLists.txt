@@ -19,6 +19,10 @@ finger_lq_add_test(test_model_errors)
 finger_lq_add_test(test_no_malloc)
 target_compile_definitions(test_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
+# The hybrid simulator; its no-allocation test needs Eigen's runtime check compiled in.
+finger_lq_add_test(test_hybrid_simulator)
+target_compile_definitions(test_hybrid_simulator PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+
 # An outside C++ project finds the installed package and links finger_lq::finger_lq.
 add_test(NAME test_install_consumer
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}

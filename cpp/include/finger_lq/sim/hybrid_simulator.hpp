@@ -87,6 +87,7 @@ class HybridSimulator {
   //! with start_in_contact, |Phi(x0)| <= start_contact_tolerance and x0 is projected onto the
   //! surface (Phi = 0, J_Phi thetadot = 0). Throws InvalidArgument otherwise.
   State initial_state(const no_deduce<VecS>& x0) const {
+    // Checks as `if (!ok) throw`: no message is built on the success path, which stays allocation-free.
     const char* where = "HybridSimulator";
     detail::require_size(x0.size(), 2 * dof(), where, "x0");
     detail::require_finite(x0, where, "x0");
@@ -95,19 +96,19 @@ class HybridSimulator {
     st.x = x0;
     const VecM phi = surface_.value(chain_.fingertip(theta_of(st.x)));
     if (!settings_.start_in_contact) {
-      detail::require(surface_.count() == 1,
-                      "HybridSimulator: a free start needs a single constraint (m = 1), got m = " +
-                          std::to_string(surface_.count()) + " (set start_in_contact to start on the surface)");
-      detail::require(phi[0] < 0, "HybridSimulator: x0 puts the fingertip on or through the surface (Phi = " +
-                                      detail::fmt(phi[0]) +
-                                      " m); a free start needs Phi < 0 (or set start_in_contact)");
+      if (surface_.count() != 1)
+        throw InvalidArgument("HybridSimulator: a free start needs a single constraint (m = 1), got m = " +
+                              std::to_string(surface_.count()) + " (set start_in_contact to start on the surface)");
+      if (!(phi[0] < 0))
+        throw InvalidArgument("HybridSimulator: x0 puts the fingertip on or through the surface (Phi = " +
+                              detail::fmt(phi[0]) + " m); a free start needs Phi < 0 (or set start_in_contact)");
       st.phase = Phase::Free;
       return st;
     }
     const Scalar err = phi.cwiseAbs().maxCoeff();
-    detail::require(err <= settings_.start_contact_tolerance,
-                    "HybridSimulator: start_in_contact needs |Phi(x0)| <= start_contact_tolerance (" +
-                        detail::fmt(settings_.start_contact_tolerance) + " m), got " + detail::fmt(err) + " m");
+    if (!(err <= settings_.start_contact_tolerance))
+      throw InvalidArgument("HybridSimulator: start_in_contact needs |Phi(x0)| <= start_contact_tolerance (" +
+                            detail::fmt(settings_.start_contact_tolerance) + " m), got " + detail::fmt(err) + " m");
     if (!project_state(st.x))
       throw InvalidArgument("HybridSimulator: x0 could not be projected onto the surface (singular J_Phi or no convergence)");
     st.phase = Phase::Contact;
@@ -181,10 +182,11 @@ class HybridSimulator {
   //! policy throw.
   template <class Policy>
   SimStatus run(const no_deduce<VecS>& x0, Policy&& policy, TrajectoryT& out) const {
-    detail::require(static_cast<int>(out.samples.size()) == steps() + 1,
-                    "HybridSimulator::run: the trajectory must be prepared for " + std::to_string(steps() + 1) +
-                        " samples (call prepare), got " + std::to_string(out.samples.size()));
+    if (static_cast<int>(out.samples.size()) != steps() + 1)
+      throw InvalidArgument("HybridSimulator::run: the trajectory must be prepared for " + std::to_string(steps() + 1) +
+                            " samples (call prepare), got " + std::to_string(out.samples.size()));
     State st = initial_state(x0);
+    for (auto& s : out.samples) s.reset(dof(), surface_.count());  // same sizes: no reallocation
     out.status = SimStatus::Ok;
     out.events.clear();
     out.steps_completed = 0;
