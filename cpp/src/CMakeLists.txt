@@ -3,7 +3,8 @@
 if(FINGER_LQ_BUILD_CLI OR FINGER_LQ_BUILD_PYTHON OR SKBUILD)
   find_package(yaml-cpp REQUIRED)
   add_library(finger_lq_io STATIC
-    io/describe.cpp)
+    io/describe.cpp
+    io/task_yaml.cpp)
   target_include_directories(finger_lq_io PUBLIC ${PROJECT_SOURCE_DIR}/cpp/src)
   target_link_libraries(finger_lq_io PUBLIC finger_lq::finger_lq PRIVATE yaml-cpp)
 endif()

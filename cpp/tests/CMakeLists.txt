@@ -14,6 +14,10 @@ endfunction()
 finger_lq_add_test(test_chain)
 finger_lq_add_test(test_dynamics)
 finger_lq_add_test(test_model_errors)
+finger_lq_add_test(test_constrained_lq)
+# compute() of the constrained LQ controller makes no heap allocation (Eigen's runtime check compiled in).
+finger_lq_add_test(test_constrained_lq_no_malloc)
+target_compile_definitions(test_constrained_lq_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
 # The real-time path makes no heap allocation: Eigen's runtime check is compiled in here.
 finger_lq_add_test(test_no_malloc)
@@ -23,8 +27,19 @@ target_compile_definitions(test_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 finger_lq_add_test(test_hybrid_simulator)
 target_compile_definitions(test_hybrid_simulator PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
+# Free-motion iLQR (Theorem 1) and its no-allocation check.
+finger_lq_add_test(test_ilqr)
+finger_lq_add_test(test_ilqr_no_malloc)
+target_compile_definitions(test_ilqr_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+
 # An outside C++ project finds the installed package and links finger_lq::finger_lq.
 add_test(NAME test_install_consumer
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DGENERATOR=${CMAKE_GENERATOR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+
+# The task layer (YAML loader, task run, CSV/summary output) lives in finger_lq_io.
+if(TARGET finger_lq_io)
+  finger_lq_add_test(test_task_yaml finger_lq_io)
+  target_compile_definitions(test_task_yaml PRIVATE FINGER_LQ_APPS_DIR="${PROJECT_SOURCE_DIR}/apps")
+endif()

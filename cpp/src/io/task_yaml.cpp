@@ -1,0 +1,293 @@
+// Task-file loader: a table of known keys drives parsing, the unknown-key check (with a
+// did-you-mean) and the schema printed by `finger_lq --schema`, so the three cannot drift apart.
+#include "io/task_yaml.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <vector>
+
+namespace finger_lq::io {
+namespace {
+
+constexpr Scalar kDeg = M_PI / 180;
+
+//! One key of the schema. `apply` reads the node into the config; `doc` says unit and meaning.
+struct Key {
+  std::string section, name, unit, default_text, doc;
+  std::function<void(const YAML::Node&, const std::string& where, TaskConfig&)> apply;
+};
+
+std::string where_of(const std::string& source, const YAML::Node& node) {
+  const YAML::Mark m = node.Mark();
+  if (m.line < 0) return source;
+  return source + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+[[noreturn]] void fail(const std::string& where, const std::string& key, const std::string& what) {
+  throw InvalidArgument("config " + where + ": " + key + ": " + what);
+}
+
+Scalar as_number(const YAML::Node& node, const std::string& where, const std::string& key) {
+  if (!node.IsScalar()) fail(where, key, "expected a number");
+  double v;
+  try {
+    v = node.as<double>();
+  } catch (const YAML::Exception&) {
+    fail(where, key, "expected a number, got '" + node.Scalar() + "'");
+  }
+  if (!std::isfinite(v)) fail(where, key, "expected a finite number, got " + node.Scalar());
+  return v;
+}
+
+int as_int(const YAML::Node& node, const std::string& where, const std::string& key) {
+  const Scalar v = as_number(node, where, key);
+  if (v != std::floor(v) || std::abs(v) > 1e9) fail(where, key, "expected a whole number, got " + node.Scalar());
+  return static_cast<int>(v);
+}
+
+VecX as_vector(const YAML::Node& node, const std::string& where, const std::string& key) {
+  if (!node.IsSequence()) fail(where, key, "expected a list of numbers");
+  VecX v(static_cast<Eigen::Index>(node.size()));
+  for (std::size_t i = 0; i < node.size(); ++i)
+    v[static_cast<Eigen::Index>(i)] = as_number(node[i], where_of(where, node[i]), key + "[" + std::to_string(i) + "]");
+  return v;
+}
+
+Vec2 as_vec2(const YAML::Node& node, const std::string& where, const std::string& key) {
+  const VecX v = as_vector(node, where, key);
+  if (v.size() != 2) fail(where, key, "expected 2 numbers, got " + std::to_string(v.size()));
+  return v;
+}
+
+bool as_bool(const YAML::Node& node, const std::string& where, const std::string& key) {
+  try {
+    return node.as<bool>();
+  } catch (const YAML::Exception&) {
+    fail(where, key, "expected true or false, got '" + (node.IsScalar() ? node.Scalar() : std::string("?")) + "'");
+  }
+}
+
+std::string as_choice(const YAML::Node& node, const std::string& where, const std::string& key,
+                      const std::vector<std::string>& choices) {
+  const std::string s = node.IsScalar() ? node.Scalar() : "";
+  if (std::find(choices.begin(), choices.end(), s) == choices.end()) {
+    std::string list;
+    for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+    fail(where, key, "expected one of " + list + ", got '" + s + "'");
+  }
+  return s;
+}
+
+std::string fmt_vec(const VecX& v, Scalar scale = 1) {
+  std::ostringstream os;
+  os << "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) os << (i ? ", " : "") << detail::fmt(std::round(v[i] / scale * 1e4) / 1e4);
+  os << "]";
+  return os.str();
+}
+
+const std::vector<Key>& schema() {
+  static const std::vector<Key> keys = [] {
+    const TaskConfig d = TaskConfig::paper();
+    std::vector<Key> k;
+    // model
+    k.push_back({"model", "preset", "-", "paper", "paper (problem.md: 3 links, point masses) or uniform (n equal links, 0.17 m, 0.13 kg in all)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.model_preset = as_choice(n, w, "model.preset", {"paper", "uniform"});
+                   c.chain = c.model_preset == "paper" ? ChainParams::paper() : ChainParams::uniform(3);
+                 }});
+    k.push_back({"model", "n", "-", "3", "number of links (with preset: uniform)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   if (c.model_preset != "uniform") fail(w, "model.n", "is only for model.preset: uniform");
+                   const int links = as_int(n, w, "model.n");
+                   if (links < 1 || links > 64) fail(w, "model.n", "expected 1 to 64 links, got " + std::to_string(links));
+                   c.chain = ChainParams::uniform(links);
+                 }});
+    k.push_back({"model", "lengths", "m", fmt_vec(d.chain.lengths), "link lengths (n), > 0",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.chain.lengths = as_vector(n, w, "model.lengths");
+                   c.chain.com_offsets = c.chain.lengths;  // point masses unless com_offsets is given
+                 }});
+    k.push_back({"model", "masses", "kg", fmt_vec(d.chain.masses), "link masses (n), > 0",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.chain.masses = as_vector(n, w, "model.masses"); }});
+    k.push_back({"model", "com_offsets", "m", "= lengths", "centre of mass of each link from its proximal joint (n), in [0, length]",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.chain.com_offsets = as_vector(n, w, "model.com_offsets"); }});
+    k.push_back({"model", "inertias", "kg m^2", "[0, 0, 0]", "rotational inertia of each link about its centre of mass (n), >= 0",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.chain.inertias = as_vector(n, w, "model.inertias"); }});
+    k.push_back({"model", "gravity", "m/s^2", "[0, 0]", "gravity in the plane of motion (the paper: horizontal plane, zero)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.chain.gravity = as_vec2(n, w, "model.gravity"); }});
+    // surface
+    k.push_back({"surface", "normal", "-", "[1, 0]", "surface line normal, pointing out of the free side (normalised); Phi = normal . p - offset",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.surface_normal = as_vec2(n, w, "surface.normal"); }});
+    k.push_back({"surface", "offset", "m", "0", "surface line offset (the paper's surface is x = 0)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.surface_offset = as_number(n, w, "surface.offset"); }});
+    k.push_back({"surface", "contact", "-", "bilateral", "bilateral (the paper) or unilateral (pulling, lambda < 0, lifts the fingertip off)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.contact_model = as_choice(n, w, "surface.contact", {"bilateral", "unilateral"}) == "bilateral"
+                                         ? ContactModel::Bilateral : ContactModel::Unilateral;
+                 }});
+    k.push_back({"surface", "restitution", "-", "0", "impact restitution coefficient in [0, 1] (0: plastic)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.restitution = as_number(n, w, "surface.restitution"); }});
+    // start
+    k.push_back({"start", "theta_deg", "deg", fmt_vec(d.theta_start, kDeg), "start posture (n), at rest unless thetadot_deg_s is given; must be on the free side",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.theta_start = as_vector(n, w, "start.theta_deg") * kDeg; }});
+    k.push_back({"start", "thetadot_deg_s", "deg/s", "[0, 0, 0]", "start joint velocities (n)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.thetadot_start = as_vector(n, w, "start.thetadot_deg_s") * kDeg; }});
+    // timing
+    k.push_back({"timing", "dt", "s", "0.001", "controller period and discretisation step (eqs. 8, 19)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.dt = as_number(n, w, "timing.dt"); }});
+    k.push_back({"timing", "t_contact", "s", "0.5", "planned contact time: the free phase's horizon (eq. 53)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.t_contact = as_number(n, w, "timing.t_contact"); }});
+    k.push_back({"timing", "t_switch", "s", "0.35", "switch from the iLQR to the constrained-LQ controller, in [0, t_contact]",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.t_switch = as_number(n, w, "timing.t_switch"); }});
+    k.push_back({"timing", "t_final", "s", "0.6", "end of the task",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.t_final = as_number(n, w, "timing.t_final"); }});
+    k.push_back({"timing", "substeps", "-", "10", "RK4 substeps per controller period in the simulation",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.substeps = as_int(n, w, "timing.substeps"); }});
+    // free phase
+    k.push_back({"free_phase", "mode", "-", "robust", "iLQR algorithm: robust (line search, regularisation), paper (Theorem 1 as printed) or ddp (second order)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   const std::string m = as_choice(n, w, "free_phase.mode", {"robust", "paper", "ddp"});
+                   c.free_mode = m == "robust" ? FreeSolverMode::Robust : m == "paper" ? FreeSolverMode::Paper : FreeSolverMode::Ddp;
+                 }});
+    k.push_back({"free_phase", "r", "1/(N m)^2", "1e-4", "control weight r of eq. 53: running cost 1/2 dt r tau^T tau",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_r = as_number(n, w, "free_phase.r"); }});
+    k.push_back({"free_phase", "qf", "-", "1", "terminal weight: Qf = qf I (eq. 53)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_qf = as_number(n, w, "free_phase.qf"); }});
+    k.push_back({"free_phase", "max_iterations", "-", "200", "iLQR iteration limit",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_max_iterations = as_int(n, w, "free_phase.max_iterations"); }});
+    // contact phase
+    k.push_back({"contact_phase", "theta0_deg", "deg", "[60, 30, 36.8699]", "constrained equilibrium posture (n); the paper prints 37 for the last",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.theta0 = as_vector(n, w, "contact_phase.theta0_deg") * kDeg; }});
+    k.push_back({"contact_phase", "project_theta0", "-", "false", "project theta0 onto the surface (Phi = 0) before linearising",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.project_theta0 = as_bool(n, w, "contact_phase.project_theta0"); }});
+    k.push_back({"contact_phase", "lambda0", "N", "0.1", "equilibrium multiplier: the force the controller is linearised about",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.lambda0 = as_number(n, w, "contact_phase.lambda0"); }});
+    k.push_back({"contact_phase", "lambda_ref", "N", "0.1", "force reference in the cost 1/2 dt r1 (lambda - lambda_ref)^2; null = the printed eq. 54",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   if (n.IsNull()) c.lambda_ref.reset();
+                   else c.lambda_ref = as_number(n, w, "contact_phase.lambda_ref");
+                 }});
+    k.push_back({"contact_phase", "r1", "1/N^2", "1e-3", "multiplier weight r1 of eq. 54",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.contact_r1 = as_number(n, w, "contact_phase.r1"); }});
+    k.push_back({"contact_phase", "r2", "1/(N m)^2", "1e-4", "torque weight r2 of eq. 54",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.contact_r2 = as_number(n, w, "contact_phase.r2"); }});
+    k.push_back({"contact_phase", "qf", "-", "1", "terminal weight: Qf = qf I (eq. 54)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.contact_qf = as_number(n, w, "contact_phase.qf"); }});
+    k.push_back({"contact_phase", "horizon", "-", "switch_to_end", "design window of Theorem 2: switch_to_end (t_switch..t_final) or paper_window (t_contact..t_final)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.contact_horizon = as_choice(n, w, "contact_phase.horizon", {"switch_to_end", "paper_window"}) == "switch_to_end"
+                                           ? ContactHorizon::SwitchToEnd : ContactHorizon::PaperWindow;
+                 }});
+    return k;
+  }();
+  return keys;
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::string did_you_mean(const std::string& key, const std::vector<std::string>& known) {
+  std::string best;
+  std::size_t best_d = std::max<std::size_t>(3, key.size() / 3) + 1;
+  for (const auto& k : known) {
+    const std::size_t d = edit_distance(key, k);
+    if (d < best_d) {
+      best_d = d;
+      best = k;
+    }
+  }
+  return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+TaskConfig parse(const YAML::Node& root, const std::string& source) {
+  TaskConfig cfg = TaskConfig::paper();
+  if (root.IsNull()) {
+    cfg.validate();
+    return cfg;
+  }
+  if (!root.IsMap()) fail(where_of(source, root), "task", "expected a mapping of sections (model, surface, start, ...)");
+  const auto& keys = schema();
+  std::vector<std::string> sections;
+  for (const auto& k : keys)
+    if (std::find(sections.begin(), sections.end(), k.section) == sections.end()) sections.push_back(k.section);
+  // Sections in schema order, so that e.g. model.n is applied before model.lengths.
+  for (const auto& entry : root) {
+    const std::string name = entry.first.as<std::string>();
+    if (std::find(sections.begin(), sections.end(), name) == sections.end())
+      fail(where_of(source, entry.first), name, "unknown section" + did_you_mean(name, sections));
+    if (!entry.second.IsMap() && !entry.second.IsNull())
+      fail(where_of(source, entry.second), name, "expected a mapping of keys");
+    std::vector<std::string> known;
+    for (const auto& k : keys)
+      if (k.section == name) known.push_back(k.name);
+    for (const auto& item : entry.second) {
+      const std::string key = item.first.as<std::string>();
+      if (std::find(known.begin(), known.end(), key) == known.end())
+        fail(where_of(source, item.first), name + "." + key, "unknown key" + did_you_mean(key, known));
+    }
+  }
+  for (const auto& k : keys) {
+    const YAML::Node sec = root[k.section];
+    if (!sec || !sec.IsMap()) continue;
+    const YAML::Node node = sec[k.name];
+    if (!node) continue;
+    try {
+      k.apply(node, where_of(source, node), cfg);
+    } catch (const InvalidArgument&) {
+      throw;
+    } catch (const std::exception& e) {
+      fail(where_of(source, node), k.section + "." + k.name, e.what());
+    }
+  }
+  // With preset uniform and n given, the paper's 3-joint postures no longer fit: say so by key.
+  try {
+    cfg.validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument("config " + source + ": " + e.what());
+  }
+  return cfg;
+}
+
+}  // namespace
+
+TaskConfig load_task_yaml(const std::string& text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw InvalidArgument("config " + source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                          std::to_string(e.mark.column + 1) + ": malformed YAML: " + e.msg);
+  }
+  return parse(root, source);
+}
+
+TaskConfig load_task_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InvalidArgument("config: cannot read file '" + path + "'");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return load_task_yaml(text.str(), path);
+}
+
+void write_task_schema(std::ostream& os) {
+  os << "| key | unit | default | meaning |\n|---|---|---|---|\n";
+  for (const auto& k : schema())
+    os << "| `" << k.section << "." << k.name << "` | " << k.unit << " | " << k.default_text << " | " << k.doc << " |\n";
+}
+
+}  // namespace finger_lq::io

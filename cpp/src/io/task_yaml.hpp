@@ -1,0 +1,20 @@
+#pragma once
+//! Task files: YAML in (yaml-cpp), TaskConfig out, with every key checked against the schema.
+#include <ostream>
+#include <string>
+
+#include "finger_lq/task_config.hpp"
+
+namespace finger_lq::io {
+
+//! Parses a task file. Throws InvalidArgument with one line naming the file, line and column
+//! and the key: malformed YAML, an unknown key (with a did-you-mean), a wrong type or size.
+//! Keys not given keep TaskConfig::paper()'s values. The result is validated.
+TaskConfig load_task_file(const std::string& path);
+//! The same from YAML text (`source` names it in messages).
+TaskConfig load_task_yaml(const std::string& text, const std::string& source = "<string>");
+
+//! Writes the schema (every key, its unit, its default, what it means) as a Markdown table.
+void write_task_schema(std::ostream& os);
+
+}  // namespace finger_lq::io

@@ -1,0 +1,78 @@
+// The task-file loader: the shipped configs load, defaults equal TaskConfig::paper(), and each
+// kind of bad input gives one clear InvalidArgument naming the place and the key.
+#include <string>
+
+#include "io/task_yaml.hpp"
+#include "test_utils.hpp"
+
+using namespace finger_lq;
+
+namespace {
+std::string error_of(const std::string& yaml) {
+  try {
+    io::load_task_yaml(yaml, "task.yaml");
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "no error";
+}
+bool has(const std::string& s, const std::string& part) {
+  const bool ok = s.find(part) != std::string::npos;
+  if (!ok) MESSAGE("message was: " << s);
+  return ok;
+}
+}  // namespace
+
+TEST_CASE("EmptyTaskIsThePaperTask") {
+  const TaskConfig c = io::load_task_yaml("", "empty");
+  const TaskConfig p = TaskConfig::paper();
+  CHECK(c.theta_start == p.theta_start);
+  CHECK(c.theta0 == p.theta0);
+  CHECK(c.lambda_ref.has_value());
+}
+
+TEST_CASE("DegreesAreConvertedAndNullClearsTheForceReference") {
+  const TaskConfig c = io::load_task_yaml(
+      "start: {theta_deg: [80, 20, 30]}\ncontact_phase: {lambda_ref: null}\ntiming: {t_switch: 0.3}\n");
+  CHECK(c.theta_start[0] == doctest::Approx(80 * M_PI / 180).epsilon(1e-15));  // one multiplication
+  CHECK(!c.lambda_ref.has_value());
+  CHECK(c.t_switch == 0.3);
+}
+
+TEST_CASE("ShippedConfigsLoad") {
+  for (const char* f : {"paper.yaml", "paper_as_printed.yaml"}) {
+    const std::string path = std::string(FINGER_LQ_APPS_DIR) + "/" + f;
+    CHECK_NOTHROW(io::load_task_file(path));
+  }
+  CHECK(!io::load_task_file(std::string(FINGER_LQ_APPS_DIR) + "/paper_as_printed.yaml").lambda_ref.has_value());
+}
+
+TEST_CASE("MalformedYamlGivesLineAndColumn") {
+  CHECK(has(error_of("timing:\n  dt: [0.001\n"), "task.yaml:3:1: malformed YAML"));
+}
+
+TEST_CASE("UnknownKeyIsNamedWithDidYouMean") {
+  CHECK(has(error_of("timing:\n  t_swich: 0.3\n"), "task.yaml:2:3: timing.t_swich: unknown key (did you mean 't_switch'?)"));
+  CHECK(has(error_of("timming: {dt: 0.001}\n"), "timming: unknown section (did you mean 'timing'?)"));
+}
+
+TEST_CASE("WrongTypesAndSizesAreNamed") {
+  CHECK(has(error_of("timing: {dt: fast}\n"), "timing.dt: expected a number, got 'fast'"));
+  CHECK(has(error_of("start: {theta_deg: [1, 2]}\n"), "start.theta_deg must have size 3, got 2"));
+  CHECK(has(error_of("model: {masses: [0.05, 0, 0.03]}\n"), "masses[1] must be > 0"));
+  CHECK(has(error_of("model: {lengths: [0.06, -0.06, 0.05]}\n"), "lengths[1] must be > 0"));
+  CHECK(has(error_of("timing: {dt: 0}\n"), "timing.dt must be > 0"));
+  CHECK(has(error_of("timing: {dt: .nan}\n"), "timing.dt: expected a finite number"));
+  CHECK(has(error_of("free_phase: {mode: fastest}\n"), "free_phase.mode: expected one of robust, paper, ddp"));
+  CHECK(has(error_of("model: {n: 4}\n"), "model.n: is only for model.preset: uniform"));
+}
+
+TEST_CASE("SwitchOutsideTheTaskAndStartThroughTheSurfaceAreRejected") {
+  CHECK(has(error_of("timing: {t_switch: 0.55}\n"), "timing.t_switch must lie in [0, t_contact]"));
+  CHECK(has(error_of("timing: {t_switch: -0.1}\n"), "timing.t_switch must lie in [0, t_contact]"));
+  CHECK(has(error_of("start: {theta_deg: [60, 30, 30]}\n"), "start.theta_deg puts the fingertip on or through the surface"));
+}
+
+TEST_CASE("UniformPresetNeedsMatchingPostures") {
+  CHECK(has(error_of("model: {preset: uniform, n: 4}\n"), "start.theta_deg must have size 4, got 3"));
+}
