@@ -59,7 +59,7 @@ ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& cons
 
 //! Result of the position projection onto Phi(H(theta)) = 0.
 template <int N>
-struct ProjectionResult {
+struct SurfaceProjection {
   Vec<N> theta;       //!< projected joint angles [rad] (n)
   Scalar residual;    //!< max |Phi_i| after the projection [m]
   int iterations;     //!< Gauss-Newton iterations used
@@ -70,9 +70,9 @@ struct ProjectionResult {
 //! the correction of least kinetic-metric norm (M-weighted), until max |Phi| <= tolerance [m].
 //! Allocation-free for fixed N, M.
 template <int N, int M>
-ProjectionResult<N> project_onto_surface(const Chain<N>& chain, const Constraint<M>& constraint,
+SurfaceProjection<N> project_onto_surface(const Chain<N>& chain, const Constraint<M>& constraint,
                                          const no_deduce<Vec<N>>& theta, Scalar tolerance, int max_iterations) {
-  ProjectionResult<N> r;
+  SurfaceProjection<N> r;
   r.theta = theta;
   r.iterations = 0;
   Vec<M> phi = constraint.value(chain.fingertip(r.theta));
