@@ -12,6 +12,7 @@ namespace finger_lq::python {
 namespace nb = nanobind;
 
 void bind_model(nb::module_& m);
+void bind_sim(nb::module_& m);
 
 //! Throws InvalidArgument "<where>: <field> must have size n, got k" / "... must be finite".
 template <class V>

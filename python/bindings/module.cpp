@@ -9,4 +9,5 @@ NB_MODULE(_core, m) {
   m.doc() = "finger_lq engine (C++/Eigen), bound with nanobind. Use the finger_lq package.";
   m.attr("__version__") = FINGER_LQ_VERSION_INFO;
   finger_lq::python::bind_model(m);
+  finger_lq::python::bind_sim(m);
 }

@@ -16,3 +16,17 @@ from ._core import (  # noqa: F401
     free_dynamics,
     free_dynamics_numdiff,
 )
+# The hybrid simulator (sim/): a Python callable as the policy, numpy arrays out.
+from ._core import (  # noqa: F401,E402
+    ContactEvent,
+    ContactModel,
+    EventKind,
+    Phase,
+    Sample,
+    SimResult,
+    SimSettings,
+    SimStatus,
+    apply_impact,
+    simulate,
+    switch_step,
+)

@@ -1,0 +1,239 @@
+// Binds the hybrid simulator (sim/*.hpp) for run-time n and m: SimSettings, the enums, the
+// events, and simulate(), which runs a Python callable as the policy and returns the samples as
+// numpy arrays. Marshalling only: the numerics are HybridSimulator's.
+#include <nanobind/eigen/dense.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
+#include <nanobind/stl/vector.h>
+
+#include "bindings.hpp"
+#include "finger_lq/sim/hybrid_simulator.hpp"
+
+namespace finger_lq::python {
+
+namespace {
+
+using SimX = HybridSimulator<Dynamic, Dynamic>;
+using SampleX = Sample<Dynamic, Dynamic>;
+using EventX = ContactEvent<Dynamic, Dynamic>;
+using RowMat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using IntVec = Eigen::Matrix<int, Eigen::Dynamic, 1>;
+using BoolVec = Eigen::Matrix<bool, Eigen::Dynamic, 1>;
+
+//! A simulation's samples as arrays, one row per control instant t_k = k dt (k = 0..K).
+struct SimResult {
+  SimStatus status = SimStatus::Ok;
+  int steps_completed = 0;
+  int pulling_samples = 0;
+  double first_pull_time = NAN;
+  double contact_time = NAN;
+  double impact_impulse = NAN;
+  VecX t;                  // (K+1,)
+  IntVec step, phase, controller;
+  BoolVec pulling;
+  RowMat theta, thetadot, tau, lambda, tip, tip_velocity, phi, phidot, force;
+  std::vector<EventX> events;
+  std::string report;
+};
+
+template <class Get>
+RowMat rows_of(const std::vector<SampleX>& samples, Eigen::Index cols, Get get) {
+  RowMat A(static_cast<Eigen::Index>(samples.size()), cols);
+  for (std::size_t i = 0; i < samples.size(); ++i) A.row(static_cast<Eigen::Index>(i)) = get(samples[i]).transpose();
+  return A;
+}
+
+SimResult to_result(const Trajectory<Dynamic, Dynamic>& tr, int n, int m) {
+  SimResult r;
+  r.status = tr.status;
+  r.steps_completed = tr.steps_completed;
+  r.pulling_samples = tr.pulling_samples;
+  r.first_pull_time = tr.first_pull_time;
+  r.contact_time = tr.contact_time();
+  r.impact_impulse = tr.impact_impulse();
+  const auto& s = tr.samples;
+  const auto K1 = static_cast<Eigen::Index>(s.size());
+  r.t.resize(K1);
+  r.step.resize(K1);
+  r.phase.resize(K1);
+  r.controller.resize(K1);
+  r.pulling.resize(K1);
+  for (Eigen::Index i = 0; i < K1; ++i) {
+    const auto& x = s[static_cast<std::size_t>(i)];
+    r.t[i] = x.t;
+    r.step[i] = x.step;
+    r.phase[i] = static_cast<int>(x.phase);
+    r.controller[i] = x.controller;
+    r.pulling[i] = x.pulling;
+  }
+  r.theta = rows_of(s, n, [](const SampleX& x) -> const VecX& { return x.theta; });
+  r.thetadot = rows_of(s, n, [](const SampleX& x) -> const VecX& { return x.thetadot; });
+  r.tau = rows_of(s, n, [](const SampleX& x) -> const VecX& { return x.tau; });
+  r.lambda = rows_of(s, m, [](const SampleX& x) -> const VecX& { return x.lambda; });
+  r.tip = rows_of(s, 2, [](const SampleX& x) -> const Vec2& { return x.tip; });
+  r.tip_velocity = rows_of(s, 2, [](const SampleX& x) -> const Vec2& { return x.tip_velocity; });
+  r.phi = rows_of(s, m, [](const SampleX& x) -> const VecX& { return x.phi; });
+  r.phidot = rows_of(s, m, [](const SampleX& x) -> const VecX& { return x.phidot; });
+  r.force = rows_of(s, 2, [](const SampleX& x) -> const Vec2& { return x.force; });
+  r.events = tr.events;
+  r.report = tr.brief_report();
+  return r;
+}
+
+//! The Python policy: policy(x, t, k) -> tau or (tau, controller_id).
+Command<Dynamic> call_python_policy(const nb::callable& policy, const VecX& x, double t, int k, int n) {
+  nb::object out = policy(x, t, k);
+  Command<Dynamic> c;
+  if (nb::isinstance<nb::tuple>(out)) {
+    nb::tuple tup = nb::borrow<nb::tuple>(out);
+    if (tup.size() != 2)
+      throw InvalidArgument("simulate: policy must return tau or (tau, controller_id), got a tuple of " +
+                            std::to_string(tup.size()));
+    c.tau = nb::cast<VecX>(tup[0]);
+    c.controller = nb::cast<int>(tup[1]);
+  } else {
+    c.tau = nb::cast<VecX>(out);
+    c.controller = 0;
+  }
+  if (c.tau.size() != n)
+    throw InvalidArgument("simulate: policy torque must have size " + std::to_string(n) + ", got " +
+                          std::to_string(c.tau.size()) + " (at step k = " + std::to_string(k) + ")");
+  return c;
+}
+
+}  // namespace
+
+void bind_sim(nb::module_& m) {
+  nb::enum_<ContactModel>(m, "ContactModel", "How a contact holds once established.")
+      .value("Bilateral", ContactModel::Bilateral, "the paper: stays on the surface, a pulling lambda is flagged")
+      .value("Unilateral", ContactModel::Unilateral, "lifts off when lambda would become negative");
+  nb::enum_<Phase>(m, "Phase", "Mode of the hybrid system.")
+      .value("Free", Phase::Free)
+      .value("Contact", Phase::Contact);
+  nb::enum_<EventKind>(m, "EventKind")
+      .value("Touchdown", EventKind::Touchdown)
+      .value("Liftoff", EventKind::Liftoff);
+  nb::enum_<SimStatus>(m, "SimStatus", "How a simulation ended (a failure is a status, not an exception).")
+      .value("Ok", SimStatus::Ok)
+      .value("NonFiniteTorque", SimStatus::NonFiniteTorque)
+      .value("NonFiniteState", SimStatus::NonFiniteState)
+      .value("SingularConstraint", SimStatus::SingularConstraint)
+      .value("TooManyEvents", SimStatus::TooManyEvents)
+      .value("ProjectionFailed", SimStatus::ProjectionFailed);
+
+  nb::class_<SimSettings>(m, "SimSettings",
+                          "Settings of the hybrid simulator (SI units; see sim/sim_settings.hpp for each default).")
+      .def(nb::init<>())
+      .def_rw("dt", &SimSettings::dt, "control period [s]; the policy's torque is held over it")
+      .def_rw("substeps", &SimSettings::substeps, "RK4 substeps per control period (>= 1)")
+      .def_rw("t_final", &SimSettings::t_final, "final time [s], a whole number of dt")
+      .def_rw("event_tolerance", &SimSettings::event_tolerance, "touchdown/liftoff time tolerance [s]")
+      .def_rw("restitution", &SimSettings::restitution, "coefficient of restitution e in [0, 1]; 0: plastic")
+      .def_rw("min_bounce_velocity", &SimSettings::min_bounce_velocity,
+              "approach speeds below this [m/s] are plastic even with e > 0")
+      .def_rw("contact_model", &SimSettings::contact_model, "Bilateral (the paper) or Unilateral")
+      .def_rw("baumgarte_alpha", &SimSettings::baumgarte_alpha, "Baumgarte rate [1/s] of the drift control; 0: off")
+      .def_rw("project", &SimSettings::project, "project onto Phi = 0, J_Phi thetadot = 0 after each contact substep")
+      .def_rw("projection_tolerance", &SimSettings::projection_tolerance, "|Phi| tolerance of the projection [m]")
+      .def_rw("projection_max_iterations", &SimSettings::projection_max_iterations)
+      .def_rw("event_max_iterations", &SimSettings::event_max_iterations)
+      .def_rw("max_events", &SimSettings::max_events, "capacity of the event list")
+      .def_rw("start_in_contact", &SimSettings::start_in_contact, "start on the surface (x0 projected onto it)")
+      .def_rw("start_contact_tolerance", &SimSettings::start_contact_tolerance,
+              "largest |Phi(x0)| [m] accepted with start_in_contact")
+      .def_prop_ro("steps", &SimSettings::steps, "number of control steps K = t_final / dt")
+      .def("validate", &SimSettings::validate, "Raises ValueError naming the field if a setting is wrong.");
+
+  nb::class_<SampleX>(m, "Sample", "One instant of a simulation (an event's before/after).")
+      .def_ro("t", &SampleX::t, "time [s]")
+      .def_ro("step", &SampleX::step, "control interval k")
+      .def_ro("phase", &SampleX::phase)
+      .def_ro("controller", &SampleX::controller, "active controller id")
+      .def_ro("pulling", &SampleX::pulling, "in contact with lambda < 0")
+      .def_ro("theta", &SampleX::theta, "[rad] (n,)")
+      .def_ro("thetadot", &SampleX::thetadot, "[rad/s] (n,)")
+      .def_ro("tau", &SampleX::tau, "[N m] (n,)")
+      .def_ro("lambda_", &SampleX::lambda, "[N] (m,); > 0 presses")
+      .def_ro("tip", &SampleX::tip, "fingertip position [m] (2,)")
+      .def_ro("tip_velocity", &SampleX::tip_velocity, "[m/s] (2,)")
+      .def_ro("phi", &SampleX::phi, "Phi [m] (m,)")
+      .def_ro("phidot", &SampleX::phidot, "J_Phi thetadot [m/s] (m,)")
+      .def_ro("force", &SampleX::force, "f = (dPhi/dp)^T lambda [N] (2,)");
+
+  nb::class_<EventX>(m, "ContactEvent", "A touchdown (with its impact) or a liftoff, located inside its substep.")
+      .def_ro("kind", &EventX::kind)
+      .def_ro("t", &EventX::t, "event time [s]")
+      .def_ro("bracket", &EventX::bracket, "width of the final bracket of t [s]")
+      .def_ro("step", &EventX::step, "control interval containing the event")
+      .def_ro("bounced", &EventX::bounced, "the impact left the surface (e > 0)")
+      .def_ro("impulse", &EventX::impulse, "impulse P [N s] (m,); > 0 presses")
+      .def_ro("phidot_before", &EventX::phidot_before, "normal velocity before [m/s] (m,)")
+      .def_ro("phidot_after", &EventX::phidot_after, "normal velocity after [m/s] (m,)")
+      .def_ro("energy_loss", &EventX::energy_loss, "kinetic energy removed [J]")
+      .def_ro("before", &EventX::before)
+      .def_ro("after", &EventX::after)
+      .def("__repr__", [](const EventX& e) {
+        return std::string("ContactEvent(") + to_string(e.kind) + ", t=" + detail::fmt(e.t) + ")";
+      });
+
+  nb::class_<SimResult>(m, "SimResult",
+                        "A simulation's samples on the control grid t_k = k dt (k = 0..K) as numpy arrays, "
+                        "and its events. Row k holds the torque applied on [t_k, t_k+1); the last row repeats it.")
+      .def_ro("status", &SimResult::status)
+      .def_ro("steps_completed", &SimResult::steps_completed)
+      .def_ro("pulling_samples", &SimResult::pulling_samples, "samples in contact with lambda < 0")
+      .def_ro("first_pull_time", &SimResult::first_pull_time, "[s], NaN if none")
+      .def_ro("contact_time", &SimResult::contact_time, "first touchdown [s], NaN if none")
+      .def_ro("impact_impulse", &SimResult::impact_impulse, "impulse of the first touchdown [N s], NaN if none")
+      .def_ro("t", &SimResult::t, "[s] (K+1,)")
+      .def_ro("step", &SimResult::step, "(K+1,)")
+      .def_ro("phase", &SimResult::phase, "(K+1,) 0 free, 1 contact")
+      .def_ro("controller", &SimResult::controller, "(K+1,) active controller id")
+      .def_ro("pulling", &SimResult::pulling, "(K+1,) bool")
+      .def_ro("theta", &SimResult::theta, "[rad] (K+1, n)")
+      .def_ro("thetadot", &SimResult::thetadot, "[rad/s] (K+1, n)")
+      .def_ro("tau", &SimResult::tau, "[N m] (K+1, n)")
+      .def_ro("lambda_", &SimResult::lambda, "[N] (K+1, m); > 0 presses, 0 in free motion")
+      .def_ro("tip", &SimResult::tip, "[m] (K+1, 2)")
+      .def_ro("tip_velocity", &SimResult::tip_velocity, "[m/s] (K+1, 2)")
+      .def_ro("phi", &SimResult::phi, "[m] (K+1, m)")
+      .def_ro("phidot", &SimResult::phidot, "[m/s] (K+1, m)")
+      .def_ro("force", &SimResult::force, "contact force f [N] (K+1, 2)")
+      .def_ro("events", &SimResult::events)
+      .def("brief_report", [](const SimResult& r) { return r.report; });
+
+  m.def(
+      "simulate",
+      [](const Chain<Dynamic>& chain, const Constraint<Dynamic>& surface, const VecX& x0, nb::callable policy,
+         const SimSettings& settings) {
+        check_vector(x0, 2 * chain.dof(), "simulate", "x0");
+        const SimX sim(chain, surface, settings);
+        const int n = chain.dof();
+        auto wrapped = [&](const VecX& x, double t, int k) { return call_python_policy(policy, x, t, k, n); };
+        const auto tr = sim.simulate(x0, wrapped);
+        return to_result(tr, n, surface.count());
+      },
+      nb::arg("chain"), nb::arg("surface"), nb::arg("x0"), nb::arg("policy"), nb::arg("settings") = SimSettings(),
+      "Hybrid free/contact simulation from x0 = (theta, thetadot) under policy(x, t, k) -> tau or "
+      "(tau, controller_id), called every dt with a zero-order hold. Returns a SimResult.");
+
+  m.def(
+      "apply_impact",
+      [](const Chain<Dynamic>& chain, const Constraint<Dynamic>& surface, const VecX& theta, const VecX& thetadot,
+         double restitution) {
+        check_vector(theta, chain.dof(), "apply_impact", "theta");
+        check_vector(thetadot, chain.dof(), "apply_impact", "thetadot");
+        detail::require(restitution >= 0 && restitution <= 1,
+                        "apply_impact: restitution must be in [0, 1], got " + detail::fmt(restitution));
+        const auto r = apply_impact(chain, surface, theta, thetadot, restitution);
+        if (!r.ok) throw NumericalError("apply_impact: J_Phi M^-1 J_Phi^T is singular at this posture");
+        return std::make_tuple(VecX(r.thetadot), VecX(r.impulse), r.energy_loss);
+      },
+      nb::arg("chain"), nb::arg("surface"), nb::arg("theta"), nb::arg("thetadot"), nb::arg("restitution") = 0.0,
+      "Impact law: (thetadot+, impulse P [N s], energy loss [J]) with J_Phi thetadot+ = -e J_Phi thetadot-.");
+
+  m.def("switch_step", &switch_step, nb::arg("t_switch"), nb::arg("dt"),
+        "The first control step k with k dt >= t_switch.");
+}
+
+}  // namespace finger_lq::python
