@@ -1,0 +1,122 @@
+#pragma once
+//! Discrete-time models x_{k+1} = f(x_k, u_k) for the iLQR solver, with the Jacobians of eq. 8
+//! (A = df/dx, B = df/du) and, for full DDP, the second derivatives of f contracted with a
+//! covector p (the value gradient at k+1).
+//!
+//! A model provides: `static constexpr int NX, NU`; `nx()`, `nu()`;
+//!   `void step(x, u, dt, x_next, A*, B*) const` (A, B optional) and
+//!   `void second_order(x, u, dt, p, Hxx, Hux) const` with Hxx = sum_i p_i d2f_i/dx2 (nx x nx) and
+//!   Hux = sum_i p_i d2f_i/dudx (nu x nx); d2f/du2 must be zero (both models here are affine in u).
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
+#include "finger_lq/model/chain.hpp"
+#include "finger_lq/model/dynamics.hpp"
+#include "finger_lq/model/numdiff.hpp"
+
+namespace finger_lq {
+
+//! The chain's free dynamics (eq. 6) under explicit Euler, x_{k+1} = x_k + dt F(x_k, u_k) (eq. 8).
+template <int N>
+class EulerChainModel {
+ public:
+  static constexpr int NX = state_dim(N);
+  static constexpr int NU = N;
+  using VecS = Vec<NX>;
+  using VecU = Vec<NU>;
+  using MatSS = Mat<NX, NX>;
+  using MatSU = Mat<NX, NU>;
+  using MatUS = Mat<NU, NX>;
+
+  explicit EulerChainModel(const Chain<N>& chain) : chain_(chain) {}
+
+  int nx() const { return 2 * chain_.dof(); }
+  int nu() const { return chain_.dof(); }
+  const Chain<N>& chain() const { return chain_; }
+
+  //! x_next = x + dt F(x, u); A = I + dt dF/dx (nx x nx), B = dt dF/du (nx x nu) when non-null (eq. 8).
+  void step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A = nullptr, MatSU* B = nullptr) const {
+    x_next = x + dt * free_dynamics(chain_, x, u, A, B);
+    if (A) {
+      *A *= dt;
+      A->diagonal().array() += 1;
+    }
+    if (B) *B *= dt;
+  }
+
+  //! Hxx = sum_i p_i d2f_i/dx2 (nx x nx, symmetrised), Hux = sum_i p_i d2f_i/dudx (nu x nx).
+  //! Not analytic second derivatives: central differences (h = cbrt(eps) max(1, |x_j|)) of the
+  //! analytic first derivatives A^T p and B^T p, so relative accuracy ~1e-10. d2f/du2 = 0
+  //! exactly, because thetaddot = M^-1 (u - C - G) is affine in u.
+  void second_order(const VecS& x, const VecU& u, Scalar dt, const VecS& p, MatSS& Hxx, MatUS& Hux) const {
+    const int nx_ = nx(), nu_ = nu();
+    Hxx.resize(nx_, nx_);
+    Hux.resize(nu_, nx_);
+    VecS xp = x, xn(nx_);
+    MatSS Ap(nx_, nx_), Am(nx_, nx_);
+    MatSU Bp(nx_, nu_), Bm(nx_, nu_);
+    const Scalar eps = default_numdiff_step();
+    for (int j = 0; j < nx_; ++j) {
+      const Scalar h = eps * std::max<Scalar>(1, std::abs(x[j]));
+      xp[j] = x[j] + h;
+      step(xp, u, dt, xn, &Ap, &Bp);
+      xp[j] = x[j] - h;
+      step(xp, u, dt, xn, &Am, &Bm);
+      xp[j] = x[j];
+      Hxx.col(j).noalias() = (Ap - Am).transpose() * p / (2 * h);
+      Hux.col(j).noalias() = (Bp - Bm).transpose() * p / (2 * h);
+    }
+    Ap = Scalar(0.5) * (Hxx + Hxx.transpose());
+    Hxx = Ap;
+  }
+
+ private:
+  Chain<N> chain_;
+};
+
+//! A linear (affine) discrete system x_{k+1} = A x_k + B u_k + c, time-invariant; dt is ignored
+//! by the dynamics (it is already discrete) but still weights the running cost.
+template <int NX_, int NU_>
+class LinearModel {
+ public:
+  static constexpr int NX = NX_;
+  static constexpr int NU = NU_;
+  using VecS = Vec<NX>;
+  using VecU = Vec<NU>;
+  using MatSS = Mat<NX, NX>;
+  using MatSU = Mat<NX, NU>;
+  using MatUS = Mat<NU, NX>;
+
+  //! A (nx x nx), B (nx x nu), c (nx): InvalidArgument on mismatched sizes or non-finite entries.
+  LinearModel(const MatSS& A, const MatSU& B, const VecS& c) : A_(A), B_(B), c_(c) {
+    detail::require_size(A_.cols(), A_.rows(), "LinearModel", "A (columns)");
+    detail::require_size(B_.rows(), A_.rows(), "LinearModel", "B (rows)");
+    detail::require_size(c_.size(), A_.rows(), "LinearModel", "c");
+    detail::require_finite(A_, "LinearModel", "A");
+    detail::require_finite(B_, "LinearModel", "B");
+    detail::require_finite(c_, "LinearModel", "c");
+  }
+
+  int nx() const { return static_cast<int>(A_.rows()); }
+  int nu() const { return static_cast<int>(B_.cols()); }
+
+  void step(const VecS& x, const VecU& u, Scalar /*dt*/, VecS& x_next, MatSS* A = nullptr, MatSU* B = nullptr) const {
+    x_next.noalias() = A_ * x;
+    x_next.noalias() += B_ * u;
+    x_next += c_;
+    if (A) *A = A_;
+    if (B) *B = B_;
+  }
+
+  //! A linear model has no second derivatives.
+  void second_order(const VecS&, const VecU&, Scalar, const VecS&, MatSS& Hxx, MatUS& Hux) const {
+    Hxx.setZero(nx(), nx());
+    Hux.setZero(nu(), nx());
+  }
+
+ private:
+  MatSS A_;  // (nx x nx)
+  MatSU B_;  // (nx x nu)
+  VecS c_;   // (nx)
+};
+
+}  // namespace finger_lq

@@ -1,0 +1,761 @@
+#pragma once
+//! Free-motion iterative LQR (section III.A, Theorem 1, eqs. 6-16), a robust iLQR and full DDP.
+//!
+//! Problem: minimise the discrete cost of quadratic_cost.hpp over u_0..u_{N-1} subject to
+//! x_{k+1} = f(x_k, u_k) (a model of discrete_model.hpp; for the finger, explicit Euler of eq. 6)
+//! and optionally lower <= u_k <= upper.
+//!
+//! Modes (IlqrMode):
+//!  - Paper: Theorem 1 literally. At the nominal (x_k, u_k): A_k, B_k (eq. 8); the backward
+//!    recursion S_k, v_k (eqs. 14-16) with the gains K, K_v, K_u (eqs. 11-13); the improvement
+//!    du_k = -K dx_k - K_v v_{k+1} - K_u u_k (eq. 10) applied to the LINEARISED system
+//!    (dx_{k+1} = A_k dx_k + B_k du_k, dx_0 = 0); then u <- u + du and a new nonlinear open-loop
+//!    rollout. No line search, no regularisation: every step is taken, as the paper describes.
+//!  - Robust (default): Gauss-Newton iLQR. The same LQ subproblem, but the step is applied in a
+//!    nonlinear rollout with feedback on the actual deviation, u = u_k + alpha k_k - K_k (x - x_k),
+//!    with a backtracking line search on alpha accepted when the actual reduction is at least
+//!    `armijo` times the expected one, and Levenberg-Marquardt regularisation of Q_uu with
+//!    Tassa's adaptive schedule (Tassa, Erez, Todorov, IROS 2012).
+//!  - Ddp: as Robust, plus the dynamics' second derivatives contracted with the value gradient
+//!    V_x at k+1 in Q_xx and Q_ux (full second-order DDP). An iteration whose second-order Q_uu
+//!    is not positive definite at the current mu uses the Gauss-Newton pass instead (trace:
+//!    `second_order`), so far from the optimum it behaves like Robust and near it like Newton.
+//!
+//! Sign convention (the paper's): the feedback law is u(x, k) = u_k - K_k (x - x_k); `k_k` is the
+//! feedforward step of the last backward pass (zero at an unconstrained optimum).
+//!
+//! Every stopping test is relative (the paper's optimum cost is about 1e-9):
+//!  - gradient: max_k |dJ/du_k|_inf <= gradient_tolerance * max_k max(|dt R (u_k - u_ref)|_inf, |B_k^T p_{k+1}|_inf),
+//!    with dJ/du_k = dt R (u_k - u_ref) + B_k^T p_{k+1} from an adjoint pass (p: the costate);
+//!    the two terms cancel at a stationary point, so the bound is relative to their own scale;
+//!  - expected reduction of a full step <= cost_tolerance * J;
+//!  - an accepted full step (alpha = 1) changed J by <= cost_tolerance * J.
+//! On convergence the last backward pass is at the returned trajectory, so K_k and k_k belong to it.
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "finger_lq/control/discrete_model.hpp"
+#include "finger_lq/control/quadratic_cost.hpp"
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
+
+namespace finger_lq {
+
+enum class IlqrMode { Paper, Robust, Ddp };
+enum class IlqrStatus { Converged, IterationLimit, LineSearchFailed, NonFinite };
+
+inline const char* to_string(IlqrMode m) {
+  switch (m) {
+    case IlqrMode::Paper: return "paper";
+    case IlqrMode::Robust: return "robust";
+    case IlqrMode::Ddp: return "ddp";
+  }
+  return "?";
+}
+inline const char* to_string(IlqrStatus s) {
+  switch (s) {
+    case IlqrStatus::Converged: return "converged";
+    case IlqrStatus::IterationLimit: return "iteration limit";
+    case IlqrStatus::LineSearchFailed: return "line search failed";
+    case IlqrStatus::NonFinite: return "non-finite values";
+  }
+  return "?";
+}
+
+//! Solver settings. Defaults reach the paper's free-phase optimum to ~1e-12 relative cost.
+struct IlqrSettings {
+  IlqrMode mode = IlqrMode::Robust;   //!< paper, robust (default) or ddp
+  int max_iterations = 1000;          //!< iteration limit (each: derivatives, backward pass, forward pass)
+  Scalar gradient_tolerance = 1e-9;   //!< relative gradient bound (see the header comment)
+  Scalar cost_tolerance = 1e-15;      //!< relative cost change / expected reduction bound
+  int max_line_search = 30;           //!< backtracking steps alpha = 1, f, f^2, ... (robust, ddp)
+  Scalar line_search_factor = 0.5;    //!< f in (0, 1)
+  Scalar armijo = 1e-4;               //!< accept when actual >= armijo * expected reduction, in [0, 1)
+  Scalar reg_init = 0;                //!< initial mu (dimensionless: Q_uu + mu s I, s = max diag(dt R))
+  Scalar reg_min = 1e-6;              //!< Tassa's lambdaMin: below it mu snaps to 0
+  Scalar reg_max = 1e10;              //!< Tassa's lambdaMax: above it the solve stops (LineSearchFailed)
+  Scalar reg_factor = 1.6;            //!< Tassa's lambdaFactor, > 1
+  //! Control bounds in the backward pass. false (default): the box QP holds at a bound only the
+  //! components whose nominal u_k is already there (an active set taken from the nominal), and
+  //! the feedback rollout clamps into the box. true: Tassa's box on the whole feedforward,
+  //! lower <= u_k + k_k <= upper. On the paper's problem the LQ feedforward from zero torque
+  //! reaches ~250 N m near the end of the horizon (cancelled by the feedback on the deviation),
+  //! so the full box distorts the step and stalls; the default converges for mild bounds.
+  bool full_box = false;
+
+  //! Throws InvalidArgument naming the field if a value is out of range.
+  void validate() const {
+    const char* w = "IlqrSettings";
+    auto req = [w](bool ok, const char* field, const char* expected, Scalar got) {
+      if (!ok) throw InvalidArgument(std::string(w) + ": " + field + " must be " + expected + ", got " + detail::fmt(got));
+    };
+    req(max_iterations >= 0, "max_iterations", ">= 0", max_iterations);
+    req(gradient_tolerance >= 0 && std::isfinite(gradient_tolerance), "gradient_tolerance", ">= 0", gradient_tolerance);
+    req(cost_tolerance >= 0 && std::isfinite(cost_tolerance), "cost_tolerance", ">= 0", cost_tolerance);
+    req(max_line_search >= 1, "max_line_search", ">= 1", max_line_search);
+    req(line_search_factor > 0 && line_search_factor < 1, "line_search_factor", "in (0, 1)", line_search_factor);
+    req(armijo >= 0 && armijo < 1, "armijo", "in [0, 1)", armijo);
+    req(reg_min > 0 && std::isfinite(reg_min), "reg_min", "> 0", reg_min);
+    req(reg_max > reg_min && std::isfinite(reg_max), "reg_max", "> reg_min", reg_max);
+    req(reg_init >= 0 && reg_init <= reg_max, "reg_init", "in [0, reg_max]", reg_init);
+    req(reg_factor > 1 && std::isfinite(reg_factor), "reg_factor", "> 1", reg_factor);
+  }
+};
+
+//! One iteration of the trace.
+struct IlqrIteration {
+  int iteration = 0;                 //!< 0-based
+  Scalar cost = 0;                   //!< J after this iteration
+  Scalar cost_change = 0;            //!< J_before - J_after (>= 0 in robust and ddp modes)
+  Scalar expected_change = 0;        //!< reduction predicted by the quadratic model for the step taken
+  Scalar step = 0;                   //!< line-search alpha taken (0: no step)
+  Scalar regularization = 0;         //!< mu of the backward pass
+  Scalar gradient_norm = 0;          //!< max_k |dJ/du_k|_inf at the nominal before the step
+  Scalar relative_gradient = 0;      //!< gradient_norm over its scale (see header)
+  int line_search_trials = 0;        //!< rollouts tried
+  bool second_order = false;         //!< ddp mode: this iteration used the f_xx terms (else Gauss-Newton)
+  Scalar derivatives_s = 0;          //!< time computing A_k, B_k (and second derivatives) [s]
+  Scalar backward_s = 0;             //!< time of the backward pass(es) [s]
+  Scalar forward_s = 0;              //!< time of the forward pass / line search [s]
+};
+
+//! The solution: trajectory, feedback law, history, status.
+template <int NX, int NU>
+struct IlqrResult {
+  std::vector<Vec<NX>> x;            //!< states x_0..x_N (N+1, each nx)
+  std::vector<Vec<NU>> u;            //!< controls u_0..u_{N-1} [N m] (N, each nu)
+  std::vector<Mat<NU, NX>> K;        //!< feedback gains, u(x, k) = u_k - K_k (x - x_k) (N, each nu x nx)
+  std::vector<Vec<NU>> k;            //!< feedforward steps of the last backward pass (N, each nu)
+  std::vector<Scalar> cost_history;  //!< J of the initial rollout, then after each iteration
+  std::vector<IlqrIteration> trace;  //!< one entry per iteration
+  IlqrStatus status = IlqrStatus::IterationLimit;
+  IlqrMode mode = IlqrMode::Robust;
+  int iterations = 0;                //!< iterations that took a step
+  Scalar cost = 0;                   //!< final J
+  Scalar gradient_norm = 0;          //!< final max_k |dJ/du_k|_inf
+  Scalar relative_gradient = 0;      //!< final relative gradient
+  Scalar dt = 0;                     //!< step [s]
+
+  int horizon() const { return static_cast<int>(u.size()); }
+  bool converged() const { return status == IlqrStatus::Converged; }
+
+  //! One line: mode, status, iterations, cost, gradient.
+  std::string brief_report() const {
+    std::ostringstream os;
+    os.precision(6);
+    os << "iLQR(" << to_string(mode) << "): " << to_string(status) << " after " << iterations << " iterations, cost "
+       << cost << ", |dJ/du| " << gradient_norm << " (relative " << relative_gradient << "), N = " << u.size()
+       << ", dt = " << dt;
+    return os.str();
+  }
+};
+
+namespace detail {
+inline double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+}  // namespace detail
+
+//! Box-constrained QP  min 1/2 d^T H d + g^T d  subject to lo <= d <= hi  (H symmetric), by
+//! projected Newton with an Armijo search along the projection arc, as Tassa's boxQP
+//! (Tassa, Mansard, Todorov, ICRA 2014). Workspace sized once; allocation-free for fixed NU.
+template <int NU>
+struct BoxQp {
+  using VecU = Vec<NU>;
+  using MatUU = Mat<NU, NU>;
+  Eigen::Array<bool, NU, 1> free;  //!< on return: entries not held at a bound (nu)
+  Eigen::LLT<MatUU> llt;           //!< on return: factor of H on the free set, identity elsewhere
+  MatUU Hfree;                     // (nu x nu)
+  VecU grad, dir, cand;            // (nu)
+  int iterations = 0;              //!< Newton iterations of the last solve
+
+  void resize(Eigen::Index nu) {
+    free = Eigen::Array<bool, NU, 1>::Constant(nu, true);
+    llt = Eigen::LLT<MatUU>(nu);
+    Hfree = MatUU::Zero(nu, nu);
+    grad = dir = cand = VecU::Zero(nu);
+  }
+
+  //! Solves from the start d (in/out, projected into the box first). Returns false if H is not
+  //! positive definite on the free set.
+  bool solve(const MatUU& H, const VecU& g, const VecU& lo, const VecU& hi, VecU& d) {
+    const Eigen::Index n = d.size();
+    d = d.cwiseMax(lo).cwiseMin(hi);
+    Scalar val = value(H, g, d);
+    for (iterations = 0; iterations < 100; ++iterations) {
+      update_free_set(H, g, lo, hi, d);
+      factor(H);
+      if (llt.info() != Eigen::Success) return false;
+      if (!free.any()) break;
+      for (Eigen::Index i = 0; i < n; ++i) if (!free[i]) grad[i] = 0;
+      dir = -llt.solve(grad);  // Newton step on the free set, zero on the clamped set
+      const Scalar sdotg = dir.dot(grad);
+      if (!(sdotg < 0)) break;  // stationary on this face
+      Scalar step = 1, vnew = val;
+      bool ok = false;
+      for (int ls = 0; ls < 60; ++ls, step *= Scalar(0.6)) {
+        cand = (d + step * dir).cwiseMax(lo).cwiseMin(hi);
+        vnew = value(H, g, cand);
+        if (vnew - val <= Scalar(0.1) * grad.dot(cand - d)) {
+          ok = true;
+          break;
+        }
+      }
+      if (!ok) break;
+      const Scalar improvement = val - vnew;
+      d = cand;
+      val = vnew;
+      if (improvement <= Scalar(1e-14) * std::abs(val)) break;
+    }
+    update_free_set(H, g, lo, hi, d);
+    factor(H);
+    return llt.info() == Eigen::Success;
+  }
+
+ private:
+  static Scalar value(const MatUU& H, const VecU& g, const VecU& z) { return z.dot(Scalar(0.5) * (H * z) + g); }
+  void update_free_set(const MatUU& H, const VecU& g, const VecU& lo, const VecU& hi, const VecU& d) {
+    grad.noalias() = H * d;
+    grad += g;
+    for (Eigen::Index i = 0; i < d.size(); ++i)
+      free[i] = !((d[i] <= lo[i] && grad[i] > 0) || (d[i] >= hi[i] && grad[i] < 0));
+  }
+  void factor(const MatUU& H) {
+    Hfree = H;
+    for (Eigen::Index i = 0; i < H.rows(); ++i)
+      if (!free[i]) {
+        Hfree.row(i).setZero();
+        Hfree.col(i).setZero();
+        Hfree(i, i) = 1;
+      }
+    llt.compute(Hfree);
+  }
+};
+
+//! iLQR / DDP solver for a discrete model (see discrete_model.hpp). Sizes are fixed at
+//! construction; the workspace is allocated once, so a re-solve allocates nothing (for fixed sizes).
+template <class Model>
+class IlqrSolver {
+ public:
+  static constexpr int NX = Model::NX;
+  static constexpr int NU = Model::NU;
+  using VecS = Vec<NX>;
+  using VecU = Vec<NU>;
+  using MatSS = Mat<NX, NX>;
+  using MatSU = Mat<NX, NU>;
+  using MatUS = Mat<NU, NX>;
+  using MatUU = Mat<NU, NU>;
+  using Cost = QuadraticCost<NX, NU>;
+  using Result = IlqrResult<NX, NU>;
+  using ControlSequence = std::vector<VecU>;
+
+  //! `horizon` N >= 1 steps of `dt` > 0 [s]. InvalidArgument names the field on bad input.
+  IlqrSolver(const Model& model, const Cost& cost, Scalar dt, int horizon, const IlqrSettings& settings = {})
+      : model_(model), cost_(cost), dt_(dt), N_(horizon), settings_(settings) {
+    if (!(horizon >= 1)) throw InvalidArgument("IlqrSolver: horizon N must be >= 1, got " + std::to_string(horizon));
+    if (!(dt > 0) || !std::isfinite(dt)) throw InvalidArgument("IlqrSolver: dt must be > 0 and finite, got " + detail::fmt(dt));
+    nx_ = model_.nx();
+    nu_ = model_.nu();
+    cost_.validate(nx_, nu_, "IlqrSolver");
+    settings_.validate();
+    allocate();
+  }
+
+  const Model& model() const { return model_; }
+  const Cost& cost() const { return cost_; }
+  Scalar dt() const { return dt_; }
+  int horizon() const { return N_; }
+  int nx() const { return nx_; }
+  int nu() const { return nu_; }
+  const IlqrSettings& settings() const { return settings_; }
+  void set_settings(const IlqrSettings& s) {
+    s.validate();
+    settings_ = s;
+    reserve_history();
+  }
+  //! Replaces the cost (same sizes); validated.
+  void set_cost(const Cost& c) {
+    c.validate(nx_, nu_, "IlqrSolver");
+    cost_ = c;
+  }
+
+  //! Box bounds lower <= u_k <= upper [N m] (nu each), lower <= upper; infinities allowed.
+  void set_control_bounds(const VecU& lower, const VecU& upper) {
+    detail::require_size(lower.size(), nu_, "IlqrSolver::set_control_bounds", "lower");
+    detail::require_size(upper.size(), nu_, "IlqrSolver::set_control_bounds", "upper");
+    for (int i = 0; i < nu_; ++i) {
+      if (std::isnan(lower[i]) || std::isnan(upper[i]) || !(lower[i] <= upper[i]))
+        throw InvalidArgument("IlqrSolver::set_control_bounds: need lower[" + std::to_string(i) + "] <= upper[" +
+                              std::to_string(i) + "], got " + detail::fmt(lower[i]) + " and " + detail::fmt(upper[i]));
+    }
+    lower_ = lower;
+    upper_ = upper;
+    has_bounds_ = true;
+  }
+  void clear_control_bounds() { has_bounds_ = false; }
+  bool has_control_bounds() const { return has_bounds_; }
+  const VecU& lower_bound() const { return lower_; }
+  const VecU& upper_bound() const { return upper_; }
+
+  //! Solves from x0 starting from zero controls (clamped into the bounds).
+  const Result& solve(const VecS& x0) {
+    check_x0(x0);
+    for (auto& u : result_.u) u.setZero();
+    return run(x0);
+  }
+
+  //! Solves from x0 warm-started from `u_init` (N controls of size nu).
+  const Result& solve(const VecS& x0, const ControlSequence& u_init) {
+    check_x0(x0);
+    if (static_cast<int>(u_init.size()) != N_)
+      throw InvalidArgument("IlqrSolver::solve: u_init must have N = " + std::to_string(N_) + " controls, got " +
+                            std::to_string(u_init.size()));
+    for (int k = 0; k < N_; ++k) {
+      if (u_init[k].size() != nu_)
+        throw InvalidArgument("IlqrSolver::solve: u_init[" + std::to_string(k) + "] must have size " +
+                              std::to_string(nu_) + ", got " + std::to_string(u_init[k].size()));
+      if (!u_init[k].allFinite())
+        throw InvalidArgument("IlqrSolver::solve: u_init[" + std::to_string(k) + "] must be finite");
+      result_.u[k] = u_init[k];
+    }
+    return run(x0);
+  }
+
+  //! Solves from x0 warm-started from the controls of the previous solve.
+  const Result& resolve(const VecS& x0) {
+    check_x0(x0);
+    return run(x0);
+  }
+
+  const Result& result() const { return result_; }
+
+  //! The total discrete cost of a trajectory (N+1 states, N controls).
+  Scalar total_cost(const std::vector<VecS>& x, const std::vector<VecU>& u) const {
+    Scalar J = cost_.terminal(x[N_]);
+    for (int k = 0; k < N_; ++k) J += cost_.running(x[k], u[k], dt_);
+    return J;
+  }
+
+ private:
+  void allocate() {
+    const VecS zs = VecS::Zero(nx_);
+    const VecU zu = VecU::Zero(nu_);
+    result_.x.assign(N_ + 1, zs);
+    result_.u.assign(N_, zu);
+    result_.K.assign(N_, MatUS::Zero(nu_, nx_));
+    result_.k.assign(N_, zu);
+    x_new_.assign(N_ + 1, zs);
+    u_new_.assign(N_, zu);
+    dx_.assign(N_ + 1, zs);
+    A_.assign(N_, MatSS::Zero(nx_, nx_));
+    B_.assign(N_, MatSU::Zero(nx_, nu_));
+    lower_ = VecU::Constant(nu_, -std::numeric_limits<Scalar>::infinity());
+    upper_ = VecU::Constant(nu_, std::numeric_limits<Scalar>::infinity());
+    // Per-node scratch for the backward pass.
+    Vx_ = zs;
+    p_ = zs;
+    Qx_ = zs;
+    tmp_s_ = zs;
+    Vxx_ = MatSS::Zero(nx_, nx_);
+    Qxx_ = MatSS::Zero(nx_, nx_);
+    Hxx_ = MatSS::Zero(nx_, nx_);
+    SA_ = MatSS::Zero(nx_, nx_);
+    SB_ = MatSU::Zero(nx_, nu_);
+    Qux_ = MatUS::Zero(nu_, nx_);
+    Hux_ = MatUS::Zero(nu_, nx_);
+    Quu_ = MatUU::Zero(nu_, nu_);
+    Quu_reg_ = MatUU::Zero(nu_, nu_);
+    Qu_ = zu;
+    du_ = zu;
+    tmp_u_ = zu;
+    box_.resize(nu_);
+    llt_ = Eigen::LLT<MatUU>(nu_);
+    reserve_history();
+  }
+  void reserve_history() {
+    result_.cost_history.reserve(settings_.max_iterations + 2);
+    result_.trace.reserve(settings_.max_iterations + 1);
+  }
+
+  void check_x0(const VecS& x0) const {
+    detail::require_size(x0.size(), nx_, "IlqrSolver::solve", "x0");
+    if (!x0.allFinite()) detail::require_finite(x0, "IlqrSolver::solve", "x0");
+  }
+
+  VecU clamp(const VecU& u) const { return u.cwiseMax(lower_).cwiseMin(upper_); }
+
+  //! Open-loop rollout of result_.u into result_.x; returns J (NaN/Inf if it blew up).
+  Scalar rollout_nominal(const VecS& x0) {
+    result_.x[0] = x0;
+    Scalar J = 0;
+    for (int k = 0; k < N_; ++k) {
+      model_.step(result_.x[k], result_.u[k], dt_, result_.x[k + 1]);
+      J += cost_.running(result_.x[k], result_.u[k], dt_);
+    }
+    return J + cost_.terminal(result_.x[N_]);
+  }
+
+  void linearize() {
+    for (int k = 0; k < N_; ++k) model_.step(result_.x[k], result_.u[k], dt_, tmp_s_, &A_[k], &B_[k]);
+  }
+
+  //! The costate pass p_N = Qf (x_N - x*), p_k = dt Q (x_k - x_ref) + A_k^T p_{k+1}, giving
+  //! dJ/du_k = dt R (u_k - u_ref) + B_k^T p_{k+1}. Sets gradient_norm_ and relative_gradient_.
+  void adjoint_gradient() {
+    p_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
+    Scalar gmax = 0, scale = 0;
+    for (int k = N_ - 1; k >= 0; --k) {
+      tmp_u_.noalias() = B_[k].transpose() * p_;
+      du_.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));
+      scale = std::max({scale, tmp_u_.template lpNorm<Eigen::Infinity>(), du_.template lpNorm<Eigen::Infinity>()});
+      tmp_u_ += du_;
+      if (has_bounds_) {
+        // Projected gradient: a component held at a bound and pushing outward is stationary (KKT).
+        for (int i = 0; i < nu_; ++i)
+          if ((result_.u[k][i] <= lower_[i] && tmp_u_[i] > 0) || (result_.u[k][i] >= upper_[i] && tmp_u_[i] < 0))
+            tmp_u_[i] = 0;
+      }
+      gmax = std::max(gmax, tmp_u_.template lpNorm<Eigen::Infinity>());
+      tmp_s_.noalias() = A_[k].transpose() * p_;
+      p_.noalias() = tmp_s_ + dt_ * (cost_.Q * (result_.x[k] - cost_.x_ref));
+    }
+    gradient_norm_ = gmax;
+    relative_gradient_ = gmax == 0 ? 0 : (scale > 0 ? gmax / scale : std::numeric_limits<Scalar>::infinity());
+  }
+
+  //! Theorem 1's backward recursion (eqs. 11-16). Stores K_k (eq. 11) and the feedforward
+  //! k_k = -K_v v_{k+1} - K_u (u_k - u_ref) (eqs. 12-13). Returns false if B^T S B + dt R is not PD.
+  bool backward_paper() {
+    Vxx_ = cost_.Qf;                                          // S_N (eq. 16)
+    Vx_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);  // v_N (eq. 16)
+    for (int k = N_ - 1; k >= 0; --k) {
+      const MatSS& A = A_[k];
+      const MatSU& B = B_[k];
+      SB_.noalias() = Vxx_ * B;
+      Quu_.noalias() = B.transpose() * SB_;
+      Quu_ += dt_ * cost_.R;                                  // B^T S_{k+1} B + R (eqs. 11-13)
+      llt_.compute(Quu_);
+      if (llt_.info() != Eigen::Success) return false;
+      SA_.noalias() = Vxx_ * A;
+      Qux_.noalias() = B.transpose() * SA_;                   // B^T S_{k+1} A
+      result_.K[k] = llt_.solve(Qux_);                        // K (eq. 11)
+      du_.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));  // R u_k
+      tmp_u_.noalias() = B.transpose() * Vx_;                 // B^T v_{k+1}
+      tmp_u_ += du_;
+      result_.k[k] = -llt_.solve(tmp_u_);                     // -K_v v_{k+1} - K_u u_k (eqs. 10, 12, 13)
+      // v_k = (A - B K)^T v_{k+1} - K^T R u_k + Q x_k (eq. 15)
+      tmp_s_.noalias() = A.transpose() * Vx_;
+      tmp_s_.noalias() -= result_.K[k].transpose() * (B.transpose() * Vx_);
+      tmp_s_.noalias() -= result_.K[k].transpose() * du_;
+      Vx_.noalias() = tmp_s_ + dt_ * (cost_.Q * (result_.x[k] - cost_.x_ref));
+      // S_k = A^T S_{k+1} (A - B K) + Q (eq. 14), symmetrised against round-off
+      Qxx_.noalias() = A.transpose() * SA_;
+      Qxx_.noalias() -= (A.transpose() * SB_) * result_.K[k];
+      Vxx_ = Scalar(0.5) * (Qxx_ + Qxx_.transpose()) + dt_ * cost_.Q;
+    }
+    return true;
+  }
+
+  //! Gauss-Newton (ddp = false) or full second-order (ddp = true) backward pass with control
+  //! regularisation Q_uu + mu s I. Stores K_k (paper sign), k_k and the expected-reduction terms.
+  //! Returns false when a Q_uu is not positive definite (the caller raises mu).
+  bool backward_ilqr(bool ddp, Scalar mu) {
+    const Scalar s = (dt_ * cost_.R.diagonal()).maxCoeff();
+    Vxx_ = cost_.Qf;
+    Vx_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
+    dV1_ = dV2_ = 0;
+    for (int k = N_ - 1; k >= 0; --k) {
+      const MatSS& A = A_[k];
+      const MatSU& B = B_[k];
+      // Q-function derivatives (Tassa 2012, eq. 5; Gauss-Newton drops the f_xx terms)
+      Qx_.noalias() = A.transpose() * Vx_;
+      Qx_.noalias() += dt_ * (cost_.Q * (result_.x[k] - cost_.x_ref));
+      Qu_.noalias() = B.transpose() * Vx_;
+      Qu_.noalias() += dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));
+      SA_.noalias() = Vxx_ * A;
+      SB_.noalias() = Vxx_ * B;
+      Qxx_.noalias() = A.transpose() * SA_;
+      Qxx_.noalias() += dt_ * cost_.Q;
+      Qux_.noalias() = B.transpose() * SA_;
+      Quu_.noalias() = B.transpose() * SB_;
+      Quu_.noalias() += dt_ * cost_.R;
+      if (ddp) {
+        model_.second_order(result_.x[k], result_.u[k], dt_, Vx_, Hxx_, Hux_);
+        Qxx_ += Hxx_;
+        Qux_ += Hux_;
+      }
+      Quu_reg_ = Quu_;
+      Quu_reg_.diagonal().array() += mu * s;
+      MatUS& K = result_.K[k];
+      VecU& kff = result_.k[k];
+      if (has_bounds_) {
+        // Control-limited DDP (Tassa, Mansard, Todorov, ICRA 2014): box QP on the step, warm
+        // started from the previous feedforward; clamped rows get no feedback. See `full_box`.
+        VecU lo = lower_ - result_.u[k], hi = upper_ - result_.u[k];
+        if (!settings_.full_box) {
+          for (int i = 0; i < nu_; ++i) {
+            lo[i] = lo[i] >= 0 ? Scalar(0) : -std::numeric_limits<Scalar>::infinity();
+            hi[i] = hi[i] <= 0 ? Scalar(0) : std::numeric_limits<Scalar>::infinity();
+          }
+        }
+        if (!box_.solve(Quu_reg_, Qu_, lo, hi, kff)) return false;
+        K = box_.llt.solve(Qux_);
+        for (int i = 0; i < nu_; ++i) if (!box_.free[i]) K.row(i).setZero();
+      } else {
+        llt_.compute(Quu_reg_);
+        if (llt_.info() != Eigen::Success) return false;
+        kff = -llt_.solve(Qu_);
+        K = llt_.solve(Qux_);  // paper sign: u = u_k + k - K (x - x_k)
+      }
+      if (!kff.allFinite() || !K.allFinite()) return false;
+      dV1_ += kff.dot(Qu_);
+      dV2_ += Scalar(0.5) * kff.dot(Quu_ * kff);
+      // Value function (Tassa 2012, eq. 11) with Kt = -K.
+      tmp_u_.noalias() = Quu_ * kff;
+      Vx_ = Qx_;
+      Vx_.noalias() -= K.transpose() * tmp_u_;
+      Vx_.noalias() -= K.transpose() * Qu_;
+      Vx_.noalias() += Qux_.transpose() * kff;
+      SB_.noalias() = K.transpose() * Quu_;                    // reuse (nx x nu)
+      Qxx_.noalias() += SB_ * K;
+      Qxx_.noalias() -= K.transpose() * Qux_;
+      Qxx_.noalias() -= Qux_.transpose() * K;
+      Vxx_ = Scalar(0.5) * (Qxx_ + Qxx_.transpose());
+    }
+    return true;
+  }
+
+  //! Rollout with feedback: u = clamp(u_k + alpha k_k - K_k (x - x_k)) into x_new_, u_new_.
+  Scalar rollout_feedback(const VecS& x0, Scalar alpha) {
+    x_new_[0] = x0;
+    Scalar J = 0;
+    for (int k = 0; k < N_; ++k) {
+      tmp_s_ = x_new_[k] - result_.x[k];
+      u_new_[k] = result_.u[k] + alpha * result_.k[k];
+      u_new_[k].noalias() -= result_.K[k] * tmp_s_;
+      if (has_bounds_) u_new_[k] = clamp(u_new_[k]);
+      model_.step(x_new_[k], u_new_[k], dt_, x_new_[k + 1]);
+      J += cost_.running(x_new_[k], u_new_[k], dt_);
+      if (!std::isfinite(J)) return J;
+    }
+    return J + cost_.terminal(x_new_[N_]);
+  }
+
+  //! Paper mode forward pass: du_k = -K dx_k + k_k on the linearised system (eqs. 8, 10), then
+  //! u <- u + du and an open-loop nonlinear rollout into x_new_. Sets expected_ to the reduction
+  //! the quadratic model (eq. 9) predicts for du.
+  Scalar forward_paper(const VecS& x0) {
+    dx_[0].setZero();
+    Scalar pred = 0;  // change of the quadratic model, J_lin(du) - J(0)
+    for (int k = 0; k < N_; ++k) {
+      du_ = result_.k[k];
+      du_.noalias() -= result_.K[k] * dx_[k];
+      u_new_[k] = result_.u[k] + du_;
+      tmp_s_.noalias() = cost_.Q * (result_.x[k] - cost_.x_ref);
+      tmp_u_.noalias() = cost_.R * (result_.u[k] - cost_.u_ref);
+      pred += dt_ * (tmp_s_.dot(dx_[k]) + Scalar(0.5) * dx_[k].dot(cost_.Q * dx_[k]) + tmp_u_.dot(du_) +
+                     Scalar(0.5) * du_.dot(cost_.R * du_));
+      dx_[k + 1].noalias() = A_[k] * dx_[k];
+      dx_[k + 1].noalias() += B_[k] * du_;
+    }
+    tmp_s_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
+    pred += tmp_s_.dot(dx_[N_]) + Scalar(0.5) * dx_[N_].dot(cost_.Qf * dx_[N_]);
+    expected_ = -pred;
+    x_new_[0] = x0;
+    Scalar J = 0;
+    for (int k = 0; k < N_; ++k) {
+      model_.step(x_new_[k], u_new_[k], dt_, x_new_[k + 1]);
+      J += cost_.running(x_new_[k], u_new_[k], dt_);
+    }
+    return J + cost_.terminal(x_new_[N_]);
+  }
+
+  void increase_mu(Scalar& mu, Scalar& dmu) const {
+    dmu = std::max(dmu * settings_.reg_factor, settings_.reg_factor);
+    mu = std::max(mu * dmu, settings_.reg_min);
+  }
+  void decrease_mu(Scalar& mu, Scalar& dmu) const {
+    dmu = std::min(dmu / settings_.reg_factor, 1 / settings_.reg_factor);
+    mu = mu * dmu;
+    if (mu < settings_.reg_min) mu = 0;
+  }
+
+  const Result& run(const VecS& x0) {
+    using clock = std::chrono::steady_clock;
+    const IlqrSettings& st = settings_;
+    if (has_bounds_ && st.mode == IlqrMode::Paper)
+      throw InvalidArgument("IlqrSolver::solve: control bounds need settings.mode robust or ddp, got paper");
+    result_.mode = st.mode;
+    result_.dt = dt_;
+    result_.iterations = 0;
+    result_.cost_history.clear();
+    result_.trace.clear();
+    if (has_bounds_)
+      for (auto& u : result_.u) u = clamp(u);
+    for (auto& kk : result_.k) kk.setZero();
+    for (auto& K : result_.K) K.setZero();
+    Scalar J = rollout_nominal(x0);
+    result_.cost_history.push_back(J);
+    result_.cost = J;
+    gradient_norm_ = relative_gradient_ = std::numeric_limits<Scalar>::quiet_NaN();
+    if (!std::isfinite(J)) return finish(IlqrStatus::NonFinite);
+
+    Scalar mu = st.reg_init, dmu = 1;
+    bool small_step = false;  // the last accepted full step changed J by <= cost_tolerance * J
+    for (int iter = 0;; ++iter) {
+      IlqrIteration info;
+      info.iteration = iter;
+      auto t0 = clock::now();
+      linearize();
+      info.derivatives_s = detail::seconds_since(t0);
+      if (!allFinite_AB()) return finish(IlqrStatus::NonFinite);
+      // Backward pass, raising mu until every Q_uu is positive definite.
+      t0 = clock::now();
+      bool ok = false;
+      if (st.mode == IlqrMode::Paper) {
+        ok = backward_paper();
+        if (!ok) {
+          info.backward_s = detail::seconds_since(t0);
+          result_.trace.push_back(info);
+          return finish(IlqrStatus::NonFinite);
+        }
+      } else {
+        for (;;) {
+          // Ddp: full second order where its Q_uu is positive definite at this mu; where it is
+          // not (far from the optimum the f_xx terms dominate dt R), this iteration falls back to
+          // the Gauss-Newton pass instead of inflating mu.
+          info.second_order = st.mode == IlqrMode::Ddp;
+          ok = info.second_order && backward_ilqr(true, mu);
+          if (!ok) {
+            info.second_order = false;
+            ok = backward_ilqr(false, mu);
+          }
+          if (ok) break;
+          increase_mu(mu, dmu);
+          if (mu > st.reg_max) break;
+        }
+      }
+      adjoint_gradient();
+      info.backward_s = detail::seconds_since(t0);
+      info.regularization = mu;
+      info.gradient_norm = gradient_norm_;
+      info.relative_gradient = relative_gradient_;
+      info.cost = J;
+      if (!ok) {
+        result_.trace.push_back(info);
+        return finish(IlqrStatus::LineSearchFailed);
+      }
+      const Scalar expected_full = st.mode == IlqrMode::Paper ? Scalar(0) : -(dV1_ + dV2_);
+      const bool tiny_model_step = st.mode != IlqrMode::Paper && expected_full <= st.cost_tolerance * J;
+      if (relative_gradient_ <= st.gradient_tolerance || small_step || tiny_model_step) {
+        result_.trace.push_back(info);
+        return finish(IlqrStatus::Converged);
+      }
+      if (iter >= st.max_iterations) {
+        result_.trace.push_back(info);
+        return finish(IlqrStatus::IterationLimit);
+      }
+      // Forward pass.
+      t0 = clock::now();
+      Scalar J_new = 0;
+      bool accepted = false;
+      if (st.mode == IlqrMode::Paper) {
+        J_new = forward_paper(x0);
+        info.line_search_trials = 1;
+        info.step = 1;
+        info.expected_change = expected_;
+        if (!std::isfinite(J_new)) {
+          info.forward_s = detail::seconds_since(t0);
+          result_.trace.push_back(info);
+          return finish(IlqrStatus::NonFinite);
+        }
+        accepted = true;
+      } else {
+        Scalar alpha = 1;
+        for (int ls = 0; ls < st.max_line_search; ++ls, alpha *= st.line_search_factor) {
+          J_new = rollout_feedback(x0, alpha);
+          info.line_search_trials = ls + 1;
+          const Scalar expected = -(alpha * dV1_ + alpha * alpha * dV2_);
+          const Scalar actual = J - J_new;
+          if (std::isfinite(J_new) && actual >= 0 && actual >= st.armijo * expected) {
+            accepted = true;
+            info.step = alpha;
+            info.expected_change = expected;
+            break;
+          }
+        }
+      }
+      info.forward_s = detail::seconds_since(t0);
+      if (accepted) {
+        const Scalar change = J - J_new;
+        std::swap(result_.x, x_new_);
+        std::swap(result_.u, u_new_);
+        small_step = info.step == 1 && std::abs(change) <= st.cost_tolerance * std::abs(J_new);
+        J = J_new;
+        ++result_.iterations;
+        info.cost = J;
+        info.cost_change = change;
+        if (st.mode != IlqrMode::Paper) decrease_mu(mu, dmu);
+        result_.cost_history.push_back(J);
+        result_.cost = J;
+        result_.trace.push_back(info);
+      } else {
+        result_.trace.push_back(info);
+        increase_mu(mu, dmu);
+        if (mu > st.reg_max) return finish(IlqrStatus::LineSearchFailed);
+      }
+    }
+  }
+
+  bool allFinite_AB() const {
+    for (int k = 0; k < N_; ++k)
+      if (!A_[k].allFinite() || !B_[k].allFinite()) return false;
+    return true;
+  }
+
+  const Result& finish(IlqrStatus s) {
+    result_.status = s;
+    result_.gradient_norm = gradient_norm_;
+    result_.relative_gradient = relative_gradient_;
+    return result_;
+  }
+
+  Model model_;
+  Cost cost_;
+  Scalar dt_;
+  int N_;
+  IlqrSettings settings_;
+  int nx_ = 0, nu_ = 0;
+  bool has_bounds_ = false;
+  VecU lower_, upper_;  // control bounds [N m] (nu)
+
+  Result result_;                 // the nominal trajectory lives here
+  std::vector<VecS> x_new_;       // candidate states (N+1)
+  std::vector<VecU> u_new_;       // candidate controls (N)
+  std::vector<VecS> dx_;          // linearised deviations of paper mode (N+1)
+  std::vector<MatSS> A_;          // df/dx at the nominal (N, nx x nx)
+  std::vector<MatSU> B_;          // df/du at the nominal (N, nx x nu)
+  VecS Vx_, p_, Qx_, tmp_s_;      // (nx)
+  MatSS Vxx_, Qxx_, Hxx_, SA_;    // (nx x nx)
+  MatSU SB_;                      // (nx x nu)
+  MatUS Qux_, Hux_;               // (nu x nx)
+  MatUU Quu_, Quu_reg_;           // (nu x nu)
+  VecU Qu_, du_, tmp_u_;          // (nu)
+  BoxQp<NU> box_;                 // control-limited backward pass
+  Eigen::LLT<MatUU> llt_;
+  Scalar dV1_ = 0, dV2_ = 0, expected_ = 0;
+  Scalar gradient_norm_ = 0, relative_gradient_ = 0;
+};
+
+//! The finger's iLQR: explicit-Euler chain dynamics (eq. 8) with N joints (fixed or Dynamic).
+template <int N>
+using Ilqr = IlqrSolver<EulerChainModel<N>>;
+
+}  // namespace finger_lq
