@@ -239,9 +239,8 @@ class HybridSimulator {
       tau = c.tau;
       controller = c.controller;
     } else {
-      const auto& u = policy(x, t, k);
-      detail::require_size(u.size(), dof(), "HybridSimulator::run", "policy torque");
-      tau = u;
+      tau = policy(x, t, k);  // evaluated into fixed storage (an Eigen expression is fine)
+      detail::require_size(tau.size(), dof(), "HybridSimulator::run", "policy torque");
       controller = 0;
     }
   }
