@@ -1,33 +1,100 @@
-// finger_lq: the command-line front end. Until the tapping task exists it describes the
-// paper's finger at its contact posture (tip position, J, M).
+// finger_lq: the command-line front end of the tapping task.
+//
+//   finger_lq --config task.yaml [--out DIR] [--quiet]
+//   finger_lq --schema            (every task-file key, its unit and default)
+//   finger_lq --config task.yaml --describe   (the finger at its contact posture: tip, J, M)
+//
+// Exit codes: 0 ok; 2 bad config or arguments; 3 a solver did not converge (results still
+// written); 1 anything else (e.g. an output file that cannot be written). Errors are one line
+// on stderr; output files are written whole or not at all.
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 
 #include "finger_lq/errors.hpp"
+#include "finger_lq/task.hpp"
 #include "finger_lq/version.hpp"
+#include "io/atomic_file.hpp"
 #include "io/describe.hpp"
+#include "io/task_output.hpp"
+#include "io/task_yaml.hpp"
+
+namespace {
+
+int fail(int code, const std::string& message) {
+  std::cerr << "finger_lq: " << message << "\n";
+  return code;
+}
+
+void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
+  const auto& s = r.summary;
+  std::printf("free phase (iLQR): %s after %d iterations, cost %.6g\n", s.ilqr_status.c_str(), s.ilqr_iterations,
+              s.ilqr_cost);
+  std::printf("contact design: theta0 = (%.4f, %.4f, %.4f%s) deg %s, reduced state %d, horizon %d steps\n",
+              s.theta0_used[0] * 180 / M_PI, s.theta0_used.size() > 1 ? s.theta0_used[1] * 180 / M_PI : 0.0,
+              s.theta0_used.size() > 2 ? s.theta0_used[2] * 180 / M_PI : 0.0, s.theta0_used.size() > 3 ? ", ..." : "",
+              s.theta0_source.c_str(), s.reduced_dim, s.contact_horizon_steps);
+  std::printf("simulation: %s; contact at %.6f s, impulse %.4g N s\n", s.sim_status.c_str(), s.contact_time,
+              s.impact_impulse);
+  std::printf("final: lambda %.6f N (peak %.6f N), posture error %.4g deg, torque jump at switch %.4g N m\n",
+              s.final_lambda, s.peak_lambda, s.final_posture_error_deg, s.torque_jump_at_switch);
+  if (s.pulling_samples > 0)
+    std::printf("WARNING: the fingertip pulled on the surface (lambda < 0) in %d samples from t = %.4f s\n",
+                s.pulling_samples, s.first_pull_time);
+  std::printf("time: %.1f ms (design %.1f, iLQR %.1f, simulation %.1f)\n", s.time_total_s * 1e3, s.time_design_s * 1e3,
+              s.time_ilqr_s * 1e3, s.time_simulation_s * 1e3);
+  std::printf("wrote %s/series.csv, ilqr_trace.csv, summary.json\n", out_dir.c_str());
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"finger_lq: optimal control of a fingertip's transition from free motion to contact force"};
-  std::string config;
-  app.add_option("--config", config, "task file (YAML)")->required();
+  std::string config, out_dir = "out";
+  bool quiet = false, schema = false, describe = false;
+  app.add_option("--config", config, "task file (YAML); `--schema` lists its keys");
+  app.add_option("--out", out_dir, "output folder (created if needed)")->capture_default_str();
+  app.add_flag("--quiet", quiet, "print nothing but errors");
+  app.add_flag("--schema", schema, "print every task-file key with its unit and default, and exit");
+  app.add_flag("--describe", describe, "print the finger at its contact posture (tip, J, M) and exit");
   app.set_version_flag("--version", std::string(finger_lq::version));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return app.exit(e);
+    return fail(2, e.what());
+  }
+  if (schema) {
+    finger_lq::io::write_task_schema(std::cout);
+    return 0;
+  }
+  if (config.empty()) return fail(2, "--config is required (try --help)");
+  finger_lq::TaskConfig cfg;
+  try {
+    cfg = finger_lq::io::load_task_file(config);
+  } catch (const std::exception& e) {
+    return fail(2, e.what());
+  }
+  if (describe) {
+    finger_lq::io::describe_posture(std::cout, cfg.chain, cfg.theta0);
+    return 0;
   }
   try {
-    const auto section = finger_lq::io::load_model_section(config);
-    finger_lq::io::describe_posture(std::cout, section.params, section.theta0_deg * M_PI / 180.0);
+    finger_lq::io::ensure_writable_directory(out_dir);  // fail before the work, not after
+    const auto progress = [&](const std::string& stage, double f) {
+      if (!quiet) std::fprintf(stderr, "[%3.0f%%] %s\n", 100 * f, stage.c_str());
+    };
+    const finger_lq::TaskResult result = finger_lq::run_task(cfg, progress);
+    finger_lq::io::write_task_outputs(result, out_dir);
+    if (!quiet) print_summary(result, out_dir);
+    if (!result.summary.ilqr_converged) return fail(3, "the free-phase iLQR did not converge (" + result.summary.ilqr_status + "); results written");
+    if (result.summary.sim_status != "ok") return fail(3, "the simulation stopped early (" + result.summary.sim_status + "); results written");
   } catch (const finger_lq::InvalidArgument& e) {
-    std::cerr << "finger_lq: " << e.what() << "\n";
-    return 2;
+    return fail(2, e.what());
   } catch (const std::exception& e) {
-    std::cerr << "finger_lq: " << e.what() << "\n";
-    return 1;
+    return fail(1, e.what());
   }
   return 0;
 }

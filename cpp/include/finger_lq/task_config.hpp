@@ -11,17 +11,10 @@
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/chain_params.hpp"
+#include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/sim/sim_settings.hpp"
 
 namespace finger_lq {
-
-//! How the fingertip and the surface interact once in contact.
-enum class ContactModel {
-  Bilateral,   //!< the paper's: the fingertip stays on the surface whatever the sign of lambda
-  Unilateral,  //!< lambda < 0 (pulling) lets the fingertip lift off again
-};
-
-//! Which iLQR algorithm plans the free phase.
-enum class FreeSolverMode { Robust, Paper, Ddp };
 
 //! Over which window the constrained-LQ controller (Theorem 2) is designed.
 enum class ContactHorizon {
@@ -50,7 +43,7 @@ struct TaskConfig {
   int substeps = 10;        //!< RK4 substeps per controller period in the simulation
 
   // ---- free phase (Theorem 1, eq. 53)
-  FreeSolverMode free_mode = FreeSolverMode::Robust;
+  IlqrMode free_mode = IlqrMode::Robust;  //!< iLQR algorithm (robust: the default)
   Scalar free_r = 1e-4;        //!< control weight r (running cost 1/2 dt r u^T u)
   Scalar free_qf = 1;          //!< terminal weight Qf = qf I
   int free_max_iterations = 200;

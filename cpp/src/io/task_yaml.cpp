@@ -153,7 +153,7 @@ const std::vector<Key>& schema() {
     k.push_back({"free_phase", "mode", "-", "robust", "iLQR algorithm: robust (line search, regularisation), paper (Theorem 1 as printed) or ddp (second order)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
                    const std::string m = as_choice(n, w, "free_phase.mode", {"robust", "paper", "ddp"});
-                   c.free_mode = m == "robust" ? FreeSolverMode::Robust : m == "paper" ? FreeSolverMode::Paper : FreeSolverMode::Ddp;
+                   c.free_mode = m == "robust" ? IlqrMode::Robust : m == "paper" ? IlqrMode::Paper : IlqrMode::Ddp;
                  }});
     k.push_back({"free_phase", "r", "1/(N m)^2", "1e-4", "control weight r of eq. 53: running cost 1/2 dt r tau^T tau",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_r = as_number(n, w, "free_phase.r"); }});

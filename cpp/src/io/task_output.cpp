@@ -1,0 +1,114 @@
+#include "io/task_output.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "finger_lq/version.hpp"
+#include "io/atomic_file.hpp"
+
+namespace finger_lq::io {
+namespace {
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+std::string json_num(double v) { return std::isfinite(v) ? num(v) : "null"; }
+std::string json_str(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string table_csv(const std::vector<std::string>& columns, const MatX& data,
+                      const std::vector<std::pair<int, std::vector<std::string>>>& labelled) {
+  std::string out;
+  for (std::size_t c = 0; c < columns.size(); ++c) out += (c ? "," : "") + columns[c];
+  out += "\n";
+  for (Eigen::Index r = 0; r < data.rows(); ++r) {
+    for (Eigen::Index c = 0; c < data.cols(); ++c) {
+      if (c) out += ",";
+      bool done = false;
+      for (const auto& [col, names] : labelled) {
+        const double v = data(r, c);
+        if (col == c && v >= 0 && v < static_cast<double>(names.size())) {
+          out += names[static_cast<std::size_t>(v)];
+          done = true;
+        }
+      }
+      if (!done) out += num(data(r, c));
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string series_csv(const TaskResult& r) {
+  // phase and controller as words: easier to read, and pandas/numpy parse them as categories.
+  return table_csv(r.columns, r.series, {{2, {"free", "contact"}}, {3, {"ilqr", "contact_lq"}}});
+}
+
+std::string trace_csv(const TaskResult& r) { return table_csv(r.trace_columns, r.ilqr_trace, {}); }
+
+std::string summary_json(const TaskResult& r) {
+  const TaskSummary& s = r.summary;
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"finger_lq_version\": " << json_str(version) << ",\n";
+  o << "  \"ok\": " << (r.ok() ? "true" : "false") << ",\n";
+  o << "  \"free_phase\": {\"status\": " << json_str(s.ilqr_status) << ", \"converged\": "
+    << (s.ilqr_converged ? "true" : "false") << ", \"iterations\": " << s.ilqr_iterations
+    << ", \"cost\": " << json_num(s.ilqr_cost) << ", \"relative_gradient\": " << json_num(s.ilqr_relative_gradient) << "},\n";
+  o << "  \"contact_design\": {\"theta0_deg\": [";
+  for (Eigen::Index i = 0; i < s.theta0_used.size(); ++i) o << (i ? ", " : "") << json_num(s.theta0_used[i] * 180 / M_PI);
+  o << "], \"theta0_source\": " << json_str(s.theta0_source) << ", \"theta0_phi_m\": " << json_num(s.theta0_phi)
+    << ", \"reduced_state_size\": " << s.reduced_dim << ", \"horizon_steps\": " << s.contact_horizon_steps
+    << ", \"lambda_ref_N\": " << (r.config.lambda_ref ? json_num(*r.config.lambda_ref) : "null") << "},\n";
+  o << "  \"simulation\": {\"status\": " << json_str(s.sim_status) << ", \"contact_time_s\": " << json_num(s.contact_time)
+    << ", \"impact_impulse_Ns\": " << json_num(s.impact_impulse) << ", \"approach_velocity_m_s\": "
+    << json_num(s.approach_velocity) << ", \"peak_lambda_N\": " << json_num(s.peak_lambda)
+    << ", \"final_lambda_N\": " << json_num(s.final_lambda) << ", \"final_posture_error_deg\": "
+    << json_num(s.final_posture_error_deg) << ", \"torque_jump_at_switch_Nm\": " << json_num(s.torque_jump_at_switch)
+    << ", \"lambda_rise_time_s\": " << json_num(s.lambda_rise_time) << ", \"pulling_samples\": " << s.pulling_samples
+    << ", \"first_pull_time_s\": " << json_num(s.first_pull_time) << "},\n";
+  o << "  \"time_s\": {\"contact_design\": " << json_num(s.time_design_s) << ", \"ilqr\": " << json_num(s.time_ilqr_s)
+    << ", \"simulation\": " << json_num(s.time_simulation_s) << ", \"total\": " << json_num(s.time_total_s) << "}\n";
+  o << "}\n";
+  return o.str();
+}
+
+std::vector<std::string> write_task_outputs(const TaskResult& r, const std::string& dir) {
+  // A NaN in the series may only follow a failed simulation (samples never reached stay NaN,
+  // and those rows are dropped); a NaN anywhere else is a bug that must not reach a file.
+  Eigen::Index rows = r.series.rows();
+  for (Eigen::Index i = 0; i < r.series.rows(); ++i)
+    if (!r.series.row(i).allFinite()) {
+      if (r.summary.sim_status == "ok") throw std::runtime_error("internal error: non-finite value in row " + std::to_string(i) + " of the time series");
+      rows = i;
+      break;
+    }
+  TaskResult trimmed_view = r;
+  trimmed_view.series.conservativeResize(rows, Eigen::NoChange);
+  ensure_writable_directory(dir);
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {dir + "/series.csv", series_csv(trimmed_view)},
+      {dir + "/ilqr_trace.csv", trace_csv(r)},
+      {dir + "/summary.json", summary_json(r)}};
+  std::vector<std::string> written;
+  for (const auto& [path, content] : files) {
+    write_file_atomic(path, content);
+    written.push_back(path);
+  }
+  return written;
+}
+
+}  // namespace finger_lq::io
