@@ -280,6 +280,29 @@ TEST_CASE("AllModesReachTheSameLocalMinimumFromZeroTorque") {
   MESSAGE("paper mode raised the cost in some iteration: " << std::string(paper_rose ? "yes" : "no"));
 }
 
+TEST_CASE("DiscreteModelJacobiansMatchCentralDifferences") {
+  // A = df/dx and B = df/du of both Euler schemes against central differences of the step.
+  PaperFreePhase P;
+  const SemiImplicitEulerChainModel<3> semi(P.chain);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Vec<6> x = random_vector(6, -2, 2);
+    const Vec<3> u = random_vector(3, -0.05, 0.05);
+    auto check = [&](const auto& model) {
+      Mat<6, 6> A;
+      Mat<6, 3> B;
+      Vec<6> xn;
+      model.step(x, u, P.dt, xn, &A, &B);
+      const MatX A_fd = central_difference([&](const Vec<6>& xx) { Vec<6> y; model.step(xx, u, P.dt, y); return y; }, x, 6);
+      const MatX B_fd = central_difference([&](const Vec<3>& uu) { Vec<6> y; model.step(x, uu, P.dt, y); return y; }, u, 6);
+      INFO("rel err A " << rel_err(A, A_fd) << ", B " << rel_err(B, B_fd));
+      CHECK(close_rel(A, A_fd, kCentralDiff));
+      CHECK(close_rel(B, B_fd, kCentralDiff));
+    };
+    check(P.model);
+    check(semi);
+  }
+}
+
 TEST_CASE("DdpSecondDerivativesMatchSecondDifferences") {
   // Hxx = sum_i p_i d2f_i/dx2 and Hux against second central differences of p^T f.
   PaperFreePhase P;

@@ -15,6 +15,35 @@
 
 namespace finger_lq {
 
+namespace detail {
+//! Hxx = sum_i p_i d2f_i/dx2 and Hux = sum_i p_i d2f_i/dudx of a model's step, by central
+//! differences in x of its analytic Jacobians: column j = (A(x + h e_j)^T p - A(x - h e_j)^T p) / 2h.
+template <class Model>
+void second_order_by_differences(const Model& model, const typename Model::VecS& x, const typename Model::VecU& u,
+                                 Scalar dt, const typename Model::VecS& p, typename Model::MatSS& Hxx,
+                                 typename Model::MatUS& Hux) {
+  const int nx = model.nx(), nu = model.nu();
+  Hxx.resize(nx, nx);
+  Hux.resize(nu, nx);
+  typename Model::VecS xp = x, xn(nx);
+  typename Model::MatSS Ap(nx, nx), Am(nx, nx);
+  typename Model::MatSU Bp(nx, nu), Bm(nx, nu);
+  const Scalar eps = default_numdiff_step();
+  for (int j = 0; j < nx; ++j) {
+    const Scalar h = eps * std::max<Scalar>(1, std::abs(x[j]));
+    xp[j] = x[j] + h;
+    model.step(xp, u, dt, xn, &Ap, &Bp);
+    xp[j] = x[j] - h;
+    model.step(xp, u, dt, xn, &Am, &Bm);
+    xp[j] = x[j];
+    Hxx.col(j).noalias() = (Ap - Am).transpose() * p / (2 * h);
+    Hux.col(j).noalias() = (Bp - Bm).transpose() * p / (2 * h);
+  }
+  Ap = Scalar(0.5) * (Hxx + Hxx.transpose());
+  Hxx = Ap;
+}
+}  // namespace detail
+
 //! The chain's free dynamics (eq. 6) under explicit Euler, x_{k+1} = x_k + dt F(x_k, u_k) (eq. 8).
 template <int N>
 class EulerChainModel {
@@ -48,25 +77,55 @@ class EulerChainModel {
   //! analytic first derivatives A^T p and B^T p, so relative accuracy ~1e-10. d2f/du2 = 0
   //! exactly, because thetaddot = M^-1 (u - C - G) is affine in u.
   void second_order(const VecS& x, const VecU& u, Scalar dt, const VecS& p, MatSS& Hxx, MatUS& Hux) const {
-    const int nx_ = nx(), nu_ = nu();
-    Hxx.resize(nx_, nx_);
-    Hux.resize(nu_, nx_);
-    VecS xp = x, xn(nx_);
-    MatSS Ap(nx_, nx_), Am(nx_, nx_);
-    MatSU Bp(nx_, nu_), Bm(nx_, nu_);
-    const Scalar eps = default_numdiff_step();
-    for (int j = 0; j < nx_; ++j) {
-      const Scalar h = eps * std::max<Scalar>(1, std::abs(x[j]));
-      xp[j] = x[j] + h;
-      step(xp, u, dt, xn, &Ap, &Bp);
-      xp[j] = x[j] - h;
-      step(xp, u, dt, xn, &Am, &Bm);
-      xp[j] = x[j];
-      Hxx.col(j).noalias() = (Ap - Am).transpose() * p / (2 * h);
-      Hux.col(j).noalias() = (Bp - Bm).transpose() * p / (2 * h);
+    detail::second_order_by_differences(*this, x, u, dt, p, Hxx, Hux);
+  }
+
+ private:
+  Chain<N> chain_;
+};
+
+//! The chain's free dynamics under semi-implicit (symplectic) Euler: v' = v + dt a(q, v, u),
+//! q' = q + dt v'. Not the paper's scheme; it is Crocoddyl's IntegratedActionModelEuler, here so
+//! that the benchmark compares the two solvers on the same discrete problem.
+template <int N>
+class SemiImplicitEulerChainModel {
+ public:
+  static constexpr int NX = state_dim(N);
+  static constexpr int NU = N;
+  using VecS = Vec<NX>;
+  using VecU = Vec<NU>;
+  using MatSS = Mat<NX, NX>;
+  using MatSU = Mat<NX, NU>;
+  using MatUS = Mat<NU, NX>;
+
+  explicit SemiImplicitEulerChainModel(const Chain<N>& chain) : chain_(chain) {}
+
+  int nx() const { return 2 * chain_.dof(); }
+  int nu() const { return chain_.dof(); }
+  const Chain<N>& chain() const { return chain_; }
+
+  //! x_next = (q + dt v', v') with v' = v + dt a; A (nx x nx), B (nx x nu) when non-null.
+  void step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A = nullptr, MatSU* B = nullptr) const {
+    const int n = chain_.dof();
+    const VecS xdot = free_dynamics(chain_, x, u, A, B);
+    x_next.resize(2 * n);
+    x_next.tail(n) = x.tail(n) + dt * xdot.tail(n);
+    x_next.head(n) = x.head(n) + dt * x_next.tail(n);
+    if (A) {  // F_x = [0 I; a_q a_v] -> dv'/dx = [0 I] + dt [a_q a_v], dq'/dx = [I 0] + dt dv'/dx
+      A->bottomRows(n) *= dt;
+      A->bottomRightCorner(n, n).diagonal().array() += 1;
+      A->topRows(n) = dt * A->bottomRows(n);
+      A->topLeftCorner(n, n).diagonal().array() += 1;
     }
-    Ap = Scalar(0.5) * (Hxx + Hxx.transpose());
-    Hxx = Ap;
+    if (B) {  // F_u = [0; a_u] -> dv'/du = dt a_u, dq'/du = dt^2 a_u
+      B->bottomRows(n) *= dt;
+      B->topRows(n) = dt * B->bottomRows(n);
+    }
+  }
+
+  //! As EulerChainModel::second_order (differences of the analytic first derivatives).
+  void second_order(const VecS& x, const VecU& u, Scalar dt, const VecS& p, MatSS& Hxx, MatUS& Hux) const {
+    detail::second_order_by_differences(*this, x, u, dt, p, Hxx, Hux);
   }
 
  private:

@@ -372,6 +372,8 @@ class IlqrSolver {
     Hux_ = MatUS::Zero(nu_, nx_);
     Quu_ = MatUU::Zero(nu_, nu_);
     Quu_reg_ = MatUU::Zero(nu_, nu_);
+    dtQ_ = MatSS::Zero(nx_, nx_);
+    dtR_ = MatUU::Zero(nu_, nu_);
     Qu_ = zu;
     du_ = zu;
     tmp_u_ = zu;
@@ -467,7 +469,10 @@ class IlqrSolver {
   //! regularisation Q_uu + mu s I. Stores K_k (paper sign), k_k and the expected-reduction terms.
   //! Returns false when a Q_uu is not positive definite (the caller raises mu).
   bool backward_ilqr(bool ddp, Scalar mu) {
-    const Scalar s = (dt_ * cost_.R.diagonal()).maxCoeff();
+    const Scalar s = dtR_.diagonal().maxCoeff();
+    // Unregularised and unbounded, K = Q_uu^-1 Q_ux exactly, so K^T Q_uu = Q_ux^T and the value
+    // update simplifies (Vx = Qx - K^T Qu, Vxx = Qxx - Qux^T K): two products fewer per node.
+    const bool exact = mu == 0 && !has_bounds_;
     Vxx_ = cost_.Qf;
     Vx_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
     dV1_ = dV2_ = 0;
@@ -476,16 +481,17 @@ class IlqrSolver {
       const MatSU& B = B_[k];
       // Q-function derivatives (Tassa 2012, eq. 5; Gauss-Newton drops the f_xx terms)
       Qx_.noalias() = A.transpose() * Vx_;
-      Qx_.noalias() += dt_ * (cost_.Q * (result_.x[k] - cost_.x_ref));
+      if (!q_zero_) Qx_.noalias() += dtQ_ * (result_.x[k] - cost_.x_ref);
       Qu_.noalias() = B.transpose() * Vx_;
-      Qu_.noalias() += dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));
+      du_ = result_.u[k] - cost_.u_ref;
+      Qu_.noalias() += dtR_ * du_;
       SA_.noalias() = Vxx_ * A;
       SB_.noalias() = Vxx_ * B;
       Qxx_.noalias() = A.transpose() * SA_;
-      Qxx_.noalias() += dt_ * cost_.Q;
+      if (!q_zero_) Qxx_ += dtQ_;
       Qux_.noalias() = B.transpose() * SA_;
       Quu_.noalias() = B.transpose() * SB_;
-      Quu_.noalias() += dt_ * cost_.R;
+      Quu_ += dtR_;
       if (ddp) {
         model_.second_order(result_.x[k], result_.u[k], dt_, Vx_, Hxx_, Hux_);
         Qxx_ += Hxx_;
@@ -517,6 +523,13 @@ class IlqrSolver {
       if (!kff.allFinite() || !K.allFinite()) return false;
       dV1_ += kff.dot(Qu_);
       dV2_ += Scalar(0.5) * kff.dot(Quu_ * kff);
+      if (exact) {
+        Vx_ = Qx_;
+        Vx_.noalias() -= K.transpose() * Qu_;
+        Qxx_.noalias() -= Qux_.transpose() * K;
+        Vxx_ = Scalar(0.5) * (Qxx_ + Qxx_.transpose());
+        continue;
+      }
       // Value function (Tassa 2012, eq. 11) with Kt = -K.
       tmp_u_.noalias() = Quu_ * kff;
       Vx_ = Qx_;
@@ -592,6 +605,9 @@ class IlqrSolver {
     const IlqrSettings& st = settings_;
     if (has_bounds_ && st.mode == IlqrMode::Paper)
       throw InvalidArgument("IlqrSolver::solve: control bounds need settings.mode robust or ddp, got paper");
+    dtQ_ = dt_ * cost_.Q;
+    dtR_ = dt_ * cost_.R;
+    q_zero_ = cost_.Q.isZero(0);
     result_.mode = st.mode;
     result_.dt = dt_;
     result_.iterations = 0;
@@ -747,6 +763,9 @@ class IlqrSolver {
   MatSU SB_;                      // (nx x nu)
   MatUS Qux_, Hux_;               // (nu x nx)
   MatUU Quu_, Quu_reg_;           // (nu x nu)
+  MatSS dtQ_;                     // dt Q, eq. 9's per-step state weight (nx x nx)
+  MatUU dtR_;                     // dt R, eq. 9's per-step control weight (nu x nu)
+  bool q_zero_ = false;           // Q == 0 (the paper's free phase): its terms are skipped
   VecU Qu_, du_, tmp_u_;          // (nu)
   BoxQp<NU> box_;                 // control-limited backward pass
   Eigen::LLT<MatUU> llt_;
