@@ -618,6 +618,34 @@ TEST_CASE("TimeOrderedRowsInsertTheEventInstants") {
   CHECK(contact_rows_at_event == 2);
 }
 
+TEST_CASE("RunTimeSizedSimulatorAgreesWithTheFixedSizeOne") {
+  // HybridSimulator<Dynamic, Dynamic> is what the Python module runs: the same events and
+  // states as HybridSimulator<3, 1>, to round-off. Eigen's fixed and dynamic kernels order sums
+  // differently, so bit equality is not expected; the difference (measured 7e-13) is round-off
+  // amplified over 600 steps and one event. 1e-10 leaves margin for other compilers and flags
+  // while any real discrepancy (a different hold, event or stage) is 1e-4 or more.
+  const Chain<Dynamic> chain_x(ChainParams::paper());
+  const auto surface_x = Constraint<Dynamic>::paper_surface();
+  const HybridSimulator<Dynamic, Dynamic> sim_x(chain_x, surface_x);
+  const auto fixed = Sim3(paper_chain(), paper_surface()).simulate(at_rest(paper_start()), PdPress());
+  const VecX x0 = at_rest(paper_start());
+  const auto dyn = sim_x.simulate(x0, [](const VecX& x, double t, int k) {
+    return VecX(PdPress()(Vec<6>(x), t, k));
+  });
+  REQUIRE(dyn.status == SimStatus::Ok);
+  REQUIRE(dyn.events.size() == fixed.events.size());
+  // Both located times lie in [root, root + event_tolerance] of nearly the same root.
+  CHECK(std::abs(dyn.contact_time() - fixed.contact_time()) <= SimSettings().event_tolerance);
+  double worst = 0;
+  for (std::size_t i = 0; i < fixed.samples.size(); ++i) {
+    CHECK(dyn.samples[i].phase == fixed.samples[i].phase);
+    worst = std::max(worst, rel_err(dyn.samples[i].thetadot, fixed.samples[i].thetadot));
+    worst = std::max(worst, std::abs(dyn.samples[i].lambda[0] - fixed.samples[i].lambda[0]));
+  }
+  MESSAGE("fixed vs dynamic: worst difference ", worst);
+  CHECK(worst <= 1e-10);
+}
+
 // ======================================================================== no allocation
 
 TEST_CASE("TheStepLoopMakesNoHeapAllocation") {
