@@ -180,7 +180,7 @@ inline const char* to_string(SteadyStateStatus s) {
 //! The steady-state regulator of the reduced system.
 struct SteadyStateLq {
   SteadyStateStatus status = SteadyStateStatus::NotComputed;
-  int iterations = 0;               //!< doubling steps taken
+  int iterations = 0;               //!< doubling steps taken (then up to two Newton-Hewer refinements)
   MatX S;                           //!< DARE solution (nr x nr)
   MatX K;                           //!< (Bbar^T S Bbar + Rbar)^-1 Bbar^T S calA (n x nr)
   MatX Kx;                          //!< K + Rbar^-1 Pbar^T (n x nr)
@@ -302,6 +302,24 @@ inline SteadyStateLq solve_steady_state(const MatX& Abar, const MatX& Bbar, cons
   if (!converged || !Hk.allFinite()) {
     ss.status = SteadyStateStatus::NotConverged;
     return ss;
+  }
+  // Doubling works with (I + G H)^-1, ill-conditioned when Rbar is small (G = Bbar Rbar^-1 Bbar^T): its S can
+  // miss the DARE by ~1e-7 relative. Two Newton-Hewer steps (a Lyapunov solve, Kronecker form, nr^2 unknowns)
+  // restore round-off accuracy when the closed loop is stable; otherwise the doubling result is kept.
+  for (int newton = 0; newton < 2; ++newton) {
+    const MatX Hn = Bbar.transpose() * ss.S * Bbar + c.Rbar;
+    const Eigen::LLT<MatX> hl(0.5 * (Hn + Hn.transpose()));
+    const MatX Kn = hl.solve(Bbar.transpose() * ss.S * c.calA);
+    const MatX Acl = c.calA - Bbar * Kn;
+    if (!(Acl.eigenvalues().cwiseAbs().maxCoeff() < 1)) break;
+    const MatX rhs = c.calQ + Kn.transpose() * c.Rbar * Kn;
+    MatX kron(nr * nr, nr * nr);  // vec(Acl^T S Acl) = (Acl^T kron Acl^T) vec(S) (column-major vec)
+    for (Eigen::Index i = 0; i < nr; ++i)
+      for (Eigen::Index j = 0; j < nr; ++j) kron.block(i * nr, j * nr, nr, nr) = Acl(j, i) * Acl.transpose();
+    const VecX vecS = (MatX::Identity(nr * nr, nr * nr) - kron).partialPivLu().solve(Eigen::Map<const VecX>(rhs.data(), nr * nr));
+    const MatX Snew = Eigen::Map<const MatX>(vecS.data(), nr, nr);
+    if (!Snew.allFinite()) break;
+    ss.S = 0.5 * (Snew + Snew.transpose());
   }
   const MatX Hs = Bbar.transpose() * ss.S * Bbar + c.Rbar;
   const Eigen::LLT<MatX> llt(0.5 * (Hs + Hs.transpose()));

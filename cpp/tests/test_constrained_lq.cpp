@@ -1,0 +1,707 @@
+// The contact-constrained LQ regulator (Theorem 2): the realisation's identities, the relative degrees,
+// Theorem 2 against an independent dense least-squares solve of the same finite-horizon problem, the
+// predicted multiplier (eq. 22) against the nonlinear DAE, bad input, and the closed loop on the model.
+#include <Eigen/Eigenvalues>
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "finger_lq/control/constrained_lq.hpp"
+#include "finger_lq/model/dynamics.hpp"
+#include "finger_lq/model/integrators.hpp"
+#include "test_utils.hpp"
+
+using namespace finger_lq;
+using namespace finger_lq::test;
+
+namespace {
+
+const double kDeg = M_PI / 180.0;
+
+//! The paper's equilibrium exactly on the surface: theta3 = acos(-0.6) - 90 deg = 36.8699 deg (problem.md).
+Vec<3> paper_theta0() { return Vec<3>(60 * kDeg, 30 * kDeg, std::acos(-0.6) - M_PI / 2); }
+
+// ---------------------------------------------------------------------------------------------------------
+// The oracle: the same finite-horizon problem as ONE dense least-squares problem in the full coordinates.
+// Written independently of the library's realisation: no SVD, no V2/W2, no Riccati. The multiplier is
+// eliminated with the DAE's own condition (the constraint holds two steps ahead, D delta x_{k+2} = 0, which
+// for a mechanical system is D A delta x_{k+1} = 0 since D B = D C = 0), the states by forward substitution,
+// and the stacked controls U solve min 1/2 || M U + r0 ||^2 by Householder QR (never M^T M).
+struct DenseProblem {
+  MatX A, B, C, D;       // full linearisation (eqs. 19-20)
+  VecX x0, u0, lambda0;  // equilibrium
+  MatX Q, Qf, P, R;
+  VecX x_star, x_ref, lambda_ref, u_ref;
+  int N = 0;
+};
+struct DenseSolution {
+  std::vector<VecX> u, x, lambda;  // u_k, lambda_k (k < N), x_k (k <= N), full quantities
+  double cost = 0;
+};
+
+//! Square root L with X = L^T L of a symmetric PSD matrix (eigen-decomposition, negatives clamped).
+MatX psd_sqrt(const MatX& X) {
+  const Eigen::SelfAdjointEigenSolver<MatX> es(X);
+  return es.eigenvalues().cwiseMax(0).cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
+}
+
+double full_cost(const DenseProblem& p, const std::vector<VecX>& x, const std::vector<VecX>& l,
+                 const std::vector<VecX>& u) {
+  double J = 0;
+  for (int k = 0; k < p.N; ++k) {
+    const VecX ex = x[k] - p.x_ref, el = l[k] - p.lambda_ref, eu = u[k] - p.u_ref;
+    J += 0.5 * (ex.dot(p.Q * ex) + el.dot(p.P * el) + eu.dot(p.R * eu));
+  }
+  const VecX ef = x[p.N] - p.x_star;
+  return J + 0.5 * ef.dot(p.Qf * ef);
+}
+
+//! Rolls the full linear DAE forward under the controls u: lambda_k from D A delta x_{k+1} = 0.
+void rollout(const DenseProblem& p, const VecX& x_init, const std::vector<VecX>& u, std::vector<VecX>& x,
+             std::vector<VecX>& l) {
+  const MatX DA = p.D * p.A;
+  const Eigen::FullPivLU<MatX> G(DA * p.C);
+  x.assign(p.N + 1, VecX());
+  l.assign(p.N, VecX());
+  x[0] = x_init;
+  for (int k = 0; k < p.N; ++k) {
+    const VecX dx = x[k] - p.x0, du = u[k] - p.u0;
+    const VecX free_next = p.A * dx + p.B * du;
+    const VecX dl = -G.solve(DA * free_next);
+    l[k] = p.lambda0 + dl;
+    x[k + 1] = p.x0 + free_next + p.C * dl;
+  }
+}
+
+DenseSolution solve_dense(const DenseProblem& p, const VecX& x_init) {
+  const Eigen::Index s = p.A.rows(), n = p.B.cols(), m = p.D.rows();
+  const MatX DA = p.D * p.A;
+  const Eigen::FullPivLU<MatX> G(DA * p.C);
+  const MatX Lx = -G.solve(DA * p.A), Lu = -G.solve(DA * p.B);  // delta lambda = Lx dx + Lu du
+  const MatX Ac = p.A + p.C * Lx, Bc = p.B + p.C * Lu;
+  const MatX sQ = psd_sqrt(p.Q), sQf = psd_sqrt(p.Qf), sP = psd_sqrt(p.P), sR = psd_sqrt(p.R);
+  const Eigen::Index nu = p.N * n, rows = p.N * (s + m + n) + s;
+  MatX Mx = MatX::Zero(s, nu);  // d(delta x_k)/dU
+  VecX ax = x_init - p.x0;      // delta x_k at U = 0
+  MatX M = MatX::Zero(rows, nu);
+  VecX r0 = VecX::Zero(rows);
+  Eigen::Index row = 0;
+  for (int k = 0; k < p.N; ++k) {
+    MatX Mu = MatX::Zero(n, nu);
+    Mu.block(0, k * n, n, n).setIdentity();
+    M.middleRows(row, s) = sQ * Mx;
+    r0.segment(row, s) = sQ * (p.x0 + ax - p.x_ref);
+    row += s;
+    M.middleRows(row, m) = sP * (Lx * Mx + Lu * Mu);
+    r0.segment(row, m) = sP * (p.lambda0 + Lx * ax - p.lambda_ref);
+    row += m;
+    M.middleRows(row, n) = sR * Mu;
+    r0.segment(row, n) = sR * (p.u0 - p.u_ref);
+    row += n;
+    Mx = (Ac * Mx + Bc * Mu).eval();
+    ax = (Ac * ax).eval();
+  }
+  M.middleRows(row, s) = sQf * Mx;
+  r0.segment(row, s) = sQf * (p.x0 + ax - p.x_star);
+  const VecX dU = M.colPivHouseholderQr().solve(-r0);
+  DenseSolution out;
+  out.u.resize(p.N);
+  for (int k = 0; k < p.N; ++k) out.u[k] = p.u0 + dU.segment(k * n, n);
+  rollout(p, x_init, out.u, out.x, out.lambda);
+  out.cost = full_cost(p, out.x, out.lambda, out.u);
+  return out;
+}
+
+template <int N, int M>
+DenseProblem dense_problem(const ConstrainedLqDesign<N, M>& d) {
+  DenseProblem p;
+  const auto& lin = d.linearisation;
+  const auto& s = d.settings;
+  p.A = lin.A;
+  p.B = lin.B;
+  p.C = lin.C;
+  p.D = lin.D;
+  p.x0 = lin.x0;
+  p.u0 = lin.u0;
+  p.lambda0 = lin.lambda0;
+  p.Q = s.Q;
+  p.Qf = s.Qf;
+  p.P = s.P;
+  p.R = s.R;
+  const Eigen::Index ns = p.x0.size(), m = p.lambda0.size(), n = p.u0.size();
+  p.x_star = s.x_star.size() ? s.x_star : p.x0;
+  p.x_ref = s.x_ref.size() ? s.x_ref : VecX::Zero(ns);
+  p.lambda_ref = s.lambda_ref.size() ? s.lambda_ref : VecX::Zero(m);
+  p.u_ref = s.u_ref.size() ? s.u_ref : VecX::Zero(n);
+  p.N = s.horizon;
+  return p;
+}
+
+//! A state on the linear constraint manifold {D dx = 0, D A dx = 0}, found without the realisation:
+//! the component of a random vector orthogonal to the rows of [D; D A] (least squares by QR).
+VecX state_on_manifold(const DenseProblem& p, double scale) {
+  const Eigen::Index s = p.A.rows();
+  MatX E(2 * p.D.rows(), s);
+  E << p.D, p.D * p.A;
+  const VecX y = scale * random_vector(s, -1, 1);
+  const MatX Et = E.transpose();
+  const VecX coef = Et.colPivHouseholderQr().solve(y);
+  return p.x0 + (y - Et * coef);
+}
+
+//! Theorem 2's law rolled out on the full linear DAE from x_init.
+template <int N, int M>
+DenseSolution theorem2_rollout(const ConstrainedLqDesign<N, M>& d, const DenseProblem& p, const VecX& x_init) {
+  DenseSolution out;
+  out.u.resize(p.N);
+  out.x.assign(p.N + 1, VecX());
+  out.lambda.assign(p.N, VecX());
+  out.x[0] = x_init;
+  // Roll out step by step: u_k depends on x_k.
+  const MatX DA = p.D * p.A;
+  const Eigen::FullPivLU<MatX> G(DA * p.C);
+  for (int k = 0; k < p.N; ++k) {
+    out.u[k] = d.control(out.x[k], k);
+    const VecX dx = out.x[k] - p.x0, du = out.u[k] - p.u0;
+    const VecX free_next = p.A * dx + p.B * du;
+    const VecX dl = -G.solve(DA * free_next);
+    out.lambda[k] = p.lambda0 + dl;
+    out.x[k + 1] = p.x0 + free_next + p.C * dl;
+  }
+  out.cost = full_cost(p, out.x, out.lambda, out.u);
+  return out;
+}
+
+double max_abs(const std::vector<VecX>& v) {
+  double m = 0;
+  for (const auto& e : v) m = std::max(m, e.cwiseAbs().maxCoeff());
+  return m;
+}
+double max_diff(const std::vector<VecX>& a, const std::vector<VecX>& b) {
+  double m = 0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, (a[i] - b[i]).cwiseAbs().maxCoeff());
+  return m;
+}
+
+
+
+// ---------------------------------------------------------------------------------------------------------
+// The three reference problems.
+
+//! The paper's finger on the surface x = 0 (eq. 52) with the weights of eq. 54.
+ConstrainedLqDesign<3, 1> paper_design(double lambda_ref = -1, int horizon = 100) {
+  auto s = ConstrainedLqSettings::paper(3, 1, 1e-3, horizon);
+  if (lambda_ref >= 0) s.lambda_ref = VecX::Constant(1, lambda_ref);
+  return design_constrained_lq(Chain<3>(ChainParams::paper()), Constraint<1>::paper_surface(), paper_theta0(),
+                               Vec<1>(0.1), s);
+}
+
+//! The paper's finger with the fingertip pinned where it touches (m = 2), with a state cost.
+ConstrainedLqDesign<3, 2> pinned_design(int horizon = 100) {
+  const Chain<3> chain(ChainParams::paper());
+  auto s = ConstrainedLqSettings::paper(3, 2, 1e-3, horizon);
+  s.Q = MatX::Identity(6, 6);
+  s.Q(0, 0) = 2;
+  s.Q.bottomRightCorner(3, 3) *= 0.1;
+  s.P = 1e-3 * MatX::Identity(2, 2);
+  s.R = 1e-5 * MatX::Identity(3, 3);
+  return design_constrained_lq(chain, Constraint<2>::pinned(chain.fingertip(paper_theta0())), paper_theta0(),
+                               Vec<2>(0.1, -0.03), s);
+}
+
+//! A 4-link chain against a tilted line through its fingertip, with a state cost, references and a
+//! terminal target x* OFF the constraint manifold (where eqs. 23/34 and eq. 31 disagree).
+ConstrainedLqDesign<4, 1> chain4_design(int horizon = 80) {
+  const Chain<4> chain(ChainParams::uniform(4));
+  const Vec<4> theta0(50 * kDeg, 30 * kDeg, 20 * kDeg, 25 * kDeg);
+  const Vec2 normal(1, 0.3);
+  const auto line = Constraint<1>::line(normal, normal.dot(chain.fingertip(theta0)));
+  ConstrainedLqSettings s;
+  s.linearisation.dt = 2e-3;
+  s.horizon = horizon;
+  s.Q = MatX::Identity(8, 8);
+  s.Q.bottomRightCorner(4, 4) *= 0.1;
+  s.Qf = 10 * MatX::Identity(8, 8);
+  s.P = 2e-3 * MatX::Identity(1, 1);
+  s.R = 1e-5 * MatX::Identity(4, 4);
+  VecX x0(8);
+  x0 << theta0, Vec<4>::Zero();
+  s.x_star = x0 + 0.02 * random_vector(8, -1, 1);
+  s.x_ref = x0 + 0.01 * random_vector(8, -1, 1);
+  s.lambda_ref = VecX::Constant(1, 0.25);
+  s.u_ref = 0.01 * random_vector(4, -1, 1);
+  return design_constrained_lq(chain, line, theta0, Vec<1>(0.2), s);
+}
+
+template <class Fn>
+void check_throws_with(Fn&& fn, const char* kind, const std::string& needle) {
+  bool thrown = false;
+  std::string what;
+  try {
+    fn();
+  } catch (const InvalidArgument& e) {
+    thrown = std::string(kind) == "InvalidArgument";
+    what = e.what();
+  } catch (const NumericalError& e) {
+    thrown = std::string(kind) == "NumericalError";
+    what = e.what();
+  }
+  INFO("expected " << kind << " containing '" << needle << "', got '" << what << "'");
+  CHECK(thrown);
+  CHECK(what.find(needle) != std::string::npos);
+}
+
+template <int N, int M>
+void check_identities(const ConstrainedLqDesign<N, M>& d) {
+  const auto& re = d.realisation;
+  const auto& lin = d.linearisation;
+  const double eps = std::numeric_limits<double>::epsilon();
+  const Eigen::Index s = lin.A.rows();
+  // Each identity is a product of computed factors: its residual is round-off times the size of the factors
+  // and, where T^-1 enters, times the condition number that limits T^-1's accuracy. 100 eps covers the
+  // accumulation over the 2n-term inner products with a margin; a wrong basis gives O(1) residuals.
+  const double tol = 100 * eps;
+  const MatX V2tC = re.V2.transpose() * MatX(lin.C);
+  INFO("V2^T C " << V2tC.norm() / lin.C.norm());
+  CHECK(V2tC.norm() <= tol * lin.C.norm());
+  const MatX GV2 = re.Gamma * re.V2;
+  INFO("Gamma V2 " << GV2.norm() / re.Gamma.norm());
+  CHECK(GV2.norm() <= tol * re.Gamma.norm());
+  const double kT = re.T_equilibrated_condition;
+  const MatX DW2 = MatX(lin.D) * re.W2;
+  INFO("D W2 " << DW2.norm() / (lin.D.norm() * re.W2.norm()) << ", cond(T equilibrated) " << kT);
+  CHECK(DW2.norm() <= tol * kT * lin.D.norm() * re.W2.norm());
+  const MatX V2tW2 = re.V2.transpose() * re.W2;
+  INFO("V2^T W2 - I " << (V2tW2 - MatX::Identity(re.reduced_dim, re.reduced_dim)).norm());
+  CHECK((V2tW2 - MatX::Identity(re.reduced_dim, re.reduced_dim)).norm() <= tol * kT);
+  // T T^-1 = I: T^-1 is accurate to eps cond(That); T's rows have norms up to 1 and T^-1's columns up to
+  // ||T^-1||, so the residual is bounded by eps cond(That) ||T|| ||T^-1|| / cond(That) ~ eps cond(T).
+  const MatX TTi = re.T * re.Tinv - MatX::Identity(s, s);
+  INFO("T T^-1 - I " << TTi.norm() << ", cond(T) " << re.T_condition);
+  CHECK(TTi.norm() <= tol * re.T_condition);
+  CHECK(re.T_condition > 1);  // the check above is not vacuous: T really is ill-conditioned
+  // Basis-independent and SVD-free: Abar's eigenvalues are eigenvalues of the full-coordinate dynamics
+  // with the multiplier eliminated (A + C L_x, which leaves the manifold invariant).
+  const MatX DA = MatX(lin.D) * MatX(lin.A);
+  const MatX Lx = -(DA * MatX(lin.C)).fullPivLu().solve(DA * MatX(lin.A));
+  const MatX Ac = MatX(lin.A) + MatX(lin.C) * Lx;
+  const Eigen::VectorXcd full = Ac.eigenvalues(), red = re.Abar.eigenvalues();
+  for (Eigen::Index i = 0; i < red.size(); ++i) {
+    double best = 1e300;
+    for (Eigen::Index j = 0; j < full.size(); ++j) best = std::min(best, std::abs(red[i] - full[j]));
+    // Eigenvalues near 1 of a non-normal matrix: accurate to about sqrt(eps) at worst (a Jordan-like pair of
+    // the double integrator along the surface); 1e-6 is well below the dt-spacing of the modes (~1e-3).
+    INFO("eigenvalue " << red[i] << " nearest full " << best);
+    CHECK(best <= 1e-6);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("RealisationIdentitiesHoldToRoundOff") {
+  SUBCASE("paper finger") { check_identities(paper_design()); }
+  SUBCASE("pinned fingertip") { check_identities(pinned_design(10)); }
+  SUBCASE("4-link chain, tilted line") { check_identities(chain4_design(10)); }
+}
+
+TEST_CASE("PaperFingerHasSigmaEqualRTwoAndReducedStateFour") {
+  const auto d = paper_design(-1, 10);
+  const auto& re = d.realisation;
+  REQUIRE(re.degrees.sigma.size() == 1);
+  CHECK(re.degrees.sigma[0] == 2);
+  CHECK(re.degrees.r[0] == 2);
+  CHECK(re.reduced_dim == 4);
+  CHECK(re.V2.cols() == 4);
+  CHECK(re.Abar.rows() == 4);
+  // The products Definitions 1-2 test are tiny but not zero: D carries dt (problem.md). An absolute
+  // "is zero" test at 1e-6 would call D A B zero and report r = 3; the relative test does not.
+  const auto& lin = d.linearisation;
+  const double DAB = (lin.D * lin.A * lin.B).norm(), DAC = (lin.D * lin.A * lin.C).norm();
+  INFO("||D A B|| = " << DAB << ", ||D A C|| = " << DAC);
+  CHECK(DAB < 1e-6);
+  CHECK(DAC < 1e-7);
+  CHECK((lin.D * lin.B).norm() == 0.0);  // structurally zero: D = dt [J_Phi, 0], B = [0; dt M^-1]
+  CHECK((lin.D * lin.C).norm() == 0.0);
+  // The pinned fingertip: two constraints of degree 2 leave 2 reduced states; the 4-link chain 6.
+  const auto p = pinned_design(10);
+  CHECK(p.realisation.degrees.sigma == std::vector<int>{2, 2});
+  CHECK(p.realisation.degrees.r == std::vector<int>{2, 2});
+  CHECK(p.realisation.reduced_dim == 2);
+  CHECK(chain4_design(10).realisation.reduced_dim == 6);
+}
+
+TEST_CASE("RelativeDegreesOfASyntheticSystem") {
+  // delta x = (a, b): D = [1 0], A = [1 1; 0 1]. C = (0, 1): D C = 0, D A C = 1 -> sigma = 2.
+  MatX A(2, 2), C(2, 1), D(1, 2);
+  A << 1, 1, 0, 1;
+  C << 0, 1;
+  D << 1, 0;
+  SUBCASE("B = C: r = sigma = 2") {
+    const auto rd = relative_degrees(A, C, C, D);
+    CHECK(rd.r[0] == 2);
+    CHECK(rd.sigma[0] == 2);
+  }
+  SUBCASE("B reaches the constraint directly: r = 1 < sigma = 2 is rejected") {
+    MatX B(2, 1);
+    B << 1, 0;
+    check_throws_with([&] { relative_degrees(A, B, C, D); }, "InvalidArgument", "sigma_0 = 2 > r_0 = 1");
+    check_throws_with([&] { realise_dae(A, B, C, D); }, "InvalidArgument", "sigma_i <= r_i");
+  }
+  SUBCASE("C never reaches the constraint") {
+    MatX C0 = MatX::Zero(2, 1);
+    check_throws_with([&] { relative_degrees(A, C, C0, D); }, "InvalidArgument", "no finite constraint relative degree");
+  }
+  SUBCASE("wrong sizes") {
+    check_throws_with([&] { relative_degrees(A, C, C, MatX::Zero(1, 3)); }, "InvalidArgument", "D.cols");
+  }
+}
+
+namespace {
+//! Theorem 2 (rolled out on the full linear DAE) against the dense least-squares optimum.
+template <int N, int M>
+void check_against_dense(const ConstrainedLqDesign<N, M>& d, double control_tol, double x_scale) {
+  const DenseProblem p = dense_problem(d);
+  const VecX x_init = state_on_manifold(p, x_scale);
+  const DenseSolution dense = solve_dense(p, x_init);
+  const DenseSolution th = theorem2_rollout(d, p, x_init);
+  // Costs: the rollout cost of the Riccati law against the dense optimum. Both are sums of the same
+  // O(N) non-negative terms; 1e-9 relative is the bound, far above the ~1e-12 actually seen and far
+  // below the O(1e-3 .. 1) excess of any wrong gain (see Eq31TerminalTermIsTheOptimum).
+  INFO("cost dense " << dense.cost << ", Theorem 2 " << th.cost << ", rel " << (th.cost - dense.cost) / dense.cost);
+  CHECK(std::abs(th.cost - dense.cost) <= 1e-9 * dense.cost);
+  const double umax = max_abs(dense.u), du = max_diff(th.u, dense.u);
+  INFO("controls: max |u| " << umax << ", max diff / max |u| " << du / umax);
+  CHECK(du <= control_tol * umax);
+  // Multipliers are basis-independent too. lambda = lambda0 + delta lambda, and the regulator may drive it
+  // to ~0 (the printed cost removes the force), so its scale is max(|lambda0|, |lambda|); it follows the
+  // controls through Ebar (|Ebar| |u| ~ |lambda0|), hence the controls' relative tolerance.
+  const double lmax = std::max(max_abs(dense.lambda), p.lambda0.cwiseAbs().maxCoeff());
+  const double dl = max_diff(th.lambda, dense.lambda);
+  INFO("multipliers: scale " << lmax << ", max diff / scale " << dl / lmax);
+  CHECK(dl <= control_tol * lmax);
+  // Full states: the same, on the scale of the state's excursion from x0.
+  std::vector<VecX> dxd, dxt;
+  for (int k = 0; k <= p.N; ++k) {
+    dxd.push_back(dense.x[k] - p.x0);
+    dxt.push_back(th.x[k] - p.x0);
+  }
+  INFO("states: max diff / max |x - x0| " << max_diff(dxt, dxd) / max_abs(dxd));
+  CHECK(max_diff(dxt, dxd) <= control_tol * max_abs(dxd));
+  // The multiplier Theorem 2 predicts (eq. 22) is the one the DAE produces.
+  double pred = 0;
+  for (int k = 0; k < p.N; ++k) pred = std::max(pred, (d.predicted_lambda(th.x[k], th.u[k]) - th.lambda[k]).cwiseAbs().maxCoeff());
+  INFO("eq. 22 vs DAE multiplier " << pred / lmax);
+  CHECK(pred <= 1e-9 * lmax);
+  // The real-time controller applies the same law as the design.
+  const ConstrainedLqController<N, M> ctl(d);
+  double dctl = 0;
+  for (int k = 0; k < p.N; ++k) dctl = std::max(dctl, (VecX(ctl.compute(th.x[k], k)) - th.u[k]).cwiseAbs().maxCoeff());
+  CHECK(dctl <= 1e-12 * umax);  // the same arithmetic regrouped: round-off only
+}
+}  // namespace
+
+TEST_CASE("Theorem2EqualsDenseQpForThePaperWeights") {
+  // Q = 0, P = dt r1, R = dt r2 (eq. 54): S_N = O(1) but S_0 = O(1e-7), and T is ill-conditioned (D and D A
+  // nearly parallel), so the controls keep only about six digits: compare them to 1e-5 of their largest value.
+  SUBCASE("no force reference (the printed cost)") { check_against_dense(paper_design(), 1e-5, 1e-2); }
+  SUBCASE("lambda_ref = 0.1") { check_against_dense(paper_design(0.1), 1e-5, 1e-2); }
+}
+
+TEST_CASE("Theorem2EqualsDenseQpWithAStateCost") {
+  // With Q > 0 nothing is near-singular: the controls agree to 1e-9 relative.
+  SUBCASE("pinned fingertip, m = 2") { check_against_dense(pinned_design(), 1e-9, 1e-2); }
+  SUBCASE("4-link chain, tilted line, references, x* off the manifold") { check_against_dense(chain4_design(), 1e-9, 1e-2); }
+}
+
+TEST_CASE("Eq28AsPrintedAgreesWithThePsdForm") {
+  const auto d = chain4_design();
+  const auto r28 = solve_riccati(d.realisation.Abar, d.realisation.Bbar, d.cost, d.settings.horizon, true);
+  for (size_t k = 0; k < r28.K.size(); ++k) {
+    CHECK(close_rel(r28.Kx[k], d.riccati.Kx[k], 1e-9));  // same algebra, different rounding
+    CHECK(close_rel(r28.feedforward[k], d.riccati.feedforward[k], 1e-9));
+  }
+}
+
+TEST_CASE("Eq31TerminalTermIsTheOptimumAndTheEq34FormIsNot") {
+  // x* - x0 is off the manifold in chain4_design: eqs. 23/34 give v_N = -W2^T Qf W2 V2^T (x* - x0) instead of
+  // eq. 31's W2^T Qf (x0 - x*). Only eq. 31 reproduces the dense optimum.
+  auto d = chain4_design();
+  const DenseProblem p = dense_problem(d);
+  const VecX x_init = state_on_manifold(p, 1e-2);
+  const double optimum = solve_dense(p, x_init).cost;
+  const double eq31 = theorem2_rollout(d, p, x_init).cost;
+  auto cost34 = d.cost;
+  cost34.v_N = -d.cost.Qbar_f * d.realisation.V2.transpose() * (d.cost.x_star - VecX(d.linearisation.x0));
+  d.riccati = solve_riccati(d.realisation.Abar, d.realisation.Bbar, cost34, d.settings.horizon);
+  const double eq34 = theorem2_rollout(d, p, x_init).cost;
+  INFO("optimum " << optimum << ", eq. 31 " << eq31 << ", eq. 34 " << eq34);
+  CHECK(std::abs(eq31 - optimum) <= 1e-9 * optimum);
+  CHECK(eq34 > optimum * (1 + 1e-6));  // clearly suboptimal (the excess is O(1e-3) relative here)
+}
+
+TEST_CASE("PredictedCostIsTheOptimalCost") {
+  // V_0(xbar) = 1/2 xbar^T S_0 xbar + v_0^T xbar + c_0 equals the dense optimum.
+  const auto d = chain4_design();
+  const DenseProblem p = dense_problem(d);
+  const VecX x_init = state_on_manifold(p, 1e-2);
+  const double optimum = solve_dense(p, x_init).cost;
+  INFO("predicted " << d.predicted_cost(x_init) << ", optimum " << optimum);
+  CHECK(std::abs(d.predicted_cost(x_init) - optimum) <= 1e-9 * optimum);  // Q > 0: well conditioned
+}
+
+TEST_CASE("PredictedMultiplierMatchesTheNonlinearDaeToSecondOrder") {
+  // On the linear manifold (x = x0 + eps W2 z) with u = u0 + eps w, eq. 22 is the first-order expansion of the
+  // DAE's multiplier (independent of dt): the error of the prediction shrinks as eps^2.
+  const auto check = [](const auto& chain, const auto& constraint, const auto& d) {
+    const Eigen::Index n = d.linearisation.u0.size();
+    const VecX z = random_vector(d.reduced_dim(), -1, 1), w = 0.01 * random_vector(n, -1, 1);
+    std::vector<double> err;
+    for (double eps : {4e-3, 2e-3, 1e-3, 5e-4}) {
+      const VecX x = VecX(d.linearisation.x0) + eps * d.realisation.W2 * z;
+      const VecX u = VecX(d.linearisation.u0) + eps * w;
+      const auto sol = contact_dynamics(chain, constraint, x, u);
+      err.push_back((VecX(sol.lambda) - d.predicted_lambda(x, u)).cwiseAbs().maxCoeff());
+    }
+    for (size_t i = 0; i + 1 < err.size(); ++i) {
+      const double ratio = err[i] / err[i + 1];
+      INFO("error " << err[i] << " -> " << err[i + 1] << ", ratio " << ratio);
+      CHECK(ratio > 3.5);  // second order: halving eps divides the error by 4 (3.5..4.5 allows the O(eps^3) term)
+      CHECK(ratio < 4.5);
+    }
+  };
+  check(Chain<3>(ChainParams::paper()), Constraint<1>::paper_surface(), paper_design(-1, 5));
+  const Chain<3> c3(ChainParams::paper());
+  check(c3, Constraint<2>::pinned(c3.fingertip(paper_theta0())), pinned_design(5));
+}
+
+TEST_CASE("ProjectionOfThePrintedEquilibriumOntoTheSurface") {
+  const Chain<3> chain(ChainParams::paper());
+  const Vec<3> printed(60 * kDeg, 30 * kDeg, 37 * kDeg);
+  LinearisationSettings ls;
+  const auto as_given = linearise_dae(chain, Constraint<1>::paper_surface(), printed, Vec<1>(0.1), ls);
+  CHECK_FALSE(as_given.projected);
+  CHECK(as_given.projection == EquilibriumProjection::None);
+  CHECK(as_given.phi[0] == doctest::Approx(-9.08e-5).epsilon(1e-2));  // problem.md: 0.09 mm short
+  ls.projection = EquilibriumProjection::GaussNewton;
+  const auto proj = linearise_dae(chain, Constraint<1>::paper_surface(), printed, Vec<1>(0.1), ls);
+  CHECK(proj.projected);
+  CHECK(proj.projection_converged);
+  CHECK(std::abs(proj.phi[0]) <= ls.projection_tolerance);
+  CHECK(proj.phi_given[0] == as_given.phi[0]);
+  // The minimum-norm step moves the posture by about |Phi| / ||J_Phi|| (a fraction of a degree), no more.
+  const double moved = (proj.x0.head<3>() - printed).norm();
+  CHECK(moved <= 2 * std::abs(as_given.phi[0]) / as_given.J_Phi.norm());
+  // u0 is the equilibrium torque J_Phi^T lambda0 (no gravity, C(theta0, 0) = 0).
+  CHECK(close_rel(proj.u0, proj.J_Phi.transpose() * 0.1, kRoundOff));
+}
+
+TEST_CASE("SteadyStateGainSolvesTheReducedDare") {
+  // N = 4000: the closed-loop spectral radius is ~0.9937, and the feed-forward (the v_k recursion of eq. 29, linear
+  // in the closed loop) converges like rho^N (3e-6 at N = 2000, 1e-11 at N = 4000); the gain like rho^(2N).
+  const auto d = chain4_design(4000);
+  const auto& ss = d.steady_state;
+  REQUIRE(ss.status == SteadyStateStatus::Converged);
+  CHECK(ss.spectral_radius < 1);
+  const auto& c = d.cost;
+  const MatX& B = d.realisation.Bbar;
+  const MatX Hs = B.transpose() * ss.S * B + c.Rbar;
+  const MatX K = Hs.llt().solve(B.transpose() * ss.S * c.calA);
+  const MatX residual = c.calA.transpose() * ss.S * (c.calA - B * K) + c.calQ - ss.S;
+  INFO("DARE residual " << residual.norm() / ss.S.norm() << ", closed-loop spectral radius " << ss.spectral_radius
+                         << ", Kx_0 vs steady " << rel_err(d.riccati.Kx[0], ss.Kx) << ", feed-forward "
+                         << rel_err(d.riccati.feedforward[0], ss.feedforward));
+  // The DARE holds to round-off amplified by cond(Bbar^T S Bbar + Rbar) (~1e3 here) after the Newton refinement.
+  CHECK(residual.norm() <= 1e-10 * ss.S.norm());
+  // A long horizon's first gain and feed-forward approach the steady-state ones: the finite-horizon error decays
+  // like rho^(2N) (gain) and rho^N (feed-forward), both below 1e-10 here; 1e-6 allows the recursion's own round-off
+  // (it loses digits to cond(Bbar^T S Bbar + Rbar) ~ 1e3 per step on this chain).
+  CHECK(close_rel(d.riccati.Kx[0], ss.Kx, 1e-6));
+  CHECK(close_rel(d.riccati.feedforward[0], ss.feedforward, 1e-6));
+  // After the horizon the controller applies the steady-state law.
+  INFO("closed-loop spectral radius " << ss.spectral_radius);
+  const ConstrainedLqController<4, 1> ctl(d);
+  CHECK(ctl.uses_steady_state());
+  CHECK(close_rel(ctl.gain(d.horizon() + 5), MatX(ss.Kx * d.realisation.V2.transpose()), kRoundOff));
+}
+
+TEST_CASE("ControllerClampsKAndWorksOffTheSurface") {
+  const auto d = paper_design(0.1, 20);
+  const ConstrainedLqController<3, 1> ctl(d);
+  Vec<6> x = ctl.x0();
+  x[0] -= 0.02;  // a free-flight state: the fingertip is off the surface
+  const Vec<3> u0 = ctl.compute(x, 0);
+  CHECK(u0.allFinite());
+  CHECK(close_rel(VecX(ctl.compute(x, -3)), VecX(u0), 0.0));  // k < 0 is k = 0
+  CHECK(close_rel(VecX(ctl.compute(x, 0)), d.control(VecX(x), 0), 1e-12));
+  if (!ctl.uses_steady_state())
+    CHECK(close_rel(VecX(ctl.compute(x, 1000)), VecX(ctl.compute(x, ctl.horizon() - 1)), 0.0));
+}
+
+TEST_CASE("BadInputIsRejectedWithAClearError") {
+  const Chain<3> chain(ChainParams::paper());
+  const auto surface = Constraint<1>::paper_surface();
+  const auto s = ConstrainedLqSettings::paper();
+  SUBCASE("rank-deficient constraint Jacobian") {
+    // Stretched along x, the fingertip at (0.17, 0) cannot move along x: dPhi/dp J = 0 (rank 0).
+    const auto wall = Constraint<1>::line(Vec2(1, 0), 0.17);
+    check_throws_with([&] { design_constrained_lq(chain, wall, Vec<3>::Zero(), Vec<1>(0.1), s); }, "NumericalError",
+                      "got rank 0");
+    // Pinned while stretched: J has rank 1 < m = 2.
+    const auto pin = Constraint<2>::pinned(Vec2(0.17, 0));
+    check_throws_with([&] { design_constrained_lq(chain, pin, Vec<3>::Zero(), Vec<2>(0.1, 0), ConstrainedLqSettings::paper(3, 2)); },
+                      "NumericalError", "got rank 1");
+  }
+  SUBCASE("weights") {
+    auto bad = s;
+    bad.Q = -MatX::Identity(6, 6);
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
+                      "Q must be positive semi-definite");
+    bad = s;
+    bad.P = -MatX::Identity(1, 1);
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
+                      "P must be positive semi-definite");
+    bad = s;
+    bad.Qf(0, 0) = -1;
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
+                      "Qf must be positive semi-definite");
+    bad = s;
+    bad.R = MatX::Zero(3, 3);
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
+                      "R must be positive definite");
+    bad = s;
+    bad.R(0, 1) = 1e-3;
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
+                      "R must be symmetric");
+  }
+  SUBCASE("sizes") {
+    auto bad = s;
+    bad.Q = MatX::Zero(5, 5);
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
+                      "Q must be 6 x 6, got 5 x 5");
+    bad = s;
+    bad.lambda_ref = VecX::Zero(2);
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
+                      "lambda_ref must be empty (the default) or have size 1, got 2");
+    bad = s;
+    bad.horizon = 0;
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
+                      "horizon must be >= 1");
+    bad = s;
+    bad.linearisation.dt = -1;
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
+                      "dt must be finite and > 0");
+    const Chain<Dynamic> dyn(ChainParams::paper());
+    const auto dsurf = Constraint<Dynamic>::paper_surface();
+    check_throws_with([&] { design_constrained_lq(dyn, dsurf, VecX::Zero(4), VecX::Constant(1, 0.1), s); }, "InvalidArgument",
+                      "theta0 must have size 3, got 4");
+    check_throws_with([&] { design_constrained_lq(dyn, dsurf, VecX(paper_theta0()), VecX::Zero(2), s); }, "InvalidArgument",
+                      "lambda0 must have size 1, got 2");
+  }
+}
+
+namespace {
+//! Where the closed loop went: the paper's finger on the nonlinear model, started at rest 2 mm off the
+//! surface, under the constrained LQ law from k = 0 (as the tapping task switches before contact).
+struct ClosedLoopReport {
+  double t_contact = -1;           // [s]
+  double lambda_10ms = 0, lambda_horizon = 0, lambda_end = 0, lambda_min = 1e300, lambda_max = -1e300;  // [N]
+  Vec<3> theta_end = Vec<3>::Zero();  // [rad]
+  double tip_y_drift = 0;          // fingertip height at the end minus at x0 [m]
+  double phi_end = 0;              // [m]
+};
+
+ClosedLoopReport closed_loop(const ConstrainedLqDesign<3, 1>& d, double t_end) {
+  const Chain<3> chain(ChainParams::paper());
+  const auto surface = Constraint<1>::paper_surface();
+  const ConstrainedLqController<3, 1> ctl(d);
+  const double dt = d.settings.linearisation.dt;
+  const int sub = 10;  // RK4 substeps per control period (zero-order hold)
+  const double h = dt / sub;
+  // Start: at rest, the posture moved (minimum norm) until the fingertip is 2 mm on the free side.
+  const Vec<3> theta_off = project_onto_constraint(chain, Constraint<1>::line(Vec2(1, 0), -0.002),
+                                                   ctl.x0().head<3>().eval()).theta;
+  Vec<6> x;
+  x << theta_off, Vec<3>::Zero();
+  const double alpha = 200;  // Baumgarte rate [1/s]: holds Phi = 0 against drift (critically damped)
+  auto target = [&](const Vec<6>& s) {
+    const Vec<3> q = s.head<3>(), qd = s.tail<3>();
+    const double phi = surface.value(chain.fingertip(q))[0];
+    const double phidot = (constraint_jacobian(chain, surface, q) * qd)[0];
+    return Vec<1>(-2 * alpha * phidot - alpha * alpha * phi);
+  };
+  ClosedLoopReport rep;
+  bool contact = false;
+  const int steps = static_cast<int>(std::lround(t_end / dt));
+  for (int k = 0; k < steps; ++k) {
+    const Vec<3> u = ctl.compute(x, k);
+    for (int j = 0; j < sub; ++j) {
+      if (!contact) {
+        const Vec<6> xn = rk4_step([&](const Vec<6>& s) { return free_dynamics(chain, s, u); }, x, h);
+        if (surface.value(chain.fingertip(xn.head<3>().eval()))[0] >= 0) {
+          // Contact: put the fingertip on the surface and apply a perfectly plastic impact, which removes the
+          // normal fingertip velocity: thetadot+ = thetadot - M^-1 J^T (J M^-1 J^T)^-1 J thetadot.
+          const Vec<3> q = project_onto_constraint(chain, surface, xn.head<3>().eval()).theta;
+          const Mat<1, 3> J = constraint_jacobian(chain, surface, q);
+          const Eigen::LLT<Mat<3, 3>> M(chain.mass_matrix(q));
+          const Vec<3> Y = M.solve(J.transpose());
+          const Vec<3> qd = xn.tail<3>() - Y * ((J * xn.tail<3>())[0] / (J * Y)[0]);
+          x << q, qd;
+          contact = true;
+          rep.t_contact = k * dt + (j + 1) * h;
+        } else {
+          x = xn;
+        }
+      } else {
+        x = rk4_step([&](const Vec<6>& s) { return contact_dynamics(chain, surface, s, u, target(s)).xdot; }, x, h);
+      }
+    }
+    if (contact) {
+      const double lam = contact_dynamics(chain, surface, x, ctl.compute(x, k + 1), target(x)).lambda[0];
+      const double t = (k + 1) * dt;
+      if (t <= rep.t_contact + 0.010) rep.lambda_10ms = lam;
+      if (k + 1 == d.horizon()) rep.lambda_horizon = lam;
+      rep.lambda_end = lam;
+      rep.lambda_min = std::min(rep.lambda_min, lam);
+      rep.lambda_max = std::max(rep.lambda_max, lam);
+    }
+  }
+  rep.theta_end = x.head<3>();
+  rep.tip_y_drift = chain.fingertip(x.head<3>().eval()).y() - chain.fingertip(ctl.x0().head<3>().eval()).y();
+  rep.phi_end = surface.value(chain.fingertip(x.head<3>().eval()))[0];
+  return rep;
+}
+
+void report(const std::string& name, const ClosedLoopReport& r, const Vec<3>& theta0) {
+  MESSAGE(name << ": contact at " << r.t_contact * 1e3 << " ms; lambda 10 ms after contact " << r.lambda_10ms
+               << " N, at the end of the horizon " << r.lambda_horizon << " N, at the end " << r.lambda_end
+               << " N (min " << r.lambda_min << ", max " << r.lambda_max << "); theta_end - theta0 = "
+               << ((r.theta_end - theta0) / kDeg).transpose() << " deg; fingertip height drift "
+               << r.tip_y_drift * 1e3 << " mm; Phi_end " << r.phi_end);
+}
+}  // namespace
+
+TEST_CASE("ClosedLoopFromTwoMillimetresOffTheSurface") {
+  // The nonlinear model under the law: RK4 on free_dynamics until the fingertip reaches the surface, a
+  // plastic impact, then RK4 on contact_dynamics (Baumgarte-stabilised). 100-step horizon (the paper's
+  // 500-600 ms window), then the law after the horizon; 400 ms in all.
+  const double t_end = 0.4;
+  const ClosedLoopReport a = closed_loop(paper_design(-1, 100), t_end);
+  const ClosedLoopReport b = closed_loop(paper_design(0.1, 100), t_end);
+  const ClosedLoopReport c = closed_loop(paper_design(0.1, 400), t_end);
+  report(std::string("printed cost (eq. 54), N = 100"), a, paper_theta0());
+  report(std::string("lambda_ref = 0.1, N = 100 then the law after the horizon"), b, paper_theta0());
+  report(std::string("lambda_ref = 0.1, N = 400 (the whole run)"), c, paper_theta0());
+  // problem.md: with the printed cost nothing keeps lambda at 0.1: the law cancels u0's push (the regulator
+  // wants lambda = 0, and V2^T discards the gap), so the fingertip either never reaches the surface or
+  // presses with almost no force.
+  CHECK((a.t_contact < 0 || std::abs(a.lambda_end) < 0.05));
+  // With the force reference the force is held inside the horizon. The bound (20 %) is loose on purpose:
+  // the claim is qualitative, the figures are in the messages above.
+  REQUIRE(b.t_contact > 0);
+  REQUIRE(c.t_contact > 0);
+  CHECK(std::abs(b.lambda_horizon - 0.1) < 0.02);
+  CHECK(std::abs(c.lambda_end - 0.1) < 0.02);
+  CHECK(std::abs(c.phi_end) < 1e-6);  // the contact is maintained (Baumgarte keeps Phi at round-off level)
+}
