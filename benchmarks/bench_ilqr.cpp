@@ -1,0 +1,148 @@
+// iLQR timings for BENCHMARKS.md: time per solve and per iteration for N = 100, 500, 2000 and
+// n = 3, 6, 12 (fixed-size chains), with the per-node cost of each stage (derivatives A_k, B_k;
+// backward pass incl. the adjoint gradient; forward pass / line search), plus the three modes
+// on the paper's free phase. Figures, never assertions.
+//
+//   bench_ilqr            all tables
+//   bench_ilqr --quick    fewer repetitions
+//   bench_ilqr --explicit|--semi-implicit n N    one key=value line (for compare_ilqr.py)
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <vector>
+
+#include "bench_timer.hpp"
+#include "finger_lq/control/ilqr.hpp"
+
+using namespace finger_lq;
+
+namespace {
+const double deg = M_PI / 180.0;
+
+template <int N>
+struct Problem {
+  Chain<N> chain;
+  Vec<2 * N> x0, target;
+  explicit Problem()
+      : chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N)) {
+    x0.setZero();
+    target.setZero();
+    if (N == 3) {
+      x0.template head<3>() << 78.41 * deg, 28.04 * deg, 28.09 * deg;
+      target.template head<3>() << 60 * deg, 30 * deg, 36.8699 * deg;
+    } else {
+      // A curl of the same size per joint as the paper's move (~20 deg in total over the chain).
+      for (int i = 0; i < N; ++i) {
+        x0[i] = (i == 0 ? 78.41 : 28.0 * 3 / N) * deg;
+        target[i] = (i == 0 ? 60.0 : 33.0 * 3 / N) * deg;
+      }
+    }
+  }
+};
+
+struct Row {
+  int n, horizon, iterations;
+  const char* status;
+  double solve_ms, iter_us, deriv_ns_node, backward_ns_node, forward_ns_node, cost;
+};
+
+template <int N, template <int> class ModelT = EulerChainModel>
+Row run(int horizon, IlqrMode mode, int reps) {
+  Problem<N> P;
+  const ModelT<N> model(P.chain);
+  const auto cost = QuadraticCost<2 * N, N>::terminal_and_effort(P.target, 1e-4);
+  IlqrSettings s;
+  s.mode = mode;
+  // N steps of 1 ms: horizons of 0.1, 0.5 and 2 s.
+  IlqrSolver<ModelT<N>> solver(model, cost, 1e-3, horizon, s);
+  std::vector<double> times;
+  Row row{};
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto& res = solver.solve(P.x0);
+    times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    double d = 0, b = 0, f = 0;
+    for (const auto& it : res.trace) {
+      d += it.derivatives_s;
+      b += it.backward_s;
+      f += it.forward_s;
+    }
+    const double iters = static_cast<double>(res.trace.size());
+    row = Row{N, horizon, res.iterations, to_string(res.status), 0, 0, d / iters / horizon * 1e9,
+              b / iters / horizon * 1e9, f / std::max(1.0, iters - 1) / horizon * 1e9, res.cost};
+  }
+  std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
+  row.solve_ms = times[times.size() / 2] * 1e3;
+  // Per iteration: solve time over the backward passes run (each iteration runs one).
+  row.iter_us = row.solve_ms * 1e3 / std::max(1, row.iterations + 1);
+  return row;
+}
+
+// One machine-readable line for compare_ilqr.py: key=value pairs.
+template <template <int> class ModelT>
+int one_line(int n, int horizon, int reps) {
+  Row r{};
+  if (n == 3) r = run<3, ModelT>(horizon, IlqrMode::Robust, reps);
+  else if (n == 6) r = run<6, ModelT>(horizon, IlqrMode::Robust, reps);
+  else if (n == 12) r = run<12, ModelT>(horizon, IlqrMode::Robust, reps);
+  else return 2;
+  std::printf("iters=%d solve_ms=%.6f iter_us=%.6f backward_ns_node=%.3f cost=%.15e converged=%d\n", r.iterations,
+              r.solve_ms, r.iter_us, r.backward_ns_node, r.cost, std::strcmp(r.status, "converged") == 0);
+  return 0;
+}
+
+void print(const Row& r) {
+  std::printf("| n=%-2d | %5d | %4d | %-10s | %9.2f | %9.1f | %7.0f | %7.0f | %7.0f | %.6e |\n", r.n, r.horizon,
+              r.iterations, r.status, r.solve_ms, r.iter_us, r.deriv_ns_node, r.backward_ns_node, r.forward_ns_node,
+              r.cost);
+}
+
+// The backward pass alone, per node: a solve limited to 0 iterations runs one rollout, one
+// linearisation and one backward pass; the stage time is read from the trace.
+template <int N>
+double backward_ns_per_node(int horizon) {
+  Problem<N> P;
+  const EulerChainModel<N> model(P.chain);
+  IlqrSettings s;
+  s.max_iterations = 0;
+  Ilqr<N> solver(model, QuadraticCost<2 * N, N>::terminal_and_effort(P.target, 1e-4), 1e-3, horizon, s);
+  std::vector<double> v;
+  for (int r = 0; r < 51; ++r) v.push_back(solver.solve(P.x0).trace[0].backward_s / horizon * 1e9);
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc == 4 && (std::strcmp(argv[1], "--semi-implicit") == 0 || std::strcmp(argv[1], "--explicit") == 0)) {
+    const int n = std::atoi(argv[2]), horizon = std::atoi(argv[3]);
+    return std::strcmp(argv[1], "--explicit") == 0 ? one_line<EulerChainModel>(n, horizon, 15)
+                                                   : one_line<SemiImplicitEulerChainModel>(n, horizon, 15);
+  }
+  const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
+  const int reps = quick ? 3 : 9;
+  std::printf("## Robust (default) iLQR from zero torque, dt = 1 ms; median of %d solves\n\n", reps);
+  std::printf("| chain | N | iters | status | solve [ms] | per iter [us] | A,B [ns/node] | backward [ns/node] | forward [ns/node] | cost |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  for (int horizon : {100, 500, 2000}) {
+    print(run<3>(horizon, IlqrMode::Robust, reps));
+    print(run<6>(horizon, IlqrMode::Robust, reps));
+    print(run<12>(horizon, IlqrMode::Robust, reps));
+  }
+  std::printf("\n## Modes on the paper's free phase (n = 3, N = 500)\n\n");
+  std::printf("| chain | N | iters | status | solve [ms] | per iter [us] | A,B [ns/node] | backward [ns/node] | forward [ns/node] | cost |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  for (IlqrMode m : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp}) {
+    std::printf("%s:\n", to_string(m));
+    print(run<3>(500, m, reps));
+  }
+  std::printf("\n## Backward pass alone (Gauss-Newton, incl. adjoint gradient), median of 51, N = 500\n\n");
+  std::printf("| n | ns/node |\n|---|---|\n");
+  std::printf("| 3 | %.0f |\n", backward_ns_per_node<3>(500));
+  std::printf("| 6 | %.0f |\n", backward_ns_per_node<6>(500));
+  std::printf("| 12 | %.0f |\n", backward_ns_per_node<12>(500));
+  return 0;
+}

@@ -1,0 +1,232 @@
+#!/usr/bin/env python3
+"""Compare finger_lq's iLQR with Crocoddyl's DDP and a plain NumPy iLQR on the paper's free phase.
+
+Benchmark-only dependencies: `crocoddyl` and `pin` (PyPI). Figures, not assertions.
+
+    python benchmarks/compare_ilqr.py --bench build/ilqr/benchmarks/bench_ilqr [--n 3] [--N 500]
+
+* Crocoddyl's `IntegratedActionModelEuler` is semi-implicit (v' = v + dt a, q' = q + dt v'), so
+  Crocoddyl is compared with finger_lq on that scheme (`bench_ilqr --semi-implicit`, which runs
+  `SemiImplicitEulerChainModel`). Crocoddyl's absolute stopping threshold (th_stop, on the squared
+  gradient) is set to 0 and its time "to the optimum" is that of the smallest iteration count
+  whose cost is within 1e-9 relative of finger_lq's optimum.
+* The NumPy iLQR is the same Gauss-Newton iLQR (feedback rollout, backtracking line search) written
+  with NumPy per node; it calls `finger_lq.free_dynamics` for F, F_x, F_u (the bound C++ model),
+  on the paper's explicit Euler, and is compared with finger_lq's explicit-Euler solve.
+"""
+import argparse
+import math
+import subprocess
+import time
+
+import numpy as np
+
+DEG = math.pi / 180.0
+
+
+def paper_problem(n):
+    if n == 3:
+        x0 = np.array([78.41, 28.04, 28.09]) * DEG
+        target = np.array([60.0, 30.0, 36.8699]) * DEG
+        lengths, masses = np.array([0.06, 0.06, 0.05]), np.array([0.05, 0.05, 0.03])
+    else:  # as bench_ilqr.cpp's uniform chains
+        x0 = np.array([78.41 if i == 0 else 28.0 * 3 / n for i in range(n)]) * DEG
+        target = np.array([60.0 if i == 0 else 33.0 * 3 / n for i in range(n)]) * DEG
+        lengths, masses = np.full(n, 0.17 / n), np.full(n, 0.13 / n)
+    return (np.concatenate([x0, np.zeros(n)]), np.concatenate([target, np.zeros(n)]), lengths, masses)
+
+
+# --------------------------------------------------------------------------- finger_lq (C++)
+def run_bench(bench, scheme, n, N):
+    out = subprocess.run([bench, scheme, str(n), str(N)], check=True, capture_output=True, text=True).stdout
+    fields = dict(kv.split("=") for kv in out.split())
+    return {k: float(v) for k, v in fields.items()}
+
+
+# --------------------------------------------------------------------------- Crocoddyl
+def pinocchio_chain(lengths, masses):
+    import pinocchio as pin
+
+    model = pin.Model()
+    parent, placement = 0, pin.SE3.Identity()
+    for i, (l, m) in enumerate(zip(lengths, masses)):
+        jid = model.addJoint(parent, pin.JointModelRZ(), placement, f"joint{i}")
+        # a point mass at the distal end of the link: com (l, 0, 0), no rotational inertia
+        inertia = pin.Inertia(m, np.array([l, 0.0, 0.0]), np.zeros((3, 3)))
+        model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
+        parent, placement = jid, pin.SE3(np.eye(3), np.array([l, 0.0, 0.0]))
+    model.gravity.setZero()
+    return model
+
+
+def check_pinocchio_matches(model, lengths, masses):
+    """M and C of the Pinocchio chain against finger_lq's (the same model, or the comparison is void)."""
+    import pinocchio as pin
+
+    import finger_lq as fl
+
+    chain = fl.Chain(fl.ChainParams.point_masses(lengths, masses))
+    rng = np.random.default_rng(1)
+    q, v = rng.uniform(-1, 1, len(lengths)), rng.uniform(-1, 1, len(lengths))
+    data = model.createData()
+    M = pin.crba(model, data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    c = pin.nonLinearEffects(model, data, q, v)
+    return (np.abs(M - chain.mass_matrix(q)).max() / np.abs(M).max(),
+            np.abs(c - chain.coriolis(q, v)).max() / np.abs(c).max())
+
+
+def crocoddyl_problem(x0, target, lengths, masses, N, dt, r):
+    import crocoddyl
+
+    model = pinocchio_chain(lengths, masses)
+    state = crocoddyl.StateMultibody(model)
+    actuation = crocoddyl.ActuationModelFull(state)
+    nu = actuation.nu
+    running = crocoddyl.CostModelSum(state, nu)
+    running.addCost("effort", crocoddyl.CostModelResidual(state, crocoddyl.ResidualModelControl(state, nu)), r)
+    terminal = crocoddyl.CostModelSum(state, nu)
+    terminal.addCost("target", crocoddyl.CostModelResidual(state, crocoddyl.ResidualModelState(state, target, nu)), 1.0)
+    run_iam = crocoddyl.IntegratedActionModelEuler(
+        crocoddyl.DifferentialActionModelFreeFwdDynamics(state, actuation, running), dt)
+    term_iam = crocoddyl.IntegratedActionModelEuler(
+        crocoddyl.DifferentialActionModelFreeFwdDynamics(state, actuation, terminal), 0.0)
+    problem = crocoddyl.ShootingProblem(x0, [run_iam] * N, term_iam)
+    return problem, model
+
+
+def crocoddyl_solve(problem, x0, N, nu, maxiter):
+    import crocoddyl
+
+    solver = crocoddyl.SolverDDP(problem)
+    solver.th_stop = 0.0
+    xs = [x0.copy() for _ in range(N + 1)]
+    us = [np.zeros(nu) for _ in range(N)]
+    t0 = time.perf_counter()
+    solver.solve(xs, us, maxiter, False, 1e-9)
+    return time.perf_counter() - t0, solver.cost, solver.iter
+
+
+# --------------------------------------------------------------------------- NumPy iLQR
+def numpy_ilqr(x0, target, n, N, dt, r, max_iter=200, rel_tol=1e-15):
+    import finger_lq as fl
+
+    chain = fl.Chain(fl.ChainParams.paper() if n == 3 else fl.ChainParams.uniform(n))
+    nx, nu = 2 * n, n
+
+    def rollout(xs, us, ks, Ks, alpha):
+        x = x0.copy()
+        xn, un, J = [x], [], 0.0
+        for k in range(N):
+            u = us[k] + alpha * ks[k] - Ks[k] @ (x - xs[k]) if ks is not None else us[k]
+            J += 0.5 * dt * r * float(u @ u)
+            x = x + dt * fl.free_dynamics(chain, x, u)[0]
+            xn.append(x)
+            un.append(u)
+        return xn, un, J + 0.5 * float((x - target) @ (x - target))
+
+    us = [np.zeros(nu) for _ in range(N)]
+    xs, us, J = rollout(None, us, None, None, 0.0)
+    t0 = time.perf_counter()
+    iters = 0
+    for it in range(max_iter):
+        A, B = [], []
+        for k in range(N):
+            _, Fx, Fu = fl.free_dynamics(chain, xs[k], us[k], True)
+            A.append(np.eye(nx) + dt * Fx)
+            B.append(dt * Fu)
+        Vx, Vxx = xs[N] - target, np.eye(nx)
+        ks, Ks, dV1, dV2 = [None] * N, [None] * N, 0.0, 0.0
+        Rd = dt * r * np.eye(nu)
+        for k in range(N - 1, -1, -1):
+            Qx, Qu = A[k].T @ Vx, Rd @ us[k] + B[k].T @ Vx
+            Qxx, Qux, Quu = A[k].T @ Vxx @ A[k], B[k].T @ Vxx @ A[k], Rd + B[k].T @ Vxx @ B[k]
+            L = np.linalg.cholesky(Quu)
+            kk = -np.linalg.solve(L.T, np.linalg.solve(L, Qu))
+            KK = np.linalg.solve(L.T, np.linalg.solve(L, Qux))
+            ks[k], Ks[k] = kk, KK
+            dV1 += kk @ Qu
+            dV2 += 0.5 * kk @ Quu @ kk
+            Vx = Qx - KK.T @ Quu @ kk - KK.T @ Qu + Qux.T @ kk
+            Vxx = Qxx + KK.T @ Quu @ KK - KK.T @ Qux - Qux.T @ KK
+            Vxx = 0.5 * (Vxx + Vxx.T)
+        if -(dV1 + dV2) <= rel_tol * J:
+            break
+        alpha = 1.0
+        for _ in range(30):
+            xn, un, Jn = rollout(xs, us, ks, Ks, alpha)
+            if J - Jn >= 1e-4 * -(alpha * dV1 + alpha ** 2 * dV2) and Jn <= J:
+                break
+            alpha *= 0.5
+        else:
+            break
+        xs, us, J = xn, un, Jn
+        iters += 1
+    return time.perf_counter() - t0, J, iters
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--bench", default="build/ilqr/benchmarks/bench_ilqr", help="path of the bench_ilqr binary")
+    ap.add_argument("--n", type=int, default=3)
+    ap.add_argument("--N", type=int, default=500)
+    ap.add_argument("--reps", type=int, default=5)
+    ap.add_argument("--skip-numpy", action="store_true")
+    args = ap.parse_args()
+    n, N, dt, r = args.n, args.N, 1e-3, 1e-4
+    x0, target, lengths, masses = paper_problem(n)
+
+    print(f"# iLQR comparison, n = {n}, N = {N}, dt = {dt}, r = {r}")
+    # finger_lq on both schemes
+    ours_si = run_bench(args.bench, "--semi-implicit", n, N)
+    ours_ex = run_bench(args.bench, "--explicit", n, N)
+    print(f"finger_lq semi-implicit: {ours_si}")
+    print(f"finger_lq explicit:      {ours_ex}")
+
+    rows = []
+    try:
+        import crocoddyl  # noqa: F401
+
+        problem, model = crocoddyl_problem(x0, target, lengths, masses, N, dt, r)
+        errM, errC = check_pinocchio_matches(model, lengths, masses)
+        print(f"Pinocchio chain vs finger_lq: rel err M {errM:.1e}, C {errC:.1e}")
+        J_star = ours_si["cost"]
+        # per iteration: a fixed 10-iteration solve
+        t10 = sorted(crocoddyl_solve(problem, x0, N, n, 10)[0] for _ in range(args.reps))[args.reps // 2]
+        _, _, it10 = crocoddyl_solve(problem, x0, N, n, 10)
+        # to the optimum: the smallest maxiter within 1e-9 relative of finger_lq's optimum
+        reach = None
+        for maxiter in range(1, 400):
+            _, c, it = crocoddyl_solve(problem, x0, N, n, maxiter)
+            if abs(c - J_star) <= 1e-9 * J_star:
+                reach = maxiter
+                break
+        croc_iter_us = t10 / max(it10, 1) * 1e6
+        if reach is not None:
+            t_opt = sorted(crocoddyl_solve(problem, x0, N, n, reach)[0] for _ in range(args.reps))[args.reps // 2]
+            _, c_opt, _ = crocoddyl_solve(problem, x0, N, n, reach)
+        else:
+            t_opt, c_opt = float("nan"), float("nan")
+        print(f"Crocoddyl DDP (semi-implicit): {croc_iter_us:.1f} us/iter, optimum within 1e-9 after {reach} "
+              f"iterations in {t_opt * 1e3:.2f} ms, cost {c_opt:.12e} (finger_lq {J_star:.12e})")
+        rows.append(("Crocoddyl SolverDDP (semi-implicit Euler)", croc_iter_us, reach, t_opt * 1e3, c_opt,
+                     ours_si["iter_us"], ours_si["solve_ms"]))
+    except ImportError:
+        print("crocoddyl not installed: skipped (pip install crocoddyl)")
+
+    if not args.skip_numpy:
+        t, J, iters = numpy_ilqr(x0, target, n, N, dt, r)
+        print(f"NumPy iLQR (explicit): {iters} iterations, {t * 1e3:.1f} ms, cost {J:.12e}")
+        rows.append(("NumPy iLQR (explicit Euler)", t / max(iters, 1) * 1e6, iters, t * 1e3, J,
+                     ours_ex["iter_us"], ours_ex["solve_ms"]))
+
+    print("\n| peer | peer us/iter | peer iters to optimum | peer ms to optimum | peer cost | "
+          "finger_lq us/iter | finger_lq ms to optimum | ratio per iter | ratio to optimum |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name, piter, pit, pms, pc, oiter, oms in rows:
+        print(f"| {name} | {piter:.1f} | {pit} | {pms:.2f} | {pc:.10e} | {oiter:.1f} | {oms:.2f} | "
+              f"{piter / oiter:.1f}x | {pms / oms:.1f}x |")
+
+
+if __name__ == "__main__":
+    main()
