@@ -32,6 +32,11 @@ finger_lq_add_test(test_ilqr)
 finger_lq_add_test(test_ilqr_no_malloc)
 target_compile_definitions(test_ilqr_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
+# The free-phase surface-clearance penalty and the iLQR with a running penalty.
+finger_lq_add_test(test_surface_clearance)
+# The tapping task end to end (run_task).
+finger_lq_add_test(test_task)
+
 # An outside C++ project finds the installed package and links finger_lq::finger_lq.
 add_test(NAME test_install_consumer
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}

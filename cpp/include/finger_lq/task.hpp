@@ -42,6 +42,7 @@ struct TaskSummary {
   int ilqr_iterations = 0;
   Scalar ilqr_cost = nan;            //!< final cost of eq. 53
   Scalar ilqr_relative_gradient = nan;
+  Scalar plan_max_phi = nan;         //!< max Phi of the planned free swing before t_contact [m] (> 0: through the surface)
   // contact design
   VecX theta0_used;                  //!< equilibrium posture the controllers used [rad] (n)
   std::string theta0_source;         //!< "as given" or "projected onto Phi = 0"
@@ -148,6 +149,8 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   is.mode = cfg.free_mode;
   is.max_iterations = cfg.free_max_iterations;
   IlqrSolver<Model> solver(model, cost, cfg.dt, k_contact, is);
+  const SurfaceClearance<N, 1> clearance(chain, surface, cfg.free_clearance, cfg.dt, k_contact);
+  if (cfg.free_clearance.enabled()) solver.set_running_penalty(&clearance);
   Vec<state_dim(N)> x_start(2 * n);
   x_start << cfg.theta_start, cfg.thetadot_start;
   const auto& plan = solver.solve(x_start);
@@ -156,6 +159,9 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   sum.ilqr_iterations = plan.iterations;
   sum.ilqr_cost = plan.cost;
   sum.ilqr_relative_gradient = plan.relative_gradient;
+  sum.plan_max_phi = -std::numeric_limits<Scalar>::infinity();
+  for (int k = 0; k < k_contact; ++k)
+    sum.plan_max_phi = std::max(sum.plan_max_phi, surface.value(chain.fingertip(plan.x[k].head(n)))[0]);
   res.ilqr_cost_history = plan.cost_history;
   res.trace_columns = trace_columns();
   res.ilqr_trace.resize(static_cast<Eigen::Index>(plan.trace.size()), static_cast<Eigen::Index>(res.trace_columns.size()));

@@ -12,6 +12,7 @@
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/chain_params.hpp"
 #include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/surface_clearance.hpp"
 #include "finger_lq/sim/sim_settings.hpp"
 
 namespace finger_lq {
@@ -47,6 +48,10 @@ struct TaskConfig {
   Scalar free_r = 1e-4;        //!< control weight r (running cost 1/2 dt r u^T u)
   Scalar free_qf = 1;          //!< terminal weight Qf = qf I
   int free_max_iterations = 200;
+  //! Keeps the planned swing on the free side of the surface (not in the paper; weight 0 = off,
+  //! eq. 53 alone). The paper's task needs it: eq. 53's optimum passes ~2.3 mm through the
+  //! surface at 0.29-0.47 s (surface_clearance.hpp). paper() turns it on.
+  SurfaceClearanceSettings free_clearance;
 
   // ---- contact phase (Theorem 2, eq. 54)
   VecX theta0;                  //!< constrained equilibrium [rad] (n); paper: (60, 30, 36.8699) deg
@@ -69,6 +74,9 @@ struct TaskConfig {
     c.theta_start = (VecX(3) << 78.41, 28.04, 28.09).finished() * deg;
     c.thetadot_start = VecX::Zero(3);
     c.theta0 = (VecX(3) << 60.0 * deg, 30.0 * deg, std::acos(Scalar(-0.6)) - M_PI / 2).finished();
+    c.free_clearance.weight = 1e4;
+    c.free_clearance.margin = 1e-3;
+    c.free_clearance.ramp = 0.15;
     return c;
   }
   //! The paper's cost exactly as printed (eq. 54): no force reference.
@@ -111,6 +119,7 @@ struct TaskConfig {
     if (lambda_ref) detail::require(std::isfinite(*lambda_ref), "task: contact_phase.lambda_ref must be finite");
     detail::require(substeps >= 1 && substeps <= 10000,
                     "task: timing.substeps must lie in [1, 10000], got " + std::to_string(substeps));
+    free_clearance.validate("task");
     detail::require(free_max_iterations >= 1,
                     "task: free_phase.max_iterations must be >= 1, got " + std::to_string(free_max_iterations));
     detail::require(t_contact < t_final, "task: timing.t_contact (" + detail::fmt(t_contact) +

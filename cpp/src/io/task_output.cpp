@@ -67,7 +67,8 @@ std::string summary_json(const TaskResult& r) {
   o << "  \"ok\": " << (r.ok() ? "true" : "false") << ",\n";
   o << "  \"free_phase\": {\"status\": " << json_str(s.ilqr_status) << ", \"converged\": "
     << (s.ilqr_converged ? "true" : "false") << ", \"iterations\": " << s.ilqr_iterations
-    << ", \"cost\": " << json_num(s.ilqr_cost) << ", \"relative_gradient\": " << json_num(s.ilqr_relative_gradient) << "},\n";
+    << ", \"cost\": " << json_num(s.ilqr_cost) << ", \"relative_gradient\": " << json_num(s.ilqr_relative_gradient)
+    << ", \"plan_max_phi_m\": " << json_num(s.plan_max_phi) << "},\n";
   o << "  \"contact_design\": {\"theta0_deg\": [";
   for (Eigen::Index i = 0; i < s.theta0_used.size(); ++i) o << (i ? ", " : "") << json_num(s.theta0_used[i] * 180 / M_PI);
   o << "], \"theta0_source\": " << json_str(s.theta0_source) << ", \"theta0_phi_m\": " << json_num(s.theta0_phi)

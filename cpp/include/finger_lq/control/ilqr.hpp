@@ -43,6 +43,7 @@
 
 #include "finger_lq/control/discrete_model.hpp"
 #include "finger_lq/control/quadratic_cost.hpp"
+#include "finger_lq/control/running_penalty.hpp"
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
 
@@ -286,6 +287,11 @@ class IlqrSolver {
     cost_ = c;
   }
 
+  //! An extra running cost (e.g. SurfaceClearance) added to the quadratic one; nullptr removes it.
+  //! Not owned: it must outlive every solve that uses it.
+  void set_running_penalty(const RunningPenalty<NX>* penalty) { penalty_ = penalty; }
+  const RunningPenalty<NX>* running_penalty() const { return penalty_; }
+
   //! Box bounds lower <= u_k <= upper [N m] (nu each), lower <= upper; infinities allowed.
   void set_control_bounds(const VecU& lower, const VecU& upper) {
     detail::require_size(lower.size(), nu_, "IlqrSolver::set_control_bounds", "lower");
@@ -339,11 +345,26 @@ class IlqrSolver {
   //! The total discrete cost of a trajectory (N+1 states, N controls).
   Scalar total_cost(const std::vector<VecS>& x, const std::vector<VecU>& u) const {
     Scalar J = cost_.terminal(x[N_]);
-    for (int k = 0; k < N_; ++k) J += cost_.running(x[k], u[k], dt_);
+    for (int k = 0; k < N_; ++k) J += running(x[k], u[k], k);
     return J;
   }
 
  private:
+  //! Running cost of step k: eq. 9's quadratic term plus dt times the penalty, if any.
+  Scalar running(const VecS& x, const VecU& u, int k) const {
+    Scalar c = cost_.running(x, u, dt_);
+    if (penalty_) c += dt_ * penalty_->value(x, k);
+    return c;
+  }
+  //! pg_ = dt * penalty gradient, pH_ = dt * its Hessian at (x, k); false (and untouched) without one.
+  bool penalty_derivatives(const VecS& x, int k) {
+    if (!penalty_) return false;
+    pg_.setZero();
+    pH_.setZero();
+    penalty_->accumulate(x, k, dt_, pg_, pH_);
+    return true;
+  }
+
   void allocate() {
     const VecS zs = VecS::Zero(nx_);
     const VecU zu = VecU::Zero(nu_);
@@ -363,6 +384,8 @@ class IlqrSolver {
     p_ = zs;
     Qx_ = zs;
     tmp_s_ = zs;
+    pg_ = zs;
+    pH_ = MatSS::Zero(nx_, nx_);
     Vxx_ = MatSS::Zero(nx_, nx_);
     Qxx_ = MatSS::Zero(nx_, nx_);
     Hxx_ = MatSS::Zero(nx_, nx_);
@@ -399,7 +422,7 @@ class IlqrSolver {
     Scalar J = 0;
     for (int k = 0; k < N_; ++k) {
       model_.step(result_.x[k], result_.u[k], dt_, result_.x[k + 1]);
-      J += cost_.running(result_.x[k], result_.u[k], dt_);
+      J += running(result_.x[k], result_.u[k], k);
     }
     return J + cost_.terminal(result_.x[N_]);
   }
@@ -427,6 +450,7 @@ class IlqrSolver {
       gmax = std::max(gmax, tmp_u_.template lpNorm<Eigen::Infinity>());
       tmp_s_.noalias() = A_[k].transpose() * p_;
       p_.noalias() = tmp_s_ + dt_ * (cost_.Q * (result_.x[k] - cost_.x_ref));
+      if (penalty_derivatives(result_.x[k], k)) p_ += pg_;
     }
     gradient_norm_ = gmax;
     relative_gradient_ = gmax == 0 ? 0 : (scale > 0 ? gmax / scale : std::numeric_limits<Scalar>::infinity());
@@ -461,6 +485,10 @@ class IlqrSolver {
       Qxx_.noalias() = A.transpose() * SA_;
       Qxx_.noalias() -= (A.transpose() * SB_) * result_.K[k];
       Vxx_ = Scalar(0.5) * (Qxx_ + Qxx_.transpose()) + dt_ * cost_.Q;
+      if (penalty_derivatives(result_.x[k], k)) {  // the penalty's share of Q x_k and Q (eqs. 14-15)
+        Vx_ += pg_;
+        Vxx_ += pH_;
+      }
     }
     return true;
   }
@@ -489,6 +517,10 @@ class IlqrSolver {
       SB_.noalias() = Vxx_ * B;
       Qxx_.noalias() = A.transpose() * SA_;
       if (!q_zero_) Qxx_ += dtQ_;
+      if (penalty_derivatives(result_.x[k], k)) {
+        Qx_ += pg_;
+        Qxx_ += pH_;
+      }
       Qux_.noalias() = B.transpose() * SA_;
       Quu_.noalias() = B.transpose() * SB_;
       Quu_ += dtR_;
@@ -555,7 +587,7 @@ class IlqrSolver {
       u_new_[k].noalias() -= result_.K[k] * tmp_s_;
       if (has_bounds_) u_new_[k] = clamp(u_new_[k]);
       model_.step(x_new_[k], u_new_[k], dt_, x_new_[k + 1]);
-      J += cost_.running(x_new_[k], u_new_[k], dt_);
+      J += running(x_new_[k], u_new_[k], k);
       if (!std::isfinite(J)) return J;
     }
     return J + cost_.terminal(x_new_[N_]);
@@ -575,6 +607,7 @@ class IlqrSolver {
       tmp_u_.noalias() = cost_.R * (result_.u[k] - cost_.u_ref);
       pred += dt_ * (tmp_s_.dot(dx_[k]) + Scalar(0.5) * dx_[k].dot(cost_.Q * dx_[k]) + tmp_u_.dot(du_) +
                      Scalar(0.5) * du_.dot(cost_.R * du_));
+      if (penalty_derivatives(result_.x[k], k)) pred += pg_.dot(dx_[k]) + Scalar(0.5) * dx_[k].dot(pH_ * dx_[k]);
       dx_[k + 1].noalias() = A_[k] * dx_[k];
       dx_[k + 1].noalias() += B_[k] * du_;
     }
@@ -585,7 +618,7 @@ class IlqrSolver {
     Scalar J = 0;
     for (int k = 0; k < N_; ++k) {
       model_.step(x_new_[k], u_new_[k], dt_, x_new_[k + 1]);
-      J += cost_.running(x_new_[k], u_new_[k], dt_);
+      J += running(x_new_[k], u_new_[k], k);
     }
     return J + cost_.terminal(x_new_[N_]);
   }
@@ -758,7 +791,9 @@ class IlqrSolver {
   std::vector<VecS> dx_;          // linearised deviations of paper mode (N+1)
   std::vector<MatSS> A_;          // df/dx at the nominal (N, nx x nx)
   std::vector<MatSU> B_;          // df/du at the nominal (N, nx x nu)
-  VecS Vx_, p_, Qx_, tmp_s_;      // (nx)
+  VecS Vx_, p_, Qx_, tmp_s_, pg_;  // (nx); pg_: dt * penalty gradient
+  MatSS pH_;                      // dt * penalty Hessian (nx x nx)
+  const RunningPenalty<NX>* penalty_ = nullptr;  // optional extra running cost (not owned)
   MatSS Vxx_, Qxx_, Hxx_, SA_;    // (nx x nx)
   MatSU SB_;                      // (nx x nu)
   MatUS Qux_, Hux_;               // (nu x nx)

@@ -1,0 +1,93 @@
+// The tapping task of section IV end to end (run_task): the paper's results with the force
+// reference, the printed cost's loss of force, the switch before contact, the constraint held in
+// contact, and bit-for-bit determinism. The README states the same tolerances.
+#include <cmath>
+#include <string>
+
+#include "finger_lq/task.hpp"
+#include "test_utils.hpp"
+
+using namespace finger_lq;
+using namespace finger_lq::test;
+
+namespace {
+const double deg = M_PI / 180.0;
+
+Eigen::Index column(const TaskResult& r, const std::string& name) {
+  for (std::size_t i = 0; i < r.columns.size(); ++i)
+    if (r.columns[i] == name) return static_cast<Eigen::Index>(i);
+  FAIL("no column " << name);
+  return -1;
+}
+
+const TaskResult& paper_result() {
+  static const TaskResult r = run_task(TaskConfig::paper());
+  return r;
+}
+}  // namespace
+
+TEST_CASE("PaperTaskReachesThePostureAndTheForce") {
+  const TaskResult& r = paper_result();
+  const TaskSummary& s = r.summary;
+  INFO("ilqr " << s.ilqr_status << " in " << s.ilqr_iterations << ", contact " << s.contact_time << " s, final lambda "
+               << s.final_lambda << " N, posture error " << s.final_posture_error_deg << " deg");
+  REQUIRE(r.ok());
+  // README tolerances. Posture: the regulator's terminal cost (Qf = I against dt r2 = 1e-7 on torque) leaves
+  // ~1e-3 deg at 600 ms; 0.01 deg is 10x that and 100x below the printed figures' resolution.
+  CHECK(s.final_posture_error_deg < 0.01);
+  // Force: lambda_ref = 0.1 is weighed against the torque cost and the terminal posture cost, which leave
+  // ~2e-4 N of the reference; 1 % (1e-3 N) is the README's bound.
+  CHECK(std::abs(s.final_lambda - 0.1) < 1e-3);
+  // The fingertip presses (lambda > 0, problem.md's sign) from touchdown to the end, never pulls.
+  CHECK(s.pulling_samples == 0);
+  const auto lam = column(r, "lambda_N"), phase = column(r, "phase"), phi = column(r, "phi_m"), t = column(r, "t_s");
+  const auto ctl = column(r, "controller");
+  double max_abs_phi = 0;
+  for (Eigen::Index i = 0; i < r.series.rows(); ++i) {
+    if (r.series(i, phase) != 1) continue;
+    CHECK(r.series(i, lam) > 0);
+    max_abs_phi = std::max(max_abs_phi, std::abs(r.series(i, phi)));
+  }
+  // Phi held at zero in contact: Baumgarte drift control against RK4 round-off; 1e-9 m is the simulator's
+  // event tolerance scale (SimSettings) and far below the 0.09 mm that separates 37 from 36.87 deg.
+  CHECK(max_abs_phi < 1e-9);
+  // The switch precedes the contact (Fig. 3: the torque changes before the fingertip touches), and the
+  // planned swing does not touch the surface before the switch.
+  CHECK(s.contact_time > r.config.t_switch);
+  CHECK(s.plan_max_phi < 0);
+  for (Eigen::Index i = 0; i < r.series.rows(); ++i) {
+    if (r.series(i, t) < r.config.t_switch - 1e-12) CHECK(r.series(i, ctl) == 0);
+    if (r.series(i, t) > r.config.t_switch + 1e-12) CHECK(r.series(i, ctl) == 1);
+  }
+  CHECK(s.torque_jump_at_switch > 0);
+  CHECK(std::isfinite(s.impact_impulse));
+  CHECK(s.impact_impulse > 0);
+}
+
+TEST_CASE("PrintedCostLetsTheForceDecay") {
+  // problem.md: with eq. 54 as printed nothing holds lambda at 0.1; the regulator removes the force.
+  const TaskResult r = run_task(TaskConfig::paper_as_printed());
+  REQUIRE(r.ok());
+  MESSAGE("printed cost: final lambda " << r.summary.final_lambda << " N, peak " << r.summary.peak_lambda << " N");
+  CHECK(r.summary.final_lambda < 0.02);                // far from 0.1 (it decays to ~4e-4 N)
+  CHECK(r.summary.final_posture_error_deg < 0.01);     // the posture is still regulated
+}
+
+TEST_CASE("SameConfigGivesTheSameSeriesBitForBit") {
+  const TaskResult b = run_task(TaskConfig::paper());
+  const TaskResult& a = paper_result();
+  REQUIRE(a.series.rows() == b.series.rows());
+  CHECK((a.series.array() == b.series.array()).all());
+}
+
+TEST_CASE("BadConfigIsInvalidArgumentNamingTheKey") {
+  TaskConfig c = TaskConfig::paper();
+  c.t_switch = 0.7;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("timing.t_switch"), InvalidArgument);
+  c = TaskConfig::paper();
+  c.free_clearance.ramp = 0;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("free_phase.clearance_ramp"), InvalidArgument);
+  c = TaskConfig::paper();
+  c.theta_start = (VecX(3) << 60, 30, 30).finished() * deg;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("through the surface"), InvalidArgument);
+}
