@@ -10,4 +10,6 @@ NB_MODULE(_core, m) {
   m.attr("__version__") = FINGER_LQ_VERSION_INFO;
   finger_lq::python::bind_model(m);
   finger_lq::python::bind_sim(m);
+  finger_lq::python::bind_ilqr(m);
+  finger_lq::python::bind_constrained_lq(m);
 }

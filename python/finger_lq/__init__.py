@@ -30,3 +30,36 @@ from ._core import (  # noqa: F401,E402
     simulate,
     switch_step,
 )
+# Free-motion iLQR (Theorem 1) and its feedback policy u = u_k - K_k (x - x_k).
+from ._core import (  # noqa: F401,E402
+    Ilqr,
+    IlqrIteration,
+    IlqrMode,
+    IlqrPolicy,
+    IlqrResult,
+    IlqrSettings,
+    IlqrStatus,
+    QuadraticCost,
+)
+# The contact-constrained LQ regulator (Theorem 2): linearisation, realisation, Riccati, controller.
+from ._core import (  # noqa: F401,E402
+    INFINITE_RELATIVE_DEGREE,
+    ConstrainedLqController,
+    ConstrainedLqDesign,
+    ConstrainedLqSettings,
+    DaeLinearisation,
+    DaeRealisation,
+    EquilibriumProjection,
+    LinearisationSettings,
+    RealisationSettings,
+    ReducedCost,
+    RelativeDegrees,
+    RiccatiSequence,
+    SteadyStateLq,
+    SteadyStateStatus,
+    design_constrained_lq,
+    linearise_dae,
+    project_onto_constraint,
+    realise_dae,
+    relative_degrees,
+)

@@ -1,0 +1,230 @@
+// Binds the contact-constrained LQ regulator (Theorem 2) for run-time n and m: the linearisation
+// (eqs. 19-20), relative degrees (Definitions 1-2), the realisation (eqs. 21-22), the reduced cost (eq. 23),
+// the Riccati sweep (eqs. 25-31), the steady state, the design and the real-time controller. Every
+// intermediate matrix is a read-only property. Marshalling only: sizes are checked here, numerics live in C++.
+#include <nanobind/eigen/dense.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include "bindings.hpp"
+#include "finger_lq/control/constrained_lq.hpp"
+
+namespace finger_lq::python {
+
+namespace {
+using ChainX = Chain<Dynamic>;
+using ConstraintX = Constraint<Dynamic>;
+using LinX = DaeLinearisation<Dynamic, Dynamic>;
+using DesignX = ConstrainedLqDesign<Dynamic, Dynamic>;
+using ControllerX = ConstrainedLqController<Dynamic, Dynamic>;
+
+template <class V>
+std::vector<V> copy_vector(const std::vector<V>& v) {
+  return v;
+}
+}  // namespace
+
+void bind_constrained_lq(nb::module_& m) {
+  nb::enum_<EquilibriumProjection>(m, "EquilibriumProjection", "What to do with a given equilibrium posture theta0.")
+      .value("NONE", EquilibriumProjection::None, "linearise at theta0 as given")
+      .value("GAUSS_NEWTON", EquilibriumProjection::GaussNewton, "move theta0 onto Phi = 0 first (minimum-norm steps)");
+
+  nb::class_<LinearisationSettings>(m, "LinearisationSettings", "Settings of the DAE linearisation (eqs. 19-20).")
+      .def(nb::init<>())
+      .def_rw("dt", &LinearisationSettings::dt, "time step [s]")
+      .def_rw("projection", &LinearisationSettings::projection, "EquilibriumProjection")
+      .def_rw("projection_tolerance", &LinearisationSettings::projection_tolerance, "Gauss-Newton stops at max |Phi| <= this [m]")
+      .def_rw("projection_max_iterations", &LinearisationSettings::projection_max_iterations)
+      .def_rw("rank_tolerance", &LinearisationSettings::rank_tolerance, "relative rank test of J_Phi")
+      .def("validate", &LinearisationSettings::validate);
+
+  nb::class_<RealisationSettings>(m, "RealisationSettings", "Rank and zero tolerances of the realisation (eqs. 21-22).")
+      .def(nb::init<>())
+      .def_rw("rank_tolerance", &RealisationSettings::rank_tolerance, "singular values of Gamma below this * s_max are zero")
+      .def_rw("zero_tolerance", &RealisationSettings::zero_tolerance, "relative zero test of Definitions 1-2")
+      .def("validate", &RealisationSettings::validate);
+
+  nb::class_<ConstrainedLqSettings>(m, "ConstrainedLqSettings",
+                                    "Design settings of the constrained LQ regulator (Theorem 2). Empty references mean "
+                                    "the paper's cost (zero); empty x_star means x0.")
+      .def(nb::init<>())
+      .def_rw("linearisation", &ConstrainedLqSettings::linearisation)
+      .def_rw("realisation", &ConstrainedLqSettings::realisation)
+      .def_rw("horizon", &ConstrainedLqSettings::horizon, "N steps")
+      .def_rw("Q", &ConstrainedLqSettings::Q, "stage state weight (2n, 2n), PSD")
+      .def_rw("Qf", &ConstrainedLqSettings::Qf, "terminal state weight (2n, 2n), PSD")
+      .def_rw("P", &ConstrainedLqSettings::P, "multiplier weight (m, m), PSD")
+      .def_rw("R", &ConstrainedLqSettings::R, "control weight (n, n), positive definite")
+      .def_rw("x_star", &ConstrainedLqSettings::x_star, "terminal target (2n,); empty: x0")
+      .def_rw("x_ref", &ConstrainedLqSettings::x_ref, "stage state reference (2n,); empty: 0")
+      .def_rw("lambda_ref", &ConstrainedLqSettings::lambda_ref, "multiplier reference [N] (m,); empty: 0")
+      .def_rw("u_ref", &ConstrainedLqSettings::u_ref, "control reference [N m] (n,); empty: 0")
+      .def_rw("steady_state", &ConstrainedLqSettings::steady_state, "also solve the reduced DARE")
+      .def_rw("dare_max_iterations", &ConstrainedLqSettings::dare_max_iterations)
+      .def_rw("dare_tolerance", &ConstrainedLqSettings::dare_tolerance)
+      .def_static("paper", &ConstrainedLqSettings::paper, nb::arg("n") = 3, nb::arg("m") = 1, nb::arg("dt") = 1e-3,
+                  nb::arg("horizon") = 100, "The paper's weights (eq. 54): Q = 0, Qf = I, P = dt 1e-3, R = dt 1e-4.")
+      .def("validate", &ConstrainedLqSettings::validate, nb::arg("n"), nb::arg("m"));
+
+  nb::class_<LinX>(m, "DaeLinearisation", "The linearised DAE (eqs. 19-20) and the equilibrium it was taken at.")
+      .def_ro("theta_given", &LinX::theta_given, "theta0 as given [rad] (n,)")
+      .def_ro("phi_given", &LinX::phi_given, "Phi at theta_given [m] (m,)")
+      .def_ro("projection", &LinX::projection)
+      .def_ro("projected", &LinX::projected, "True if theta0 was moved onto the constraint")
+      .def_ro("projection_converged", &LinX::projection_converged)
+      .def_ro("projection_iterations", &LinX::projection_iterations)
+      .def_ro("x0", &LinX::x0, "equilibrium state used (2n,)")
+      .def_ro("phi", &LinX::phi, "Phi at the theta0 used [m] (m,)")
+      .def_ro("lambda0", &LinX::lambda0, "[N] (m,)")
+      .def_ro("u0", &LinX::u0, "equilibrium torque [N m] (n,)")
+      .def_ro("J_Phi", &LinX::J_Phi, "dPhi/dp J (m, n)")
+      .def_ro("jacobian_rank", &LinX::jacobian_rank)
+      .def_ro("dt", &LinX::dt)
+      .def_ro("A", &LinX::A, "I + dt dF/dx (2n, 2n)")
+      .def_ro("B", &LinX::B, "dt dF/du (2n, n)")
+      .def_ro("C", &LinX::C, "dt dF/dlambda (2n, m)")
+      .def_ro("D", &LinX::D, "dt [J_Phi, 0] (m, 2n)");
+
+  m.def("linearise_dae",
+        [](const ChainX& c, const ConstraintX& k, const VecX& theta0, const VecX& lambda0, const LinearisationSettings& s) {
+          check_vector(theta0, c.dof(), "linearise_dae", "theta0");
+          check_vector(lambda0, k.count(), "linearise_dae", "lambda0");
+          return linearise_dae(c, k, theta0, lambda0, s);
+        },
+        nb::arg("chain"), nb::arg("constraint"), nb::arg("theta0"), nb::arg("lambda0"),
+        nb::arg("settings") = LinearisationSettings(), "Linearises the constrained DAE at (theta0, 0, lambda0) (eqs. 19-20).");
+
+  m.def("project_onto_constraint",
+        [](const ChainX& c, const ConstraintX& k, const VecX& theta, Scalar tol, int max_it) {
+          check_vector(theta, c.dof(), "project_onto_constraint", "theta");
+          const auto r = project_onto_constraint(c, k, theta, tol, max_it);
+          return std::make_tuple(VecX(r.theta), r.iterations, r.converged);
+        },
+        nb::arg("chain"), nb::arg("constraint"), nb::arg("theta"), nb::arg("tolerance") = 1e-13,
+        nb::arg("max_iterations") = 50, "Minimum-norm Gauss-Newton onto Phi = 0: (theta, iterations, converged).");
+
+  nb::class_<RelativeDegrees>(m, "RelativeDegrees", "r_i and sigma_i (Definitions 1-2).")
+      .def_ro("r", &RelativeDegrees::r)
+      .def_ro("sigma", &RelativeDegrees::sigma)
+      .def("sigma_sum", &RelativeDegrees::sigma_sum);
+  m.attr("INFINITE_RELATIVE_DEGREE") = kInfiniteRelativeDegree;
+  m.def("relative_degrees", &relative_degrees, nb::arg("A"), nb::arg("B"), nb::arg("C"), nb::arg("D"),
+        nb::arg("zero_tolerance") = 1e-10, "Relative degrees of the linearised DAE; ValueError if sigma_i > r_i.");
+
+  nb::class_<DaeRealisation>(m, "DaeRealisation", "Every matrix of the realisation (eqs. 21-22).")
+      .def_ro("degrees", &DaeRealisation::degrees)
+      .def_ro("reduced_dim", &DaeRealisation::reduced_dim)
+      .def_ro("Gamma", &DaeRealisation::Gamma)
+      .def_ro("U", &DaeRealisation::U)
+      .def_ro("singular_values", &DaeRealisation::singular_values)
+      .def_ro("V1", &DaeRealisation::V1)
+      .def_ro("V2", &DaeRealisation::V2)
+      .def_ro("T", &DaeRealisation::T)
+      .def_ro("Tinv", &DaeRealisation::Tinv)
+      .def_ro("W1", &DaeRealisation::W1)
+      .def_ro("W2", &DaeRealisation::W2)
+      .def_ro("T_condition", &DaeRealisation::T_condition)
+      .def_ro("T_equilibrated_condition", &DaeRealisation::T_equilibrated_condition)
+      .def_ro("G", &DaeRealisation::G)
+      .def_ro("H", &DaeRealisation::H)
+      .def_ro("L", &DaeRealisation::L)
+      .def_ro("Abar", &DaeRealisation::Abar)
+      .def_ro("Bbar", &DaeRealisation::Bbar)
+      .def_ro("Dbar", &DaeRealisation::Dbar)
+      .def_ro("Ebar", &DaeRealisation::Ebar);
+  m.def("realise_dae", &realise_dae, nb::arg("A"), nb::arg("B"), nb::arg("C"), nb::arg("D"),
+        nb::arg("settings") = RealisationSettings(), "The realisation (eqs. 21-22) of (A, B, C, D).");
+
+  nb::class_<ReducedCost>(m, "ReducedCost", "The cost in reduced coordinates (eq. 23) and eq. 30.")
+      .def_ro("ubar0", &ReducedCost::ubar0)
+      .def_ro("xbar0", &ReducedCost::xbar0)
+      .def_ro("Qbar", &ReducedCost::Qbar)
+      .def_ro("Pbar", &ReducedCost::Pbar)
+      .def_ro("Rbar", &ReducedCost::Rbar)
+      .def_ro("Qbar_f", &ReducedCost::Qbar_f)
+      .def_ro("v_N", &ReducedCost::v_N)
+      .def_ro("calA", &ReducedCost::calA)
+      .def_ro("calQ", &ReducedCost::calQ)
+      .def_ro("Rbar_inv_PbarT", &ReducedCost::Rbar_inv_PbarT)
+      .def_ro("stage_constant", &ReducedCost::stage_constant)
+      .def_ro("terminal_constant", &ReducedCost::terminal_constant)
+      .def_ro("x_star", &ReducedCost::x_star);
+
+  nb::class_<RiccatiSequence>(m, "RiccatiSequence", "The backward sweep of Theorem 2 (eqs. 25-31); lists indexed by k.")
+      .def_prop_ro("S", [](const RiccatiSequence& r) { return copy_vector(r.S); })
+      .def_prop_ro("v", [](const RiccatiSequence& r) { return copy_vector(r.v); })
+      .def_prop_ro("c", [](const RiccatiSequence& r) { return copy_vector(r.c); })
+      .def_prop_ro("K", [](const RiccatiSequence& r) { return copy_vector(r.K); })
+      .def_prop_ro("Kv", [](const RiccatiSequence& r) { return copy_vector(r.Kv); })
+      .def_prop_ro("Ku", [](const RiccatiSequence& r) { return copy_vector(r.Ku); })
+      .def_prop_ro("Kx", [](const RiccatiSequence& r) { return copy_vector(r.Kx); })
+      .def_prop_ro("feedforward", [](const RiccatiSequence& r) { return copy_vector(r.feedforward); });
+
+  nb::enum_<SteadyStateStatus>(m, "SteadyStateStatus")
+      .value("NOT_COMPUTED", SteadyStateStatus::NotComputed)
+      .value("CONVERGED", SteadyStateStatus::Converged)
+      .value("NOT_CONVERGED", SteadyStateStatus::NotConverged)
+      .value("NOT_STABILISING", SteadyStateStatus::NotStabilising);
+
+  nb::class_<SteadyStateLq>(m, "SteadyStateLq", "The reduced DARE's solution and steady-state law.")
+      .def_ro("status", &SteadyStateLq::status)
+      .def_ro("iterations", &SteadyStateLq::iterations)
+      .def_ro("S", &SteadyStateLq::S)
+      .def_ro("K", &SteadyStateLq::K)
+      .def_ro("Kx", &SteadyStateLq::Kx)
+      .def_ro("v", &SteadyStateLq::v)
+      .def_ro("feedforward", &SteadyStateLq::feedforward)
+      .def_ro("spectral_radius", &SteadyStateLq::spectral_radius);
+
+  nb::class_<DesignX>(m, "ConstrainedLqDesign", "The whole design of Theorem 2.")
+      .def_ro("settings", &DesignX::settings)
+      .def_ro("linearisation", &DesignX::linearisation)
+      .def_ro("realisation", &DesignX::realisation)
+      .def_ro("cost", &DesignX::cost)
+      .def_ro("riccati", &DesignX::riccati)
+      .def_ro("steady_state", &DesignX::steady_state)
+      .def_prop_ro("horizon", &DesignX::horizon)
+      .def_prop_ro("reduced_dim", &DesignX::reduced_dim)
+      .def("reduced_state", &DesignX::reduced_state, nb::arg("x"), "xbar = V2^T (x - x0)")
+      .def("control", &DesignX::control, nb::arg("x"), nb::arg("k"), "u0 + delta u_k (eq. 24)")
+      .def("predicted_lambda", &DesignX::predicted_lambda, nb::arg("x"), nb::arg("u"), "eq. 22")
+      .def("predicted_cost", &DesignX::predicted_cost, nb::arg("x"), "optimal cost from x at k = 0")
+      .def("full_state_gain", &DesignX::full_state_gain, nb::arg("k"), "Kx_k V2^T (n, 2n)");
+
+  m.def("design_constrained_lq",
+        [](const ChainX& c, const ConstraintX& k, const VecX& theta0, const VecX& lambda0, const ConstrainedLqSettings& s) {
+          check_vector(theta0, c.dof(), "design_constrained_lq", "theta0");
+          check_vector(lambda0, k.count(), "design_constrained_lq", "lambda0");
+          nb::gil_scoped_release release;
+          return design_constrained_lq(c, k, theta0, lambda0, s);
+        },
+        nb::arg("chain"), nb::arg("constraint"), nb::arg("theta0"), nb::arg("lambda0"), nb::arg("settings"),
+        "Designs the regulator of Theorem 2 at (theta0, 0, lambda0).");
+
+  nb::class_<ControllerX>(m, "ConstrainedLqController",
+                          "The real-time law u = u0 - Kx_k V2^T (x - x0) - feedforward_k (eq. 24); k >= N uses the "
+                          "steady-state law if the DARE converged, else the last step's.")
+      .def(nb::init<const DesignX&>(), nb::arg("design"))
+      .def_prop_ro("horizon", &ControllerX::horizon)
+      .def_prop_ro("uses_steady_state", &ControllerX::uses_steady_state)
+      .def_prop_ro("x0", [](const ControllerX& c) { return VecX(c.x0()); })
+      .def_prop_ro("u0", [](const ControllerX& c) { return VecX(c.u0()); })
+      .def_prop_ro("lambda0", [](const ControllerX& c) { return VecX(c.lambda0()); })
+      .def("compute",
+           [](const ControllerX& c, const VecX& x, int k) {
+             check_vector(x, c.x0().size(), "ConstrainedLqController.compute", "x");
+             return VecX(c.compute(x, k));
+           },
+           nb::arg("x"), nb::arg("k"), "u [N m] (n,) at full state x (2n,) and step k")
+      .def("predicted_lambda",
+           [](const ControllerX& c, const VecX& x, const VecX& u) {
+             check_vector(x, c.x0().size(), "ConstrainedLqController.predicted_lambda", "x");
+             check_vector(u, c.u0().size(), "ConstrainedLqController.predicted_lambda", "u");
+             return VecX(c.predicted_lambda(x, u));
+           },
+           nb::arg("x"), nb::arg("u"), "eq. 22 [N] (m,)")
+      .def("gain", [](const ControllerX& c, int k) { return MatX(c.gain(k)); }, nb::arg("k"), "Kx_k V2^T (n, 2n)")
+      .def("feedforward", [](const ControllerX& c, int k) { return VecX(c.feedforward(k)); }, nb::arg("k"));
+}
+
+}  // namespace finger_lq::python

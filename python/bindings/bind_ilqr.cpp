@@ -1,0 +1,217 @@
+// Binds the free-motion iLQR (control/ilqr.hpp) and its feedback policy for run-time n:
+// IlqrMode, IlqrStatus, IlqrSettings, QuadraticCost, IlqrIteration, IlqrResult, Ilqr, IlqrPolicy.
+// Trajectories cross as numpy arrays: x (N+1, 2n), u (N, n), K (N, n, 2n), k (N, n).
+#include <nanobind/eigen/dense.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <memory>
+#include <optional>
+
+#include "bindings.hpp"
+#include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/ilqr_policy.hpp"
+
+namespace finger_lq::python {
+
+namespace {
+using ChainX = Chain<Dynamic>;
+using SolverX = Ilqr<Dynamic>;
+using ResultX = IlqrResult<Dynamic, Dynamic>;
+using CostX = QuadraticCost<Dynamic, Dynamic>;
+using PolicyX = IlqrPolicy<Dynamic>;
+
+// Rows of a sequence of vectors as a (len, size) matrix.
+template <class V>
+MatX stack_rows(const std::vector<V>& seq) {
+  if (seq.empty()) return MatX(0, 0);
+  MatX out(seq.size(), seq[0].size());
+  for (std::size_t i = 0; i < seq.size(); ++i) out.row(static_cast<Eigen::Index>(i)) = seq[i].transpose();
+  return out;
+}
+
+// The gains as a C-ordered (N, nu, nx) numpy array that owns its buffer.
+nb::ndarray<nb::numpy, double> stack_gains(const std::vector<MatX>& K) {
+  const std::size_t N = K.size(), nu = N ? K[0].rows() : 0, nx = N ? K[0].cols() : 0;
+  auto* data = new double[N * nu * nx];
+  for (std::size_t k = 0; k < N; ++k)
+    for (std::size_t i = 0; i < nu; ++i)
+      for (std::size_t j = 0; j < nx; ++j) data[(k * nu + i) * nx + j] = K[k](i, j);
+  nb::capsule owner(data, [](void* p) noexcept { delete[] static_cast<double*>(p); });
+  return nb::ndarray<nb::numpy, double>(data, {N, nu, nx}, owner);
+}
+
+// A (N, nu) control matrix as the solver's sequence, checked.
+std::vector<VecX> controls_from(const MatX& u, int N, int nu, const char* where) {
+  if (u.rows() != N || u.cols() != nu)
+    throw InvalidArgument(std::string(where) + ": u_init must have shape (" + std::to_string(N) + ", " +
+                          std::to_string(nu) + "), got (" + std::to_string(u.rows()) + ", " + std::to_string(u.cols()) +
+                          ")");
+  detail::require_finite(u, where, "u_init");
+  std::vector<VecX> seq(N);
+  for (int k = 0; k < N; ++k) seq[k] = u.row(k).transpose();
+  return seq;
+}
+
+// A solver bound to Python: keeps its own copy of the chain (the model holds one).
+struct PySolver {
+  std::unique_ptr<SolverX> solver;
+  PySolver(const ChainX& chain, const CostX& cost, double dt, int horizon, const IlqrSettings& s)
+      : solver(std::make_unique<SolverX>(EulerChainModel<Dynamic>(chain), cost, dt, horizon, s)) {}
+};
+}  // namespace
+
+void bind_ilqr(nb::module_& m) {
+  nb::enum_<IlqrMode>(m, "IlqrMode", "iLQR variant: paper (Theorem 1 literally), robust (default), ddp (second order).")
+      .value("paper", IlqrMode::Paper)
+      .value("robust", IlqrMode::Robust)
+      .value("ddp", IlqrMode::Ddp);
+  nb::enum_<IlqrStatus>(m, "IlqrStatus", "Why the solver stopped.")
+      .value("converged", IlqrStatus::Converged)
+      .value("iteration_limit", IlqrStatus::IterationLimit)
+      .value("line_search_failed", IlqrStatus::LineSearchFailed)
+      .value("non_finite", IlqrStatus::NonFinite);
+
+  nb::class_<IlqrSettings>(m, "IlqrSettings", "iLQR settings; every tolerance is relative (see the C++ header).")
+      .def(nb::init<>())
+      .def_rw("mode", &IlqrSettings::mode)
+      .def_rw("max_iterations", &IlqrSettings::max_iterations)
+      .def_rw("gradient_tolerance", &IlqrSettings::gradient_tolerance)
+      .def_rw("cost_tolerance", &IlqrSettings::cost_tolerance)
+      .def_rw("max_line_search", &IlqrSettings::max_line_search)
+      .def_rw("line_search_factor", &IlqrSettings::line_search_factor)
+      .def_rw("armijo", &IlqrSettings::armijo)
+      .def_rw("reg_init", &IlqrSettings::reg_init)
+      .def_rw("reg_min", &IlqrSettings::reg_min)
+      .def_rw("reg_max", &IlqrSettings::reg_max)
+      .def_rw("reg_factor", &IlqrSettings::reg_factor)
+      .def_rw("full_box", &IlqrSettings::full_box)
+      .def("validate", &IlqrSettings::validate, "Raises ValueError naming the field if a value is out of range.");
+
+  nb::class_<CostX>(m, "QuadraticCost",
+                    "J = 1/2 (x_N - x*)' Qf (x_N - x*) + 1/2 sum_k dt [(x_k - x_ref)' Q (x_k - x_ref) + "
+                    "(u_k - u_ref)' R (u_k - u_ref)] (eqs. 7, 9; problem.md).")
+      .def("__init__",
+           [](CostX* c, const MatX& Q, const MatX& R, const MatX& Qf, const VecX& x_target,
+              const std::optional<VecX>& x_ref, const std::optional<VecX>& u_ref) {
+             new (c) CostX();
+             c->Q = Q;
+             c->R = R;
+             c->Qf = Qf;
+             c->x_target = x_target;
+             c->x_ref = x_ref ? *x_ref : VecX::Zero(Q.rows());
+             c->u_ref = u_ref ? *u_ref : VecX::Zero(R.rows());
+             c->validate(Q.rows(), R.rows(), "QuadraticCost");
+           },
+           nb::arg("Q"), nb::arg("R"), nb::arg("Qf"), nb::arg("x_target"), nb::arg("x_ref") = nb::none(),
+           nb::arg("u_ref") = nb::none())
+      .def_static("terminal_and_effort", &CostX::terminal_and_effort, nb::arg("target"), nb::arg("r"), nb::arg("qf") = 1.0,
+                  "Q = 0, R = r I, Qf = qf I: the paper's eq. 53 with r = 1e-4.")
+      .def_rw("Q", &CostX::Q, "running state weight [1/s] (2n, 2n)")
+      .def_rw("R", &CostX::R, "running control weight [1/s] (n, n)")
+      .def_rw("Qf", &CostX::Qf, "terminal weight (2n, 2n)")
+      .def_rw("x_target", &CostX::x_target, "x* (2n,)")
+      .def_rw("x_ref", &CostX::x_ref, "running state reference (2n,)")
+      .def_rw("u_ref", &CostX::u_ref, "running control reference (n,)");
+
+  nb::class_<IlqrIteration>(m, "IlqrIteration", "One iteration of the trace (times in seconds).")
+      .def_ro("iteration", &IlqrIteration::iteration)
+      .def_ro("cost", &IlqrIteration::cost)
+      .def_ro("cost_change", &IlqrIteration::cost_change)
+      .def_ro("expected_change", &IlqrIteration::expected_change)
+      .def_ro("step", &IlqrIteration::step)
+      .def_ro("regularization", &IlqrIteration::regularization)
+      .def_ro("gradient_norm", &IlqrIteration::gradient_norm)
+      .def_ro("relative_gradient", &IlqrIteration::relative_gradient)
+      .def_ro("line_search_trials", &IlqrIteration::line_search_trials)
+      .def_ro("second_order", &IlqrIteration::second_order)
+      .def_ro("derivatives_s", &IlqrIteration::derivatives_s)
+      .def_ro("backward_s", &IlqrIteration::backward_s)
+      .def_ro("forward_s", &IlqrIteration::forward_s);
+
+  nb::class_<ResultX>(m, "IlqrResult", "Trajectory, feedback law u = u_k - K_k (x - x_k), history and status.")
+      .def_prop_ro("x", [](const ResultX& r) { return stack_rows(r.x); }, "states (N+1, 2n)")
+      .def_prop_ro("u", [](const ResultX& r) { return stack_rows(r.u); }, "controls [N m] (N, n)")
+      .def_prop_ro("K", [](const ResultX& r) { return stack_gains(r.K); }, nb::rv_policy::move, "feedback gains (N, n, 2n)")
+      .def_prop_ro("k", [](const ResultX& r) { return stack_rows(r.k); }, "feedforward steps (N, n)")
+      .def_ro("cost_history", &ResultX::cost_history)
+      .def_ro("trace", &ResultX::trace)
+      .def_ro("status", &ResultX::status)
+      .def_ro("mode", &ResultX::mode)
+      .def_ro("iterations", &ResultX::iterations)
+      .def_ro("cost", &ResultX::cost)
+      .def_ro("gradient_norm", &ResultX::gradient_norm)
+      .def_ro("relative_gradient", &ResultX::relative_gradient)
+      .def_ro("dt", &ResultX::dt)
+      .def_prop_ro("converged", &ResultX::converged)
+      .def_prop_ro("horizon", &ResultX::horizon)
+      .def("brief_report", &ResultX::brief_report)
+      .def("__repr__", &ResultX::brief_report);
+
+  nb::class_<PySolver>(m, "Ilqr", "Free-motion iLQR on the chain with explicit Euler (eq. 8), Theorem 1.")
+      .def(nb::init<const ChainX&, const CostX&, double, int, const IlqrSettings&>(), nb::arg("chain"), nb::arg("cost"),
+           nb::arg("dt"), nb::arg("horizon"), nb::arg("settings") = IlqrSettings())
+      .def(
+          "solve",
+          [](PySolver& s, const VecX& x0, const std::optional<MatX>& u_init) {
+            SolverX& sv = *s.solver;
+            check_vector(x0, sv.nx(), "Ilqr.solve", "x0");
+            std::optional<std::vector<VecX>> seq;
+            if (u_init) seq = controls_from(*u_init, sv.horizon(), sv.nu(), "Ilqr.solve");
+            {
+              nb::gil_scoped_release release;
+              if (seq) sv.solve(x0, *seq);
+              else sv.solve(x0);
+            }
+            return ResultX(sv.result());
+          },
+          nb::arg("x0"), nb::arg("u_init") = nb::none(),
+          "Solves from x0 (2n,), from zero torque or warm-started from u_init (N, n). Returns an IlqrResult copy.")
+      .def(
+          "set_control_bounds",
+          [](PySolver& s, const VecX& lo, const VecX& hi) { s.solver->set_control_bounds(lo, hi); },
+          nb::arg("lower"), nb::arg("upper"), "Box bounds lower <= u_k <= upper [N m] (n,) each.")
+      .def("clear_control_bounds", [](PySolver& s) { s.solver->clear_control_bounds(); })
+      .def_prop_rw(
+          "settings", [](const PySolver& s) { return s.solver->settings(); },
+          [](PySolver& s, const IlqrSettings& st) { s.solver->set_settings(st); })
+      .def_prop_ro("horizon", [](const PySolver& s) { return s.solver->horizon(); })
+      .def_prop_ro("dt", [](const PySolver& s) { return s.solver->dt(); })
+      .def(
+          "total_cost",
+          [](const PySolver& s, const MatX& x, const MatX& u) {
+            const SolverX& sv = *s.solver;
+            detail::require_size(x.rows(), sv.horizon() + 1, "Ilqr.total_cost", "x (rows)");
+            detail::require_size(x.cols(), sv.nx(), "Ilqr.total_cost", "x (columns)");
+            const auto useq = controls_from(u, sv.horizon(), sv.nu(), "Ilqr.total_cost");
+            std::vector<VecX> xseq(x.rows());
+            for (Eigen::Index k = 0; k < x.rows(); ++k) xseq[k] = x.row(k).transpose();
+            return sv.total_cost(xseq, useq);
+          },
+          nb::arg("x"), nb::arg("u"), "The discrete cost J of a trajectory x (N+1, 2n), u (N, n).");
+
+  nb::class_<PolicyX>(m, "IlqrPolicy", "The feedback law u(x, k) = u_k - K_k (x - x_k) of an IlqrResult.")
+      .def(nb::init<const ResultX&>(), nb::arg("result"))
+      .def(
+          "feedback",
+          [](const PolicyX& p, const VecX& x, int k) {
+            check_vector(x, p.nx(), "IlqrPolicy.feedback", "x");
+            return VecX(p.feedback(x, k));
+          },
+          nb::arg("x"), nb::arg("k"), "u_k - K_k (x - x_k) [N m] (n,); k clamped into [0, N-1].")
+      .def(
+          "feedback_at_time",
+          [](const PolicyX& p, const VecX& x, double t) {
+            check_vector(x, p.nx(), "IlqrPolicy.feedback_at_time", "x");
+            return VecX(p.feedback_at_time(x, t));
+          },
+          nb::arg("x"), nb::arg("t"), "feedback(x, floor(t / dt)).")
+      .def("index_at", &PolicyX::index_at, nb::arg("t"))
+      .def("set_control_bounds", &PolicyX::set_control_bounds, nb::arg("lower"), nb::arg("upper"))
+      .def_prop_ro("horizon", &PolicyX::horizon)
+      .def_prop_ro("dt", &PolicyX::dt);
+}
+
+}  // namespace finger_lq::python
