@@ -9,7 +9,8 @@ nanobind_add_module(_core NB_STATIC
   bind_model.cpp
   bind_sim.cpp
   bind_ilqr.cpp
-  bind_constrained_lq.cpp)
+  bind_constrained_lq.cpp
+  bind_task.cpp)
 target_link_libraries(_core PRIVATE finger_lq::finger_lq finger_lq_io)
 target_compile_definitions(_core PRIVATE FINGER_LQ_VERSION_INFO="${PROJECT_VERSION}")
 

@@ -63,3 +63,14 @@ from ._core import (  # noqa: F401,E402
     realise_dae,
     relative_degrees,
 )
+# The tapping task (section IV): config -> run -> result, the task files, and the paper's figures.
+from ._core import (  # noqa: F401,E402
+    ContactHorizon,
+    TaskConfig,
+    TaskResult,
+    load_task,
+    load_task_yaml,
+    run_task,
+    task_schema,
+)
+from . import plot  # noqa: F401,E402  (matplotlib is imported only when a figure is drawn)

@@ -1,0 +1,144 @@
+// Binds the tapping task (task.hpp, task_config.hpp) and its file front end (io/): TaskConfig,
+// load_task / load_task_yaml, run_task, TaskResult (series without a copy), task_schema.
+// The same config gives the same numbers, and write() the same bytes, as the CLI.
+#include <nanobind/eigen/dense.h>
+#include <nanobind/ndarray.h>
+#include <nanobind/stl/function.h>
+#include <nanobind/stl/optional.h>
+#include <nanobind/stl/string.h>
+#include <nanobind/stl/vector.h>
+
+#include <sstream>
+
+#include "bindings.hpp"
+#include "finger_lq/task.hpp"
+#include "io/task_output.hpp"
+#include "io/task_yaml.hpp"
+
+namespace finger_lq::python {
+
+namespace {
+constexpr double kDeg = M_PI / 180.0;
+
+using RoMatrix = nb::ndarray<nb::numpy, const double, nb::ndim<2>, nb::f_contig>;
+using RoVector = nb::ndarray<nb::numpy, const double, nb::ndim<1>>;
+
+// A read-only view of a column-major matrix owned by the bound object (rv_policy::reference_internal).
+RoMatrix view(const MatX& m) {
+  return RoMatrix(m.data(), {static_cast<size_t>(m.rows()), static_cast<size_t>(m.cols())}, nb::handle());
+}
+
+Eigen::Index column_index(const TaskResult& r, const std::string& name) {
+  for (std::size_t i = 0; i < r.columns.size(); ++i)
+    if (r.columns[i] == name) return static_cast<Eigen::Index>(i);
+  std::string all;
+  for (const auto& c : r.columns) all += (all.empty() ? "" : ", ") + c;
+  throw InvalidArgument("TaskResult.column: no column '" + name + "'; the columns are " + all);
+}
+
+void set_checked_angles(TaskConfig& c, VecX TaskConfig::*field, const VecX& deg, const char* key) {
+  detail::require_finite(deg, "TaskConfig", key);
+  c.*field = deg * kDeg;
+}
+}  // namespace
+
+void bind_task(nb::module_& m) {
+  nb::enum_<ContactHorizon>(m, "ContactHorizon", "Design window of Theorem 2 in the task.")
+      .value("switch_to_end", ContactHorizon::SwitchToEnd, "t_switch .. t_final (default)")
+      .value("paper_window", ContactHorizon::PaperWindow, "t_contact .. t_final, as the paper designs it");
+
+  nb::class_<TaskConfig>(m, "TaskConfig",
+                         "The tapping task of section IV as data (SI units; the *_deg properties in degrees).\n"
+                         "TaskConfig.paper() is problem.md's task with the force reference; paper_as_printed() has\n"
+                         "the printed eq. 54. Keys and defaults: finger_lq.task_schema().")
+      .def(nb::init<>())
+      .def_static("paper", &TaskConfig::paper, "The reference problem with lambda_ref = 0.1 N (apps/paper.yaml).")
+      .def_static("paper_as_printed", &TaskConfig::paper_as_printed, "The printed cost of eq. 54 (no force reference).")
+      .def("validate", &TaskConfig::validate, "Raises ValueError naming the key of the first bad field.")
+      .def_prop_ro("dof", &TaskConfig::dof, "number of links n")
+      .def_rw("chain", &TaskConfig::chain, "the finger's ChainParams")
+      .def_rw("surface_normal", &TaskConfig::surface_normal, "surface line normal (2,); Phi = n.p - offset")
+      .def_rw("surface_offset", &TaskConfig::surface_offset, "[m]")
+      .def_rw("contact_model", &TaskConfig::contact_model, "ContactModel.bilateral (the paper) or unilateral")
+      .def_rw("restitution", &TaskConfig::restitution, "impact restitution in [0, 1]")
+      .def_prop_rw("theta_start_deg", [](const TaskConfig& c) { return VecX(c.theta_start / kDeg); },
+                   [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::theta_start, v, "theta_start_deg"); },
+                   "start posture [deg] (n,)")
+      .def_prop_rw("thetadot_start_deg_s", [](const TaskConfig& c) { return VecX(c.thetadot_start / kDeg); },
+                   [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::thetadot_start, v, "thetadot_start_deg_s"); },
+                   "start joint velocities [deg/s] (n,)")
+      .def_prop_rw("theta0_deg", [](const TaskConfig& c) { return VecX(c.theta0 / kDeg); },
+                   [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::theta0, v, "theta0_deg"); },
+                   "constrained equilibrium posture [deg] (n,)")
+      .def_rw("dt", &TaskConfig::dt, "controller period [s]")
+      .def_rw("t_contact", &TaskConfig::t_contact, "planned contact time: the free phase's horizon [s]")
+      .def_rw("t_switch", &TaskConfig::t_switch, "switch to the constrained-LQ controller [s]")
+      .def_rw("t_final", &TaskConfig::t_final, "end of the task [s]")
+      .def_rw("substeps", &TaskConfig::substeps, "RK4 substeps per controller period")
+      .def_rw("free_mode", &TaskConfig::free_mode, "IlqrMode of the free phase")
+      .def_rw("free_r", &TaskConfig::free_r, "control weight r of eq. 53")
+      .def_rw("free_qf", &TaskConfig::free_qf, "terminal weight of eq. 53")
+      .def_rw("free_max_iterations", &TaskConfig::free_max_iterations, "iLQR iteration limit")
+      .def_prop_rw("clearance_weight", [](const TaskConfig& c) { return c.free_clearance.weight; },
+                   [](TaskConfig& c, double v) { c.free_clearance.weight = v; }, "surface-clearance weight [1/(s m^2)]; 0 = off")
+      .def_prop_rw("clearance_margin", [](const TaskConfig& c) { return c.free_clearance.margin; },
+                   [](TaskConfig& c, double v) { c.free_clearance.margin = v; }, "[m]")
+      .def_prop_rw("clearance_ramp", [](const TaskConfig& c) { return c.free_clearance.ramp; },
+                   [](TaskConfig& c, double v) { c.free_clearance.ramp = v; }, "[s]")
+      .def_rw("project_theta0", &TaskConfig::project_theta0, "project theta0 onto Phi = 0 before linearising")
+      .def_rw("lambda0", &TaskConfig::lambda0, "equilibrium multiplier [N]")
+      .def_rw("lambda_ref", &TaskConfig::lambda_ref, "force reference [N]; None = the printed eq. 54")
+      .def_rw("contact_r1", &TaskConfig::contact_r1, "multiplier weight r1 of eq. 54")
+      .def_rw("contact_r2", &TaskConfig::contact_r2, "torque weight r2 of eq. 54")
+      .def_rw("contact_qf", &TaskConfig::contact_qf, "terminal weight of eq. 54")
+      .def_rw("contact_horizon", &TaskConfig::contact_horizon, "ContactHorizon of the Theorem 2 design");
+
+  m.def("load_task", &io::load_task_file, nb::arg("path"),
+        "Reads a task file (YAML) into a validated TaskConfig; ValueError with file:line:col and the key.");
+  m.def("load_task_yaml", &io::load_task_yaml, nb::arg("text"), nb::arg("source") = "<string>",
+        "The same from YAML text.");
+  m.def("task_schema", [] {
+    std::ostringstream os;
+    io::write_task_schema(os);
+    return os.str();
+  }, "Every task-file key with its unit, default and meaning (a Markdown table, as `finger_lq --schema`).");
+
+  nb::class_<TaskResult>(m, "TaskResult", "What run_task produces: the time series, the iLQR trace, the summary.")
+      .def_ro("config", &TaskResult::config)
+      .def_ro("columns", &TaskResult::columns, "names of the series columns (SI units in the names)")
+      .def_prop_ro("series", [](const TaskResult& r) { return view(r.series); }, nb::rv_policy::reference_internal,
+                   "(rows, columns) float64, read-only, no copy: phase 0 free / 1 contact, controller 0 iLQR / 1 contact LQ")
+      .def("column", [](const TaskResult& r, const std::string& name) {
+             const Eigen::Index j = column_index(r, name);
+             return RoVector(r.series.col(j).data(), {static_cast<size_t>(r.series.rows())}, nb::handle());
+           }, nb::arg("name"), nb::rv_policy::reference_internal, "one series column by name (rows,), no copy")
+      .def_ro("trace_columns", &TaskResult::trace_columns)
+      .def_prop_ro("ilqr_trace", [](const TaskResult& r) { return view(r.ilqr_trace); }, nb::rv_policy::reference_internal,
+                   "(iterations, trace_columns) float64, read-only")
+      .def_ro("ilqr_cost_history", &TaskResult::ilqr_cost_history)
+      .def_prop_ro("ok", &TaskResult::ok, "the iLQR converged and the simulation ended normally")
+      .def_prop_ro("summary", [](const TaskResult& r) {
+             return nb::module_::import_("json").attr("loads")(io::summary_json(r));
+           }, "the summary as a dict: the same content as summary.json (NaN as None)")
+      .def("series_csv", &io::series_csv, "series.csv as text (the CLI's bytes)")
+      .def("trace_csv", &io::trace_csv, "ilqr_trace.csv as text")
+      .def("summary_json", &io::summary_json, "summary.json as text")
+      .def("write", [](const TaskResult& r, const std::string& dir) { return io::write_task_outputs(r, dir); },
+           nb::arg("dir"), "Writes series.csv, ilqr_trace.csv and summary.json into dir, each atomically; returns the paths.");
+
+  m.def("run_task", [](const TaskConfig& c, std::function<void(const std::string&, double)> progress) {
+          // The run releases the GIL; a Python progress callback takes it back for each report.
+          TaskProgress report;
+          if (progress) report = [&](const std::string& stage, double f) {
+            nb::gil_scoped_acquire acquire;
+            progress(stage, f);
+          };
+          nb::gil_scoped_release release;
+          return run_task(c, report);
+        },
+        nb::arg("config"), nb::arg("progress") = nb::none(),
+        "Runs the task: contact design, free-phase iLQR, hybrid simulation, summary. ValueError on a bad config;\n"
+        "solver trouble is reported in result.summary (and result.ok), not raised.");
+}
+
+}  // namespace finger_lq::python
