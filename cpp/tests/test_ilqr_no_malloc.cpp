@@ -8,6 +8,7 @@
 
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
+#include "finger_lq/control/surface_clearance.hpp"
 #include "test_utils.hpp"
 
 namespace {
@@ -27,7 +28,7 @@ namespace {
 const double deg = M_PI / 180.0;
 
 template <int N>
-void check_resolve_allocates_nothing(IlqrMode mode, bool bounds) {
+void check_resolve_allocates_nothing(IlqrMode mode, bool bounds, bool clearance = false) {
   const Chain<N> chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N));
   const EulerChainModel<N> model(chain);
   Vec<2 * N> x0 = Vec<2 * N>::Zero(), target = Vec<2 * N>::Zero();
@@ -43,6 +44,9 @@ void check_resolve_allocates_nothing(IlqrMode mode, bool bounds) {
   s.max_iterations = 5;  // the guard covers whole iterations; convergence is not the point here
   Ilqr<N> solver(model, cost, 1e-3, 100, s);
   if (bounds) solver.set_control_bounds(Vec<N>::Constant(-0.005), Vec<N>::Constant(0.005));
+  // The surface-clearance running penalty (the paper task's free phase), active near the end.
+  const SurfaceClearance<N, 1> penalty(chain, Constraint<1>::paper_surface(), {1e4, 1e-3, 0.05}, 1e-3, 100);
+  if (clearance) solver.set_running_penalty(&penalty);
   solver.solve(x0);                                             // first solve: sizes settle
   const std::vector<Vec<N>> u_warm = solver.result().u;        // a warm start, copied outside the guard
   const long before = g_news.load();
@@ -52,7 +56,7 @@ void check_resolve_allocates_nothing(IlqrMode mode, bool bounds) {
   const auto& r3 = solver.resolve(x0);                         // warm start from the last solution
   Eigen::internal::set_is_malloc_allowed(true);
   const long news = g_news.load() - before;
-  INFO("N = " << N << ", mode " << to_string(mode) << ", bounds " << bounds);
+  INFO("N = " << N << ", mode " << to_string(mode) << ", bounds " << bounds << ", clearance " << clearance);
   CHECK(news == 0);
   CHECK(r1.trace.size() >= 1);
   CHECK(std::isfinite(r2.cost + r3.cost));
@@ -66,6 +70,7 @@ TEST_CASE("WarmResolveOfTheSameSizeMakesNoHeapAllocation") {
   }
   check_resolve_allocates_nothing<3>(IlqrMode::Robust, true);
   check_resolve_allocates_nothing<12>(IlqrMode::Robust, false);
+  for (IlqrMode m : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp}) check_resolve_allocates_nothing<3>(m, false, true);
 }
 
 TEST_CASE("FeedbackPolicyMakesNoHeapAllocation") {

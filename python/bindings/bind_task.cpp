@@ -55,6 +55,8 @@ void bind_task(nb::module_& m) {
       .def_static("paper", &TaskConfig::paper, "The reference problem with lambda_ref = 0.1 N (apps/paper.yaml).")
       .def_static("paper_as_printed", &TaskConfig::paper_as_printed, "The printed cost of eq. 54 (no force reference).")
       .def("validate", &TaskConfig::validate, "Raises ValueError naming the key of the first bad field.")
+      .def("__copy__", [](const TaskConfig& c) { return TaskConfig(c); })
+      .def("__deepcopy__", [](const TaskConfig& c, nb::handle) { return TaskConfig(c); }, nb::arg("memo"))
       .def_prop_ro("dof", &TaskConfig::dof, "number of links n")
       .def_rw("chain", &TaskConfig::chain, "the finger's ChainParams")
       .def_rw("surface_normal", &TaskConfig::surface_normal, "surface line normal (2,); Phi = n.p - offset")

@@ -1,0 +1,154 @@
+"""Studies over many tasks: the switching-time sweep (how long before contact to switch controllers).
+
+Each study runs tasks in parallel threads (``run_task`` releases the GIL, so threads use every core),
+writes one CSV row per task as soon as it finishes (appended and flushed: a sweep stopped halfway loses
+nothing), and on a re-run skips the rows already in the CSV (resumable). Results do not depend on the
+number of workers or the order of completion: the rows are sorted by their key when read back.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import math
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+
+from ._core import TaskConfig, run_task
+
+# Human figures for the switch before contact (ms): see README "Switching-time study".
+HUMAN_MARKERS_MS = {
+    "neuromuscular-lag optimum (~30 ms)": 30.0,
+    "EMG switch (~65 ms)": 65.0,
+    "transition onset (115-120 ms)": 117.5,
+}
+
+SWEEP_COLUMNS = [
+    "lead_ms", "t_switch_s", "ok", "contact_time_s", "contact_after_switch_ms", "impact_impulse_Ns",
+    "peak_lambda_N", "final_lambda_N", "force_direction_error_deg", "lambda_rise_time_s",
+    "torque_jump_at_switch_Nm", "final_posture_error_deg", "pulling_samples", "success",
+]
+
+
+def _force_direction_error_deg(result) -> float:
+    """Angle between the contact force just after touchdown and the surface normal [deg] (NaN: no contact)."""
+    phase = result.column("phase")
+    idx = np.flatnonzero(phase == 1)
+    if idx.size == 0:
+        return math.nan
+    i = idx[0]
+    f = np.array([result.column("force_x_N")[i], result.column("force_y_N")[i]])
+    n = np.asarray(result.config.surface_normal, dtype=float)
+    if np.linalg.norm(f) == 0:
+        return math.nan
+    c = float(np.clip(f @ n / (np.linalg.norm(f) * np.linalg.norm(n)), -1, 1))
+    return math.degrees(math.acos(c))
+
+
+def switching_row(config: TaskConfig, lead_ms: float, lambda_tol: float = 0.01, posture_tol_deg: float = 0.1):
+    """Runs one task with t_switch = t_contact - lead and returns its row (a dict of SWEEP_COLUMNS).
+    success: the run is ok, lambda ends within `lambda_tol` of its reference (or of lambda0), the posture
+    within `posture_tol_deg`, and the finger never pulls."""
+    c = copy.copy(config)
+    steps = round(lead_ms * 1e-3 / c.dt)
+    c.t_switch = max(0.0, c.t_contact - steps * c.dt)
+    r = run_task(c)
+    s = r.summary
+    sim = s["simulation"]
+    nan = math.nan
+    num = lambda v: nan if v is None else float(v)  # noqa: E731
+    target = c.lambda_ref if c.lambda_ref is not None else c.lambda0
+    tc = num(sim["contact_time_s"])
+    success = (r.ok and math.isfinite(num(sim["final_lambda_N"])) and abs(num(sim["final_lambda_N"]) - target) <= lambda_tol
+               and num(sim["final_posture_error_deg"]) <= posture_tol_deg and sim["pulling_samples"] == 0)
+    return {
+        "lead_ms": float(lead_ms), "t_switch_s": c.t_switch, "ok": int(r.ok), "contact_time_s": tc,
+        "contact_after_switch_ms": (tc - c.t_switch) * 1e3, "impact_impulse_Ns": num(sim["impact_impulse_Ns"]),
+        "peak_lambda_N": num(sim["peak_lambda_N"]), "final_lambda_N": num(sim["final_lambda_N"]),
+        "force_direction_error_deg": _force_direction_error_deg(r), "lambda_rise_time_s": num(sim["lambda_rise_time_s"]),
+        "torque_jump_at_switch_Nm": num(sim["torque_jump_at_switch_Nm"]),
+        "final_posture_error_deg": num(sim["final_posture_error_deg"]), "pulling_samples": int(sim["pulling_samples"]),
+        "success": int(success),
+    }
+
+
+def _drop_partial_last_line(path: Path):
+    """A sweep killed while writing may leave half a row: cut the file back to its last complete line."""
+    if not path.exists():
+        return
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        with path.open("r+b") as f:
+            f.truncate(data.rfind(b"\n") + 1)
+
+
+def _read_rows(path: Path):
+    if not path.exists():
+        return []
+    with path.open(newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [{k: float(v) for k, v in row.items()} for row in rows if row.get("success") not in (None, "")]
+
+
+def read_sweep(path) -> dict:
+    """The sweep CSV as a dict of numpy arrays, sorted by lead_ms."""
+    rows = sorted(_read_rows(Path(path)), key=lambda r: r["lead_ms"])
+    return {k: np.array([r[k] for r in rows]) for k in SWEEP_COLUMNS}
+
+
+def switching_time_sweep(config: TaskConfig | None = None, leads_ms=range(0, 201, 10), out="switching_time.csv",
+                         workers: int | None = None, progress=True) -> dict:
+    """Sweeps the switch from `leads_ms` before the planned contact (t_contact) and writes one row per lead to
+    `out` (CSV). Leads already in `out` are not run again (resume). Returns read_sweep(out)."""
+    config = config or TaskConfig.paper()
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    _drop_partial_last_line(out)
+    done = {round(r["lead_ms"], 9) for r in _read_rows(out)}
+    todo = [float(l) for l in leads_ms if round(float(l), 9) not in done]
+    new_file = not out.exists() or out.stat().st_size == 0
+    lock = threading.Lock()
+    with out.open("a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=SWEEP_COLUMNS)
+        if new_file:
+            w.writeheader()
+            f.flush()
+        workers = workers or os.cpu_count() or 1
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(switching_row, config, lead): lead for lead in todo}
+            for i, fut in enumerate(as_completed(futures), 1):
+                row = fut.result()
+                with lock:
+                    w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
+                    f.flush()
+                    os.fsync(f.fileno())
+                if progress:
+                    print(f"\rswitching-time sweep: {i}/{len(todo)} (lead {futures[fut]:g} ms)", end="", flush=True)
+    if progress and todo:
+        print()
+    return read_sweep(out)
+
+
+def plot_switching_time(sweep: dict, ax=None, paper_lead_ms: float = 150.0):
+    """Impact impulse and final force against the switch lead [ms], with the human figures and the paper's
+    150 ms marked; failed leads as red crosses."""
+    from .plot import _axes
+
+    ax = _axes(ax)
+    lead = sweep["lead_ms"]
+    ax.plot(lead, sweep["impact_impulse_Ns"] * 1e3, "o-", label="impact impulse [mN s]")
+    ax.plot(lead, sweep["peak_lambda_N"] * 10, "s-", label="peak lambda [N] x 10")
+    bad = sweep["success"] == 0
+    if bad.any():
+        ax.plot(lead[bad], sweep["impact_impulse_Ns"][bad] * 1e3, "rx", ms=10, label="task failed")
+    for name, ms in HUMAN_MARKERS_MS.items():
+        ax.axvline(ms, color="0.5", ls=":", lw=1, label=name)
+    ax.axvline(paper_lead_ms, color="k", ls="--", lw=1, label="paper (150 ms)")
+    ax.set_xlabel("switch before planned contact [ms]")
+    ax.set_ylabel("impulse [mN s] / peak force [0.1 N]")
+    ax.set_title("Switching-time sweep")
+    ax.legend(loc="best", fontsize="x-small")
+    return ax

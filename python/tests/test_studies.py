@@ -1,0 +1,68 @@
+"""The switching-time study: its rows, determinism across worker counts, resuming, and surviving a kill."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import finger_lq as fl
+from finger_lq import studies
+
+LEADS = [0, 50, 100, 150]
+
+
+def test_sweep_rows_and_paper_lead(tmp_path):
+    sweep = studies.switching_time_sweep(leads_ms=LEADS, out=tmp_path / "s.csv", workers=2, progress=False)
+    assert list(sweep["lead_ms"]) == LEADS
+    assert np.allclose(sweep["t_switch_s"], 0.5 - np.array(LEADS) * 1e-3)
+    # The paper's own lead (150 ms) succeeds: the force reaches lambda_ref and the posture theta0.
+    i = LEADS.index(150)
+    assert sweep["success"][i] == 1
+    assert abs(sweep["final_lambda_N"][i] - 0.1) < 0.01
+    # A switch at the planned contact (lead 0) leaves the free plan in charge until the fingertip touches;
+    # every row has a located contact and a non-negative direction error.
+    assert np.all(np.isfinite(sweep["contact_time_s"]))
+    assert np.all(sweep["force_direction_error_deg"] >= 0)
+
+
+def test_same_table_for_one_or_two_workers_and_after_resume(tmp_path):
+    a = studies.switching_time_sweep(leads_ms=LEADS, out=tmp_path / "a.csv", workers=1, progress=False)
+    studies.switching_time_sweep(leads_ms=LEADS[:2], out=tmp_path / "b.csv", workers=2, progress=False)
+    b = studies.switching_time_sweep(leads_ms=LEADS, out=tmp_path / "b.csv", workers=2, progress=False)
+    for k in studies.SWEEP_COLUMNS:
+        # repr() round-trips doubles, and each task is deterministic: equal, not just close.
+        assert np.array_equal(a[k], b[k], equal_nan=True), k
+    assert len((tmp_path / "b.csv").read_text().splitlines()) == 1 + len(LEADS)  # nothing ran twice
+
+
+def test_a_killed_sweep_resumes_to_the_same_table(tmp_path):
+    leads = list(range(0, 160, 10))
+    straight = studies.switching_time_sweep(leads_ms=leads, out=tmp_path / "straight.csv", workers=2, progress=False)
+    killed = tmp_path / "killed.csv"
+    code = ("import finger_lq.studies as s, sys; "
+            f"s.switching_time_sweep(leads_ms={leads!r}, out=sys.argv[1], workers=1, progress=False)")
+    proc = subprocess.Popen([sys.executable, "-c", code, str(killed)])
+    deadline = time.time() + 60
+    while time.time() < deadline and (not killed.exists() or len(killed.read_text().splitlines()) < 4):
+        time.sleep(0.01)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    rows_at_kill = len(killed.read_text().splitlines()) - 1
+    assert 0 < rows_at_kill < len(leads), "the kill came too late to test a resume"
+    resumed = studies.switching_time_sweep(leads_ms=leads, out=killed, workers=2, progress=False)
+    for k in studies.SWEEP_COLUMNS:
+        assert np.array_equal(straight[k], resumed[k], equal_nan=True), k
+
+
+def test_sweep_plot_marks_the_human_figures(tmp_path):
+    pytest.importorskip("matplotlib")
+    sweep = studies.switching_time_sweep(leads_ms=LEADS, out=tmp_path / "s.csv", workers=2, progress=False)
+    ax = studies.plot_switching_time(sweep)
+    labels = [l.get_label() for l in ax.get_lines()]
+    for name in studies.HUMAN_MARKERS_MS:
+        assert name in labels
+    assert "paper (150 ms)" in labels
+    assert ax.get_xlabel() == "switch before planned contact [ms]"
