@@ -37,6 +37,7 @@ void run(const char* label, const ChainParams& params, const VecX& theta0_in, bo
   x[0] += 1e-3;
   int k = 0;
   const double t_step = median_ns_per_call([&] {
+    bench::clobber(x);  // a new measurement every step: V2^T (x - x0) may not be hoisted out of the loop
     do_not_optimize(ctl.compute(x, k));
     k = (k + 1) % 100;
   });

@@ -13,6 +13,13 @@ inline void do_not_optimize(const T& value) {
   asm volatile("" : : "r,m"(value) : "memory");
 }
 
+//! Makes the optimiser assume `value` may have changed (its address escapes into a memory
+//! clobber), so work that depends on it is not hoisted out of a timing loop.
+template <class T>
+inline void clobber(T& value) {
+  asm volatile("" : : "g"(&value) : "memory");
+}
+
 //! Median over `batches` batches of the mean time per call of `fn` [ns]; each batch runs long
 //! enough (~min_batch_s) to swamp the clock's resolution.
 template <class Fn>

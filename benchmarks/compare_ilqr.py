@@ -99,7 +99,7 @@ def crocoddyl_solve(problem, x0, N, nu, maxiter):
     import crocoddyl
 
     solver = crocoddyl.SolverDDP(problem)
-    solver.th_stop = 0.0
+    solver.th_stop = 1e-300  # must be > 0; this never stops it early (the optimum is ~1e-9)
     xs = [x0.copy() for _ in range(N + 1)]
     us = [np.zeros(nu) for _ in range(N)]
     t0 = time.perf_counter()
@@ -195,12 +195,16 @@ def main():
         t10 = sorted(crocoddyl_solve(problem, x0, N, n, 10)[0] for _ in range(args.reps))[args.reps // 2]
         _, _, it10 = crocoddyl_solve(problem, x0, N, n, 10)
         # to the optimum: the smallest maxiter within 1e-9 relative of finger_lq's optimum
-        reach = None
-        for maxiter in range(1, 400):
+        # (a coarse search: each try is a solve from scratch; Crocoddyl converges linearly here)
+        reach, c = None, float("nan")
+        for maxiter in (5, 10, 20, 50, 100, 200, 400):
             _, c, it = crocoddyl_solve(problem, x0, N, n, maxiter)
             if abs(c - J_star) <= 1e-9 * J_star:
                 reach = maxiter
                 break
+        if reach is None:
+            print(f"Crocoddyl: not within 1e-9 of finger_lq's optimum after 400 iterations: cost {c:.6e} "
+                  f"({(c / J_star - 1) * 100:.1f} % above); time to optimum > {400 * t10 / max(it10, 1) * 1e3:.0f} ms")
         croc_iter_us = t10 / max(it10, 1) * 1e6
         if reach is not None:
             t_opt = sorted(crocoddyl_solve(problem, x0, N, n, reach)[0] for _ in range(args.reps))[args.reps // 2]
