@@ -61,6 +61,8 @@ void bind_task(nb::module_& m) {
       .def_rw("chain", &TaskConfig::chain, "the finger's ChainParams")
       .def_rw("surface_normal", &TaskConfig::surface_normal, "surface line normal (2,); Phi = n.p - offset")
       .def_rw("surface_offset", &TaskConfig::surface_offset, "[m]")
+      .def_rw("surface_shift", &TaskConfig::surface_shift,
+              "[m] the real surface's shift along its normal from the modelled one (only the simulation sees it)")
       .def_rw("contact_model", &TaskConfig::contact_model, "ContactModel.bilateral (the paper) or unilateral")
       .def_rw("restitution", &TaskConfig::restitution, "impact restitution in [0, 1]")
       .def_prop_rw("theta_start_deg", [](const TaskConfig& c) { return VecX(c.theta_start / kDeg); },

@@ -93,10 +93,37 @@ def _read_rows(path: Path):
     return [{k: float(v) for k, v in row.items()} for row in rows if row.get("success") not in (None, "")]
 
 
-def read_sweep(path) -> dict:
-    """The sweep CSV as a dict of numpy arrays, sorted by lead_ms."""
-    rows = sorted(_read_rows(Path(path)), key=lambda r: r["lead_ms"])
-    return {k: np.array([r[k] for r in rows]) for k in SWEEP_COLUMNS}
+def read_sweep(path, columns=SWEEP_COLUMNS, key="lead_ms") -> dict:
+    """A study CSV as a dict of numpy arrays, sorted by its key column."""
+    rows = sorted(_read_rows(Path(path)), key=lambda r: r[key])
+    return {k: np.array([r[k] for r in rows]) for k in columns}
+
+
+def _run_rows(keys, row_of, out: Path, columns, key_column: str, workers, progress, label):
+    """Runs row_of(key) for every key not yet in `out` (parallel threads) and appends each row as it finishes."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    _drop_partial_last_line(out)
+    done = {round(r[key_column], 9) for r in _read_rows(out)}
+    todo = [k for k in keys if round(float(k), 9) not in done]
+    new_file = not out.exists() or out.stat().st_size == 0
+    lock = threading.Lock()
+    with out.open("a", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns)
+        if new_file:
+            w.writeheader()
+            f.flush()
+        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
+            futures = {pool.submit(row_of, k): k for k in todo}
+            for i, fut in enumerate(as_completed(futures), 1):
+                row = fut.result()
+                with lock:
+                    w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
+                    f.flush()
+                    os.fsync(f.fileno())
+                if progress:
+                    print(f"\r{label}: {i}/{len(todo)}", end="", flush=True)
+    if progress and todo:
+        print()
 
 
 def switching_time_sweep(config: TaskConfig | None = None, leads_ms=range(0, 201, 10), out="switching_time.csv",
@@ -105,30 +132,8 @@ def switching_time_sweep(config: TaskConfig | None = None, leads_ms=range(0, 201
     `out` (CSV). Leads already in `out` are not run again (resume). Returns read_sweep(out)."""
     config = config or TaskConfig.paper()
     out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    _drop_partial_last_line(out)
-    done = {round(r["lead_ms"], 9) for r in _read_rows(out)}
-    todo = [float(l) for l in leads_ms if round(float(l), 9) not in done]
-    new_file = not out.exists() or out.stat().st_size == 0
-    lock = threading.Lock()
-    with out.open("a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=SWEEP_COLUMNS)
-        if new_file:
-            w.writeheader()
-            f.flush()
-        workers = workers or os.cpu_count() or 1
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(switching_row, config, lead): lead for lead in todo}
-            for i, fut in enumerate(as_completed(futures), 1):
-                row = fut.result()
-                with lock:
-                    w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
-                    f.flush()
-                    os.fsync(f.fileno())
-                if progress:
-                    print(f"\rswitching-time sweep: {i}/{len(todo)} (lead {futures[fut]:g} ms)", end="", flush=True)
-    if progress and todo:
-        print()
+    _run_rows([float(l) for l in leads_ms], lambda lead: switching_row(config, lead), out, SWEEP_COLUMNS, "lead_ms",
+              workers, progress, "switching-time sweep")
     return read_sweep(out)
 
 
@@ -152,3 +157,79 @@ def plot_switching_time(sweep: dict, ax=None, paper_lead_ms: float = 150.0):
     ax.set_title("Switching-time sweep")
     ax.legend(loc="best", fontsize="x-small")
     return ax
+
+
+# --------------------------------------------------------------------------- surface uncertainty
+UNCERTAINTY_COLUMNS = [
+    "sample", "surface_offset_m", "start_dtheta1_deg", "start_dtheta2_deg", "start_dtheta3_deg", "ok",
+    "contact_time_s", "impact_impulse_Ns", "peak_lambda_N", "final_lambda_N", "final_posture_error_deg",
+    "pulling_samples", "success",
+]
+
+
+def uncertainty_row(config: TaskConfig, sample: int, seed: int, offset_range_m: float, start_sigma_deg: float,
+                    lambda_tol: float = 0.01, posture_tol_deg: float = 0.1):
+    """One Monte Carlo sample: the real surface shifted by U(-offset_range, offset_range) from the modelled one
+    (the controllers are designed for the modelled surface; only the simulation sees the shift) and the start
+    posture perturbed by N(0, start_sigma^2) per joint. Sample i draws from its own stream (seed, i), so the
+    result does not depend on the order or the number of workers."""
+    rng = np.random.default_rng([seed, int(sample)])
+    offset = float(rng.uniform(-offset_range_m, offset_range_m))
+    dtheta = rng.normal(0.0, start_sigma_deg, config.dof)
+    c = copy.copy(config)
+    c.theta_start_deg = np.asarray(config.theta_start_deg) + dtheta
+    c.surface_shift = offset
+    nan = math.nan
+    base = {"sample": float(sample), "surface_offset_m": offset, "start_dtheta1_deg": float(dtheta[0]),
+            "start_dtheta2_deg": float(dtheta[1]), "start_dtheta3_deg": float(dtheta[2])}
+    try:
+        r = run_task(c)
+    except ValueError:  # the perturbed start is through the (real) surface: a failed sample, not a crash
+        return {**base, "ok": 0, "contact_time_s": nan, "impact_impulse_Ns": nan, "peak_lambda_N": nan,
+                "final_lambda_N": nan, "final_posture_error_deg": nan, "pulling_samples": 0, "success": 0}
+    sim = r.summary["simulation"]
+    num = lambda v: nan if v is None else float(v)  # noqa: E731
+    target = c.lambda_ref if c.lambda_ref is not None else c.lambda0
+    fl = num(sim["final_lambda_N"])
+    success = (r.ok and math.isfinite(fl) and abs(fl - target) <= lambda_tol
+               and num(sim["final_posture_error_deg"]) <= posture_tol_deg and sim["pulling_samples"] == 0)
+    return {**base, "ok": int(r.ok), "contact_time_s": num(sim["contact_time_s"]),
+            "impact_impulse_Ns": num(sim["impact_impulse_Ns"]), "peak_lambda_N": num(sim["peak_lambda_N"]),
+            "final_lambda_N": fl, "final_posture_error_deg": num(sim["final_posture_error_deg"]),
+            "pulling_samples": int(sim["pulling_samples"]), "success": int(success)}
+
+
+def surface_uncertainty(config: TaskConfig | None = None, samples: int = 200, seed: int = 1,
+                        offset_range_m: float = 3e-3, start_sigma_deg: float = 2.0, out="surface_uncertainty.csv",
+                        workers: int | None = None, progress=True) -> dict:
+    """Monte Carlo over the real surface's position (uniform within +/- offset_range_m of the modelled one) and
+    the start posture (normal, start_sigma_deg per joint): one CSV row per sample, resumable, deterministic
+    for a seed. Returns the table (read_sweep) with 'success_rate' added."""
+    config = config or TaskConfig.paper()
+    out = Path(out)
+    _run_rows([float(i) for i in range(samples)],
+              lambda i: uncertainty_row(config, int(i), seed, offset_range_m, start_sigma_deg), out,
+              UNCERTAINTY_COLUMNS, "sample", workers, progress, "surface-uncertainty Monte Carlo")
+    table = read_sweep(out, UNCERTAINTY_COLUMNS, "sample")
+    table["success_rate"] = float(np.mean(table["success"])) if len(table["success"]) else math.nan
+    return table
+
+
+def plot_surface_uncertainty(table: dict, fig=None):
+    """Impact impulse and peak force against the surface offset (successes and failures marked)."""
+    from .plot import _pyplot
+
+    plt = _pyplot()
+    fig = fig or plt.figure(figsize=(8, 3.6))
+    ax1, ax2 = fig.subplots(1, 2)
+    off = table["surface_offset_m"] * 1e3
+    ok = table["success"] == 1
+    for ax, key, scale, label in [(ax1, "impact_impulse_Ns", 1e3, "impact impulse [mN s]"),
+                                  (ax2, "peak_lambda_N", 1.0, "peak lambda [N]")]:
+        ax.plot(off[ok], table[key][ok] * scale, "o", ms=3, label="success")
+        ax.plot(off[~ok], table[key][~ok] * scale, "rx", ms=5, label="failure")
+        ax.set_xlabel("real surface - modelled [mm]")
+        ax.set_ylabel(label)
+        ax.legend(fontsize="x-small")
+    fig.suptitle(f"Surface uncertainty: success rate {100 * table['success_rate']:.0f} %")
+    return fig

@@ -66,3 +66,20 @@ def test_sweep_plot_marks_the_human_figures(tmp_path):
         assert name in labels
     assert "paper (150 ms)" in labels
     assert ax.get_xlabel() == "switch before planned contact [ms]"
+
+
+def test_surface_uncertainty_is_deterministic_and_resumable(tmp_path):
+    a = studies.surface_uncertainty(samples=12, seed=3, out=tmp_path / "a.csv", workers=2, progress=False)
+    studies.surface_uncertainty(samples=5, seed=3, out=tmp_path / "b.csv", workers=1, progress=False)
+    b = studies.surface_uncertainty(samples=12, seed=3, out=tmp_path / "b.csv", workers=2, progress=False)
+    for k in studies.UNCERTAINTY_COLUMNS:
+        assert np.array_equal(a[k], b[k], equal_nan=True), k
+    assert len(a["sample"]) == 12 and 0 <= a["success_rate"] <= 1
+    assert np.all(np.abs(a["surface_offset_m"]) <= 3e-3)
+    # The simulation meets the shifted surface: a run without start noise touches it where it really is.
+    c = fl.TaskConfig.paper()
+    c.surface_shift = -2e-3  # the real surface 2 mm nearer than modelled
+    r = fl.run_task(c)
+    assert r.summary["simulation"]["contact_time_s"] < fl.run_task(fl.TaskConfig.paper()).summary["simulation"]["contact_time_s"]
+    tip_x = r.column("tip_x_m")[r.column("phase") == 1]
+    assert np.allclose(tip_x, -2e-3, atol=1e-9)  # Phi of the real surface held at 0 (1e-9 m, as in contact)

@@ -115,7 +115,10 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   TaskSummary& sum = res.summary;
   const int n = cfg.dof();
   const Chain<N> chain(cfg.chain);
-  const auto surface = Constraint<1>::line(cfg.surface_normal, cfg.surface_offset);
+  const auto surface = Constraint<1>::line(cfg.surface_normal, cfg.surface_offset);  // the modelled surface
+  // The surface the simulated fingertip meets: the modelled one shifted by surface_shift along its normal.
+  const auto real_surface =
+      Constraint<1>::line(cfg.surface_normal, cfg.surface_offset + cfg.surface_shift * cfg.surface_normal.norm());
   const int k_contact = cfg.step_of(cfg.t_contact), k_switch = cfg.step_of(cfg.t_switch), K = cfg.steps_total();
 
   // 1. Contact design (Theorem 2).
@@ -182,7 +185,7 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   ss.t_final = cfg.t_final;
   ss.restitution = cfg.restitution;
   ss.contact_model = cfg.contact_model;
-  const HybridSimulator<N, 1> sim(chain, surface, ss);
+  const HybridSimulator<N, 1> sim(chain, real_surface, ss);
   auto policy = make_switched<N>(
       [&](const Vec<state_dim(N)>& x, Scalar, int k) { return free_policy.feedback(x, k); },
       [&](const Vec<state_dim(N)>& x, Scalar, int k) { return contact_controller.compute(x, k - k_design_start); },

@@ -29,6 +29,10 @@ struct TaskConfig {
   ChainParams chain = ChainParams::paper();  //!< the finger
   Vec2 surface_normal = Vec2(1, 0);          //!< surface line normal (normalised); Phi = n.p - offset
   Scalar surface_offset = 0;                 //!< [m]
+  //! [m] where the real surface lies along its normal relative to the modelled one (surface
+  //! uncertainty): the simulation sees the shifted surface, the controllers are designed for the
+  //! modelled one. 0 (the paper): the model is right.
+  Scalar surface_shift = 0;
   ContactModel contact_model = ContactModel::Bilateral;
   Scalar restitution = 0;                    //!< impact restitution coefficient in [0, 1]; 0 = plastic
 
@@ -94,6 +98,7 @@ struct TaskConfig {
     detail::require_finite(surface_normal, w, "surface.normal");
     detail::require(surface_normal.norm() > 0, "task: surface.normal must be non-zero, got (0, 0)");
     detail::require(std::isfinite(surface_offset), "task: surface.offset must be finite");
+    detail::require(std::isfinite(surface_shift), "task: surface.shift must be finite");
     detail::require(restitution >= 0 && restitution <= 1,
                     "task: surface.restitution must lie in [0, 1], got " + detail::fmt(restitution));
     detail::require_size(theta_start.size(), n, w, "start.theta_deg");
@@ -137,7 +142,8 @@ struct TaskConfig {
     on_grid(t_final, "timing.t_final");
     const Chain<Dynamic> finger(chain);
     const Scalar phi_start =
-        (surface_normal.normalized().dot(finger.fingertip(theta_start)) - surface_offset / surface_normal.norm());
+        (surface_normal.normalized().dot(finger.fingertip(theta_start)) - surface_offset / surface_normal.norm()) -
+        surface_shift;  // against the real surface, which the simulation uses
     detail::require(phi_start < 0, "task: start.theta_deg puts the fingertip on or through the surface (Phi = " +
                                        detail::fmt(phi_start) + " m; the free side is Phi < 0)");
     detail::require(steps_total() <= 10'000'000, "task: timing.t_final / timing.dt must be at most 1e7 steps");

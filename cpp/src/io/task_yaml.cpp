@@ -126,6 +126,8 @@ const std::vector<Key>& schema() {
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.surface_normal = as_vec2(n, w, "surface.normal"); }});
     k.push_back({"surface", "offset", "m", "0", "surface line offset (the paper's surface is x = 0)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.surface_offset = as_number(n, w, "surface.offset"); }});
+    k.push_back({"surface", "shift", "m", "0", "surface uncertainty: the real surface lies this far along the normal from the modelled one (only the simulation sees it)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.surface_shift = as_number(n, w, "surface.shift"); }});
     k.push_back({"surface", "contact", "-", "bilateral", "bilateral (the paper) or unilateral (pulling, lambda < 0, lifts the fingertip off)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
                    c.contact_model = as_choice(n, w, "surface.contact", {"bilateral", "unilateral"}) == "bilateral"
