@@ -163,10 +163,13 @@ TEST_CASE("PlannedSwingStaysOffTheSurfaceAndEndsOnTarget") {
   // the end. 0 is the physical requirement, not a tolerance.
   CHECK(max_phi < 0);
   for (int i = 0; i < 3; ++i) CHECK(std::abs(r.x.back()[i] - S.P.target[i]) / deg <= 1e-3);  // on target to 1 mdeg
-  // Paper mode (Theorem 1 literally, eqs. 10-16) on the same penalised cost gets there too, or says it did not.
+  // Paper mode (Theorem 1 literally, eqs. 10-16) on the same penalised cost gets there too.
   const auto& p = S.paper_mode;
   MESSAGE("penalised robust: " << r.brief_report() << "; paper: " << p.brief_report());
-  if (p.status == IlqrStatus::Converged) CHECK(p.cost == doctest::Approx(r.cost).epsilon(1e-3));
+  // It converges (509 iterations with the defaults); the same optimum to 1e-3 relative cost (its relative
+  // gradient stops at ~3e-4, so the cost agrees to about the square of that, well inside 1e-3).
+  CHECK(p.status == IlqrStatus::Converged);
+  CHECK(p.cost == doctest::Approx(r.cost).epsilon(1e-3));
 }
 
 TEST_CASE("WithoutThePenaltyThePaperOptimumPassesThroughTheSurface") {

@@ -53,6 +53,16 @@ def _mark_events(ax, result):
         ax.axvline(tc * 1e3, color="k", ls="--", lw=1, label="contact")
 
 
+def _finish_time_plot(ax, result, ylabel, title):
+    """The event markers, axis labels, title and legend every time-series figure shares."""
+    _mark_events(ax, result)
+    ax.set_xlabel("time [ms]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(loc="best", fontsize="small")
+    return ax
+
+
 def joint_angles(result, ax=None):
     """Fig. 2: the joint angles [deg] against time [ms], theta0 dashed."""
     ax = _axes(ax)
@@ -62,12 +72,7 @@ def joint_angles(result, ax=None):
     for i in range(_n(result)):
         (line,) = ax.plot(t, result.column(f"theta{i + 1}_rad") * DEG, label=f"theta{i + 1} ({names[i]})")
         ax.axhline(theta0[i], color=line.get_color(), ls="--", lw=0.8)
-    _mark_events(ax, result)
-    ax.set_xlabel("time [ms]")
-    ax.set_ylabel("joint angle [deg]")
-    ax.set_title("Joint angles (Fig. 2)")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _finish_time_plot(ax, result, "joint angle [deg]", "Joint angles (Fig. 2)")
 
 
 def joint_torques(result, ax=None):
@@ -76,12 +81,7 @@ def joint_torques(result, ax=None):
     t = result.column("t_s") * 1e3
     for i in range(_n(result)):
         ax.step(t, result.column(f"tau{i + 1}_Nm"), where="post", label=f"tau{i + 1}")
-    _mark_events(ax, result)
-    ax.set_xlabel("time [ms]")
-    ax.set_ylabel("joint torque [N m]")
-    ax.set_title("Joint torques (Fig. 3)")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _finish_time_plot(ax, result, "joint torque [N m]", "Joint torques (Fig. 3)")
 
 
 def contact_force(result, ax=None):
@@ -94,12 +94,7 @@ def contact_force(result, ax=None):
     pulling = result.column("pulling") > 0
     if pulling.any():
         ax.plot(t[pulling], result.column("lambda_N")[pulling], "rx", label="pulling")
-    _mark_events(ax, result)
-    ax.set_xlabel("time [ms]")
-    ax.set_ylabel("contact force lambda [N]")
-    ax.set_title("Contact force (Fig. 4)")
-    ax.legend(loc="best", fontsize="small")
-    return ax
+    return _finish_time_plot(ax, result, "contact force lambda [N]", "Contact force (Fig. 4)")
 
 
 def _theta_at(result, t: float) -> np.ndarray:

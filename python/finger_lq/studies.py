@@ -11,7 +11,6 @@ import copy
 import csv
 import math
 import os
-import threading
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
@@ -106,7 +105,6 @@ def _run_rows(keys, row_of, out: Path, columns, key_column: str, workers, progre
     done = {round(r[key_column], 9) for r in _read_rows(out)}
     todo = [k for k in keys if round(float(k), 9) not in done]
     new_file = not out.exists() or out.stat().st_size == 0
-    lock = threading.Lock()
     with out.open("a", newline="") as f:
         w = csv.DictWriter(f, fieldnames=columns)
         if new_file:
@@ -115,11 +113,10 @@ def _run_rows(keys, row_of, out: Path, columns, key_column: str, workers, progre
         with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
             futures = {pool.submit(row_of, k): k for k in todo}
             for i, fut in enumerate(as_completed(futures), 1):
-                row = fut.result()
-                with lock:
-                    w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
-                    f.flush()
-                    os.fsync(f.fileno())
+                row = fut.result()  # rows are written here, by this thread only: no lock needed
+                w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
+                f.flush()
+                os.fsync(f.fileno())
                 if progress:
                     print(f"\r{label}: {i}/{len(todo)}", end="", flush=True)
     if progress and todo:
