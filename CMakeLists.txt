@@ -14,6 +14,7 @@ option(FINGER_LQ_BUILD_TESTS "Build the C++ tests (doctest, ctest)" ON)
 option(FINGER_LQ_BUILD_CLI "Build the finger_lq command-line program (needs yaml-cpp, CLI11)" ON)
 option(FINGER_LQ_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(FINGER_LQ_BUILD_PYTHON "Build the nanobind extension finger_lq._core" OFF)
+option(FINGER_LQ_BUILD_FUZZERS "Build the libFuzzer target of the task loader (clang only)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 include(GNUInstallDirs)
@@ -30,6 +31,15 @@ target_include_directories(finger_lq INTERFACE
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(finger_lq INTERFACE Eigen3::Eigen)
 target_compile_features(finger_lq INTERFACE cxx_std_17)
+
+if(FINGER_LQ_BUILD_FUZZERS)
+  # Coverage instrumentation and sanitizers for everything the fuzz target links (the loader too).
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FINGER_LQ_BUILD_FUZZERS needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # The non-template parts shared by the front ends (task loading, CSV/summary output).
 add_subdirectory(cpp/src)
@@ -61,4 +71,7 @@ if(FINGER_LQ_BUILD_BENCHMARKS AND NOT SKBUILD)
 endif()
 if(FINGER_LQ_BUILD_PYTHON OR SKBUILD)
   add_subdirectory(python/bindings)
+endif()
+if(FINGER_LQ_BUILD_FUZZERS)
+  add_subdirectory(cpp/tests/fuzz)
 endif()

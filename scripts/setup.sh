@@ -11,6 +11,8 @@ apt-get install -y -qq --no-install-recommends \
   build-essential cmake ninja-build libeigen3-dev libyaml-cpp-dev libcli11-dev doctest-dev >/dev/null
 python3 -m pip install -q --upgrade pip
 if [[ "${1:-}" == "--test" ]]; then
+  # clang + libclang-rt: libFuzzer for scripts/fuzz.sh (GCC has no fuzzer).
+  apt-get install -y -qq --no-install-recommends clang libclang-rt-14-dev >/dev/null
   python3 -m pip install -q -r requirements-test.txt
 fi
 python3 -m pip install -q .

@@ -1,6 +1,6 @@
 # finger_lq_io: the front ends' shared, non-template code (YAML task files in, CSV/summary out).
 # It is the only user of yaml-cpp; the engine itself needs Eigen only.
-if(FINGER_LQ_BUILD_CLI OR FINGER_LQ_BUILD_PYTHON OR SKBUILD)
+if(FINGER_LQ_BUILD_CLI OR FINGER_LQ_BUILD_PYTHON OR FINGER_LQ_BUILD_FUZZERS OR SKBUILD)
   find_package(yaml-cpp REQUIRED)
   add_library(finger_lq_io STATIC
     io/describe.cpp

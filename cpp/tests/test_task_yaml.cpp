@@ -76,3 +76,37 @@ TEST_CASE("SwitchOutsideTheTaskAndStartThroughTheSurfaceAreRejected") {
 TEST_CASE("UniformPresetNeedsMatchingPostures") {
   CHECK(has(error_of("model: {preset: uniform, n: 4}\n"), "start.theta_deg must have size 4, got 3"));
 }
+
+// Regression: the step-count limit was checked on lround(t_final / dt) converted to int, and lround
+// of a ratio beyond long's range is unspecified (0 here), so dt = 1e-300 passed validation.
+TEST_CASE("HugeStepCountIsRejectedNotWrappedToZero") {
+  CHECK(has(error_of("timing: {dt: 1e-300}\n"), "timing.t_final / timing.dt must be at most 1e7 steps"));
+  CHECK(has(error_of("timing: {dt: 1e-8}\n"), "at most 1e7 steps"));
+}
+
+// Regression (found by the fuzzer, cpp/tests/fuzz/corpus/regression_complex_key.yaml): a list or a map
+// used as a key ("? [a, b]") made as<std::string>() throw yaml-cpp's TypedBadConversion, an
+// undocumented exception type, out of the loader.
+TEST_CASE("NonScalarKeyIsAnInvalidArgumentNotAYamlCppException") {
+  CHECK(has(error_of("start:\n? theta_deg: [20, 1]\n  g: 1\n"), "expected a key name, got a list or a mapping as a key"));
+  CHECK(has(error_of("? [timing, start]\n: 1\n"), "task.yaml:1:3: task: expected a key name"));
+  CHECK(has(error_of("timing:\n  {dt: 1}: 0.001\n"), "expected a key name"));
+}
+
+// Regression (found by the hypothesis tests): yaml-cpp quotes one byte of a multi-byte character
+// ("unknown escape character: \xC3"), and Python could not decode the cut UTF-8 sequence, so the
+// error arrived as UnicodeDecodeError; a quoted value with a control character broke the one line.
+TEST_CASE("MessagesAreOneLineOfValidUtf8") {
+  const std::string m = error_of("\"\\\xC3\x93\"\n");
+  CHECK(has(m, "malformed YAML: unknown escape character: \\xC3"));
+  CHECK(m.find('\xC3') == std::string::npos);
+  const std::string quoted = error_of("timing: {dt: \"0.1\\n\\u00d3\"}\n");
+  CHECK(has(quoted, "expected a number, got '0.1\\x0A\xC3\x93'"));  // a valid character stays as it is
+  CHECK(quoted.find('\n') == std::string::npos);
+}
+
+// Regression: a bad list element was located as "task.yaml:1:10:1:20" (the list's place, then the
+// element's): the element's own place replaces the list's.
+TEST_CASE("ListElementLocationIsNotDoubled") {
+  CHECK(has(error_of("start: {theta_deg: [1, 2, x]}\n"), "config task.yaml:1:27: start.theta_deg[2]: expected a number, got 'x'"));
+}

@@ -146,7 +146,10 @@ struct TaskConfig {
         surface_shift;  // against the real surface, which the simulation uses
     detail::require(phi_start < 0, "task: start.theta_deg puts the fingertip on or through the surface (Phi = " +
                                        detail::fmt(phi_start) + " m; the free side is Phi < 0)");
-    detail::require(steps_total() <= 10'000'000, "task: timing.t_final / timing.dt must be at most 1e7 steps");
+    // On the ratio, before any integer conversion: lround of a ratio beyond long's range is
+    // unspecified (it gave a step count of 0 for t_final / dt = 1e300, which then passed).
+    detail::require(t_final / dt <= 1e7, "task: timing.t_final / timing.dt must be at most 1e7 steps, got " +
+                                             detail::fmt(t_final / dt));
   }
 };
 

@@ -4,10 +4,16 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "finger_lq/version.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
+#include <optional>
+#include <stdexcept>
 #include <sstream>
 #include <vector>
 
@@ -50,11 +56,25 @@ int as_int(const YAML::Node& node, const std::string& where, const std::string& 
   return static_cast<int>(v);
 }
 
+//! `where` without its trailing ":line:col" (the source name), to locate a list element instead.
+std::string source_of(const std::string& where) {
+  std::size_t end = where.size();
+  for (int part = 0; part < 2; ++part) {
+    const std::size_t colon = where.rfind(':', end - 1);
+    if (colon == std::string::npos || colon + 1 == end ||
+        where.find_first_not_of("0123456789", colon + 1) < end)
+      return where;
+    end = colon;
+  }
+  return where.substr(0, end);
+}
+
 VecX as_vector(const YAML::Node& node, const std::string& where, const std::string& key) {
   if (!node.IsSequence()) fail(where, key, "expected a list of numbers");
   VecX v(static_cast<Eigen::Index>(node.size()));
   for (std::size_t i = 0; i < node.size(); ++i)
-    v[static_cast<Eigen::Index>(i)] = as_number(node[i], where_of(where, node[i]), key + "[" + std::to_string(i) + "]");
+    v[static_cast<Eigen::Index>(i)] =
+        as_number(node[i], where_of(source_of(where), node[i]), key + "[" + std::to_string(i) + "]");
   return v;
 }
 
@@ -197,6 +217,87 @@ const std::vector<Key>& schema() {
   return keys;
 }
 
+
+//! The shortest decimal that reads back as exactly `v` (at most 17 significant digits), or, with a
+//! scale (degrees), the shortest whose value times the scale is exactly v: 60 deg, not 59.999999999999993.
+std::string shortest(Scalar v, Scalar scale = 1) {
+  char buf[64];
+  const Scalar x = v / scale;
+  const Scalar mag = std::abs(x);
+  for (int digits = 1; digits <= 17; ++digits) {
+    if (mag >= 1e-4 && mag < 1e16) {  // plain notation (60, not 6e+01), with `digits` significant digits
+      const int decimals = std::max(0, digits - 1 - static_cast<int>(std::floor(std::log10(mag))));
+      std::snprintf(buf, sizeof buf, "%.*f", decimals, x);
+    } else {
+      std::snprintf(buf, sizeof buf, "%.*g", digits, x);
+    }
+    if ((scale == 1 ? std::strtod(buf, nullptr) : std::strtod(buf, nullptr) * scale) == v) return buf;
+  }
+  std::snprintf(buf, sizeof buf, "%.17g", v / scale);  // no decimal reproduces v through the scale
+  return buf;
+}
+
+std::string num17(Scalar v) { return shortest(v); }
+
+std::string list17(const VecX& v, Scalar scale = 1) {
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < v.size(); ++i) out += (i ? ", " : "") + shortest(v[i], scale);
+  return out + "]";
+}
+
+//! How each schema key is written back (nullopt: the key is left out, e.g. model.n for the paper preset).
+using Emit = std::function<std::optional<std::string>(const TaskConfig&)>;
+const std::vector<std::pair<std::string, Emit>>& emitters() {
+  static const std::vector<std::pair<std::string, Emit>> e = {
+      {"model.preset", [](const TaskConfig& c) { return c.model_preset; }},
+      {"model.n", [](const TaskConfig& c) -> std::optional<std::string> {
+         if (c.model_preset != "uniform") return std::nullopt;
+         return std::to_string(c.chain.lengths.size());
+       }},
+      {"model.lengths", [](const TaskConfig& c) { return list17(c.chain.lengths); }},
+      {"model.masses", [](const TaskConfig& c) { return list17(c.chain.masses); }},
+      {"model.com_offsets", [](const TaskConfig& c) { return list17(c.chain.com_offsets); }},
+      {"model.inertias", [](const TaskConfig& c) { return list17(c.chain.inertias); }},
+      {"model.gravity", [](const TaskConfig& c) { return list17(c.chain.gravity); }},
+      {"surface.normal", [](const TaskConfig& c) { return list17(c.surface_normal); }},
+      {"surface.offset", [](const TaskConfig& c) { return num17(c.surface_offset); }},
+      {"surface.shift", [](const TaskConfig& c) { return num17(c.surface_shift); }},
+      {"surface.contact", [](const TaskConfig& c) {
+         return std::string(c.contact_model == ContactModel::Bilateral ? "bilateral" : "unilateral");
+       }},
+      {"surface.restitution", [](const TaskConfig& c) { return num17(c.restitution); }},
+      {"start.theta_deg", [](const TaskConfig& c) { return list17(c.theta_start, kDeg); }},
+      {"start.thetadot_deg_s", [](const TaskConfig& c) { return list17(c.thetadot_start, kDeg); }},
+      {"timing.dt", [](const TaskConfig& c) { return num17(c.dt); }},
+      {"timing.t_contact", [](const TaskConfig& c) { return num17(c.t_contact); }},
+      {"timing.t_switch", [](const TaskConfig& c) { return num17(c.t_switch); }},
+      {"timing.t_final", [](const TaskConfig& c) { return num17(c.t_final); }},
+      {"timing.substeps", [](const TaskConfig& c) { return std::to_string(c.substeps); }},
+      {"free_phase.mode", [](const TaskConfig& c) {
+         return std::string(c.free_mode == IlqrMode::Robust ? "robust" : c.free_mode == IlqrMode::Paper ? "paper" : "ddp");
+       }},
+      {"free_phase.r", [](const TaskConfig& c) { return num17(c.free_r); }},
+      {"free_phase.qf", [](const TaskConfig& c) { return num17(c.free_qf); }},
+      {"free_phase.max_iterations", [](const TaskConfig& c) { return std::to_string(c.free_max_iterations); }},
+      {"free_phase.clearance_weight", [](const TaskConfig& c) { return num17(c.free_clearance.weight); }},
+      {"free_phase.clearance_margin", [](const TaskConfig& c) { return num17(c.free_clearance.margin); }},
+      {"free_phase.clearance_ramp", [](const TaskConfig& c) { return num17(c.free_clearance.ramp); }},
+      {"contact_phase.theta0_deg", [](const TaskConfig& c) { return list17(c.theta0, kDeg); }},
+      {"contact_phase.project_theta0", [](const TaskConfig& c) { return std::string(c.project_theta0 ? "true" : "false"); }},
+      {"contact_phase.lambda0", [](const TaskConfig& c) { return num17(c.lambda0); }},
+      {"contact_phase.lambda_ref", [](const TaskConfig& c) {
+         return c.lambda_ref ? num17(*c.lambda_ref) : std::string("null");
+       }},
+      {"contact_phase.r1", [](const TaskConfig& c) { return num17(c.contact_r1); }},
+      {"contact_phase.r2", [](const TaskConfig& c) { return num17(c.contact_r2); }},
+      {"contact_phase.qf", [](const TaskConfig& c) { return num17(c.contact_qf); }},
+      {"contact_phase.horizon", [](const TaskConfig& c) {
+         return std::string(c.contact_horizon == ContactHorizon::SwitchToEnd ? "switch_to_end" : "paper_window");
+       }},
+  };
+  return e;
+}
+
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
   for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
@@ -234,8 +335,14 @@ TaskConfig parse(const YAML::Node& root, const std::string& source) {
   for (const auto& k : keys)
     if (std::find(sections.begin(), sections.end(), k.section) == sections.end()) sections.push_back(k.section);
   // Sections in schema order, so that e.g. model.n is applied before model.lengths.
+  // Keys must be plain names: YAML allows a list or a map as a key ("? [a, b]: 1"), and as<string>()
+  // on one throws yaml-cpp's own exception type (found by the fuzzer).
+  const auto key_name = [&](const YAML::Node& key) {
+    if (!key.IsScalar()) fail(where_of(source, key), "task", "expected a key name, got a list or a mapping as a key");
+    return key.Scalar();
+  };
   for (const auto& entry : root) {
-    const std::string name = entry.first.as<std::string>();
+    const std::string name = key_name(entry.first);
     if (std::find(sections.begin(), sections.end(), name) == sections.end())
       fail(where_of(source, entry.first), name, "unknown section" + did_you_mean(name, sections));
     if (!entry.second.IsMap() && !entry.second.IsNull())
@@ -244,7 +351,7 @@ TaskConfig parse(const YAML::Node& root, const std::string& source) {
     for (const auto& k : keys)
       if (k.section == name) known.push_back(k.name);
     for (const auto& item : entry.second) {
-      const std::string key = item.first.as<std::string>();
+      const std::string key = key_name(item.first);
       if (std::find(known.begin(), known.end(), key) == known.end())
         fail(where_of(source, item.first), name + "." + key, "unknown key" + did_you_mean(key, known));
     }
@@ -273,7 +380,35 @@ TaskConfig parse(const YAML::Node& root, const std::string& source) {
 
 }  // namespace
 
-TaskConfig load_task_yaml(const std::string& text, const std::string& source) {
+namespace {
+
+//! An error message as one line of valid UTF-8: a message quotes pieces of the input (a key, a value,
+//! yaml-cpp's "unknown escape character: <one byte of a multi-byte character>"), and Python could not
+//! decode a cut UTF-8 sequence (UnicodeDecodeError instead of ValueError, found by the hypothesis
+//! tests) nor could the CLI keep a message with a newline on one line. Invalid bytes and control
+//! characters become \xNN.
+std::string one_clean_line(const std::string& s) {
+  std::string out;
+  char hex[8];
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t len = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
+    bool ok = len > 0 && i + len <= s.size();
+    for (std::size_t k = 1; ok && k < len; ++k) ok = (static_cast<unsigned char>(s[i + k]) >> 6) == 0x2;
+    if (ok && len == 1 && (c < 0x20 || c == 0x7F)) ok = false;
+    if (ok) {
+      out.append(s, i, len);
+      i += len;
+    } else {
+      std::snprintf(hex, sizeof hex, "\\x%02X", c);
+      out += hex;
+      ++i;
+    }
+  }
+  return out;
+}
+
+TaskConfig load_task_yaml_unclean(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -281,7 +416,23 @@ TaskConfig load_task_yaml(const std::string& text, const std::string& source) {
     throw InvalidArgument("config " + source + ":" + std::to_string(e.mark.line + 1) + ":" +
                           std::to_string(e.mark.column + 1) + ": malformed YAML: " + e.msg);
   }
-  return parse(root, source);
+  try {
+    return parse(root, source);
+  } catch (const YAML::Exception& e) {
+    // Every yaml-cpp error the checks above do not anticipate still leaves as the documented type.
+    throw InvalidArgument("config " + source + ":" + std::to_string(e.mark.line + 1) + ":" +
+                          std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+}
+
+}  // namespace
+
+TaskConfig load_task_yaml(const std::string& text, const std::string& source) {
+  try {
+    return load_task_yaml_unclean(text, source);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(one_clean_line(e.what()));
+  }
 }
 
 TaskConfig load_task_file(const std::string& path) {
@@ -290,6 +441,24 @@ TaskConfig load_task_file(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return load_task_yaml(text.str(), path);
+}
+
+std::string write_task_yaml(const TaskConfig& config) {
+  std::string out = "# finger_lq " + std::string(version) + " task file: every key of the schema, as run\n";
+  std::string section;
+  for (const auto& k : schema()) {
+    const std::string full = k.section + "." + k.name;
+    const auto it = std::find_if(emitters().begin(), emitters().end(), [&](const auto& e) { return e.first == full; });
+    if (it == emitters().end()) throw std::logic_error("write_task_yaml: no writer for schema key " + full);
+    const std::optional<std::string> value = it->second(config);
+    if (!value) continue;
+    if (k.section != section) {
+      section = k.section;
+      out += section + ":\n";
+    }
+    out += "  " + k.name + ": " + *value + "\n";
+  }
+  return out;
 }
 
 void write_task_schema(std::ostream& os) {

@@ -14,6 +14,12 @@ TaskConfig load_task_file(const std::string& path);
 //! The same from YAML text (`source` names it in messages).
 TaskConfig load_task_yaml(const std::string& text, const std::string& source = "<string>");
 
+//! The config as a task file with every key of the schema (the YAML of the run, written beside its
+//! results as task.yaml). Each number is the shortest decimal that reads back exactly, so loading the
+//! text gives the same config; a `_deg` value is the shortest whose conversion gives the radians back
+//! exactly, where one exists (otherwise 17 digits, and the radians may differ by an ulp).
+std::string write_task_yaml(const TaskConfig& config);
+
 //! Writes the schema (every key, its unit, its default, what it means) as a Markdown table.
 void write_task_schema(std::ostream& os);
 

@@ -1,0 +1,2 @@
+modle:
+  preset: paper
