@@ -1,5 +1,5 @@
 find_package(CLI11 REQUIRED)
-add_executable(finger_lq_cli main.cpp)
+add_executable(finger_lq_cli main.cpp plot_subprocess.cpp)
 set_target_properties(finger_lq_cli PROPERTIES OUTPUT_NAME finger_lq)
 target_link_libraries(finger_lq_cli PRIVATE finger_lq_io CLI11::CLI11)
 if(SKBUILD)

@@ -1,6 +1,6 @@
 // finger_lq: the command-line front end of the tapping task.
 //
-//   finger_lq --config task.yaml [--out DIR] [--quiet]
+//   finger_lq --config task.yaml [--out DIR] [--quiet] [--plot [--gif]]
 //   finger_lq --schema            (every task-file key, its unit and default)
 //   finger_lq --config task.yaml --describe   (the finger at its contact posture: tip, J, M)
 //
@@ -20,6 +20,7 @@
 #include "io/describe.hpp"
 #include "io/task_output.hpp"
 #include "io/task_yaml.hpp"
+#include "plot_subprocess.hpp"
 
 namespace {
 
@@ -45,7 +46,8 @@ void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
                 s.pulling_samples, s.first_pull_time);
   std::printf("time: %.1f ms (design %.1f, iLQR %.1f, simulation %.1f)\n", s.time_total_s * 1e3, s.time_design_s * 1e3,
               s.time_ilqr_s * 1e3, s.time_simulation_s * 1e3);
-  std::printf("wrote %s/series.csv, ilqr_trace.csv, summary.json\n", out_dir.c_str());
+  std::printf("wrote %s/series.csv, ilqr_trace.csv, summary.json, task.yaml\n", out_dir.c_str());
+  std::fflush(stdout);  // before a --plot child writes to the same stream
 }
 
 }  // namespace
@@ -53,10 +55,12 @@ void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
 int main(int argc, char** argv) {
   CLI::App app{"finger_lq: optimal control of a fingertip's transition from free motion to contact force"};
   std::string config, out_dir = "out";
-  bool quiet = false, schema = false, describe = false;
+  bool quiet = false, schema = false, describe = false, plot = false, gif = false;
   app.add_option("--config", config, "task file (YAML); `--schema` lists its keys");
   app.add_option("--out", out_dir, "output folder (created if needed)")->capture_default_str();
   app.add_flag("--quiet", quiet, "print nothing but errors");
+  app.add_flag("--plot", plot, "also draw the figures (PNG) next to the CSV: runs python3 -m finger_lq plot DIR");
+  app.add_flag("--gif", gif, "with --plot: also write an animation of the tap (tap.gif)");
   app.add_flag("--schema", schema, "print every task-file key with its unit and default, and exit");
   app.add_flag("--describe", describe, "print the finger at its contact posture (tip, J, M) and exit");
   app.set_version_flag("--version", std::string(finger_lq::version));
@@ -71,6 +75,7 @@ int main(int argc, char** argv) {
     return 0;
   }
   if (config.empty()) return fail(2, "--config is required (try --help)");
+  if (gif && !plot) return fail(2, "--gif needs --plot");
   finger_lq::TaskConfig cfg;
   try {
     cfg = finger_lq::io::load_task_file(config);
@@ -89,6 +94,10 @@ int main(int argc, char** argv) {
     const finger_lq::TaskResult result = finger_lq::run_task(cfg, progress);
     finger_lq::io::write_task_outputs(result, out_dir);
     if (!quiet) print_summary(result, out_dir);
+    if (plot) {
+      const std::string failure = finger_lq::cli::run_plot(out_dir, gif, quiet);
+      if (!failure.empty()) return fail(1, failure);
+    }
     if (!result.summary.ilqr_converged) return fail(3, "the free-phase iLQR did not converge (" + result.summary.ilqr_status + "); results written");
     if (result.summary.sim_status != "ok") return fail(3, "the simulation stopped early (" + result.summary.sim_status + "); results written");
   } catch (const finger_lq::InvalidArgument& e) {

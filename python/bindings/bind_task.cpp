@@ -6,6 +6,7 @@
 #include <nanobind/stl/function.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
+#include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
 #include <sstream>
@@ -57,6 +58,19 @@ void bind_task(nb::module_& m) {
       .def("validate", &TaskConfig::validate, "Raises ValueError naming the key of the first bad field.")
       .def("__copy__", [](const TaskConfig& c) { return TaskConfig(c); })
       .def("__deepcopy__", [](const TaskConfig& c, nb::handle) { return TaskConfig(c); }, nb::arg("memo"))
+      .def("to_yaml", &io::write_task_yaml,
+           "The config as a task file with every key (what the CLI writes as task.yaml); load_task_yaml reads it back.")
+      // Pickling (process pools, Dask workers): the task file, plus the angles in radians as they are,
+      // so that the copy is bit-identical (a round trip through degrees could move an ulp).
+      .def("__getstate__", [](const TaskConfig& c) {
+             return nb::make_tuple(io::write_task_yaml(c), c.theta_start, c.thetadot_start, c.theta0);
+           })
+      .def("__setstate__", [](TaskConfig& c, const std::tuple<std::string, VecX, VecX, VecX>& state) {
+             new (&c) TaskConfig(io::load_task_yaml(std::get<0>(state), "<pickled TaskConfig>"));
+             c.theta_start = std::get<1>(state);
+             c.thetadot_start = std::get<2>(state);
+             c.theta0 = std::get<3>(state);
+           })
       .def_prop_ro("dof", &TaskConfig::dof, "number of links n")
       .def_rw("chain", &TaskConfig::chain, "the finger's ChainParams")
       .def_rw("surface_normal", &TaskConfig::surface_normal, "surface line normal (2,); Phi = n.p - offset")
@@ -128,7 +142,7 @@ void bind_task(nb::module_& m) {
       .def("trace_csv", &io::trace_csv, "ilqr_trace.csv as text")
       .def("summary_json", &io::summary_json, "summary.json as text")
       .def("write", [](const TaskResult& r, const std::string& dir) { return io::write_task_outputs(r, dir); },
-           nb::arg("dir"), "Writes series.csv, ilqr_trace.csv and summary.json into dir, each atomically; returns the paths.");
+           nb::arg("dir"), "Writes series.csv, ilqr_trace.csv, summary.json and task.yaml into dir, each atomically; returns the paths.");
 
   m.def("run_task", [](const TaskConfig& c, std::function<void(const std::string&, double)> progress) {
           // The run releases the GIL; a Python progress callback takes it back for each report.

@@ -5,7 +5,9 @@
 - :func:`contact_force` Fig. 4: lambda(t) [N] with lambda_ref;
 - :func:`fingertip_path`: the fingertip's path, the surface, and a stick figure of the finger at chosen times;
 - :func:`animate`: a GIF of the tap;
-- :func:`save_figures`: all four as PNG files in a folder (each written whole: temporary name, then rename).
+- :func:`save_figures`: all four as PNG files in a folder (each written whole: temporary name, then rename);
+- :func:`load_result`: a run's output folder (series.csv, summary.json, task.yaml) as a result these
+  functions draw, so ``python -m finger_lq plot DIR`` (and ``finger_lq --plot``) draws from the files.
 
 Every plotting function takes an optional ``ax`` and returns it, so the figures compose; the vertical
 markers are labelled ``switch`` and ``contact`` (tests read them from the axes).
@@ -168,7 +170,7 @@ def animate(result, path, fps: int = 25, speed: float = 0.25):
 
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
     path = Path(path)
-    tmp = path.with_name(path.name + ".tmp.gif")
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.gif")  # hidden until whole
     anim.save(tmp, writer=PillowWriter(fps=fps))
     os.replace(tmp, path)
     plt.close(fig)
@@ -194,9 +196,71 @@ def save_figures(result, folder, dpi: int = 120):
         fig = ax.figure
         fig.tight_layout()
         path = folder / name
-        tmp = path.with_name(path.name + ".tmp.png")
+        tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")  # hidden until whole
         fig.savefig(tmp, dpi=dpi)
         os.replace(tmp, path)
         plt.close(fig)
         paths.append(path)
     return paths
+
+
+class SavedResult:
+    """A run read back from its output folder: ``config`` (from task.yaml), ``summary`` (summary.json) and
+    ``column(name)`` (series.csv; the phase and controller words as 0/1, as TaskResult gives them)."""
+
+    _WORDS = {"free": 0.0, "contact": 1.0, "ilqr": 0.0, "contact_lq": 1.0}
+
+    def __init__(self, folder):
+        import json
+
+        from ._core import load_task
+
+        folder = Path(folder)
+        for name in ("series.csv", "summary.json", "task.yaml"):
+            if not (folder / name).is_file():
+                raise ValueError(f"{folder}: no {name} (expected the output folder of a finger_lq run)")
+        self.config = load_task(str(folder / "task.yaml"))
+        self.summary = json.loads((folder / "summary.json").read_text())
+        lines = (folder / "series.csv").read_text().splitlines()
+        self.columns = lines[0].split(",")
+        rows = [[self._WORDS[v] if v in self._WORDS else float(v) for v in line.split(",")] for line in lines[1:]]
+        self.series = np.array(rows, dtype=float).reshape(len(rows), len(self.columns))
+
+    def column(self, name: str) -> np.ndarray:
+        if name not in self.columns:
+            raise ValueError(f"series.csv has no column '{name}'")
+        return self.series[:, self.columns.index(name)]
+
+
+def load_result(folder) -> SavedResult:
+    """The output folder of a run (the CLI's or TaskResult.write's) as a result the plotting functions take."""
+    return SavedResult(folder)
+
+
+def main(argv=None) -> int:
+    """``python -m finger_lq plot DIR [--gif]``: draws the figures of the run in DIR as PNG files beside its CSV."""
+    import argparse
+    import sys
+
+    ap = argparse.ArgumentParser(prog="python -m finger_lq plot", description=main.__doc__)
+    ap.add_argument("folder", help="output folder of a finger_lq run")
+    ap.add_argument("--gif", action="store_true", help="also write tap.gif (slower)")
+    ap.add_argument("--dpi", type=int, default=120)
+    a = ap.parse_args(argv)
+    try:
+        result = load_result(a.folder)
+        paths = save_figures(result, a.folder, dpi=a.dpi)
+        if a.gif:
+            paths.append(animate(result, Path(a.folder) / "tap.gif"))
+    except ImportError as e:
+        print(f"finger_lq.plot: matplotlib is needed for the figures (pip install finger_lq[plot]): {e}", file=sys.stderr)
+        return 1
+    except (ValueError, OSError) as e:
+        print(f"finger_lq.plot: {e}", file=sys.stderr)
+        return 1
+    print("wrote " + ", ".join(str(p) for p in paths))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

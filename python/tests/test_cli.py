@@ -6,6 +6,7 @@ import shutil
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -30,7 +31,7 @@ def test_paper_task_writes_outputs_and_exits_zero(tmp_path):
     r = run(["--config", str(APPS / "paper.yaml"), "--out", str(out), "--quiet"])
     assert r.returncode == 0, r.stderr
     assert r.stdout == ""  # --quiet
-    assert sorted(p.name for p in out.iterdir()) == ["ilqr_trace.csv", "series.csv", "summary.json"]
+    assert sorted(p.name for p in out.iterdir()) == ["ilqr_trace.csv", "series.csv", "summary.json", "task.yaml"]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["free_phase"]["converged"]
     header = (out / "series.csv").read_text().splitlines()[0].split(",")
@@ -117,3 +118,87 @@ def test_readme_documents_every_task_key():
     assert r.returncode == 0
     readme = (ROOT / "README.md").read_text()
     assert r.stdout.strip() in readme
+
+
+def test_a_killed_run_leaves_no_partial_file(tmp_path):
+    """SIGKILL the CLI at delays spread over its whole run (the iLQR, the simulation and the writing of
+    the three files): whatever is in the output folder afterwards is a complete file, and nothing else."""
+    import random
+    import signal
+    import time
+
+    ref = tmp_path / "ref"
+    assert run(["--config", str(APPS / "paper.yaml"), "--out", str(ref), "--quiet"]).returncode == 0
+    ref_series = (ref / "series.csv").read_bytes()
+    ref_trace_rows = len((ref / "ilqr_trace.csv").read_bytes().splitlines())
+    ref_summary_keys = set(json.loads((ref / "summary.json").read_text()))
+    start = time.perf_counter()
+    run(["--config", str(APPS / "paper.yaml"), "--out", str(tmp_path / "timing"), "--quiet"])
+    duration = time.perf_counter() - start
+    rng = random.Random(7)
+    outcomes = {"killed, nothing written": 0, "killed, some files written": 0, "finished": 0}
+    for i in range(30):
+        out = tmp_path / f"kill{i}"
+        proc = subprocess.Popen([CLI, "--config", str(APPS / "paper.yaml"), "--out", str(out), "--quiet"],
+                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        # Delays from 0 to 1.2x a whole run, denser near its end, where the files are written.
+        time.sleep(duration * min(1.2, rng.random() ** 0.3 * 1.2))
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        names = sorted(p.name for p in out.iterdir()) if out.exists() else []
+        assert set(names) <= {"series.csv", "ilqr_trace.csv", "summary.json", "task.yaml"}, names  # no temporary left
+        if "series.csv" in names:
+            assert (out / "series.csv").read_bytes() == ref_series
+        if "ilqr_trace.csv" in names:
+            assert len((out / "ilqr_trace.csv").read_bytes().splitlines()) == ref_trace_rows
+        if "summary.json" in names:
+            assert set(json.loads((out / "summary.json").read_text())) == ref_summary_keys
+        if "task.yaml" in names:
+            assert (out / "task.yaml").read_bytes() == (ref / "task.yaml").read_bytes()
+        if proc.returncode == 0:
+            outcomes["finished"] += 1
+        else:
+            outcomes["killed, nothing written" if not names else "killed, some files written"] += 1
+    print(outcomes)
+    assert outcomes["killed, nothing written"] > 0  # the kills did land during the run
+
+
+def test_the_written_task_yaml_reruns_the_same_task(tmp_path):
+    """task.yaml beside the results holds every key as run, each number the shortest decimal that reads
+    back exactly (for a `_deg` key: whose conversion gives the same radians): --config on it reruns the
+    same task, byte for byte, and writes the same task.yaml again."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    cfg = write_config(tmp_path, "timing: {t_switch: 0.3}\nsurface: {contact: unilateral}\n"
+                                 "start: {theta_deg: [78.41, 28.04, 28.09]}\n")
+    assert run(["--config", str(cfg), "--out", str(a), "--quiet"]).returncode == 0
+    text = (a / "task.yaml").read_text()
+    for line in ["  t_switch: 0.3\n", "  contact: unilateral\n", "  theta_deg: [78.41, 28.04, 28.09]\n",
+                 "  theta0_deg: [60, 30, 36.8698976458440", "  lambda_ref: 0.1\n"]:  # theta0_3 = acos(-0.6) - 90 deg
+        assert line in text
+    assert run(["--config", str(a / "task.yaml"), "--out", str(b), "--quiet"]).returncode == 0
+    assert (b / "task.yaml").read_text() == text  # a fixed point
+    assert (b / "series.csv").read_bytes() == (a / "series.csv").read_bytes()
+
+
+def test_plot_flag_draws_the_figures_from_the_written_files(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "out"
+    r = run(["--config", str(APPS / "paper.yaml"), "--out", str(out), "--quiet", "--plot"])
+    assert r.returncode == 0, r.stderr
+    for name in ["fig2_joint_angles.png", "fig3_joint_torques.png", "fig4_contact_force.png", "fingertip_path.png"]:
+        assert (out / name).stat().st_size > 10_000, name
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]  # no temporary left
+    # The figures come from the files: the saved result reads back the same series as the run.
+    import finger_lq as fl
+
+    saved = fl.plot.load_result(out)
+    np.testing.assert_array_equal(saved.column("lambda_N"), fl.run_task(fl.load_task(str(APPS / "paper.yaml"))).column("lambda_N"))
+    ax = fl.plot.joint_torques(saved)
+    assert {"switch", "contact"} <= {line.get_label() for line in ax.get_lines()}
+    # A plotter that cannot run: exit 1, one line, the results still there.
+    env = dict(os.environ, FINGER_LQ_PYTHON="/nonexistent/python3")
+    bad = subprocess.run([CLI, "--config", str(APPS / "paper.yaml"), "--out", str(tmp_path / "b"), "--quiet", "--plot"],
+                         capture_output=True, text=True, env=env, timeout=120)
+    assert bad.returncode == 1 and len(bad.stderr.strip().splitlines()) == 1 and "--plot" in bad.stderr
+    assert (tmp_path / "b" / "series.csv").exists()
+    assert run(["--config", str(APPS / "paper.yaml"), "--gif"]).returncode == 2

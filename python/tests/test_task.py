@@ -28,7 +28,7 @@ def test_python_and_cli_write_the_same_bytes(paper, tmp_path):
     subprocess.run([CLI, "--config", str(PAPER), "--out", str(cli_out), "--quiet"], check=True, timeout=120)
     py_out = tmp_path / "py"
     written = paper.write(str(py_out))
-    assert sorted(Path(p).name for p in written) == ["ilqr_trace.csv", "series.csv", "summary.json"]
+    assert sorted(Path(p).name for p in written) == ["ilqr_trace.csv", "series.csv", "summary.json", "task.yaml"]
     # Both run the same engine on the same config, and write 17 significant digits: bit for bit.
     assert (py_out / "series.csv").read_bytes() == (cli_out / "series.csv").read_bytes()
     assert paper.series_csv().encode() == (cli_out / "series.csv").read_bytes()
@@ -146,4 +146,4 @@ def test_paper_figures_example_runs(tmp_path):
     result = mod["main"]([str(PAPER), "--out", str(tmp_path / "ex")])
     assert result.ok
     names = {p.name for p in (tmp_path / "ex").iterdir()}
-    assert set(fl.plot.FIGURES) | {"series.csv", "summary.json", "ilqr_trace.csv"} <= names
+    assert set(fl.plot.FIGURES) | {"series.csv", "summary.json", "ilqr_trace.csv", "task.yaml"} <= names

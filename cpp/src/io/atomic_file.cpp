@@ -11,11 +11,18 @@
 #include <system_error>
 
 namespace finger_lq::io {
+namespace {
 
-void write_file_atomic(const std::string& path, const std::string& content) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+[[noreturn]] void fail(const std::string& path, const std::string& why) {
+  throw std::runtime_error("cannot write '" + path + "': " + why);
+}
+
+std::string parent_of(const std::string& path) {
+  const std::string parent = std::filesystem::path(path).parent_path().string();
+  return parent.empty() ? "." : parent;
+}
+
+void write_all(int fd, const std::string& content, const std::string& path) {
   std::size_t done = 0;
   while (done < content.size()) {
     const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
@@ -23,20 +30,57 @@ void write_file_atomic(const std::string& path, const std::string& content) {
       if (errno == EINTR) continue;
       const std::string why = std::strerror(errno);
       ::close(fd);
-      ::unlink(tmp.c_str());
-      throw std::runtime_error("cannot write '" + path + "': " + why);
+      fail(path, why);
     }
     done += static_cast<std::size_t>(w);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+}
+
+}  // namespace
+
+// A process killed at any instant must leave either the old file, or the whole new one, and no
+// partial file beside it. With O_TMPFILE the data goes to an unnamed inode that a kill simply
+// frees; it gets a (hidden, temporary) name only once complete and flushed, and the rename over
+// the target is atomic (a kill in the microseconds between the two leaves a complete hidden
+// ".<name>.<pid>.tmp"). Where the file system has no O_TMPFILE, the hidden temporary is named from
+// the start (a kill during the write can then leave a partial one behind, never a partial <name>).
+void write_file_atomic(const std::string& path, const std::string& content) {
+  const std::string name = std::filesystem::path(path).filename().string();
+  const std::string tmp = parent_of(path) + "/." + name + "." + std::to_string(::getpid()) + ".tmp";
+  int fd = ::open(parent_of(path).c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
+  const bool unnamed = fd >= 0;
+  if (!unnamed) fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail(path, std::strerror(errno));
+  try {
+    write_all(fd, content, path);
+  } catch (...) {
+    if (!unnamed) ::unlink(tmp.c_str());
+    throw;
+  }
+  if (::fsync(fd) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(fd);
+    if (!unnamed) ::unlink(tmp.c_str());
+    fail(path, why);
+  }
+  if (unnamed) {
+    const std::string proc = "/proc/self/fd/" + std::to_string(fd);
+    ::unlink(tmp.c_str());  // a stale temporary of an earlier process with this pid
+    if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW) != 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      fail(path, why);
+    }
+  }
+  if (::close(fd) != 0) {
     const std::string why = std::strerror(errno);
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path + "': " + why);
+    fail(path, why);
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string why = std::strerror(errno);
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot write '" + path + "': " + why);
+    fail(path, why);
   }
 }
 
@@ -46,11 +90,15 @@ void ensure_writable_directory(const std::string& dir) {
   if (ec) throw std::runtime_error("output directory '" + dir + "' is not writable: " + ec.message());
   if (!std::filesystem::is_directory(dir, ec))
     throw std::runtime_error("output directory '" + dir + "' is not a directory");
-  const std::string probe = dir + "/.finger_lq_probe." + std::to_string(::getpid());
-  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // O_TMPFILE: the probe never has a name, so a kill here leaves nothing behind either.
+  int fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
+  if (fd < 0 && (errno == EOPNOTSUPP || errno == EISDIR || errno == EINVAL)) {
+    const std::string probe = dir + "/.finger_lq_probe." + std::to_string(::getpid());
+    fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd >= 0) ::unlink(probe.c_str());
+  }
   if (fd < 0) throw std::runtime_error("output directory '" + dir + "' is not writable: " + std::strerror(errno));
   ::close(fd);
-  ::unlink(probe.c_str());
 }
 
 }  // namespace finger_lq::io

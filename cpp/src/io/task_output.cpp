@@ -7,6 +7,7 @@
 
 #include "finger_lq/version.hpp"
 #include "io/atomic_file.hpp"
+#include "io/task_yaml.hpp"
 
 namespace finger_lq::io {
 namespace {
@@ -103,7 +104,8 @@ std::vector<std::string> write_task_outputs(const TaskResult& r, const std::stri
   const std::vector<std::pair<std::string, std::string>> files = {
       {dir + "/series.csv", series_csv(trimmed_view)},
       {dir + "/ilqr_trace.csv", trace_csv(r)},
-      {dir + "/summary.json", summary_json(r)}};
+      {dir + "/summary.json", summary_json(r)},
+      {dir + "/task.yaml", write_task_yaml(r.config)}};  // the run's config, every key: rerun it with --config
   std::vector<std::string> written;
   for (const auto& [path, content] : files) {
     write_file_atomic(path, content);
