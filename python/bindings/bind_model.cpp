@@ -46,35 +46,35 @@ void bind_model(nb::module_& m) {
       .def(nb::init<const ChainParams&>(), nb::arg("params") = ChainParams::paper())
       .def_prop_ro("dof", &ChainX::dof, "number of joints n")
       .def_prop_ro("params", &ChainX::params)
-      .def("fingertip", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.fingertip", "theta"); return Vec2(c.fingertip(q)); },
+      .def("fingertip", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.fingertip", "theta"); return finite_result(Vec2(c.fingertip(q)), "Chain.fingertip"); },
            nb::arg("theta"), "Fingertip position p = H(theta) [m] (2,).")
-      .def("joint_positions", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.joint_positions", "theta"); return MatX(c.joint_positions(q)); },
+      .def("joint_positions", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.joint_positions", "theta"); return finite_result(MatX(c.joint_positions(q)), "Chain.joint_positions"); },
            nb::arg("theta"), "Base, joints and fingertip [m] (2, n+1).")
-      .def("jacobian", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.jacobian", "theta"); return MatX(c.jacobian(q)); },
+      .def("jacobian", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.jacobian", "theta"); return finite_result(MatX(c.jacobian(q)), "Chain.jacobian"); },
            nb::arg("theta"), "J = dH/dtheta (eq. 2) [m/rad] (2, n).")
       .def("jacobian_dot_times_velocity",
            [](const ChainX& c, const VecX& q, const VecX& qd) {
              check_vector(q, c.dof(), "Chain.jacobian_dot_times_velocity", "theta");
              check_vector(qd, c.dof(), "Chain.jacobian_dot_times_velocity", "thetadot");
-             return Vec2(c.jacobian_dot_times_velocity(q, qd));
+             return finite_result(Vec2(c.jacobian_dot_times_velocity(q, qd)), "Chain.jacobian_dot_times_velocity");
            },
            nb::arg("theta"), nb::arg("thetadot"), "Jdot thetadot [m/s^2] (2,).")
-      .def("mass_matrix", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.mass_matrix", "theta"); return MatX(c.mass_matrix(q)); },
+      .def("mass_matrix", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.mass_matrix", "theta"); return finite_result(MatX(c.mass_matrix(q)), "Chain.mass_matrix"); },
            nb::arg("theta"), "M(theta) [kg m^2] (n, n), eqs. 40-45 for the paper.")
       .def("coriolis",
            [](const ChainX& c, const VecX& q, const VecX& qd) {
              check_vector(q, c.dof(), "Chain.coriolis", "theta");
              check_vector(qd, c.dof(), "Chain.coriolis", "thetadot");
-             return VecX(c.coriolis(q, qd));
+             return finite_result(VecX(c.coriolis(q, qd)), "Chain.coriolis");
            },
            nb::arg("theta"), nb::arg("thetadot"), "C(theta, thetadot) [N m] (n,), eqs. 46-48 for the paper.")
-      .def("gravity", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.gravity", "theta"); return VecX(c.gravity(q)); },
+      .def("gravity", [](const ChainX& c, const VecX& q) { check_vector(q, c.dof(), "Chain.gravity", "theta"); return finite_result(VecX(c.gravity(q)), "Chain.gravity"); },
            nb::arg("theta"), "G(theta) [N m] (n,).")
       .def("nonlinear_effects",
            [](const ChainX& c, const VecX& q, const VecX& qd) {
              check_vector(q, c.dof(), "Chain.nonlinear_effects", "theta");
              check_vector(qd, c.dof(), "Chain.nonlinear_effects", "thetadot");
-             return VecX(c.nonlinear_effects(q, qd));
+             return finite_result(VecX(c.nonlinear_effects(q, qd)), "Chain.nonlinear_effects");
            },
            nb::arg("theta"), nb::arg("thetadot"), "C + G [N m] (n,).")
       .def("kinetic_energy", [](const ChainX& c, const VecX& q, const VecX& qd) {
@@ -108,7 +108,7 @@ void bind_model(nb::module_& m) {
           check_state(c, x, u, "free_dynamics");
           MatX Fx, Fu;
           nb::gil_scoped_release release;
-          VecX xdot = jacobians ? free_dynamics(c, x, u, &Fx, &Fu) : free_dynamics(c, x, u);
+          VecX xdot = finite_result(VecX(jacobians ? free_dynamics(c, x, u, &Fx, &Fu) : free_dynamics(c, x, u)), "free_dynamics");
           return std::make_tuple(xdot, jacobians ? std::optional<MatX>(Fx) : std::nullopt,
                                  jacobians ? std::optional<MatX>(Fu) : std::nullopt);
         },

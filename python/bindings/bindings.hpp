@@ -24,4 +24,14 @@ void check_vector(const V& v, Eigen::Index n, const char* where, const char* fie
   detail::require_finite(v, where, field);
 }
 
+//! A result handed to Python must be finite: finite but huge inputs (theta = 1e308: the sum of two
+//! angles overflows, and cos(inf) is NaN) would otherwise come back as NaN without an error (found
+//! by the hypothesis property tests, python/tests/test_properties.py).
+template <class T>
+T finite_result(T value, const char* where) {
+  if (!value.allFinite())
+    throw NumericalError(std::string(where) + ": the result is not finite (an input too large for double arithmetic?)");
+  return value;
+}
+
 }  // namespace finger_lq::python

@@ -74,3 +74,5 @@ from ._core import (  # noqa: F401,E402
     task_schema,
 )
 from . import plot  # noqa: F401,E402  (matplotlib is imported only when a figure is drawn)
+# Finger presets from anthropometry (Buchholz et al. 1992 lengths) beside ChainParams.paper().
+from .presets import anthropometric_index_finger  # noqa: F401,E402

@@ -1,16 +1,27 @@
-"""Studies over many tasks: the switching-time sweep (how long before contact to switch controllers).
+"""Studies over many tasks: the switching-time sweep (how long before contact to switch controllers) and
+the surface-uncertainty Monte Carlo.
 
-Each study runs tasks in parallel threads (``run_task`` releases the GIL, so threads use every core),
-writes one CSV row per task as soon as it finishes (appended and flushed: a sweep stopped halfway loses
-nothing), and on a re-run skips the rows already in the CSV (resumable). Results do not depend on the
-number of workers or the order of completion: the rows are sorted by their key when read back.
+Each study runs tasks in parallel threads (``run_task`` releases the GIL, so threads use every core), or
+on a Dask cluster (``scheduler="tcp://host:8786"``, or a ``distributed.Client``), writes one CSV row per
+task as soon as it finishes (appended, flushed and fsync'd: a sweep stopped halfway loses nothing), and on
+a re-run skips the rows already in the CSV (resumable). Results do not depend on the number of workers,
+where they run or the order of completion: the rows are sorted by their key when read back.
+
+As a command (``finger_lq-study`` or ``python -m finger_lq.studies``)::
+
+    finger_lq-study switching-time [--config apps/paper.yaml] [--out DIR] [--workers N] [--scheduler ADDRESS]
+    finger_lq-study surface-uncertainty [--samples 200] [--seed 1] [--offset-mm 3] [--start-sigma-deg 2] ...
+
+each writes its CSV and its plot (PNG) into DIR.
 """
 from __future__ import annotations
 
 import copy
 import csv
+import functools
 import math
 import os
+import sys
 from concurrent.futures import ThreadPoolExecutor, as_completed
 from pathlib import Path
 
@@ -98,39 +109,73 @@ def read_sweep(path, columns=SWEEP_COLUMNS, key="lead_ms") -> dict:
     return {k: np.array([r[k] for r in rows]) for k in columns}
 
 
-def _run_rows(keys, row_of, out: Path, columns, key_column: str, workers, progress, label):
-    """Runs row_of(key) for every key not yet in `out` (parallel threads) and appends each row as it finishes."""
+def _progress_bar(total: int, label: str, enabled: bool):
+    """A tqdm bar on stderr (None when disabled or there is nothing to do)."""
+    if not enabled or total == 0:
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=label, unit="task", file=sys.stderr, dynamic_ncols=True)
+
+
+def _completed_rows(row_of, todo, workers, scheduler):
+    """Yields row_of(key) for every key in todo, in the order they finish: local threads, or Dask."""
+    if scheduler is None:
+        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
+            for fut in as_completed([pool.submit(row_of, k) for k in todo]):
+                yield fut.result()
+        return
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise RuntimeError("scheduler: Dask is not installed (pip install 'finger_lq[dask]')") from e
+    own = not isinstance(scheduler, Client)
+    client = Client(scheduler) if own else scheduler
+    try:
+        # pure=False: equal keys of different studies must not be merged by Dask's cache.
+        for fut in dask_completed(client.map(row_of, todo, pure=False)):
+            yield fut.result()
+    finally:
+        if own:
+            client.close()
+
+
+def _run_rows(keys, row_of, out: Path, columns, key_column: str, workers, progress, label, scheduler=None):
+    """Runs row_of(key) for every key not yet in `out` and appends each row as it finishes."""
     out.parent.mkdir(parents=True, exist_ok=True)
     _drop_partial_last_line(out)
     done = {round(r[key_column], 9) for r in _read_rows(out)}
     todo = [k for k in keys if round(float(k), 9) not in done]
     new_file = not out.exists() or out.stat().st_size == 0
-    with out.open("a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns)
-        if new_file:
-            w.writeheader()
-            f.flush()
-        with ThreadPoolExecutor(max_workers=workers or os.cpu_count() or 1) as pool:
-            futures = {pool.submit(row_of, k): k for k in todo}
-            for i, fut in enumerate(as_completed(futures), 1):
-                row = fut.result()  # rows are written here, by this thread only: no lock needed
+    bar = _progress_bar(len(todo), label, progress)
+    try:
+        with out.open("a", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=columns)
+            if new_file:
+                w.writeheader()
+                f.flush()
+            for row in _completed_rows(row_of, todo, workers, scheduler):
+                # Rows are written here, by this thread only: no lock needed.
                 w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
                 f.flush()
                 os.fsync(f.fileno())
-                if progress:
-                    print(f"\r{label}: {i}/{len(todo)}", end="", flush=True)
-    if progress and todo:
-        print()
+                if bar is not None:
+                    bar.update()
+    finally:
+        if bar is not None:
+            bar.close()
 
 
 def switching_time_sweep(config: TaskConfig | None = None, leads_ms=range(0, 201, 10), out="switching_time.csv",
-                         workers: int | None = None, progress=True) -> dict:
+                         workers: int | None = None, progress=True, scheduler=None) -> dict:
     """Sweeps the switch from `leads_ms` before the planned contact (t_contact) and writes one row per lead to
-    `out` (CSV). Leads already in `out` are not run again (resume). Returns read_sweep(out)."""
+    `out` (CSV). Leads already in `out` are not run again (resume). `scheduler`: a Dask scheduler address or
+    Client to run the tasks on (default: local threads, `workers` of them). Returns read_sweep(out)."""
     config = config or TaskConfig.paper()
     out = Path(out)
-    _run_rows([float(l) for l in leads_ms], lambda lead: switching_row(config, lead), out, SWEEP_COLUMNS, "lead_ms",
-              workers, progress, "switching-time sweep")
+    _run_rows([float(l) for l in leads_ms], functools.partial(switching_row, config), out, SWEEP_COLUMNS, "lead_ms",
+              workers, progress, "switching-time sweep", scheduler)
     return read_sweep(out)
 
 
@@ -160,16 +205,24 @@ def plot_switching_time(sweep: dict, ax=None, paper_lead_ms: float = 150.0):
 UNCERTAINTY_COLUMNS = [
     "sample", "surface_offset_m", "start_dtheta1_deg", "start_dtheta2_deg", "start_dtheta3_deg", "ok",
     "contact_time_s", "impact_impulse_Ns", "peak_lambda_N", "final_lambda_N", "final_posture_error_deg",
-    "pulling_samples", "success",
+    "pulling_samples", "force_success", "posture_success", "success",
 ]
+SUCCESS_CRITERIA = ("force", "full")
 
 
 def uncertainty_row(config: TaskConfig, sample: int, seed: int, offset_range_m: float, start_sigma_deg: float,
-                    lambda_tol: float = 0.01, posture_tol_deg: float = 0.1):
+                    lambda_tol: float = 0.01, posture_tol_deg: float = 0.1, criterion: str = "force"):
     """One Monte Carlo sample: the real surface shifted by U(-offset_range, offset_range) from the modelled one
     (the controllers are designed for the modelled surface; only the simulation sees the shift) and the start
     posture perturbed by N(0, start_sigma^2) per joint. Sample i draws from its own stream (seed, i), so the
-    result does not depend on the order or the number of workers."""
+    result does not depend on the order or the number of workers.
+
+    force_success: the run is ok, lambda ends within `lambda_tol` of its reference and the finger never pulls;
+    posture_success: the posture ends within `posture_tol_deg` of theta0. success is force_success for
+    criterion "force" (the default: a surface that is not where it was modelled makes theta0 unreachable by
+    construction, since the fingertip is held on the real surface) and both for "full"."""
+    if criterion not in SUCCESS_CRITERIA:
+        raise ValueError(f"criterion: expected one of {', '.join(SUCCESS_CRITERIA)}, got {criterion!r}")
     rng = np.random.default_rng([seed, int(sample)])
     offset = float(rng.uniform(-offset_range_m, offset_range_m))
     dtheta = rng.normal(0.0, start_sigma_deg, config.dof)
@@ -183,30 +236,40 @@ def uncertainty_row(config: TaskConfig, sample: int, seed: int, offset_range_m: 
         r = run_task(c)
     except ValueError:  # the perturbed start is through the (real) surface: a failed sample, not a crash
         return {**base, "ok": 0, "contact_time_s": nan, "impact_impulse_Ns": nan, "peak_lambda_N": nan,
-                "final_lambda_N": nan, "final_posture_error_deg": nan, "pulling_samples": 0, "success": 0}
+                "final_lambda_N": nan, "final_posture_error_deg": nan, "pulling_samples": 0, "force_success": 0,
+                "posture_success": 0, "success": 0}
     sim = r.summary["simulation"]
     num = lambda v: nan if v is None else float(v)  # noqa: E731
     target = c.lambda_ref if c.lambda_ref is not None else c.lambda0
     fl = num(sim["final_lambda_N"])
-    success = (r.ok and math.isfinite(fl) and abs(fl - target) <= lambda_tol
-               and num(sim["final_posture_error_deg"]) <= posture_tol_deg and sim["pulling_samples"] == 0)
+    force_ok = bool(r.ok and math.isfinite(fl) and abs(fl - target) <= lambda_tol and sim["pulling_samples"] == 0)
+    posture_ok = bool(num(sim["final_posture_error_deg"]) <= posture_tol_deg)
+    success = force_ok if criterion == "force" else force_ok and posture_ok
     return {**base, "ok": int(r.ok), "contact_time_s": num(sim["contact_time_s"]),
             "impact_impulse_Ns": num(sim["impact_impulse_Ns"]), "peak_lambda_N": num(sim["peak_lambda_N"]),
             "final_lambda_N": fl, "final_posture_error_deg": num(sim["final_posture_error_deg"]),
-            "pulling_samples": int(sim["pulling_samples"]), "success": int(success)}
+            "pulling_samples": int(sim["pulling_samples"]), "force_success": int(force_ok),
+            "posture_success": int(posture_ok), "success": int(success)}
+
+
+def _uncertainty_row_of(config, seed, offset_range_m, start_sigma_deg, criterion, sample):
+    return uncertainty_row(config, int(sample), seed, offset_range_m, start_sigma_deg, criterion=criterion)
 
 
 def surface_uncertainty(config: TaskConfig | None = None, samples: int = 200, seed: int = 1,
                         offset_range_m: float = 3e-3, start_sigma_deg: float = 2.0, out="surface_uncertainty.csv",
-                        workers: int | None = None, progress=True) -> dict:
+                        workers: int | None = None, progress=True, scheduler=None, criterion: str = "force") -> dict:
     """Monte Carlo over the real surface's position (uniform within +/- offset_range_m of the modelled one) and
     the start posture (normal, start_sigma_deg per joint): one CSV row per sample, resumable, deterministic
-    for a seed. Returns the table (read_sweep) with 'success_rate' added."""
+    for a seed. `criterion`: "force" (default) or "full" (force and posture), see uncertainty_row.
+    `scheduler`: as for switching_time_sweep. Returns the table (read_sweep) with 'success_rate' added."""
+    if criterion not in SUCCESS_CRITERIA:
+        raise ValueError(f"criterion: expected one of {', '.join(SUCCESS_CRITERIA)}, got {criterion!r}")
     config = config or TaskConfig.paper()
     out = Path(out)
     _run_rows([float(i) for i in range(samples)],
-              lambda i: uncertainty_row(config, int(i), seed, offset_range_m, start_sigma_deg), out,
-              UNCERTAINTY_COLUMNS, "sample", workers, progress, "surface-uncertainty Monte Carlo")
+              functools.partial(_uncertainty_row_of, config, seed, offset_range_m, start_sigma_deg, criterion), out,
+              UNCERTAINTY_COLUMNS, "sample", workers, progress, "surface-uncertainty Monte Carlo", scheduler)
     table = read_sweep(out, UNCERTAINTY_COLUMNS, "sample")
     table["success_rate"] = float(np.mean(table["success"])) if len(table["success"]) else math.nan
     return table
@@ -230,3 +293,67 @@ def plot_surface_uncertainty(table: dict, fig=None):
         ax.legend(fontsize="x-small")
     fig.suptitle(f"Surface uncertainty: success rate {100 * table['success_rate']:.0f} %")
     return fig
+
+
+# --------------------------------------------------------------------------- command line
+def main(argv=None) -> int:
+    """finger_lq-study: run a study of a task file and write its CSV and plot."""
+    import argparse
+
+    from ._core import load_task
+    from .plot import _pyplot
+
+    ap = argparse.ArgumentParser(prog="finger_lq-study", description=main.__doc__)
+    sub = ap.add_subparsers(dest="study", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--config", help="task file (default: the paper's task, apps/paper.yaml)")
+    common.add_argument("--out", default="out", help="output folder (default: out)")
+    common.add_argument("--workers", type=int, help="local threads (default: one per core)")
+    common.add_argument("--scheduler", help="Dask scheduler address (tcp://host:port) to run the tasks on")
+    common.add_argument("--quiet", action="store_true", help="no progress bar")
+    sw = sub.add_parser("switching-time", parents=[common], help="sweep the switch lead before contact")
+    sw.add_argument("--leads-ms", type=float, nargs=3, metavar=("FROM", "TO", "STEP"), default=(0, 200, 10))
+    su = sub.add_parser("surface-uncertainty", parents=[common], help="Monte Carlo over the surface and start")
+    su.add_argument("--samples", type=int, default=200)
+    su.add_argument("--seed", type=int, default=1)
+    su.add_argument("--offset-mm", type=float, default=3.0, help="surface offset range +/- [mm]")
+    su.add_argument("--start-sigma-deg", type=float, default=2.0)
+    su.add_argument("--criterion", choices=SUCCESS_CRITERIA, default="force")
+    a = ap.parse_args(argv)
+    try:
+        config = load_task(a.config) if a.config else TaskConfig.paper()
+        out = Path(a.out)
+        if a.study == "switching-time":
+            lo, hi, step = a.leads_ms
+            if step <= 0 or hi < lo:
+                raise ValueError("--leads-ms: expected FROM <= TO and STEP > 0")
+            leads = [lo + i * step for i in range(int(math.floor((hi - lo) / step + 1e-9)) + 1)]
+            csv_path = out / "switching_time.csv"
+            table = switching_time_sweep(config, leads, csv_path, a.workers, not a.quiet, a.scheduler)
+            ax = plot_switching_time(table)
+            fig = ax.figure
+            summary = f"{len(table['lead_ms'])} leads, {int(table['success'].sum())} succeed"
+        else:
+            if a.samples < 1:
+                raise ValueError(f"--samples: expected >= 1, got {a.samples}")
+            csv_path = out / "surface_uncertainty.csv"
+            table = surface_uncertainty(config, a.samples, a.seed, a.offset_mm * 1e-3, a.start_sigma_deg, csv_path,
+                                        a.workers, not a.quiet, a.scheduler, a.criterion)
+            fig = plot_surface_uncertainty(table)
+            summary = f"{len(table['sample'])} samples, success rate {100 * table['success_rate']:.1f} % ({a.criterion})"
+        png = csv_path.with_suffix(".png")
+        fig.tight_layout()
+        tmp = png.with_name(f".{png.stem}.{os.getpid()}.tmp.png")
+        fig.savefig(tmp, dpi=120)
+        os.replace(tmp, png)
+        _pyplot().close(fig)
+    except (ValueError, TypeError, RuntimeError, OSError) as e:
+        print(f"finger_lq-study: {e}", file=sys.stderr)
+        return 2 if isinstance(e, (ValueError, TypeError)) else 1
+    if not a.quiet:
+        print(f"{summary}; wrote {csv_path} and {png}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -83,3 +83,56 @@ def test_surface_uncertainty_is_deterministic_and_resumable(tmp_path):
     assert r.summary["simulation"]["contact_time_s"] < fl.run_task(fl.TaskConfig.paper()).summary["simulation"]["contact_time_s"]
     tip_x = r.column("tip_x_m")[r.column("phase") == 1]
     assert np.allclose(tip_x, -2e-3, atol=1e-9)  # Phi of the real surface held at 0 (1e-9 m, as in contact)
+
+
+def test_force_and_full_success_criteria(tmp_path):
+    force = studies.surface_uncertainty(samples=6, seed=3, out=tmp_path / "f.csv", workers=2, progress=False)
+    full = studies.surface_uncertainty(samples=6, seed=3, out=tmp_path / "u.csv", workers=2, progress=False,
+                                       criterion="full")
+    assert np.array_equal(force["success"], force["force_success"])
+    assert np.array_equal(full["success"], full["force_success"] * full["posture_success"])
+    assert np.array_equal(force["force_success"], full["force_success"])  # same samples, same runs
+    with pytest.raises(ValueError, match="criterion"):
+        studies.surface_uncertainty(samples=1, out=tmp_path / "x.csv", criterion="posture")
+
+
+def test_task_config_pickles_bit_for_bit():
+    import pickle
+
+    c = fl.TaskConfig.paper()
+    c.theta_start_deg = np.array([78.4100000000001, 28.04, 28.09])  # not the shortest decimal of its radians
+    c.surface_shift = 1.234567890123e-3
+    c.lambda_ref = None
+    d = pickle.loads(pickle.dumps(c))
+    assert d.to_yaml() == c.to_yaml()
+    assert np.array_equal(d.theta_start_deg, c.theta_start_deg) and d.lambda_ref is None
+    assert fl.run_task(d).series_csv() == fl.run_task(c).series_csv()
+
+
+def test_the_same_sweep_on_a_local_dask_cluster(tmp_path):
+    """The study on a Dask cluster (two worker processes, started here: the tasks and their configs are
+    pickled to them) gives the same table as local threads, and resumes the same way."""
+    distributed = pytest.importorskip("distributed")
+    local = studies.switching_time_sweep(leads_ms=LEADS, out=tmp_path / "local.csv", workers=2, progress=False)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        studies.switching_time_sweep(leads_ms=LEADS[:2], out=tmp_path / "dask.csv", progress=False,
+                                     scheduler=cluster.scheduler_address)
+        with distributed.Client(cluster) as client:
+            on_dask = studies.switching_time_sweep(leads_ms=LEADS, out=tmp_path / "dask.csv", progress=False,
+                                                   scheduler=client)
+    for k in studies.SWEEP_COLUMNS:
+        assert np.array_equal(local[k], on_dask[k], equal_nan=True), k
+
+
+def test_study_command_writes_csv_and_plot(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "st"
+    r = subprocess.run([sys.executable, "-m", "finger_lq", "study", "surface-uncertainty", "--samples", "4",
+                        "--seed", "2", "--out", str(out), "--workers", "2"], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert "4 samples, success rate" in r.stdout
+    assert (out / "surface_uncertainty.csv").exists() and (out / "surface_uncertainty.png").stat().st_size > 0
+    assert "4/4" in r.stderr  # the progress bar
+    bad = subprocess.run([sys.executable, "-m", "finger_lq", "study", "surface-uncertainty", "--samples", "0",
+                          "--out", str(out)], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and bad.stderr.strip() == "finger_lq-study: --samples: expected >= 1, got 0"
