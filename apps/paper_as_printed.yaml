@@ -23,12 +23,12 @@ free_phase:
   qf: 1.0
   max_iterations: 200
   # Not in the paper: eq. 53's optimum swings ~2.3 mm through the surface at 0.29-0.47 s and would
-  # touch it before the switch; this one-sided penalty keeps the plan 1 mm clear until the last 0.15 s.
-  clearance_weight: 1.0e4       # 1/(s m^2); 0 = eq. 53 alone
-  clearance_margin: 0.001       # m
+  # touch it before the switch; this one-sided penalty keeps the plan 0.5 mm clear until the last 0.15 s.
+  clearance_weight: 1.0e3       # 1/(s m^2); 0 = eq. 53 alone
+  clearance_margin: 0.0005      # m
   clearance_ramp: 0.15          # s
 contact_phase:
-  theta0_deg: [60, 30, 36.8699] # the paper prints 37 (0.09 mm off the surface)
+  theta0_deg: [60, 30, 36.86989764584402]  # acos(-0.6) - 90 deg: on the surface; the paper prints 37 (0.09 mm off)
   lambda0: 0.1                  # N
   lambda_ref: null              # the printed eq. 54: no force reference
   r1: 1.0e-3                    # eq. 54

@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 CONFIG = """model: {{preset: uniform, n: 12}}
-start: {{theta_deg: [{start}]}}
+start: {{theta_deg: [{start}], thetadot_deg_s: [{rest}]}}
 contact_phase: {{theta0_deg: [{theta0}], project_theta0: true}}
 timing: {{dt: 0.001, t_contact: {t_contact}, t_switch: {t_switch}, t_final: {t_final}, substeps: 2}}
 free_phase: {{max_iterations: {iterations}, clearance_weight: 0}}
@@ -44,16 +44,17 @@ def main():
     ap.add_argument("--steps", type=int, nargs="+", default=[1000, 10000, 30000, 100000])
     ap.add_argument("--iterations", type=int, default=2)
     a = ap.parse_args()
-    # A curled 12-link finger (the same angle at every joint) whose tip ends on the surface x = 0: the
-    # contact posture is projected onto it (project_theta0), the start lies on the free side.
-    start = ", ".join(["10"] * 12)
-    theta0 = ", ".join(["25"] * 12)
+    # A 12-link finger raised to ~100-155 deg (all of it on the free side x < 0) that swings down until
+    # its tip is on the surface x = 0: the contact posture (85 deg, then 1 deg per joint) is projected
+    # onto it (project_theta0).
+    start = ", ".join(["100"] + ["5"] * 11)
+    theta0 = ", ".join(["85"] + ["1"] * 11)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for n_steps in a.steps:
             t_contact = n_steps * 0.001
             cfg = Path(tmp) / f"n{n_steps}.yaml"
-            cfg.write_text(CONFIG.format(start=start, theta0=theta0, t_contact=f"{t_contact:.3f}",
+            cfg.write_text(CONFIG.format(start=start, rest=", ".join(["0"] * 12), theta0=theta0, t_contact=f"{t_contact:.3f}",
                                          t_switch=f"{t_contact - 0.05:.3f}", t_final=f"{t_contact + 0.1:.3f}",
                                          iterations=a.iterations))
             rss, wall, code = peak_rss(a.cli, cfg, Path(tmp) / f"out{n_steps}")

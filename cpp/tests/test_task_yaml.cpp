@@ -110,3 +110,32 @@ TEST_CASE("MessagesAreOneLineOfValidUtf8") {
 TEST_CASE("ListElementLocationIsNotDoubled") {
   CHECK(has(error_of("start: {theta_deg: [1, 2, x]}\n"), "config task.yaml:1:27: start.theta_deg[2]: expected a number, got 'x'"));
 }
+
+// apps/paper.yaml and TaskConfig::paper() are the same task, key for key (write_task_yaml writes every
+// key; equal text means equal values, since each number is written as the shortest exact decimal).
+TEST_CASE("ShippedConfigsAreThePresetsKeyForKey") {
+  CHECK(io::write_task_yaml(io::load_task_file(FINGER_LQ_APPS_DIR "/paper.yaml")) ==
+        io::write_task_yaml(TaskConfig::paper()));
+  CHECK(io::write_task_yaml(io::load_task_file(FINGER_LQ_APPS_DIR "/paper_as_printed.yaml")) ==
+        io::write_task_yaml(TaskConfig::paper_as_printed()));
+}
+
+// write_task_yaml then load_task_yaml gives back the same config, for a config far from the defaults.
+TEST_CASE("WrittenTaskReadsBackTheSame") {
+  TaskConfig c = io::load_task_yaml(
+      "model: {preset: uniform, n: 4, gravity: [0, -9.81]}\n"
+      "start: {theta_deg: [100, 5, 5, 5], thetadot_deg_s: [1, 2, 3, 4]}\n"
+      "contact_phase: {theta0_deg: [85, 1, 1, 1], project_theta0: true, lambda_ref: null, horizon: paper_window}\n"
+      "surface: {normal: [1, 0.25], offset: -0.003, contact: unilateral, restitution: 0.2}\n"
+      "free_phase: {mode: ddp, r: 3.3e-5, clearance_weight: 0}\ntiming: {dt: 0.002, t_switch: 0.3, substeps: 3}\n");
+  const std::string text = io::write_task_yaml(c);
+  const TaskConfig d = io::load_task_yaml(text);
+  CHECK(io::write_task_yaml(d) == text);
+  CHECK(d.theta_start == c.theta_start);  // the radians exactly, through degrees
+  CHECK(d.thetadot_start == c.thetadot_start);
+  CHECK(d.chain.lengths == c.chain.lengths);
+  CHECK(d.surface_normal == c.surface_normal);
+  CHECK(!d.lambda_ref.has_value());
+  CHECK(d.free_mode == IlqrMode::Ddp);
+  CHECK(d.contact_horizon == ContactHorizon::PaperWindow);
+}

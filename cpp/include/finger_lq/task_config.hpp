@@ -78,8 +78,8 @@ struct TaskConfig {
     c.theta_start = (VecX(3) << 78.41, 28.04, 28.09).finished() * deg;
     c.thetadot_start = VecX::Zero(3);
     c.theta0 = (VecX(3) << 60.0 * deg, 30.0 * deg, std::acos(Scalar(-0.6)) - M_PI / 2).finished();
-    c.free_clearance.weight = 1e4;
-    c.free_clearance.margin = 1e-3;
+    c.free_clearance.weight = 1e3;  // with the margin: the plan stays 2.7 um clear in 25 iterations
+    c.free_clearance.margin = 5e-4;
     c.free_clearance.ramp = 0.15;
     return c;
   }

@@ -183,9 +183,9 @@ const std::vector<Key>& schema() {
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_qf = as_number(n, w, "free_phase.qf"); }});
     k.push_back({"free_phase", "max_iterations", "-", "200", "iLQR iteration limit",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_max_iterations = as_int(n, w, "free_phase.max_iterations"); }});
-    k.push_back({"free_phase", "clearance_weight", "1/(s m^2)", "1e4", "not in the paper: running penalty 1/2 dt w max(0, Phi + margin)^2 that keeps the planned swing off the surface (0 = off: eq. 53 alone, whose optimum passes through it)",
+    k.push_back({"free_phase", "clearance_weight", "1/(s m^2)", "1e3", "not in the paper: running penalty 1/2 dt w max(0, Phi + margin)^2 that keeps the planned swing off the surface (0 = off: eq. 53 alone, whose optimum passes through it)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_clearance.weight = as_number(n, w, "free_phase.clearance_weight"); }});
-    k.push_back({"free_phase", "clearance_margin", "m", "0.001", "distance the clearance penalty keeps from the surface",
+    k.push_back({"free_phase", "clearance_margin", "m", "0.0005", "distance the clearance penalty keeps from the surface",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_clearance.margin = as_number(n, w, "free_phase.clearance_margin"); }});
     k.push_back({"free_phase", "clearance_ramp", "s", "0.15", "the margin shrinks linearly to 0 over this last part of the free phase, so the target on the surface stays reachable",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_clearance.ramp = as_number(n, w, "free_phase.clearance_ramp"); }});
