@@ -28,7 +28,7 @@ free_phase:
   clearance_margin: 0.0005      # m
   clearance_ramp: 0.15          # s
 contact_phase:
-  theta0_deg: [60, 30, 36.86989764584402]  # acos(-0.6) - 90 deg: on the surface; the paper prints 37 (0.09 mm off)
+  theta0_deg: [60, 30, 36.86989764584401]  # acos(-0.6) - 90 deg: on the surface; the paper prints 37 (0.09 mm off)
   lambda0: 0.1                  # N
   lambda_ref: null              # the printed eq. 54: no force reference
   r1: 1.0e-3                    # eq. 54

@@ -10,6 +10,7 @@ import json
 import shutil
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -19,7 +20,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cli", default=shutil.which("finger_lq") or "finger_lq")
+    # The CLI installed beside this interpreter, not a PATH shim (pyenv's is a shell script that would
+    # add its own start-up to every run).
+    beside = Path(sys.executable).with_name("finger_lq")
+    ap.add_argument("--cli", default=str(beside) if beside.exists() else shutil.which("finger_lq") or "finger_lq")
     ap.add_argument("--config", default=str(ROOT / "apps" / "paper.yaml"))
     ap.add_argument("--runs", type=int, default=21)
     a = ap.parse_args()

@@ -12,6 +12,7 @@ import argparse
 import os
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -40,7 +41,10 @@ def peak_rss(cli, config, out):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--cli", default=shutil.which("finger_lq") or "finger_lq")
+    # The CLI installed beside this interpreter, not a PATH shim (pyenv's is a shell script that would
+    # add its own start-up to every run).
+    beside = Path(sys.executable).with_name("finger_lq")
+    ap.add_argument("--cli", default=str(beside) if beside.exists() else shutil.which("finger_lq") or "finger_lq")
     ap.add_argument("--steps", type=int, nargs="+", default=[1000, 10000, 30000, 100000])
     ap.add_argument("--iterations", type=int, default=2)
     a = ap.parse_args()

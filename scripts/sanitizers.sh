@@ -1,12 +1,26 @@
 #!/usr/bin/env bash
 # Builds the C++ tests with AddressSanitizer and UndefinedBehaviorSanitizer (Debian's GCC) in their own
 # build folder and runs them under ctest. Any report fails the run (halt_on_error, no recovery).
+#
+# A sanitized Eigen + doctest test file takes ~4 minutes to compile on the project's 2-core machine, so CI
+# runs the tests that cover every engine path once: the model (chain, dynamics, model errors), the
+# constrained LQ, the simulator, the iLQR, the task end to end and the task loader. Left out: the
+# no-allocation twins (the same code as their base tests, with Eigen's malloc check compiled in), the
+# clearance-penalty test (its penalty also runs in test_task), the control-loop example and the install
+# consumer (a CMake script). `scripts/sanitizers.sh --all` builds and runs every test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
 cmake -S . -B build/sanitizers -G Ninja -DCMAKE_BUILD_TYPE=Debug \
   -DFINGER_LQ_BUILD_PYTHON=OFF -DFINGER_LQ_BUILD_BENCHMARKS=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
-cmake --build build/sanitizers -j "$(nproc)"
+tests=(test_chain test_dynamics test_model_errors test_constrained_lq test_hybrid_simulator test_ilqr test_task test_task_yaml)
+if [[ "${1:-}" == "--all" ]]; then
+  cmake --build build/sanitizers -j "$(nproc)"
+  selection=()
+else
+  cmake --build build/sanitizers -j "$(nproc)" --target "${tests[@]}"
+  selection=(-R "^($(IFS='|'; echo "${tests[*]}"))\$")
+fi
 ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-  ctest --test-dir build/sanitizers --output-on-failure -j "$(nproc)"
+  ctest --test-dir build/sanitizers --output-on-failure -j "$(nproc)" "${selection[@]}"

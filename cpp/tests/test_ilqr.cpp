@@ -482,3 +482,18 @@ TEST_CASE("BadInputIsInvalidArgumentNamingTheField") {
   auto wrong = QuadraticCost<Dynamic, Dynamic>::terminal_and_effort(VecX::Zero(8), 1e-4);
   check_invalid([&] { Ilqr<Dynamic>(model, wrong, P.dt, 10); }, "cost.Q");
 }
+
+// Regression (found by the UBSan build in CI): the solver's LLT workspaces were made by Eigen's
+// LLT(Index), which leaves the status uninitialised, then moved into place, which reads it. Under
+// UBSan constructing the solver below failed; the workspace is now a factorised identity.
+TEST_CASE("LltWorkspaceIsInitialisedBeforeUse") {
+  const auto llt = initialised_llt<Mat<2, 2>>(2);
+  CHECK(llt.info() == Eigen::Success);
+  CHECK(llt.matrixL().toDenseMatrix() == Mat<2, 2>::Identity());  // exact: the factor of I is I
+  const auto dyn = initialised_llt<MatX>(3);
+  CHECK(dyn.info() == Eigen::Success);
+  CHECK(dyn.matrixLLT().rows() == 3);
+  BoxQp<2> qp;
+  qp.resize(2);  // moves an LLT into place: under UBSan, the path that failed
+  CHECK(qp.llt.info() == Eigen::Success);
+}

@@ -115,7 +115,9 @@ def _progress_bar(total: int, label: str, enabled: bool):
         return None
     from tqdm import tqdm
 
-    return tqdm(total=total, desc=label, unit="task", file=sys.stderr, dynamic_ncols=True)
+    # Redrawn at most every 5 s when stderr is a file or a pipe (a log), not 10 times a second.
+    interval = 0.1 if sys.stderr.isatty() else 5.0
+    return tqdm(total=total, desc=label, unit="task", file=sys.stderr, dynamic_ncols=True, mininterval=interval)
 
 
 def _completed_rows(row_of, todo, workers, scheduler):

@@ -164,6 +164,15 @@ inline double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace detail
 
+//! A size-n LLT workspace with every member set: Eigen 3.4's LLT(Index) leaves its status
+//! (m_info) uninitialised, and moving such an object reads it (UBSan: "load of value ..., which is
+//! not a valid value for type 'ComputationInfo'", found by the sanitizer CI). Factorising the
+//! identity sets it. Setup only: the Dynamic case allocates here, never in an iteration.
+template <class MatUU>
+Eigen::LLT<MatUU> initialised_llt(Eigen::Index n) {
+  return Eigen::LLT<MatUU>(MatUU::Identity(n, n));
+}
+
 //! Box-constrained QP  min 1/2 d^T H d + g^T d  subject to lo <= d <= hi  (H symmetric), by
 //! projected Newton with an Armijo search along the projection arc, as Tassa's boxQP
 //! (Tassa, Mansard, Todorov, ICRA 2014). Workspace sized once; allocation-free for fixed NU.
@@ -179,7 +188,7 @@ struct BoxQp {
 
   void resize(Eigen::Index nu) {
     free = Eigen::Array<bool, NU, 1>::Constant(nu, true);
-    llt = Eigen::LLT<MatUU>(nu);
+    llt = initialised_llt<MatUU>(nu);
     Hfree = MatUU::Zero(nu, nu);
     grad = dir = cand = VecU::Zero(nu);
   }
@@ -401,7 +410,7 @@ class IlqrSolver {
     du_ = zu;
     tmp_u_ = zu;
     box_.resize(nu_);
-    llt_ = Eigen::LLT<MatUU>(nu_);
+    llt_ = initialised_llt<MatUU>(nu_);
     reserve_history();
   }
   void reserve_history() {
