@@ -185,6 +185,15 @@ FIGURES = {
 }
 
 
+def save_atomic(fig, path, dpi: int = 120) -> Path:
+    """Saves `fig` to `path`, whole or not at all: drawn under a hidden temporary name, then renamed."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=dpi)
+    os.replace(tmp, path)
+    return path
+
+
 def save_figures(result, folder, dpi: int = 120):
     """Writes the four figures as PNG files into `folder` (created if needed). Returns their paths."""
     plt = _pyplot()
@@ -195,10 +204,7 @@ def save_figures(result, folder, dpi: int = 120):
         ax = draw(result)
         fig = ax.figure
         fig.tight_layout()
-        path = folder / name
-        tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.png")  # hidden until whole
-        fig.savefig(tmp, dpi=dpi)
-        os.replace(tmp, path)
+        path = save_atomic(fig, folder / name, dpi=dpi)
         plt.close(fig)
         paths.append(path)
     return paths

@@ -58,6 +58,15 @@ def _force_direction_error_deg(result) -> float:
     return math.degrees(math.acos(c))
 
 
+def _force_ok(result, config: TaskConfig, lambda_tol: float) -> bool:
+    """The run is ok, lambda ends within lambda_tol of its reference (or of lambda0) and never pulls."""
+    sim = result.summary["simulation"]
+    final = sim["final_lambda_N"]
+    target = config.lambda_ref if config.lambda_ref is not None else config.lambda0
+    return bool(result.ok and final is not None and math.isfinite(final) and abs(final - target) <= lambda_tol
+                and sim["pulling_samples"] == 0)
+
+
 def switching_row(config: TaskConfig, lead_ms: float, lambda_tol: float = 0.01, posture_tol_deg: float = 0.1):
     """Runs one task with t_switch = t_contact - lead and returns its row (a dict of SWEEP_COLUMNS).
     success: the run is ok, lambda ends within `lambda_tol` of its reference (or of lambda0), the posture
@@ -70,10 +79,8 @@ def switching_row(config: TaskConfig, lead_ms: float, lambda_tol: float = 0.01, 
     sim = s["simulation"]
     nan = math.nan
     num = lambda v: nan if v is None else float(v)  # noqa: E731
-    target = c.lambda_ref if c.lambda_ref is not None else c.lambda0
     tc = num(sim["contact_time_s"])
-    success = (r.ok and math.isfinite(num(sim["final_lambda_N"])) and abs(num(sim["final_lambda_N"]) - target) <= lambda_tol
-               and num(sim["final_posture_error_deg"]) <= posture_tol_deg and sim["pulling_samples"] == 0)
+    success = _force_ok(r, c, lambda_tol) and num(sim["final_posture_error_deg"]) <= posture_tol_deg
     return {
         "lead_ms": float(lead_ms), "t_switch_s": c.t_switch, "ok": int(r.ok), "contact_time_s": tc,
         "contact_after_switch_ms": (tc - c.t_switch) * 1e3, "impact_impulse_Ns": num(sim["impact_impulse_Ns"]),
@@ -242,9 +249,8 @@ def uncertainty_row(config: TaskConfig, sample: int, seed: int, offset_range_m: 
                 "posture_success": 0, "success": 0}
     sim = r.summary["simulation"]
     num = lambda v: nan if v is None else float(v)  # noqa: E731
-    target = c.lambda_ref if c.lambda_ref is not None else c.lambda0
     fl = num(sim["final_lambda_N"])
-    force_ok = bool(r.ok and math.isfinite(fl) and abs(fl - target) <= lambda_tol and sim["pulling_samples"] == 0)
+    force_ok = _force_ok(r, c, lambda_tol)
     posture_ok = bool(num(sim["final_posture_error_deg"]) <= posture_tol_deg)
     success = force_ok if criterion == "force" else force_ok and posture_ok
     return {**base, "ok": int(r.ok), "contact_time_s": num(sim["contact_time_s"]),
@@ -303,7 +309,7 @@ def main(argv=None) -> int:
     import argparse
 
     from ._core import load_task
-    from .plot import _pyplot
+    from .plot import _pyplot, save_atomic
 
     ap = argparse.ArgumentParser(prog="finger_lq-study", description=main.__doc__)
     sub = ap.add_subparsers(dest="study", required=True)
@@ -343,11 +349,8 @@ def main(argv=None) -> int:
                                         a.workers, not a.quiet, a.scheduler, a.criterion)
             fig = plot_surface_uncertainty(table)
             summary = f"{len(table['sample'])} samples, success rate {100 * table['success_rate']:.1f} % ({a.criterion})"
-        png = csv_path.with_suffix(".png")
         fig.tight_layout()
-        tmp = png.with_name(f".{png.stem}.{os.getpid()}.tmp.png")
-        fig.savefig(tmp, dpi=120)
-        os.replace(tmp, png)
+        png = save_atomic(fig, csv_path.with_suffix(".png"))
         _pyplot().close(fig)
     except (ValueError, TypeError, RuntimeError, OSError) as e:
         print(f"finger_lq-study: {e}", file=sys.stderr)
