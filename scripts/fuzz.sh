@@ -16,8 +16,11 @@ mkdir -p build/fuzz/corpus build/fuzz/findings
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   build/fuzz/cpp/tests/fuzz/fuzz_task_yaml -max_total_time="$seconds" -timeout=5 -rss_limit_mb=2048 -max_len=4096 \
   -dict=cpp/tests/fuzz/task.dict -artifact_prefix=build/fuzz/findings/ -print_final_stats=1 \
-  build/fuzz/corpus cpp/tests/fuzz/corpus 2>&1 | tee build/fuzz/last_run.log | grep -E "^(#[0-9]+ +(INITED|DONE)|stat::|==[0-9]+==ERROR|SUMMARY|Done)" || true
+  build/fuzz/corpus cpp/tests/fuzz/corpus 2>&1 | tee build/fuzz/last_run.log | grep -E "^(#[0-9]+ +(INITED|DONE)|stat::|==[0-9]+== ?ERROR|SUMMARY|Done)" || true
 if compgen -G "build/fuzz/findings/*" >/dev/null; then
+  # libFuzzer's report (the stack, then the input as bytes, C-escaped text and Base64): a CI log alone
+  # is enough to reproduce the finding.
+  sed -n '/ERROR: libFuzzer\|==[0-9]*==ERROR\|^terminate called\|runtime error/,$p' build/fuzz/last_run.log | head -80 >&2
   echo "fuzz: findings in build/fuzz/findings (log: build/fuzz/last_run.log)" >&2
   exit 1
 fi

@@ -84,6 +84,17 @@ TEST_CASE("HugeStepCountIsRejectedNotWrappedToZero") {
   CHECK(has(error_of("timing: {dt: 1e-8}\n"), "at most 1e7 steps"));
 }
 
+// Regression (found by the fuzzer in CI, cpp/tests/fuzz/corpus/regression_zero_steps.yaml): the grid
+// check is relative to dt, so t_contact = 1e-9 s with dt = 1 s passed as "step 0" and a task of zero
+// steps reached the solvers (the CLI then failed late, on the contact design's horizon).
+TEST_CASE("SubStepTimesAreRejectedNotRunAsZeroSteps") {
+  CHECK(has(error_of("timing: {dt: 1, t_contact: 1.0e-9, t_switch: 0, t_final: 2.0e-9}\n"),
+            "timing.t_contact must be at least one timing.dt step, got 1e-09 s with dt = 1 s"));
+  CHECK(has(error_of("timing: {dt: 0.001, t_contact: 0.5, t_switch: 0.35, t_final: 0.5000000001}\n"),
+            "timing.t_final must be at least one timing.dt step after timing.t_contact"));
+  CHECK(error_of("timing: {dt: 0.001, t_contact: 0.001, t_switch: 0, t_final: 0.002}\n") == "no error");  // 1 + 1 steps: fine
+}
+
 // Regression (found by the fuzzer, cpp/tests/fuzz/corpus/regression_complex_key.yaml): a list or a map
 // used as a key ("? [a, b]") made as<std::string>() throw yaml-cpp's TypedBadConversion, an
 // undocumented exception type, out of the loader.

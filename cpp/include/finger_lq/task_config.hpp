@@ -132,6 +132,10 @@ struct TaskConfig {
     detail::require(t_switch >= 0 && t_switch <= t_contact,
                     "task: timing.t_switch must lie in [0, t_contact] = [0, " + detail::fmt(t_contact) + "] s, got " +
                         detail::fmt(t_switch));
+    // On the ratio, before any integer conversion: lround of a ratio beyond long's range is
+    // unspecified (it gave a step count of 0 for t_final / dt = 1e300, which then passed).
+    detail::require(t_final / dt <= 1e7, "task: timing.t_final / timing.dt must be at most 1e7 steps, got " +
+                                             detail::fmt(t_final / dt));
     const auto on_grid = [&](Scalar t, const char* key) {
       detail::require(std::abs(t / dt - std::round(t / dt)) < 1e-6,
                       std::string("task: ") + key + " must be a whole number of timing.dt steps, got " + detail::fmt(t) +
@@ -140,16 +144,20 @@ struct TaskConfig {
     on_grid(t_contact, "timing.t_contact");
     on_grid(t_switch, "timing.t_switch");
     on_grid(t_final, "timing.t_final");
+    // "On the grid" is relative to dt, so times far below one step passed it as step 0 (the fuzzer
+    // found t_contact = 1e-9 s with dt = 1 s): each phase needs at least one controller step.
+    detail::require(step_of(t_contact) >= 1, "task: timing.t_contact must be at least one timing.dt step, got " +
+                                                 detail::fmt(t_contact) + " s with dt = " + detail::fmt(dt) + " s");
+    detail::require(steps_total() > step_of(t_contact),
+                    "task: timing.t_final must be at least one timing.dt step after timing.t_contact, got " +
+                        detail::fmt(t_final) + " s and " + detail::fmt(t_contact) + " s with dt = " + detail::fmt(dt) +
+                        " s");
     const Chain<Dynamic> finger(chain);
     const Scalar phi_start =
         (surface_normal.normalized().dot(finger.fingertip(theta_start)) - surface_offset / surface_normal.norm()) -
         surface_shift;  // against the real surface, which the simulation uses
     detail::require(phi_start < 0, "task: start.theta_deg puts the fingertip on or through the surface (Phi = " +
                                        detail::fmt(phi_start) + " m; the free side is Phi < 0)");
-    // On the ratio, before any integer conversion: lround of a ratio beyond long's range is
-    // unspecified (it gave a step count of 0 for t_final / dt = 1e300, which then passed).
-    detail::require(t_final / dt <= 1e7, "task: timing.t_final / timing.dt must be at most 1e7 steps, got " +
-                                             detail::fmt(t_final / dt));
   }
 };
 
