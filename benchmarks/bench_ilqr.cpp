@@ -5,6 +5,7 @@
 //
 //   bench_ilqr            all tables
 //   bench_ilqr --quick    fewer repetitions
+//   bench_ilqr --modes    the three modes on the paper's free phase and the DDP second derivatives
 //   bench_ilqr --explicit|--semi-implicit n N    one key=value line (for compare_ilqr.py)
 #include <algorithm>
 #include <chrono>
@@ -12,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <utility>
 #include <vector>
 
 #include "bench_timer.hpp"
@@ -114,6 +116,50 @@ double backward_ns_per_node(int horizon) {
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
 }
+
+// Full DDP's second derivatives per node: the analytic contraction (free_dynamics_second_order)
+// against central differences of the analytic Jacobians (4n extra linearisations), same inputs,
+// median of 51 batches of 1000 calls; returns {analytic ns, differences ns}.
+template <int N>
+std::pair<double, double> second_order_ns() {
+  Problem<N> P;
+  const EulerChainModel<N> model(P.chain);
+  Vec<2 * N> x = P.x0, p;
+  Vec<N> u;
+  for (int i = 0; i < N; ++i) {
+    x[N + i] = 0.3 * std::sin(i + 1.0);
+    u[i] = 0.01 * std::cos(i + 2.0);
+  }
+  for (int i = 0; i < 2 * N; ++i) p[i] = std::sin(3.0 * i + 1);
+  Mat<2 * N, 2 * N> Hxx;
+  Mat<N, 2 * N> Hux;
+  double sink = 0;
+  auto median_ns = [&](auto&& call) {
+    std::vector<double> v;
+    for (int r = 0; r < 51; ++r) {
+      const auto t0 = std::chrono::steady_clock::now();
+      for (int k = 0; k < 1000; ++k) {
+        call();
+        sink += Hxx(0, 0);
+      }
+      v.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 1000 * 1e9);
+    }
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double analytic = median_ns([&] { model.second_order(x, u, 1e-3, p, Hxx, Hux); });
+  const double differences = median_ns([&] { detail::second_order_by_differences(model, x, u, 1e-3, p, Hxx, Hux); });
+  if (sink == 12345.678) std::printf(" ");  // keeps the calls from being optimised away
+  return {analytic, differences};
+}
+
+void print_second_order() {
+  std::printf("\n## Full DDP's second derivatives per node (median of 51 x 1000 calls)\n\n");
+  std::printf("| n | analytic [ns] | central differences of the Jacobians [ns] | ratio |\n|---|---|---|---|\n");
+  const auto r3 = second_order_ns<3>(), r6 = second_order_ns<6>(), r12 = second_order_ns<12>();
+  for (const auto& [n, r] : {std::pair{3, r3}, std::pair{6, r6}, std::pair{12, r12}})
+    std::printf("| %d | %.0f | %.0f | %.1fx |\n", n, r.first, r.second, r.second / r.first);
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -121,6 +167,16 @@ int main(int argc, char** argv) {
     const int n = std::atoi(argv[2]), horizon = std::atoi(argv[3]);
     return std::strcmp(argv[1], "--explicit") == 0 ? one_line<EulerChainModel>(n, horizon, 15)
                                                    : one_line<SemiImplicitEulerChainModel>(n, horizon, 15);
+  }
+  if (argc == 2 && std::strcmp(argv[1], "--modes") == 0) {  // the modes table and the DDP terms only
+    std::printf("| chain | N | iters | status | solve [ms] | per iter [us] | A,B [ns/node] | backward [ns/node] | forward [ns/node] | cost |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    for (IlqrMode m : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp}) {
+      std::printf("%s:\n", to_string(m));
+      print(run<3>(500, m, 9));
+    }
+    print_second_order();
+    return 0;
   }
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   const int reps = quick ? 3 : 9;
@@ -144,5 +200,6 @@ int main(int argc, char** argv) {
   std::printf("| 3 | %.0f |\n", backward_ns_per_node<3>(500));
   std::printf("| 6 | %.0f |\n", backward_ns_per_node<6>(500));
   std::printf("| 12 | %.0f |\n", backward_ns_per_node<12>(500));
+  print_second_order();
   return 0;
 }

@@ -121,3 +121,68 @@ TEST_CASE("PaperEquilibriumTorqueHoldsTheFingerAtRestWithLambda0") {
   const Vec<3> printed(60 * deg, 30 * deg, 37 * deg);
   CHECK(surface.value(chain.fingertip(printed))[0] == doctest::Approx(-9.08e-5).epsilon(1e-2));
 }
+
+// ---- analytic second derivatives (full DDP), each against central differences of the analytic
+// first derivatives they differentiate: an independent route (differences of a different function).
+
+TEST_CASE("InverseDynamicsHessianMatchesDifferencesOfItsGradient") {
+  for (int n : {3, 6}) {
+    const Chain<Dynamic> chain(n == 3 ? ChainParams::paper() : rich_params(n));
+    for (int trial = 0; trial < 5; ++trial) {
+      const VecX x = random_vector(2 * n, -2, 2), a = random_vector(n, -50, 50), mu = random_vector(n, -1, 1);
+      const Vec2 f = random_vector(2, -1, 1);
+      // g(x) = d(mu^T tau)/dx = [D_q^T mu; D_v^T mu] from the analytic first derivatives.
+      auto gradient = [&](const VecX& xx) {
+        MatX D_q, D_v;
+        chain.inverse_dynamics_derivatives(xx.head(n), xx.tail(n), a, f, &D_q, &D_v);
+        VecX g(2 * n);
+        g << D_q.transpose() * mu, D_v.transpose() * mu;
+        return g;
+      };
+      const MatX H_fd = central_difference(gradient, x, 2 * n);
+      MatX H_qq, H_qv, H_vv;
+      chain.inverse_dynamics_hessian(x.head(n), x.tail(n), a, f, mu, H_qq, H_qv, H_vv);
+      MatX H(2 * n, 2 * n);
+      H << H_qq, H_qv, H_qv.transpose(), H_vv;
+      INFO("n = " << n << " rel err " << rel_err(H, H_fd));
+      CHECK(close_rel(H, H_fd, kCentralDiff));
+      CHECK((H_qq - H_qq.transpose()).norm() <= kRoundOff * H_qq.norm());  // symmetric by construction
+      // d(M v)/dtheta for a fixed v, against differences of M(theta) v.
+      const VecX v = random_vector(n, -1, 1);
+      MatX Y;
+      chain.mass_matrix_product_derivative(x.head(n), v, Y);
+      const MatX Y_fd = central_difference([&](const VecX& q) { return (chain.mass_matrix(q) * v).eval(); },
+                                           x.head(n).eval(), n);
+      INFO("rel err d(Mv)/dtheta " << rel_err(Y, Y_fd));
+      CHECK(close_rel(Y, Y_fd, kCentralDiff));
+    }
+  }
+}
+
+TEST_CASE("FreeDynamicsSecondOrderMatchesDifferencesOfTheJacobians") {
+  for (int n : {3, 6}) {
+    const Chain<Dynamic> chain(n == 3 ? ChainParams::paper() : rich_params(n));
+    for (int trial = 0; trial < 5; ++trial) {
+      const VecX x = random_vector(2 * n, -2, 2), u = random_vector(n, -0.05, 0.05), c = random_vector(n, -1, 1);
+      VecX p = VecX::Zero(2 * n);
+      p.tail(n) = c;  // c^T thetaddot = p^T F
+      auto grad_x = [&](const VecX& xx) {
+        MatX F_x;
+        free_dynamics(chain, xx, u, &F_x);
+        return (F_x.transpose() * p).eval();
+      };
+      auto grad_u = [&](const VecX& xx) {
+        MatX F_u;
+        free_dynamics(chain, xx, u, nullptr, &F_u);
+        return (F_u.transpose() * p).eval();
+      };
+      const MatX Hxx_fd = central_difference(grad_x, x, 2 * n), Hux_fd = central_difference(grad_u, x, n);
+      MatX Hxx, Hux;
+      free_dynamics_second_order(chain, x, u, c, Hxx, Hux);
+      INFO("n = " << n << " rel err H_xx " << rel_err(Hxx, Hxx_fd) << ", H_ux " << rel_err(Hux, Hux_fd));
+      CHECK(close_rel(Hxx, Hxx_fd, kCentralDiff));
+      CHECK(close_rel(Hux, Hux_fd, kCentralDiff));
+      CHECK(Hxx == Hxx.transpose());  // the blocks are mirrored, not computed twice
+    }
+  }
+}

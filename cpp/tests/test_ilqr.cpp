@@ -338,10 +338,23 @@ TEST_CASE("DdpSecondDerivativesMatchSecondDifferences") {
     }
   }
   INFO("rel err Hxx " << rel_err(Hxx, Hfd) << ", Hux " << rel_err(Hux, Hux_fd));
-  // Both are difference approximations (~1e-8 and ~1e-10); 1e-5 relative still catches a
-  // missing or mis-signed term (O(1) relative).
+  // Analytic against second differences of function values (~1e-8 relative, see h above); 1e-5
+  // relative still catches a missing or mis-signed term (O(1) relative).
   CHECK(close_rel(Hxx, Hfd, 1e-5));
   CHECK(close_rel(Hux, Hux_fd, 1e-5));
+  // Both discrete schemes against central differences of their own analytic Jacobians (A^T p, B^T p).
+  const SemiImplicitEulerChainModel<3> semi(P.model.chain());
+  auto check = [&](const auto& model) {
+    Mat<6, 6> H, H_fd;
+    Mat<3, 6> G, G_fd;
+    model.second_order(x, u, P.dt, p, H, G);
+    detail::second_order_by_differences(model, x, u, P.dt, p, H_fd, G_fd);
+    INFO("rel err Hxx " << rel_err(H, H_fd) << ", Hux " << rel_err(G, G_fd));
+    CHECK(close_rel(H, H_fd, kCentralDiff));
+    CHECK(close_rel(G, G_fd, kCentralDiff));
+  };
+  check(P.model);
+  check(semi);
 }
 
 TEST_CASE("WarmStartFromTheOptimumStopsAtOnceAndReusesTheWorkspace") {

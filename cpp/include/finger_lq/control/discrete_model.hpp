@@ -17,7 +17,8 @@ namespace finger_lq {
 
 namespace detail {
 //! Hxx = sum_i p_i d2f_i/dx2 and Hux = sum_i p_i d2f_i/dudx of a model's step, by central
-//! differences in x of its analytic Jacobians: column j = (A(x + h e_j)^T p - A(x - h e_j)^T p) / 2h.
+//! differences in x of its analytic Jacobians (the reference the analytic second_order is tested
+//! against; a model without analytic second derivatives may use it): column j = (A(x + h e_j)^T p - A(x - h e_j)^T p) / 2h.
 template <class Model>
 void second_order_by_differences(const Model& model, const typename Model::VecS& x, const typename Model::VecU& u,
                                  Scalar dt, const typename Model::VecS& p, typename Model::MatSS& Hxx,
@@ -72,12 +73,13 @@ class EulerChainModel {
     if (B) *B *= dt;
   }
 
-  //! Hxx = sum_i p_i d2f_i/dx2 (nx x nx, symmetrised), Hux = sum_i p_i d2f_i/dudx (nu x nx).
-  //! Not analytic second derivatives: central differences (h = cbrt(eps) max(1, |x_j|)) of the
-  //! analytic first derivatives A^T p and B^T p, so relative accuracy ~1e-10. d2f/du2 = 0
-  //! exactly, because thetaddot = M^-1 (u - C - G) is affine in u.
+  //! Hxx = sum_i p_i d2f_i/dx2 (nx x nx, symmetric), Hux = sum_i p_i d2f_i/dudx (nu x nx), analytic.
+  //! p^T f = p^T x + dt p_q^T thetadot + dt p_v^T thetaddot, so only thetaddot's second derivatives,
+  //! contracted with dt p_v, remain (free_dynamics_second_order). d2f/du2 = 0 exactly, because
+  //! thetaddot = M^-1 (u - C - G) is affine in u.
   void second_order(const VecS& x, const VecU& u, Scalar dt, const VecS& p, MatSS& Hxx, MatUS& Hux) const {
-    detail::second_order_by_differences(*this, x, u, dt, p, Hxx, Hux);
+    const int n = chain_.dof();
+    free_dynamics_second_order(chain_, x, u, (dt * p.tail(n)).eval(), Hxx, Hux);
   }
 
  private:
@@ -123,9 +125,11 @@ class SemiImplicitEulerChainModel {
     }
   }
 
-  //! As EulerChainModel::second_order (differences of the analytic first derivatives).
+  //! As EulerChainModel::second_order, analytic: p^T x_next = p_q^T (q + dt v + dt^2 a) + p_v^T (v + dt a),
+  //! so the acceleration's second derivatives are contracted with dt p_v + dt^2 p_q.
   void second_order(const VecS& x, const VecU& u, Scalar dt, const VecS& p, MatSS& Hxx, MatUS& Hux) const {
-    detail::second_order_by_differences(*this, x, u, dt, p, Hxx, Hux);
+    const int n = chain_.dof();
+    free_dynamics_second_order(chain_, x, u, (dt * p.tail(n) + dt * dt * p.head(n)).eval(), Hxx, Hux);
   }
 
  private:

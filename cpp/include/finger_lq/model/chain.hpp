@@ -229,6 +229,74 @@ class Chain {
     }
   }
 
+  //! D = d(M(theta) v)/dtheta (n x n) for a fixed v: how the inertia matrix times a vector turns
+  //! with the posture. With v = M^-1 c it gives the cross terms of the forward dynamics' second
+  //! derivatives (free_dynamics_second_order).
+  void mass_matrix_product_derivative(const VecN& theta, const VecN& v, MatN& D) const {
+    check(v, "v");
+    const int n = dof();
+    VecN c(n), s(n), a(n);
+    link_trig(theta, c, s);
+    detail::cumulative_sum(v, a);
+    D.resize(n, n);
+    for (int j = 0; j < n; ++j) {
+      Scalar row = 0;
+      for (int m = 0; m < n; ++m) {
+        D(j, m) = h_(j, m) * (s[j] * c[m] - c[j] * s[m]) * a[m];  // h_jm sin(phi_j - phi_m) (L v)_m
+        row += D(j, m);
+      }
+      D(j, j) -= row;
+    }
+    detail::congruence_with_cumsum(D);
+  }
+
+  //! Second derivatives of the scalar mu^T tau(theta, thetadot) of inverse_dynamics, holding
+  //! thetaddot, the tip force and mu fixed: H_qq = d2/dtheta2, H_qv = d2/dtheta dthetadot (rows
+  //! theta), H_vv = d2/dthetadot2 (n x n each).
+  //!
+  //! Method. In absolute angles phi = L theta and rates omega = L thetadot, mu^T tau is
+  //! sum_jk h_jk mt_j (cos(phi_j - phi_k) at_k + sin(phi_j - phi_k) omega_k^2) plus one-angle gravity
+  //! and tip-force terms, with mt = L mu and at = L thetaddot. A sum of functions of angle differences
+  //! has zero row sums in its phi-Hessian, so only the off-diagonal entries are formed; the
+  //! joint-space Hessians are L^T H L (a two-dimensional reverse cumulative sum).
+  void inverse_dynamics_hessian(const VecN& theta, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force,
+                                const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const {
+    check(thetadot, "thetadot");
+    check(thetaddot, "thetaddot");
+    check(mu, "mu");
+    const int n = dof();
+    VecN c(n), s(n), w(n), at(n), mt(n);
+    link_trig(theta, c, s);
+    detail::cumulative_sum(thetadot, w);
+    detail::cumulative_sum(thetaddot, at);
+    detail::cumulative_sum(mu, mt);
+    H_qq.resize(n, n);
+    H_qv.resize(n, n);
+    H_vv.setZero(n, n);
+    for (int a = 0; a < n; ++a) {
+      Scalar row = 0, cos_sum = 0;
+      for (int b = 0; b < n; ++b) {
+        const Scalar sin_ab = s[a] * c[b] - c[a] * s[b], cos_ab = c[a] * c[b] + s[a] * s[b];
+        // phi-phi, a != b: the cos-terms give (w_ab + w_ba) cos, the sin-terms (w_ab - w_ba) sin.
+        const Scalar hab = (a == b) ? 0
+                                    : (h_(a, b) * mt[a] * at[b] + h_(b, a) * mt[b] * at[a]) * cos_ab +
+                                          (h_(a, b) * mt[a] * w[b] * w[b] - h_(b, a) * mt[b] * w[a] * w[a]) * sin_ab;
+        H_qq(a, b) = hab;
+        row += hab;
+        // phi_a-omega_b: d/dphi_a of 2 omega_b sum_j h_jb mt_j sin(phi_j - phi_b).
+        H_qv(a, b) = 2 * w[b] * h_(a, b) * mt[a] * cos_ab;
+        cos_sum += h_(b, a) * mt[b] * cos_ab;  // sum_j h_ja mt_j cos(phi_j - phi_a)
+        H_vv(a, a) += 2 * h_(b, a) * mt[b] * (s[b] * c[a] - c[b] * s[a]);  // omega_a-omega_a
+      }
+      H_qv(a, a) -= 2 * w[a] * cos_sum;
+      const Vec2 e_perp(-s[a], c[a]);
+      H_qq(a, a) = -row + mt[a] * (lever_sum_[a] * e_perp.dot(params_.gravity) - lengths_[a] * e_perp.dot(tip_force));
+    }
+    detail::congruence_with_cumsum(H_qq);
+    detail::congruence_with_cumsum(H_qv);
+    detail::congruence_with_cumsum(H_vv);
+  }
+
   //! Kinetic energy 1/2 thetadot^T M thetadot [J].
   Scalar kinetic_energy(const VecN& theta, const VecN& thetadot) const {
     return Scalar(0.5) * thetadot.dot(mass_matrix(theta) * thetadot);

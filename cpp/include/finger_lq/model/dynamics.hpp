@@ -69,6 +69,46 @@ Vec<state_dim(N)> free_dynamics(const Chain<N>& chain, const no_deduce<Vec<state
   return xdot;
 }
 
+//! Second derivatives of the free forward dynamics contracted with a covector c (n), analytic:
+//! H_xx = d2(c^T thetaddot)/dx2 (2n x 2n, symmetric) and H_ux = d2(c^T thetaddot)/du dx (n x 2n);
+//! d2/du2 = 0 because thetaddot is affine in u. Full DDP needs these with c = dt V'_v (eq. 8).
+//!
+//! Method: differentiate tau(theta, thetadot, thetaddot(x, u)) = u twice and contract with
+//! mu = M^-1 c. With Z = M^-1 d(M mu)/dtheta and the inverse-dynamics partials D_x = [D_q D_v]:
+//!   H_xx = -d2(mu^T tau)/dx2 + [Z^T D_x; 0] + [Z^T D_x; 0]^T,   H_ux = [-Z, 0],
+//! since d thetaddot/dx = -M^-1 D_x, d thetaddot/du = M^-1 and tau is linear in thetaddot.
+template <int N>
+void free_dynamics_second_order(const Chain<N>& chain, const no_deduce<Vec<state_dim(N)>>& x,
+                                const no_deduce<Vec<N>>& u, const no_deduce<Vec<N>>& c,
+                                Mat<state_dim(N), state_dim(N)>& H_xx, Mat<N, state_dim(N)>& H_ux) {
+  detail::check_state(chain, x.size(), u.size(), "free_dynamics_second_order");
+  if (N == Dynamic) detail::require_size(c.size(), chain.dof(), "free_dynamics_second_order", "c");
+  const int n = chain.dof();
+  const Vec<N> q = x.head(n), qd = x.tail(n);
+  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(q));
+  const Vec<N> qdd = llt.solve(u - chain.nonlinear_effects(q, qd));
+  const Vec<N> mu = llt.solve(c);
+  const Vec2 no_force = Vec2::Zero();
+  Mat<N, N> W_qq(n, n), W_qv(n, n), W_vv(n, n), D_q(n, n), D_v(n, n), Y(n, n);
+  chain.inverse_dynamics_hessian(q, qd, qdd, no_force, mu, W_qq, W_qv, W_vv);
+  chain.inverse_dynamics_derivatives(q, qd, qdd, no_force, &D_q, &D_v);
+  chain.mass_matrix_product_derivative(q, mu, Y);
+  const Mat<N, N> Z = llt.solve(Y);
+  Mat<N, N> ZD(n, n);
+  ZD.noalias() = Z.transpose() * D_q;
+  H_xx.resize(2 * n, 2 * n);
+  // W_qq and W_vv are symmetric up to the round-off of their cumulative sums: mirror them, so that
+  // H_xx is exactly symmetric (DDP adds it to Q_xx).
+  H_xx.topLeftCorner(n, n) = ZD + ZD.transpose() - Scalar(0.5) * (W_qq + W_qq.transpose());
+  ZD.noalias() = Z.transpose() * D_v;
+  H_xx.topRightCorner(n, n) = ZD - W_qv;
+  H_xx.bottomLeftCorner(n, n) = H_xx.topRightCorner(n, n).transpose();
+  H_xx.bottomRightCorner(n, n) = Scalar(-0.5) * (W_vv + W_vv.transpose());
+  H_ux.resize(n, 2 * n);
+  H_ux.leftCols(n) = -Z;
+  H_ux.rightCols(n).setZero();
+}
+
 //! Forward dynamics with a given multiplier, xdot = F(x, u, lambda) (eq. 17):
 //! thetaddot = M^-1 (u - C - G - J_Phi^T lambda). lambda > 0 presses on the surface.
 template <int N, int M>
