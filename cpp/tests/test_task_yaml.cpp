@@ -1,7 +1,12 @@
 // The task-file loader: the shipped configs load, defaults equal TaskConfig::paper(), and each
 // kind of bad input gives one clear InvalidArgument naming the place and the key.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <unistd.h>
 
+#include "io/atomic_file.hpp"
 #include "io/task_yaml.hpp"
 #include "test_utils.hpp"
 
@@ -149,4 +154,44 @@ TEST_CASE("WrittenTaskReadsBackTheSame") {
   CHECK(!d.lambda_ref.has_value());
   CHECK(d.free_mode == IlqrMode::Ddp);
   CHECK(d.contact_horizon == ContactHorizon::PaperWindow);
+}
+
+// Regression (found by CI: test_a_killed_run_leaves_no_partial_file): a new output file was linked
+// under a hidden temporary name and then renamed, and a kill between the two left
+// ".task.yaml.<pid>.tmp" in a fresh output folder. A new file is now linked under its own name;
+// only replacing an existing one goes through the temporary. Both paths, and what they leave:
+TEST_CASE("AtomicWriteCreatesAndReplacesLeavingOnlyTheFile") {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("finger_lq_atomic_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto read = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  auto entries = [&] {
+    int count = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++count;
+    return count;
+  };
+  const fs::path file = dir / "series.csv";
+  io::write_file_atomic(file.string(), "first\n");  // new: linked under its name
+  CHECK(read(file) == "first\n");
+  CHECK(entries() == 1);
+  io::write_file_atomic(file.string(), "second, longer\n");  // existing: temporary + rename
+  CHECK(read(file) == "second, longer\n");
+  CHECK(entries() == 1);
+  // A target that cannot be replaced (a directory) is an error naming the path, and nothing is left.
+  fs::create_directories(dir / "sub");
+  bool threw = false;
+  try {
+    io::write_file_atomic((dir / "sub").string(), "x");
+  } catch (const std::runtime_error& e) {
+    threw = std::string(e.what()).find("cannot write '") != std::string::npos;
+  }
+  CHECK(threw);
+  CHECK(entries() == 2);  // series.csv and sub/, no temporary
+  fs::remove_all(dir);
 }

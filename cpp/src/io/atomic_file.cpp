@@ -40,10 +40,14 @@ void write_all(int fd, const std::string& content, const std::string& path) {
 
 // A process killed at any instant must leave either the old file, or the whole new one, and no
 // partial file beside it. With O_TMPFILE the data goes to an unnamed inode that a kill simply
-// frees; it gets a (hidden, temporary) name only once complete and flushed, and the rename over
-// the target is atomic (a kill in the microseconds between the two leaves a complete hidden
-// ".<name>.<pid>.tmp"). Where the file system has no O_TMPFILE, the hidden temporary is named from
-// the start (a kill during the write can then leave a partial one behind, never a partial <name>).
+// frees; it gets a name only once complete and flushed. A new file is linked straight under its
+// own name (one atomic step, so no temporary name ever exists: in a fresh output folder a kill
+// leaves nothing else behind). Replacing an existing file needs a rename, since linkat cannot
+// replace: the inode is linked as a hidden ".<name>.<pid>.tmp" and renamed over the target (a kill
+// in the moment between the two leaves that complete hidden temporary; the CI's kill test once
+// landed there, which is why a new file no longer takes this path). Where the file system has no
+// O_TMPFILE, the hidden temporary is named from the start (a kill during the write can then leave
+// a partial one behind, never a partial <name>).
 void write_file_atomic(const std::string& path, const std::string& content) {
   const std::string name = std::filesystem::path(path).filename().string();
   const std::string tmp = parent_of(path) + "/." + name + "." + std::to_string(::getpid()) + ".tmp";
@@ -65,6 +69,20 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   }
   if (unnamed) {
     const std::string proc = "/proc/self/fd/" + std::to_string(fd);
+    if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, path.c_str(), AT_SYMLINK_FOLLOW) == 0) {
+      // A new file: complete and flushed, it appeared under its name in one step.
+      if (::close(fd) != 0) {
+        const std::string why = std::strerror(errno);
+        ::unlink(path.c_str());
+        fail(path, why);
+      }
+      return;
+    }
+    if (errno != EEXIST) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      fail(path, why);
+    }
     ::unlink(tmp.c_str());  // a stale temporary of an earlier process with this pid
     if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW) != 0) {
       const std::string why = std::strerror(errno);
