@@ -156,10 +156,12 @@ TEST_CASE("WrittenTaskReadsBackTheSame") {
   CHECK(d.contact_horizon == ContactHorizon::PaperWindow);
 }
 
-// Regression (found by CI: test_a_killed_run_leaves_no_partial_file): a new output file was linked
-// under a hidden temporary name and then renamed, and a kill between the two left
-// ".task.yaml.<pid>.tmp" in a fresh output folder. A new file is now linked under its own name;
-// only replacing an existing one goes through the temporary. Both paths, and what they leave:
+// The two write paths of write_file_atomic. CI's test_a_killed_run_leaves_no_partial_file (pytest) found
+// that a new file was linked under a hidden temporary name and then renamed, so a kill between the
+// two left ".task.yaml.<pid>.tmp" in a fresh output folder; that kill test is the regression test
+// (a completed write leaves the same directory either way, so this test cannot see the window).
+// Here: a new file (linked under its own name), a replaced one (temporary + rename), and a target
+// that cannot be replaced, each leaving only what it should.
 TEST_CASE("AtomicWriteCreatesAndReplacesLeavingOnlyTheFile") {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("finger_lq_atomic_" + std::to_string(::getpid()));
