@@ -1,10 +1,14 @@
 // Free and constrained forward dynamics: analytic Jacobians against central differences,
 // and the DAE solution against the constraint and a dense KKT solve.
+#include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/QR>
 #include <cmath>
+#include <limits>
 
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/model/numdiff.hpp"
+#include "finger_lq/model/spd_factor.hpp"
 #include "test_utils.hpp"
 
 using namespace finger_lq;
@@ -185,4 +189,64 @@ TEST_CASE("FreeDynamicsSecondOrderMatchesDifferencesOfTheJacobians") {
       CHECK(Hxx == Hxx.transpose());  // the blocks are mirrored, not computed twice
     }
   }
+}
+
+namespace {
+// A random SPD matrix Q diag(d) Q^T with eigenvalues d spread over [1, kappa] (condition number
+// kappa), Q orthogonal from a QR of a random matrix.
+template <int N>
+Mat<N, N> random_spd(int n, double kappa) {
+  const MatX G = MatX::NullaryExpr(n, n, [] { return uniform(-1, 1); });
+  const MatX Q = Eigen::HouseholderQR<MatX>(G).householderQ();
+  VecX d(n);
+  for (int i = 0; i < n; ++i) d[i] = std::pow(kappa, n == 1 ? 0.0 : double(i) / (n - 1));
+  return Mat<N, N>(Q * d.asDiagonal() * Q.transpose());
+}
+
+template <int N>
+void check_spd_factor(int n) {
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (double kappa : {1.0, 1e2, 1e6}) {
+    const Mat<N, N> A = random_spd<N>(n, kappa);
+    SpdFactor<N> f;
+    REQUIRE(f.compute(A));
+    // Solve: LDL^T is backward stable for SPD A, so the residual relative to |A| |X| is a small
+    // multiple of n eps whatever kappa is (bound ~ n eps; 10 n eps leaves room for the norms).
+    const MatX B = MatX::NullaryExpr(n, 4, [] { return uniform(-1, 1); });
+    Mat<N, Dynamic> X = B;
+    f.solve_in_place(X);
+    CHECK((A * X - B).norm() <= 10 * n * eps * A.norm() * X.norm());
+    // Inverse against Eigen's LLT (an independent implementation): both carry a forward error of
+    // about kappa n eps, so they agree to 10 kappa n eps relative.
+    Mat<N, N> Ainv;
+    f.inverse(Ainv);
+    const MatX ref = Eigen::LLT<MatX>(MatX(A)).solve(MatX::Identity(n, n));
+    CHECK((Ainv - ref).norm() <= 10 * kappa * n * eps * ref.norm());
+    CHECK(Ainv == Ainv.transpose());  // mirrored, exactly symmetric
+  }
+  // Not positive definite: indefinite, singular (a zero pivot), NaN. compute() says so and every
+  // solve returns NaN, so a caller's finite check sees it.
+  Mat<N, N> bad = random_spd<N>(n, 10);
+  bad(n - 1, n - 1) = -bad(n - 1, n - 1) - 1;  // makes the last pivot negative
+  Mat<N, N> singular = Mat<N, N>::Identity(n, n);
+  singular(0, 0) = 0;
+  Mat<N, N> nan = Mat<N, N>::Identity(n, n);
+  nan(n - 1, 0) = std::numeric_limits<double>::quiet_NaN();
+  for (const Mat<N, N>* M : {&bad, &singular, &nan}) {
+    SpdFactor<N> f;
+    CHECK_FALSE(f.compute(*M));
+    CHECK_FALSE(f.ok());
+    Vec<N> b = Vec<N>::Ones(n);
+    f.solve_in_place(b);
+    CHECK_FALSE(b.allFinite());
+  }
+}
+}  // namespace
+
+TEST_CASE("SpdFactorSolvesAndInvertsLikeADenseCholesky") {
+  check_spd_factor<3>(3);
+  check_spd_factor<6>(6);
+  check_spd_factor<12>(12);
+  check_spd_factor<Dynamic>(1);
+  check_spd_factor<Dynamic>(5);
 }

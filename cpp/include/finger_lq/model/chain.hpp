@@ -16,11 +16,20 @@
 namespace finger_lq {
 
 namespace detail {
+//! The length of a vector or the order of a square matrix, as a compile-time constant when the
+//! type has one: the loops below are then fully unrolled (for n = 3 a loop with a run-time bound
+//! cost more than its dozen additions; it showed as 12 % of an iLQR solve in a profile).
+template <class T>
+Eigen::Index static_size(const T& x) {
+  constexpr int R = T::RowsAtCompileTime;
+  return R == Eigen::Dynamic ? x.rows() : R;
+}
 //! y = L x: cumulative sum (absolute from relative angles). In place is allowed.
 template <class In, class Out>
 void cumulative_sum(const In& x, Out& y) {
   Scalar acc = 0;
-  for (Eigen::Index i = 0; i < x.size(); ++i) {
+  const Eigen::Index n = static_size(x);
+  for (Eigen::Index i = 0; i < n; ++i) {
     acc += x[i];
     y[i] = acc;
   }
@@ -29,7 +38,7 @@ void cumulative_sum(const In& x, Out& y) {
 template <class In, class Out>
 void reverse_cumulative_sum(const In& x, Out& y) {
   Scalar acc = 0;
-  for (Eigen::Index i = x.size() - 1; i >= 0; --i) {
+  for (Eigen::Index i = static_size(x) - 1; i >= 0; --i) {
     acc += x[i];
     y[i] = acc;
   }
@@ -37,11 +46,15 @@ void reverse_cumulative_sum(const In& x, Out& y) {
 //! Y = L^T X L for a square X: two-dimensional reverse cumulative sum, in place.
 template <class MatT>
 void congruence_with_cumsum(MatT& X) {
-  const Eigen::Index n = X.rows();
-  for (Eigen::Index j = 0; j < n; ++j)
-    for (Eigen::Index i = n - 2; i >= 0; --i) X(i, j) += X(i + 1, j);
-  for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = n - 2; j >= 0; --j) X(i, j) += X(i, j + 1);
+  const Eigen::Index n = static_size(X);
+  for (Eigen::Index j = 0; j < n; ++j) {  // running sums in a register, not re-read from X
+    Scalar acc = 0;
+    for (Eigen::Index i = n - 1; i >= 0; --i) X(i, j) = acc += X(i, j);
+  }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    Scalar acc = 0;
+    for (Eigen::Index j = n - 1; j >= 0; --j) X(i, j) = acc += X(i, j);
+  }
 }
 }  // namespace detail
 
@@ -82,6 +95,24 @@ class Chain {
   int dof() const { return static_cast<int>(lengths_.size()); }
   const ChainParams& params() const { return params_; }
 
+  //! cos and sin of the absolute link angles phi_i (each n): the only trigonometry the dynamics
+  //! need, since cos(phi_j - phi_k) and sin(phi_j - phi_k) follow from them. The overloads taking
+  //! a LinkTrig share one evaluation between M, C, G and their derivatives (the solvers' hot path).
+  struct LinkTrig {
+    VecN c, s;
+  };
+  LinkTrig link_trig(const VecN& theta) const {
+    check(theta, "theta");
+    LinkTrig t{VecN(dof()), VecN(dof())};
+    Scalar phi = 0;
+    for (int i = 0; i < dof(); ++i) {
+      phi += theta[i];
+      t.c[i] = std::cos(phi);
+      t.s[i] = std::sin(phi);
+    }
+    return t;
+  }
+
   // ---------------------------------------------------------------- kinematics
 
   //! Absolute link angles phi_i = theta_1 + ... + theta_i [rad] (n).
@@ -103,20 +134,20 @@ class Chain {
   }
 
   //! Fingertip position p = H(theta) [m] (2).
-  Vec2 fingertip(const VecN& theta) const {
-    const VecN phi = absolute_angles(theta);
+  Vec2 fingertip(const VecN& theta) const { return fingertip(link_trig(theta)); }
+  Vec2 fingertip(const LinkTrig& t) const {
     Vec2 p = Vec2::Zero();
-    for (int i = 0; i < dof(); ++i) p += lengths_[i] * Vec2(std::cos(phi[i]), std::sin(phi[i]));
+    for (int i = 0; i < dof(); ++i) p += lengths_[i] * Vec2(t.c[i], t.s[i]);
     return p;
   }
 
   //! J(theta) = dH/dtheta (eq. 2) [m/rad] (2 x n).
-  Mat2N jacobian(const VecN& theta) const {
-    const VecN phi = absolute_angles(theta);
+  Mat2N jacobian(const VecN& theta) const { return jacobian(link_trig(theta)); }
+  Mat2N jacobian(const LinkTrig& t) const {
     Mat2N J(2, dof());
     Vec2 acc = Vec2::Zero();
     for (int i = dof() - 1; i >= 0; --i) {
-      acc += lengths_[i] * Vec2(-std::sin(phi[i]), std::cos(phi[i]));
+      acc += lengths_[i] * Vec2(-t.s[i], t.c[i]);
       J.col(i) = acc;
     }
     return J;
@@ -124,13 +155,15 @@ class Chain {
 
   //! Jdot(theta, thetadot) thetadot: the velocity-product part of the fingertip acceleration [m/s^2] (2).
   Vec2 jacobian_dot_times_velocity(const VecN& theta, const VecN& thetadot) const {
+    return jacobian_dot_times_velocity(link_trig(theta), thetadot);
+  }
+  Vec2 jacobian_dot_times_velocity(const LinkTrig& t, const VecN& thetadot) const {
     check(thetadot, "thetadot");
-    const VecN phi = absolute_angles(theta);
     Vec2 a = Vec2::Zero();
     Scalar w = 0;
     for (int i = 0; i < dof(); ++i) {
       w += thetadot[i];
-      a -= lengths_[i] * w * w * Vec2(std::cos(phi[i]), std::sin(phi[i]));
+      a -= lengths_[i] * w * w * Vec2(t.c[i], t.s[i]);
     }
     return a;
   }
@@ -138,9 +171,9 @@ class Chain {
   // ---------------------------------------------------------------- dynamics (eq. 1)
 
   //! Inertia matrix M(theta) [kg m^2] (n x n), symmetric positive definite (eqs. 40-45 for the paper).
-  MatN mass_matrix(const VecN& theta) const {
-    VecN c(dof()), s(dof());
-    link_trig(theta, c, s);
+  MatN mass_matrix(const VecN& theta) const { return mass_matrix(link_trig(theta)); }
+  MatN mass_matrix(const LinkTrig& t) const {
+    const VecN &c = t.c, &s = t.s;
     MatN M(dof(), dof());
     for (int j = 0; j < dof(); ++j)
       for (int k = 0; k < dof(); ++k) M(j, k) = h_(j, k) * (c[j] * c[k] + s[j] * s[k]);  // cos(phi_j - phi_k)
@@ -149,10 +182,11 @@ class Chain {
   }
 
   //! Centripetal and Coriolis torques C(theta, thetadot) [N m] (n) (eqs. 46-48 for the paper).
-  VecN coriolis(const VecN& theta, const VecN& thetadot) const {
+  VecN coriolis(const VecN& theta, const VecN& thetadot) const { return coriolis(link_trig(theta), thetadot); }
+  VecN coriolis(const LinkTrig& t, const VecN& thetadot) const {
     check(thetadot, "thetadot");
-    VecN cs(dof()), sn(dof()), w(dof()), out(dof());
-    link_trig(theta, cs, sn);
+    const VecN &cs = t.c, &sn = t.s;
+    VecN w(dof()), out(dof());
     detail::cumulative_sum(thetadot, w);
     for (int j = 0; j < dof(); ++j) {
       Scalar acc = 0;
@@ -165,14 +199,20 @@ class Chain {
 
   //! Gravity torques G(theta) [N m] (n); zero for the paper's horizontal plane.
   VecN gravity(const VecN& theta) const {
+    if (params_.gravity.isZero(0)) {  // the paper's horizontal plane: skip the trigonometry
+      check(theta, "theta");
+      return VecN::Zero(dof());
+    }
+    return gravity(link_trig(theta));
+  }
+  VecN gravity(const LinkTrig& t) const {
     VecN g(dof());
     const Vec2& gv = params_.gravity;
-    if (gv.isZero(0)) {  // the paper's horizontal plane: skip the trigonometry
+    if (gv.isZero(0)) {
       g.setZero();
       return g;
     }
-    VecN c(dof()), s(dof());
-    link_trig(theta, c, s);
+    const VecN &c = t.c, &s = t.s;
     for (int j = 0; j < dof(); ++j) g[j] = -lever_sum_[j] * (-s[j] * gv.x() + c[j] * gv.y());
     detail::reverse_cumulative_sum(g, g);
     return g;
@@ -180,11 +220,13 @@ class Chain {
 
   //! C(theta, thetadot) + G(theta) [N m] (n).
   VecN nonlinear_effects(const VecN& theta, const VecN& thetadot) const {
-    return coriolis(theta, thetadot) + gravity(theta);
+    return nonlinear_effects(link_trig(theta), thetadot);
   }
+  VecN nonlinear_effects(const LinkTrig& t, const VecN& thetadot) const { return coriolis(t, thetadot) + gravity(t); }
 
   //! J(theta)^T f: joint torques balancing a force f [N] applied by the fingertip (n).
   VecN tip_force_torque(const VecN& theta, const Vec2& f) const { return jacobian(theta).transpose() * f; }
+  VecN tip_force_torque(const LinkTrig& t, const Vec2& f) const { return jacobian(t).transpose() * f; }
 
   //! Inverse dynamics tau = M thetaddot + C + G + J^T f [N m] (n), where f is the force the
   //! fingertip applies to the environment (eq. 4 with f of eq. 5).
@@ -198,11 +240,15 @@ class Chain {
   //! holding thetaddot and the tip force fixed. Either output may be null.
   void inverse_dynamics_derivatives(const VecN& theta, const VecN& thetadot, const VecN& thetaddot,
                                     const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const {
+    inverse_dynamics_derivatives(link_trig(theta), thetadot, thetaddot, tip_force, dtau_dtheta, dtau_dthetadot);
+  }
+  void inverse_dynamics_derivatives(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot,
+                                    const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const {
     check(thetadot, "thetadot");
     check(thetaddot, "thetaddot");
     const int n = dof();
-    VecN c(n), s(n), w(n), a(n);
-    link_trig(theta, c, s);
+    const VecN &c = t.c, &s = t.s;
+    VecN w(n), a(n);
     detail::cumulative_sum(thetadot, w);
     detail::cumulative_sum(thetaddot, a);
     if (dtau_dtheta) {
@@ -233,10 +279,13 @@ class Chain {
   //! with the posture. With v = M^-1 c it gives the cross terms of the forward dynamics' second
   //! derivatives (free_dynamics_second_order).
   void mass_matrix_product_derivative(const VecN& theta, const VecN& v, MatN& D) const {
+    mass_matrix_product_derivative(link_trig(theta), v, D);
+  }
+  void mass_matrix_product_derivative(const LinkTrig& t, const VecN& v, MatN& D) const {
     check(v, "v");
     const int n = dof();
-    VecN c(n), s(n), a(n);
-    link_trig(theta, c, s);
+    const VecN &c = t.c, &s = t.s;
+    VecN a(n);
     detail::cumulative_sum(v, a);
     D.resize(n, n);
     for (int j = 0; j < n; ++j) {
@@ -261,12 +310,16 @@ class Chain {
   //! joint-space Hessians are L^T H L (a two-dimensional reverse cumulative sum).
   void inverse_dynamics_hessian(const VecN& theta, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force,
                                 const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const {
+    inverse_dynamics_hessian(link_trig(theta), thetadot, thetaddot, tip_force, mu, H_qq, H_qv, H_vv);
+  }
+  void inverse_dynamics_hessian(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force,
+                                const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const {
     check(thetadot, "thetadot");
     check(thetaddot, "thetaddot");
     check(mu, "mu");
     const int n = dof();
-    VecN c(n), s(n), w(n), at(n), mt(n);
-    link_trig(theta, c, s);
+    const VecN &c = t.c, &s = t.s;
+    VecN w(n), at(n), mt(n);
     detail::cumulative_sum(thetadot, w);
     detail::cumulative_sum(thetaddot, at);
     detail::cumulative_sum(mu, mt);
@@ -311,18 +364,6 @@ class Chain {
   }
 
  private:
-  //! cos and sin of the absolute link angles phi_i (each n): the only trigonometry the dynamics need,
-  //! since cos(phi_j - phi_k) and sin(phi_j - phi_k) follow from them.
-  void link_trig(const VecN& theta, VecN& c, VecN& s) const {
-    check(theta, "theta");
-    Scalar phi = 0;
-    for (int i = 0; i < dof(); ++i) {
-      phi += theta[i];
-      c[i] = std::cos(phi);
-      s[i] = std::sin(phi);
-    }
-  }
-
   template <class V>
   void check(const V& v, const char* field) const {
     if (N == Dynamic) detail::require_size(v.size(), dof(), "Chain", field);

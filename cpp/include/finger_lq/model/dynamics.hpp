@@ -11,6 +11,7 @@
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/constraint.hpp"
+#include "finger_lq/model/spd_factor.hpp"
 
 namespace finger_lq {
 
@@ -23,23 +24,30 @@ Mat<M, N> constraint_jacobian(const Chain<N>& chain, const Constraint<M>& constr
 namespace detail {
 
 //! Fills F_x = [0 I; -M^-1 dtau/dtheta, -M^-1 dtau/dthetadot] and F_u = [0; M^-1] from the
-//! inverse-dynamics derivatives at the solved acceleration (implicit function theorem).
-template <int N, class LLT>
-void forward_dynamics_jacobians(const Chain<N>& chain, const Vec<N>& q, const Vec<N>& qd, const Vec<N>& qdd,
-                                const Vec2& tip_force, const LLT& llt, Mat<state_dim(N), state_dim(N)>* F_x,
-                                Mat<state_dim(N), N>* F_u) {
+//! inverse-dynamics derivatives at the solved acceleration (implicit function theorem). M^-1 is
+//! formed once from the factor and multiplied (n x n products the compiler unrolls for fixed n),
+//! cheaper than three triangular solves with matrix right-hand sides.
+template <int N>
+void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::LinkTrig& trig, const Vec<N>& qd,
+                                const Vec<N>& qdd, const Vec2& tip_force, const SpdFactor<N>& chol,
+                                Mat<state_dim(N), state_dim(N)>* F_x, Mat<state_dim(N), N>* F_u) {
+  if (!F_x && !F_u) return;
   const int n = chain.dof();
+  Mat<N, N> Minv(n, n);
+  chol.inverse(Minv);
   if (F_x) {
     Mat<N, N> d_q(n, n), d_qd(n, n);
-    chain.inverse_dynamics_derivatives(q, qd, qdd, tip_force, &d_q, &d_qd);
-    F_x->setZero(2 * n, 2 * n);
+    chain.inverse_dynamics_derivatives(trig, qd, qdd, tip_force, &d_q, &d_qd);
+    F_x->resize(2 * n, 2 * n);
+    F_x->topLeftCorner(n, n).setZero();
     F_x->topRightCorner(n, n).setIdentity();
-    F_x->bottomLeftCorner(n, n) = -llt.solve(d_q);
-    F_x->bottomRightCorner(n, n) = -llt.solve(d_qd);
+    F_x->bottomLeftCorner(n, n).noalias() = -Minv * d_q;
+    F_x->bottomRightCorner(n, n).noalias() = -Minv * d_qd;
   }
   if (F_u) {
-    F_u->setZero(2 * n, n);
-    F_u->bottomRows(n) = llt.solve(Mat<N, N>::Identity(n, n));
+    F_u->resize(2 * n, n);
+    F_u->topRows(n).setZero();
+    F_u->bottomRows(n) = Minv;
   }
 }
 
@@ -61,9 +69,10 @@ Vec<state_dim(N)> free_dynamics(const Chain<N>& chain, const no_deduce<Vec<state
   detail::check_state(chain, x.size(), u.size(), "free_dynamics");
   const int n = chain.dof();
   const Vec<N> q = x.head(n), qd = x.tail(n);
-  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(q));
-  const Vec<N> qdd = llt.solve(u - chain.nonlinear_effects(q, qd));
-  detail::forward_dynamics_jacobians(chain, q, qd, qdd, Vec2::Zero().eval(), llt, F_x, F_u);
+  const auto trig = chain.link_trig(q);  // once for M, C, G and the Jacobians
+  const SpdFactor<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
+  detail::forward_dynamics_jacobians(chain, trig, qd, qdd, Vec2::Zero().eval(), chol, F_x, F_u);
   Vec<state_dim(N)> xdot(2 * n);
   xdot << qd, qdd;
   return xdot;
@@ -85,15 +94,16 @@ void free_dynamics_second_order(const Chain<N>& chain, const no_deduce<Vec<state
   if (N == Dynamic) detail::require_size(c.size(), chain.dof(), "free_dynamics_second_order", "c");
   const int n = chain.dof();
   const Vec<N> q = x.head(n), qd = x.tail(n);
-  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(q));
-  const Vec<N> qdd = llt.solve(u - chain.nonlinear_effects(q, qd));
-  const Vec<N> mu = llt.solve(c);
+  const auto trig = chain.link_trig(q);
+  const SpdFactor<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
+  const Vec<N> mu = chol.solve(c);
   const Vec2 no_force = Vec2::Zero();
   Mat<N, N> W_qq(n, n), W_qv(n, n), W_vv(n, n), D_q(n, n), D_v(n, n), Y(n, n);
-  chain.inverse_dynamics_hessian(q, qd, qdd, no_force, mu, W_qq, W_qv, W_vv);
-  chain.inverse_dynamics_derivatives(q, qd, qdd, no_force, &D_q, &D_v);
-  chain.mass_matrix_product_derivative(q, mu, Y);
-  const Mat<N, N> Z = llt.solve(Y);
+  chain.inverse_dynamics_hessian(trig, qd, qdd, no_force, mu, W_qq, W_qv, W_vv);
+  chain.inverse_dynamics_derivatives(trig, qd, qdd, no_force, &D_q, &D_v);
+  chain.mass_matrix_product_derivative(trig, mu, Y);
+  const Mat<N, N> Z = chol.solve(Y);
   Mat<N, N> ZD(n, n);
   ZD.noalias() = Z.transpose() * D_q;
   H_xx.resize(2 * n, 2 * n);
@@ -122,12 +132,13 @@ Vec<state_dim(N)> constrained_dynamics(const Chain<N>& chain, const Constraint<M
   const int n = chain.dof();
   const Vec<N> q = x.head(n), qd = x.tail(n);
   const Vec2 f = constraint.jacobian().transpose() * lambda;  // eq. 5
-  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(q));
-  const Vec<N> qdd = llt.solve(u - chain.nonlinear_effects(q, qd) - chain.tip_force_torque(q, f));
-  detail::forward_dynamics_jacobians(chain, q, qd, qdd, f, llt, F_x, F_u);
+  const auto trig = chain.link_trig(q);
+  const SpdFactor<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd) - chain.tip_force_torque(trig, f));
+  detail::forward_dynamics_jacobians(chain, trig, qd, qdd, f, chol, F_x, F_u);
   if (F_lambda) {
     F_lambda->setZero(2 * n, constraint.count());
-    F_lambda->bottomRows(n) = -llt.solve(constraint_jacobian(chain, constraint, q).transpose());
+    F_lambda->bottomRows(n) = -chol.solve(constraint_jacobian(chain, constraint, q).transpose());
   }
   Vec<state_dim(N)> xdot(2 * n);
   xdot << qd, qdd;
@@ -155,14 +166,16 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
   const int n = chain.dof(), m = constraint.count();
   if (M == Dynamic) detail::require_size(phi_ddot_target.size(), m, "contact_dynamics", "phi_ddot_target");
   const Vec<N> q = x.head(n), qd = x.tail(n);
-  const Mat<M, N> JPhi = constraint_jacobian(chain, constraint, q);
-  const Vec2 p = chain.fingertip(q);
-  const Vec2 pdot = chain.jacobian(q) * qd;
+  const auto trig = chain.link_trig(q);  // once for the kinematics, M, C and G
+  const typename Chain<N>::Mat2N J = chain.jacobian(trig);
+  const Mat<M, N> JPhi = constraint.jacobian() * J;  // constraint_jacobian
+  const Vec2 p = chain.fingertip(trig);
+  const Vec2 pdot = J * qd;
   const Vec<M> gamma =
-      constraint.jacobian() * chain.jacobian_dot_times_velocity(q, qd) + constraint.curvature(p, pdot);
-  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(q));
-  const Vec<N> qdd_free = llt.solve(u - chain.nonlinear_effects(q, qd));
-  const Mat<N, M> Y = llt.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
+      constraint.jacobian() * chain.jacobian_dot_times_velocity(trig, qd) + constraint.curvature(p, pdot);
+  const SpdFactor<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const Vec<N> qdd_free = chol.solve(u - chain.nonlinear_effects(trig, qd));
+  const Mat<N, M> Y = chol.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
   const Mat<M, M> S = JPhi * Y;                      // Schur complement (m x m), SPD iff rank m
   const Eigen::LDLT<Mat<M, M>> ldlt(S);
   const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
