@@ -46,6 +46,7 @@
 #include "finger_lq/control/running_penalty.hpp"
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
+#include "finger_lq/model/spd_factor.hpp"
 
 namespace finger_lq {
 
@@ -122,7 +123,9 @@ struct IlqrIteration {
   Scalar relative_gradient = 0;      //!< gradient_norm over its scale (see header)
   int line_search_trials = 0;        //!< rollouts tried
   bool second_order = false;         //!< ddp mode: this iteration used the f_xx terms (else Gauss-Newton)
-  Scalar derivatives_s = 0;          //!< time computing A_k, B_k (and second derivatives) [s]
+  Scalar derivatives_s = 0;          //!< time of a separate pass computing A_k, B_k [s]: only when the
+                                     //!< last rollout's were not the nominal's (first iteration, a
+                                     //!< rejected step); else the rollout computed them (in forward_s)
   Scalar backward_s = 0;             //!< time of the backward pass(es) [s]
   Scalar forward_s = 0;              //!< time of the forward pass / line search [s]
 };
@@ -275,6 +278,7 @@ class IlqrSolver {
     nu_ = model_.nu();
     cost_.validate(nx_, nu_, "IlqrSolver");
     settings_.validate();
+    q_zero_ = cost_.Q.isZero(0);
     allocate();
   }
 
@@ -294,6 +298,7 @@ class IlqrSolver {
   void set_cost(const Cost& c) {
     c.validate(nx_, nu_, "IlqrSolver");
     cost_ = c;
+    q_zero_ = cost_.Q.isZero(0);
   }
 
   //! An extra running cost (e.g. SurfaceClearance) added to the quadratic one; nullptr removes it.
@@ -361,7 +366,8 @@ class IlqrSolver {
  private:
   //! Running cost of step k: eq. 9's quadratic term plus dt times the penalty, if any.
   Scalar running(const VecS& x, const VecU& u, int k) const {
-    Scalar c = cost_.running(x, u, dt_);
+    // Q == 0 (the paper's free phase): skip its nx x nx product (adds exact zeros otherwise).
+    Scalar c = q_zero_ ? Scalar(0.5) * dt_ * (u - cost_.u_ref).dot(cost_.R * (u - cost_.u_ref)) : cost_.running(x, u, dt_);
     if (penalty_) c += dt_ * penalty_->value(x, k);
     return c;
   }
@@ -407,10 +413,12 @@ class IlqrSolver {
     dtQ_ = MatSS::Zero(nx_, nx_);
     dtR_ = MatUU::Zero(nu_, nu_);
     Qu_ = zu;
+    gs_ = zs;
+    gu_ = gr_ = zu;
     du_ = zu;
     tmp_u_ = zu;
     box_.resize(nu_);
-    llt_ = initialised_llt<MatUU>(nu_);
+    chol_.compute(MatUU::Identity(nu_, nu_));  // sizes the factor (Dynamic: the one allocation)
     reserve_history();
   }
   void reserve_history() {
@@ -425,44 +433,57 @@ class IlqrSolver {
 
   VecU clamp(const VecU& u) const { return u.cwiseMax(lower_).cwiseMin(upper_); }
 
-  //! Open-loop rollout of result_.u into result_.x; returns J (NaN/Inf if it blew up).
+  //! Open-loop rollout of result_.u into result_.x, with A_k, B_k at every node (the model
+  //! evaluates them with the step at little extra cost); returns J (NaN/Inf if it blew up).
   Scalar rollout_nominal(const VecS& x0) {
     result_.x[0] = x0;
     Scalar J = 0;
     for (int k = 0; k < N_; ++k) {
-      model_.step(result_.x[k], result_.u[k], dt_, result_.x[k + 1]);
+      model_.step(result_.x[k], result_.u[k], dt_, result_.x[k + 1], &A_[k], &B_[k]);
       J += running(result_.x[k], result_.u[k], k);
     }
+    derivatives_current_ = true;
     return J + cost_.terminal(result_.x[N_]);
   }
 
   void linearize() {
     for (int k = 0; k < N_; ++k) model_.step(result_.x[k], result_.u[k], dt_, tmp_s_, &A_[k], &B_[k]);
+    derivatives_current_ = true;
   }
 
   //! The costate pass p_N = Qf (x_N - x*), p_k = dt Q (x_k - x_ref) + A_k^T p_{k+1}, giving
   //! dJ/du_k = dt R (u_k - u_ref) + B_k^T p_{k+1}. Sets gradient_norm_ and relative_gradient_.
+  //! The backward passes run the same nodes inside their own loop (one sweep over A_k, B_k
+  //! instead of two); this standalone pass is for when none of them completed.
   void adjoint_gradient() {
+    begin_costate();
+    for (int k = N_ - 1; k >= 0; --k) costate_node(k, A_[k], B_[k], penalty_derivatives(result_.x[k], k));
+    end_costate();
+  }
+  void begin_costate() {
     p_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
-    Scalar gmax = 0, scale = 0;
-    for (int k = N_ - 1; k >= 0; --k) {
-      tmp_u_.noalias() = B_[k].transpose() * p_;
-      du_.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));
-      scale = std::max({scale, tmp_u_.template lpNorm<Eigen::Infinity>(), du_.template lpNorm<Eigen::Infinity>()});
-      tmp_u_ += du_;
-      if (has_bounds_) {
-        // Projected gradient: a component held at a bound and pushing outward is stationary (KKT).
-        for (int i = 0; i < nu_; ++i)
-          if ((result_.u[k][i] <= lower_[i] && tmp_u_[i] > 0) || (result_.u[k][i] >= upper_[i] && tmp_u_[i] < 0))
-            tmp_u_[i] = 0;
-      }
-      gmax = std::max(gmax, tmp_u_.template lpNorm<Eigen::Infinity>());
-      tmp_s_.noalias() = A_[k].transpose() * p_;
-      p_.noalias() = tmp_s_ + dt_ * (cost_.Q * (result_.x[k] - cost_.x_ref));
-      if (penalty_derivatives(result_.x[k], k)) p_ += pg_;
+    gmax_ = gscale_ = 0;
+  }
+  //! Node k of the costate pass; `penalty`: pg_ holds dt times the penalty gradient at x_k.
+  void costate_node(int k, const MatSS& A, const MatSU& B, bool penalty) {
+    gu_.noalias() = B.transpose() * p_;
+    gr_.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));
+    gscale_ = std::max({gscale_, gu_.template lpNorm<Eigen::Infinity>(), gr_.template lpNorm<Eigen::Infinity>()});
+    gu_ += gr_;
+    if (has_bounds_) {
+      // Projected gradient: a component held at a bound and pushing outward is stationary (KKT).
+      for (int i = 0; i < nu_; ++i)
+        if ((result_.u[k][i] <= lower_[i] && gu_[i] > 0) || (result_.u[k][i] >= upper_[i] && gu_[i] < 0)) gu_[i] = 0;
     }
-    gradient_norm_ = gmax;
-    relative_gradient_ = gmax == 0 ? 0 : (scale > 0 ? gmax / scale : std::numeric_limits<Scalar>::infinity());
+    gmax_ = std::max(gmax_, gu_.template lpNorm<Eigen::Infinity>());
+    gs_.noalias() = A.transpose() * p_;
+    p_ = gs_;
+    if (!q_zero_) p_.noalias() += dtQ_ * (result_.x[k] - cost_.x_ref);
+    if (penalty) p_ += pg_;
+  }
+  void end_costate() {
+    gradient_norm_ = gmax_;
+    relative_gradient_ = gmax_ == 0 ? 0 : (gscale_ > 0 ? gmax_ / gscale_ : std::numeric_limits<Scalar>::infinity());
   }
 
   //! Theorem 1's backward recursion (eqs. 11-16). Stores K_k (eq. 11) and the feedforward
@@ -470,21 +491,25 @@ class IlqrSolver {
   bool backward_paper() {
     Vxx_ = cost_.Qf;                                          // S_N (eq. 16)
     Vx_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);  // v_N (eq. 16)
+    begin_costate();
     for (int k = N_ - 1; k >= 0; --k) {
       const MatSS& A = A_[k];
       const MatSU& B = B_[k];
+      const bool penalty = penalty_derivatives(result_.x[k], k);
+      costate_node(k, A, B, penalty);
       SB_.noalias() = Vxx_ * B;
       Quu_.noalias() = B.transpose() * SB_;
       Quu_ += dt_ * cost_.R;                                  // B^T S_{k+1} B + R (eqs. 11-13)
-      llt_.compute(Quu_);
-      if (llt_.info() != Eigen::Success) return false;
+      if (!chol_.compute(Quu_)) return false;
       SA_.noalias() = Vxx_ * A;
       Qux_.noalias() = B.transpose() * SA_;                   // B^T S_{k+1} A
-      result_.K[k] = llt_.solve(Qux_);                        // K (eq. 11)
+      result_.K[k] = Qux_;
+      chol_.solve_in_place(result_.K[k]);                     // K (eq. 11)
       du_.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));  // R u_k
       tmp_u_.noalias() = B.transpose() * Vx_;                 // B^T v_{k+1}
       tmp_u_ += du_;
-      result_.k[k] = -llt_.solve(tmp_u_);                     // -K_v v_{k+1} - K_u u_k (eqs. 10, 12, 13)
+      result_.k[k] = -tmp_u_;
+      chol_.solve_in_place(result_.k[k]);                     // -K_v v_{k+1} - K_u u_k (eqs. 10, 12, 13)
       // v_k = (A - B K)^T v_{k+1} - K^T R u_k + Q x_k (eq. 15)
       tmp_s_.noalias() = A.transpose() * Vx_;
       tmp_s_.noalias() -= result_.K[k].transpose() * (B.transpose() * Vx_);
@@ -494,11 +519,12 @@ class IlqrSolver {
       Qxx_.noalias() = A.transpose() * SA_;
       Qxx_.noalias() -= (A.transpose() * SB_) * result_.K[k];
       Vxx_ = Scalar(0.5) * (Qxx_ + Qxx_.transpose()) + dt_ * cost_.Q;
-      if (penalty_derivatives(result_.x[k], k)) {  // the penalty's share of Q x_k and Q (eqs. 14-15)
+      if (penalty) {  // the penalty's share of Q x_k and Q (eqs. 14-15)
         Vx_ += pg_;
         Vxx_ += pH_;
       }
     }
+    end_costate();
     return true;
   }
 
@@ -513,9 +539,12 @@ class IlqrSolver {
     Vxx_ = cost_.Qf;
     Vx_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
     dV1_ = dV2_ = 0;
+    begin_costate();
     for (int k = N_ - 1; k >= 0; --k) {
       const MatSS& A = A_[k];
       const MatSU& B = B_[k];
+      const bool penalty = penalty_derivatives(result_.x[k], k);
+      costate_node(k, A, B, penalty);
       // Q-function derivatives (Tassa 2012, eq. 5; Gauss-Newton drops the f_xx terms)
       Qx_.noalias() = A.transpose() * Vx_;
       if (!q_zero_) Qx_.noalias() += dtQ_ * (result_.x[k] - cost_.x_ref);
@@ -526,7 +555,7 @@ class IlqrSolver {
       SB_.noalias() = Vxx_ * B;
       Qxx_.noalias() = A.transpose() * SA_;
       if (!q_zero_) Qxx_ += dtQ_;
-      if (penalty_derivatives(result_.x[k], k)) {
+      if (penalty) {
         Qx_ += pg_;
         Qxx_ += pH_;
       }
@@ -556,10 +585,11 @@ class IlqrSolver {
         K = box_.llt.solve(Qux_);
         for (int i = 0; i < nu_; ++i) if (!box_.free[i]) K.row(i).setZero();
       } else {
-        llt_.compute(Quu_reg_);
-        if (llt_.info() != Eigen::Success) return false;
-        kff = -llt_.solve(Qu_);
-        K = llt_.solve(Qux_);  // paper sign: u = u_k + k - K (x - x_k)
+        if (!chol_.compute(Quu_reg_)) return false;
+        kff = -Qu_;
+        chol_.solve_in_place(kff);
+        K = Qux_;
+        chol_.solve_in_place(K);  // paper sign: u = u_k + k - K (x - x_k)
       }
       if (!kff.allFinite() || !K.allFinite()) return false;
       dV1_ += kff.dot(Qu_);
@@ -583,11 +613,16 @@ class IlqrSolver {
       Qxx_.noalias() -= Qux_.transpose() * K;
       Vxx_ = Scalar(0.5) * (Qxx_ + Qxx_.transpose());
     }
+    end_costate();
     return true;
   }
 
   //! Rollout with feedback: u = clamp(u_k + alpha k_k - K_k (x - x_k)) into x_new_, u_new_.
+  //! It also writes A_k, B_k of the candidate: the backward pass and the gradient no longer need
+  //! the nominal's, and an accepted candidate is the next nominal, so the next iteration skips its
+  //! linearisation (the value part of the dynamics, most of a step's cost, is then shared).
   Scalar rollout_feedback(const VecS& x0, Scalar alpha) {
+    derivatives_current_ = false;  // A_, B_ now belong to the candidate, not the nominal
     x_new_[0] = x0;
     Scalar J = 0;
     for (int k = 0; k < N_; ++k) {
@@ -595,7 +630,7 @@ class IlqrSolver {
       u_new_[k] = result_.u[k] + alpha * result_.k[k];
       u_new_[k].noalias() -= result_.K[k] * tmp_s_;
       if (has_bounds_) u_new_[k] = clamp(u_new_[k]);
-      model_.step(x_new_[k], u_new_[k], dt_, x_new_[k + 1]);
+      model_.step(x_new_[k], u_new_[k], dt_, x_new_[k + 1], &A_[k], &B_[k]);
       J += running(x_new_[k], u_new_[k], k);
       if (!std::isfinite(J)) return J;
     }
@@ -623,10 +658,13 @@ class IlqrSolver {
     tmp_s_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
     pred += tmp_s_.dot(dx_[N_]) + Scalar(0.5) * dx_[N_].dot(cost_.Qf * dx_[N_]);
     expected_ = -pred;
+    // The open-loop rollout writes the new nominal's A_k, B_k (as rollout_feedback does); the
+    // linearised propagation above was the last use of the old ones.
+    derivatives_current_ = false;
     x_new_[0] = x0;
     Scalar J = 0;
     for (int k = 0; k < N_; ++k) {
-      model_.step(x_new_[k], u_new_[k], dt_, x_new_[k + 1]);
+      model_.step(x_new_[k], u_new_[k], dt_, x_new_[k + 1], &A_[k], &B_[k]);
       J += running(x_new_[k], u_new_[k], k);
     }
     return J + cost_.terminal(x_new_[N_]);
@@ -671,7 +709,7 @@ class IlqrSolver {
       IlqrIteration info;
       info.iteration = iter;
       auto t0 = clock::now();
-      linearize();
+      if (!derivatives_current_) linearize();  // else the accepted rollout computed them
       info.derivatives_s = detail::seconds_since(t0);
       if (!allFinite_AB()) return finish(IlqrStatus::NonFinite);
       // Backward pass, raising mu until every Q_uu is positive definite.
@@ -700,7 +738,7 @@ class IlqrSolver {
           if (mu > st.reg_max) break;
         }
       }
-      adjoint_gradient();
+      if (!ok) adjoint_gradient();  // else the completed backward pass computed it
       info.backward_s = detail::seconds_since(t0);
       info.regularization = mu;
       info.gradient_norm = gradient_norm_;
@@ -755,6 +793,7 @@ class IlqrSolver {
         const Scalar change = J - J_new;
         std::swap(result_.x, x_new_);
         std::swap(result_.u, u_new_);
+        derivatives_current_ = true;  // the rollout's A_k, B_k are the new nominal's
         small_step = info.step == 1 && std::abs(change) <= st.cost_tolerance * std::abs(J_new);
         J = J_new;
         ++result_.iterations;
@@ -800,6 +839,7 @@ class IlqrSolver {
   std::vector<VecS> dx_;          // linearised deviations of paper mode (N+1)
   std::vector<MatSS> A_;          // df/dx at the nominal (N, nx x nx)
   std::vector<MatSU> B_;          // df/du at the nominal (N, nx x nu)
+  bool derivatives_current_ = false;  // A_, B_ belong to the nominal (else to the last candidate)
   VecS Vx_, p_, Qx_, tmp_s_, pg_;  // (nx); pg_: dt * penalty gradient
   MatSS pH_;                      // dt * penalty Hessian (nx x nx)
   const RunningPenalty<NX>* penalty_ = nullptr;  // optional extra running cost (not owned)
@@ -812,9 +852,12 @@ class IlqrSolver {
   bool q_zero_ = false;           // Q == 0 (the paper's free phase): its terms are skipped
   VecU Qu_, du_, tmp_u_;          // (nu)
   BoxQp<NU> box_;                 // control-limited backward pass
-  Eigen::LLT<MatUU> llt_;
+  SpdFactor<NU> chol_;            // factor of Q_uu (+ mu s I): K and k by substitution
   Scalar dV1_ = 0, dV2_ = 0, expected_ = 0;
   Scalar gradient_norm_ = 0, relative_gradient_ = 0;
+  VecS gs_;                       // costate pass scratch (nx)
+  VecU gu_, gr_;                  // costate pass scratch (nu)
+  Scalar gmax_ = 0, gscale_ = 0;  // costate pass running max of |dJ/du_k| and of its scale
 };
 
 //! The finger's iLQR: explicit-Euler chain dynamics (eq. 8) with N joints (fixed or Dynamic).
