@@ -76,7 +76,7 @@ def check_pinocchio_matches(model, lengths, masses):
             np.abs(c - chain.coriolis(q, v)).max() / np.abs(c).max())
 
 
-def crocoddyl_problem(x0, target, lengths, masses, N, dt, r):
+def crocoddyl_problem(x0, target, lengths, masses, N, dt, r, threads=1):
     import crocoddyl
 
     model = pinocchio_chain(lengths, masses)
@@ -92,6 +92,10 @@ def crocoddyl_problem(x0, target, lengths, masses, N, dt, r):
     term_iam = crocoddyl.IntegratedActionModelEuler(
         crocoddyl.DifferentialActionModelFreeFwdDynamics(state, actuation, terminal), 0.0)
     problem = crocoddyl.ShootingProblem(x0, [run_iam] * N, term_iam)
+    # finger_lq's solver is single-threaded; on this 2-core machine Crocoddyl's default (OpenMP
+    # over the nodes' calc/calcDiff) ran 2x slower per iteration than one thread, so one thread is
+    # its best and the default here (--croc-threads).
+    problem.nthreads = threads
     return problem, model
 
 
@@ -172,6 +176,7 @@ def main():
     ap.add_argument("--N", type=int, default=500)
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--skip-numpy", action="store_true")
+    ap.add_argument("--croc-threads", type=int, default=1, help="Crocoddyl's ShootingProblem.nthreads")
     args = ap.parse_args()
     n, N, dt, r = args.n, args.N, 1e-3, 1e-4
     x0, target, lengths, masses = paper_problem(n)
@@ -187,7 +192,7 @@ def main():
     try:
         import crocoddyl  # noqa: F401
 
-        problem, model = crocoddyl_problem(x0, target, lengths, masses, N, dt, r)
+        problem, model = crocoddyl_problem(x0, target, lengths, masses, N, dt, r, args.croc_threads)
         errM, errC = check_pinocchio_matches(model, lengths, masses)
         print(f"Pinocchio chain vs finger_lq: rel err M {errM:.1e}, C {errC:.1e}")
         J_star = ours_si["cost"]
@@ -213,7 +218,7 @@ def main():
             t_opt, c_opt = float("nan"), float("nan")
         print(f"Crocoddyl DDP (semi-implicit): {croc_iter_us:.1f} us/iter, optimum within 1e-9 after {reach} "
               f"iterations in {t_opt * 1e3:.2f} ms, cost {c_opt:.12e} (finger_lq {J_star:.12e})")
-        rows.append(("Crocoddyl SolverDDP (semi-implicit Euler)", croc_iter_us, reach, t_opt * 1e3, c_opt,
+        rows.append((f"Crocoddyl SolverDDP (semi-implicit Euler, nthreads {args.croc_threads})", croc_iter_us, reach, t_opt * 1e3, c_opt,
                      ours_si["iter_us"], ours_si["solve_ms"]))
     except ImportError:
         print("crocoddyl not installed: skipped (pip install crocoddyl)")

@@ -251,28 +251,30 @@ class Chain {
     VecN w(n), a(n);
     detail::cumulative_sum(thetadot, w);
     detail::cumulative_sum(thetaddot, a);
-    if (dtau_dtheta) {
-      MatN& D = *dtau_dtheta;
-      D.resize(n, n);
-      for (int j = 0; j < n; ++j) {
-        Scalar row = 0;
-        for (int m = 0; m < n; ++m) {
-          const Scalar sin_d = s[j] * c[m] - c[j] * s[m], cos_d = c[j] * c[m] + s[j] * s[m];
-          D(j, m) = h_(j, m) * (sin_d * a[m] - cos_d * w[m] * w[m]);
-          row += D(j, m);
+    // One sweep over the pairs (j, m) for both outputs: they share sin(phi_j - phi_m).
+    MatN* Dq = dtau_dtheta;
+    MatN* Dv = dtau_dthetadot;
+    if (Dq) Dq->resize(n, n);
+    if (Dv) Dv->resize(n, n);
+    for (int j = 0; j < n; ++j) {
+      Scalar row = 0;
+      for (int m = 0; m < n; ++m) {
+        const Scalar sin_d = s[j] * c[m] - c[j] * s[m];
+        if (Dq) {
+          const Scalar cos_d = c[j] * c[m] + s[j] * s[m];
+          const Scalar v = h_(j, m) * (sin_d * a[m] - cos_d * w[m] * w[m]);
+          (*Dq)(j, m) = v;
+          row += v;
         }
-        const Vec2 e(c[j], s[j]);
-        D(j, j) += -row + lever_sum_[j] * e.dot(params_.gravity) - lengths_[j] * e.dot(tip_force);
+        if (Dv) (*Dv)(j, m) = 2 * h_(j, m) * sin_d * w[m];
       }
-      detail::congruence_with_cumsum(D);
+      if (Dq) {
+        const Vec2 e(c[j], s[j]);
+        (*Dq)(j, j) += -row + lever_sum_[j] * e.dot(params_.gravity) - lengths_[j] * e.dot(tip_force);
+      }
     }
-    if (dtau_dthetadot) {
-      MatN& D = *dtau_dthetadot;
-      D.resize(n, n);
-      for (int j = 0; j < n; ++j)
-        for (int m = 0; m < n; ++m) D(j, m) = 2 * h_(j, m) * (s[j] * c[m] - c[j] * s[m]) * w[m];
-      detail::congruence_with_cumsum(D);
-    }
+    if (Dq) detail::congruence_with_cumsum(*Dq);
+    if (Dv) detail::congruence_with_cumsum(*Dv);
   }
 
   //! D = d(M(theta) v)/dtheta (n x n) for a fixed v: how the inertia matrix times a vector turns

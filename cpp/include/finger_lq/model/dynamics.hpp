@@ -24,30 +24,31 @@ Mat<M, N> constraint_jacobian(const Chain<N>& chain, const Constraint<M>& constr
 namespace detail {
 
 //! Fills F_x = [0 I; -M^-1 dtau/dtheta, -M^-1 dtau/dthetadot] and F_u = [0; M^-1] from the
-//! inverse-dynamics derivatives at the solved acceleration (implicit function theorem). M^-1 is
-//! formed once from the factor and multiplied (n x n products the compiler unrolls for fixed n),
-//! cheaper than three triangular solves with matrix right-hand sides.
-template <int N>
+//! inverse-dynamics derivatives at the solved acceleration (implicit function theorem), by
+//! substitution with the factor of M (SpdFactor: unrolled for fixed n). The solves, not products
+//! with an explicit M^-1, keep F_x backward stable: the contact design's transformation T is
+//! ill-conditioned and amplifies any extra round-off in F_x (test_constrained_lq).
+//! `Factor`: SpdFactor (the free dynamics, the solvers' hot path) or Eigen::LLT (the contact
+//! dynamics, whose design compares against a dense QP at the edge of its conditioning and keeps
+//! Eigen's round-off).
+template <int N, class Factor>
 void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::LinkTrig& trig, const Vec<N>& qd,
-                                const Vec<N>& qdd, const Vec2& tip_force, const SpdFactor<N>& chol,
+                                const Vec<N>& qdd, const Vec2& tip_force, const Factor& chol,
                                 Mat<state_dim(N), state_dim(N)>* F_x, Mat<state_dim(N), N>* F_u) {
-  if (!F_x && !F_u) return;
   const int n = chain.dof();
-  Mat<N, N> Minv(n, n);
-  chol.inverse(Minv);
   if (F_x) {
     Mat<N, N> d_q(n, n), d_qd(n, n);
     chain.inverse_dynamics_derivatives(trig, qd, qdd, tip_force, &d_q, &d_qd);
     F_x->resize(2 * n, 2 * n);
     F_x->topLeftCorner(n, n).setZero();
     F_x->topRightCorner(n, n).setIdentity();
-    F_x->bottomLeftCorner(n, n).noalias() = -Minv * d_q;
-    F_x->bottomRightCorner(n, n).noalias() = -Minv * d_qd;
+    F_x->bottomLeftCorner(n, n) = -chol.solve(d_q);
+    F_x->bottomRightCorner(n, n) = -chol.solve(d_qd);
   }
   if (F_u) {
     F_u->resize(2 * n, n);
     F_u->topRows(n).setZero();
-    F_u->bottomRows(n) = Minv;
+    F_u->bottomRows(n) = chol.solve(Mat<N, N>::Identity(n, n));
   }
 }
 
@@ -133,7 +134,7 @@ Vec<state_dim(N)> constrained_dynamics(const Chain<N>& chain, const Constraint<M
   const Vec<N> q = x.head(n), qd = x.tail(n);
   const Vec2 f = constraint.jacobian().transpose() * lambda;  // eq. 5
   const auto trig = chain.link_trig(q);
-  const SpdFactor<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const Eigen::LLT<Mat<N, N>> chol(chain.mass_matrix(trig));  // Eigen's round-off kept for the contact design (see above)
   const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd) - chain.tip_force_torque(trig, f));
   detail::forward_dynamics_jacobians(chain, trig, qd, qdd, f, chol, F_x, F_u);
   if (F_lambda) {
@@ -173,7 +174,7 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
   const Vec2 pdot = J * qd;
   const Vec<M> gamma =
       constraint.jacobian() * chain.jacobian_dot_times_velocity(trig, qd) + constraint.curvature(p, pdot);
-  const SpdFactor<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const Eigen::LLT<Mat<N, N>> chol(chain.mass_matrix(trig));  // as constrained_dynamics
   const Vec<N> qdd_free = chol.solve(u - chain.nonlinear_effects(trig, qd));
   const Mat<N, M> Y = chol.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
   const Mat<M, M> S = JPhi * Y;                      // Schur complement (m x m), SPD iff rank m
