@@ -29,7 +29,9 @@
 //!    with dJ/du_k = dt R (u_k - u_ref) + B_k^T p_{k+1} from an adjoint pass (p: the costate);
 //!    the two terms cancel at a stationary point, so the bound is relative to their own scale;
 //!  - expected reduction of a full step <= cost_tolerance * J;
-//!  - an accepted full step (alpha = 1) changed J by <= cost_tolerance * J.
+//!  - an accepted full step (alpha = 1) changed J by <= cost_tolerance * J;
+//!  - the expected reduction is below J's own round-off, sqrt(N + 1) eps J (a floor under the
+//!    expected-reduction test, and a stop for the line search instead of shrinking alpha on noise).
 //! On convergence the last backward pass is at the returned trajectory, so K_k and k_k belong to it.
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -749,7 +751,12 @@ class IlqrSolver {
         return finish(IlqrStatus::LineSearchFailed);
       }
       const Scalar expected_full = st.mode == IlqrMode::Paper ? Scalar(0) : -(dV1_ + dV2_);
-      const bool tiny_model_step = st.mode != IlqrMode::Paper && expected_full <= st.cost_tolerance * J;
+      // J sums N + 1 terms, each with a few eps of relative round-off: a predicted reduction below
+      // sqrt(N + 1) eps J cannot be told from noise by comparing costs, so it counts as converged
+      // (without this floor the line search shrinks alpha on noise; seen with cost_tolerance 1e-15).
+      const Scalar noise = std::numeric_limits<Scalar>::epsilon() * std::sqrt(Scalar(N_ + 1)) * std::abs(J);
+      const bool tiny_model_step =
+          st.mode != IlqrMode::Paper && expected_full <= std::max(st.cost_tolerance * J, noise);
       if (relative_gradient_ <= st.gradient_tolerance || small_step || tiny_model_step) {
         result_.trace.push_back(info);
         return finish(IlqrStatus::Converged);
@@ -761,7 +768,7 @@ class IlqrSolver {
       // Forward pass.
       t0 = clock::now();
       Scalar J_new = 0;
-      bool accepted = false;
+      bool accepted = false, at_round_off = false;
       if (st.mode == IlqrMode::Paper) {
         J_new = forward_paper(x0);
         info.line_search_trials = 1;
@@ -786,6 +793,10 @@ class IlqrSolver {
             info.expected_change = expected;
             break;
           }
+          if (std::isfinite(J_new) && expected <= noise) {  // shorter steps only predict less: stop
+            at_round_off = true;
+            break;
+          }
         }
       }
       info.forward_s = detail::seconds_since(t0);
@@ -803,6 +814,9 @@ class IlqrSolver {
         result_.cost_history.push_back(J);
         result_.cost = J;
         result_.trace.push_back(info);
+      } else if (at_round_off) {  // no verifiable decrease left: the nominal is the optimum
+        result_.trace.push_back(info);
+        return finish(IlqrStatus::Converged);
       } else {
         result_.trace.push_back(info);
         increase_mu(mu, dmu);
