@@ -92,9 +92,9 @@ def crocoddyl_problem(x0, target, lengths, masses, N, dt, r, threads=1):
     term_iam = crocoddyl.IntegratedActionModelEuler(
         crocoddyl.DifferentialActionModelFreeFwdDynamics(state, actuation, terminal), 0.0)
     problem = crocoddyl.ShootingProblem(x0, [run_iam] * N, term_iam)
-    # finger_lq's solver is single-threaded; on this 2-core machine Crocoddyl's default (OpenMP
-    # over the nodes' calc/calcDiff) ran 2x slower per iteration than one thread, so one thread is
-    # its best and the default here (--croc-threads).
+    # finger_lq's solver is single-threaded, so one thread is the like-for-like default
+    # (--croc-threads); Crocoddyl's OpenMP over the nodes' calc/calcDiff was 2x slower than one
+    # thread in one run on this 2-core machine and 1.25x faster in another (BENCHMARKS.md).
     problem.nthreads = threads
     return problem, model
 
