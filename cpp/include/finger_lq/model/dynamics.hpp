@@ -25,12 +25,9 @@ namespace detail {
 
 //! Fills F_x = [0 I; -M^-1 dtau/dtheta, -M^-1 dtau/dthetadot] and F_u = [0; M^-1] from the
 //! inverse-dynamics derivatives at the solved acceleration (implicit function theorem), by
-//! substitution with the factor of M (SpdFactor: unrolled for fixed n). The solves, not products
-//! with an explicit M^-1, keep F_x backward stable: the contact design's transformation T is
-//! ill-conditioned and amplifies any extra round-off in F_x (test_constrained_lq).
-//! `Factor`: SpdFactor (the free dynamics, the solvers' hot path) or Eigen::LLT (the contact
-//! dynamics, whose design compares against a dense QP at the edge of its conditioning and keeps
-//! Eigen's round-off).
+//! substitution with the factor of M. `Factor`: SpdFactor (the free dynamics, the solvers' hot
+//! path) or Eigen::LLT (the contact dynamics: their design's dense-QP test sits at the edge of its
+//! conditioning, so they keep Eigen's round-off; see test_constrained_lq).
 template <int N, class Factor>
 void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::LinkTrig& trig, const Vec<N>& qd,
                                 const Vec<N>& qdd, const Vec2& tip_force, const Factor& chol,
@@ -139,7 +136,8 @@ Vec<state_dim(N)> constrained_dynamics(const Chain<N>& chain, const Constraint<M
   detail::forward_dynamics_jacobians(chain, trig, qd, qdd, f, chol, F_x, F_u);
   if (F_lambda) {
     F_lambda->setZero(2 * n, constraint.count());
-    F_lambda->bottomRows(n) = -chol.solve(constraint_jacobian(chain, constraint, q).transpose());
+    const Mat<M, N> JPhi = constraint.jacobian() * chain.jacobian(trig);  // constraint_jacobian, same trig
+    F_lambda->bottomRows(n) = -chol.solve(JPhi.transpose());
   }
   Vec<state_dim(N)> xdot(2 * n);
   xdot << qd, qdd;
