@@ -5,10 +5,12 @@
 #include <Eigen/QR>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/model/numdiff.hpp"
 #include "finger_lq/model/spd_factor.hpp"
+#include "finger_lq/model/spd_inverse.hpp"
 #include "test_utils.hpp"
 
 using namespace finger_lq;
@@ -241,7 +243,63 @@ void check_spd_factor(int n) {
     CHECK_FALSE(b.allFinite());
   }
 }
+
+template <int N>
+void check_spd_inverse() {
+  const double eps = std::numeric_limits<double>::epsilon();
+  for (double kappa : {1.0, 1e2, 1e6}) {
+    const Mat<N, N> A = random_spd<N>(N, kappa);
+    SpdInverse<N> f;
+    REQUIRE(f.compute(A));
+    // Against Eigen's LLT (an independent implementation): the adjugate's cofactors and
+    // determinant carry relative errors of a few eps |A|^2 / their size, so the inverse has a
+    // forward error of about kappa eps, as the Cholesky one has: agreement to 10 kappa N eps.
+    const MatX ref = Eigen::LLT<MatX>(MatX(A)).solve(MatX::Identity(N, N));
+    Mat<N, N> Ainv;
+    f.inverse(Ainv);
+    CHECK((Ainv - ref).norm() <= 10 * kappa * N * eps * ref.norm());
+    CHECK(Ainv == Ainv.transpose());  // built from the lower triangle's cofactors: exactly symmetric
+    // Solving by X = A^-1 B is not backward stable: the residual relative to |A| |X| grows with
+    // kappa (Higham, Accuracy and Stability, sec. 14.1: |b - A x| <= c_n u |A| |A^-1| |b|), so the
+    // bound is 10 kappa N eps, not SpdFactor's kappa-free 10 N eps.
+    const MatX B = MatX::NullaryExpr(N, 4, [] { return uniform(-1, 1); });
+    Mat<N, Dynamic> X = B;
+    f.solve_in_place(X);
+    CHECK((A * X - B).norm() <= 10 * kappa * N * eps * A.norm() * X.norm());
+    // solve() and solve_in_place() form the same product A^-1 B, perhaps summed in another order
+    // (Eigen picks the kernel per expression): each entry is a length-N dot product, so they
+    // differ by at most 2 N eps |A^-1| |B|.
+    CHECK((f.solve(B) - X).norm() <= 2 * N * eps * Ainv.norm() * B.norm());
+  }
+  // Not positive definite (Sylvester: a leading minor <= 0): indefinite in the last pivot, a zero
+  // first pivot, a negative first pivot with a positive determinant (N = 2: diag(-1, -1)), NaN.
+  Mat<N, N> bad = random_spd<N>(N, 10);
+  bad(N - 1, N - 1) = -bad(N - 1, N - 1) - 1;
+  Mat<N, N> singular = Mat<N, N>::Identity();
+  singular(0, 0) = 0;
+  Mat<N, N> negative = -Mat<N, N>::Identity();
+  Mat<N, N> nan = Mat<N, N>::Identity();
+  nan(N - 1, 0) = std::numeric_limits<double>::quiet_NaN();
+  for (const Mat<N, N>* M : {&bad, &singular, &negative, &nan}) {
+    SpdInverse<N> f;
+    CHECK_FALSE(f.compute(*M));
+    CHECK_FALSE(f.ok());
+    Vec<N> b = Vec<N>::Ones();
+    f.solve_in_place(b);
+    CHECK_FALSE(b.allFinite());
+  }
+}
 }  // namespace
+
+TEST_CASE("SpdInverseMatchesADenseCholeskyAndRejectsNonPositiveDefinite") {
+  check_spd_inverse<1>();
+  check_spd_inverse<2>();
+  check_spd_inverse<3>();
+  // The selector: closed form for the paper's n = 3, the LDL^T beyond and for run-time sizes.
+  static_assert(std::is_same_v<SmallSpdSolver<3>, SpdInverse<3>>);
+  static_assert(std::is_same_v<SmallSpdSolver<4>, SpdFactor<4>>);
+  static_assert(std::is_same_v<SmallSpdSolver<Dynamic>, SpdFactor<Dynamic>>);
+}
 
 TEST_CASE("SpdFactorSolvesAndInvertsLikeADenseCholesky") {
   check_spd_factor<3>(3);

@@ -409,6 +409,7 @@ class IlqrSolver {
     SA_ = MatSS::Zero(nx_, nx_);
     SB_ = MatSU::Zero(nx_, nu_);
     Qux_ = MatUS::Zero(nu_, nx_);
+    Qxu_ = MatSU::Zero(nx_, nu_);
     Hux_ = MatUS::Zero(nu_, nx_);
     Quu_ = MatUU::Zero(nu_, nu_);
     Quu_reg_ = MatUU::Zero(nu_, nu_);
@@ -561,13 +562,15 @@ class IlqrSolver {
         Qx_ += pg_;
         Qxx_ += pH_;
       }
-      Qux_.noalias() = B.transpose() * SA_;
+      // Q_ux held transposed (nx x nu): the value update's rank-nu products then read whole
+      // columns (Eigen vectorises those), not rows of a transpose.
+      Qxu_.noalias() = SA_.transpose() * B;
       Quu_.noalias() = B.transpose() * SB_;
       Quu_ += dtR_;
       if (ddp) {
         model_.second_order(result_.x[k], result_.u[k], dt_, Vx_, Hxx_, Hux_);
         Qxx_ += Hxx_;
-        Qux_ += Hux_;
+        Qxu_ += Hux_.transpose();
       }
       Quu_reg_ = Quu_;
       Quu_reg_.diagonal().array() += mu * s;
@@ -584,13 +587,13 @@ class IlqrSolver {
           }
         }
         if (!box_.solve(Quu_reg_, Qu_, lo, hi, kff)) return false;
-        K = box_.llt.solve(Qux_);
+        K = box_.llt.solve(Qxu_.transpose());
         for (int i = 0; i < nu_; ++i) if (!box_.free[i]) K.row(i).setZero();
       } else {
         if (!chol_.compute(Quu_reg_)) return false;
         kff = -Qu_;
         chol_.solve_in_place(kff);
-        K = Qux_;
+        K = Qxu_.transpose();
         chol_.solve_in_place(K);  // paper sign: u = u_k + k - K (x - x_k)
       }
       if (!kff.allFinite() || !K.allFinite()) return false;
@@ -599,7 +602,7 @@ class IlqrSolver {
       if (exact) {
         Vx_ = Qx_;
         Vx_.noalias() -= K.transpose() * Qu_;
-        Qxx_.noalias() -= Qux_.transpose() * K;
+        Qxx_.noalias() -= Qxu_ * K;
         Vxx_ = Scalar(0.5) * (Qxx_ + Qxx_.transpose());
         continue;
       }
@@ -608,11 +611,11 @@ class IlqrSolver {
       Vx_ = Qx_;
       Vx_.noalias() -= K.transpose() * tmp_u_;
       Vx_.noalias() -= K.transpose() * Qu_;
-      Vx_.noalias() += Qux_.transpose() * kff;
+      Vx_.noalias() += Qxu_ * kff;
       SB_.noalias() = K.transpose() * Quu_;                    // reuse (nx x nu)
       Qxx_.noalias() += SB_ * K;
-      Qxx_.noalias() -= K.transpose() * Qux_;
-      Qxx_.noalias() -= Qux_.transpose() * K;
+      Qxx_.noalias() -= K.transpose() * Qxu_.transpose();
+      Qxx_.noalias() -= Qxu_ * K;
       Vxx_ = Scalar(0.5) * (Qxx_ + Qxx_.transpose());
     }
     end_costate();
@@ -860,6 +863,7 @@ class IlqrSolver {
   MatSS Vxx_, Qxx_, Hxx_, SA_;    // (nx x nx)
   MatSU SB_;                      // (nx x nu)
   MatUS Qux_, Hux_;               // (nu x nx)
+  MatSU Qxu_;                     // Q_ux^T of backward_ilqr (nx x nu)
   MatUU Quu_, Quu_reg_;           // (nu x nu)
   MatSS dtQ_;                     // dt Q, eq. 9's per-step state weight (nx x nx)
   MatUU dtR_;                     // dt R, eq. 9's per-step control weight (nu x nu)

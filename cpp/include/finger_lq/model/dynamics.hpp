@@ -6,12 +6,14 @@
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <string>
+#include <type_traits>
 
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/constraint.hpp"
 #include "finger_lq/model/spd_factor.hpp"
+#include "finger_lq/model/spd_inverse.hpp"
 
 namespace finger_lq {
 
@@ -25,9 +27,10 @@ namespace detail {
 
 //! Fills F_x = [0 I; -M^-1 dtau/dtheta, -M^-1 dtau/dthetadot] and F_u = [0; M^-1] from the
 //! inverse-dynamics derivatives at the solved acceleration (implicit function theorem), by
-//! substitution with the factor of M. `Factor`: SpdFactor (the free dynamics, the solvers' hot
-//! path) or Eigen::LLT (the contact dynamics: their design's dense-QP test sits at the edge of its
-//! conditioning, so they keep Eigen's round-off; see test_constrained_lq).
+//! substitution with the factor of M. `Factor`: SmallSpdSolver (the free dynamics, the solvers'
+//! hot path: the closed-form M^-1 for n <= 3, else SpdFactor) or Eigen::LLT (the contact
+//! dynamics: their design's dense-QP test sits at the edge of its conditioning, so they keep
+//! Eigen's round-off; see test_constrained_lq).
 template <int N, class Factor>
 void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::LinkTrig& trig, const Vec<N>& qd,
                                 const Vec<N>& qdd, const Vec2& tip_force, const Factor& chol,
@@ -45,7 +48,10 @@ void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::
   if (F_u) {
     F_u->resize(2 * n, n);
     F_u->topRows(n).setZero();
-    F_u->bottomRows(n) = chol.solve(Mat<N, N>::Identity(n, n));
+    if constexpr (std::is_same_v<Factor, SpdInverse<N>>)
+      F_u->bottomRows(n) = chol.matrix_inverse();  // already at hand
+    else
+      F_u->bottomRows(n) = chol.solve(Mat<N, N>::Identity(n, n));
   }
 }
 
@@ -68,7 +74,7 @@ Vec<state_dim(N)> free_dynamics(const Chain<N>& chain, const no_deduce<Vec<state
   const int n = chain.dof();
   const Vec<N> q = x.head(n), qd = x.tail(n);
   const auto trig = chain.link_trig(q);  // once for M, C, G and the Jacobians
-  const SpdFactor<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const SmallSpdSolver<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
   const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
   detail::forward_dynamics_jacobians(chain, trig, qd, qdd, Vec2::Zero().eval(), chol, F_x, F_u);
   Vec<state_dim(N)> xdot(2 * n);
@@ -93,7 +99,7 @@ void free_dynamics_second_order(const Chain<N>& chain, const no_deduce<Vec<state
   const int n = chain.dof();
   const Vec<N> q = x.head(n), qd = x.tail(n);
   const auto trig = chain.link_trig(q);
-  const SpdFactor<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const SmallSpdSolver<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
   const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
   const Vec<N> mu = chol.solve(c);
   const Vec2 no_force = Vec2::Zero();

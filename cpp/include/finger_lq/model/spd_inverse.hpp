@@ -1,0 +1,114 @@
+#pragma once
+//! Closed-form inverse of a small symmetric positive definite matrix (n <= 3), and the selector
+//! SmallSpdSolver<N> that the free dynamics use for the inertia matrix M(theta).
+//!
+//! Why: in an iLQR rollout each step waits on the previous one (theta -> M -> thetaddot -> the
+//! next state), so the solve with M sits on a serial chain. An LDL^T of a 3 x 3 has three
+//! dependent pivots, each a division; the adjugate formula needs one division, its cofactors are
+//! independent of each other, and it gives M^-1 itself, which F_u = [0; M^-1] needs anyway
+//! (benchmarks/BENCHMARKS.md, "The closed-form inverse of M").
+//!
+//! Accuracy: each cofactor and the determinant carry a relative error of a few eps |A|^2 / their
+//! size, so the inverse has a forward error of about kappa(A) eps, as an inverse from a Cholesky
+//! factor has; solving by X = A^-1 B is not backward stable, but its residual stays about kappa
+//! eps |A| |X|. Meant for well-conditioned matrices such as a finger's inertia (kappa ~ 1e2); the
+//! contact design keeps Eigen's LLT.
+#include <cmath>
+#include <limits>
+#include <type_traits>
+
+#include "finger_lq/fwd.hpp"
+#include "finger_lq/model/spd_factor.hpp"
+
+namespace finger_lq {
+
+//! A^-1 of a symmetric positive definite N x N matrix, N = 1, 2 or 3, by the adjugate; reads
+//! only A's lower triangle; the stored inverse is exactly symmetric. The same interface as
+//! SpdFactor (compute, ok, solve, solve_in_place, inverse).
+template <int N>
+class SpdInverse {
+  static_assert(N >= 1 && N <= 3, "SpdInverse: closed form for N = 1, 2, 3 (SpdFactor for larger sizes)");
+
+ public:
+  using MatN = Mat<N, N>;
+  using VecN = Vec<N>;
+
+  SpdInverse() = default;
+  explicit SpdInverse(const MatN& A) { compute(A); }
+
+  //! Returns false (and `ok()` is false) when A is not numerically positive definite: by
+  //! Sylvester's criterion a leading principal minor <= 0 (they equal the products of the LDL^T
+  //! pivots), or one not finite. The inverse is then NaN, so every solve returns NaN and a
+  //! caller's non-finite check sees the failure.
+  bool compute(const MatN& A) {
+    bool pd = false;
+    if constexpr (N == 1) {
+      const Scalar a = A(0, 0);
+      pd = a > 0 && std::isfinite(a);
+      inv_(0, 0) = 1 / a;
+    } else if constexpr (N == 2) {
+      const Scalar a = A(0, 0), b = A(1, 0), d = A(1, 1);
+      const Scalar det = a * d - b * b;
+      pd = a > 0 && det > 0 && std::isfinite(det);
+      const Scalar r = 1 / det;
+      inv_(0, 0) = d * r;
+      inv_(1, 1) = a * r;
+      inv_(0, 1) = inv_(1, 0) = -b * r;
+    } else {
+      const Scalar a = A(0, 0), b = A(1, 0), c = A(2, 0), d = A(1, 1), e = A(2, 1), f = A(2, 2);
+      // Cofactors of the symmetric matrix [a b c; b d e; c e f] (the adjugate is symmetric too).
+      const Scalar c00 = d * f - e * e, c10 = c * e - b * f, c20 = b * e - c * d;
+      const Scalar c11 = a * f - c * c, c21 = b * c - a * e, c22 = a * d - b * b;
+      const Scalar det = a * c00 + b * c10 + c * c20;
+      pd = a > 0 && c22 > 0 && det > 0 && std::isfinite(det);
+      const Scalar r = 1 / det;
+      inv_(0, 0) = c00 * r;
+      inv_(1, 1) = c11 * r;
+      inv_(2, 2) = c22 * r;
+      inv_(1, 0) = inv_(0, 1) = c10 * r;
+      inv_(2, 0) = inv_(0, 2) = c20 * r;
+      inv_(2, 1) = inv_(1, 2) = c21 * r;
+    }
+    if (!pd || !inv_.allFinite()) {
+      inv_.setConstant(std::numeric_limits<Scalar>::quiet_NaN());
+      return ok_ = false;
+    }
+    return ok_ = true;
+  }
+
+  bool ok() const { return ok_; }
+  Eigen::Index size() const { return N; }
+  //! A^-1 (exactly symmetric).
+  const MatN& matrix_inverse() const { return inv_; }
+
+  //! B <- A^-1 B for any number of columns.
+  template <class Rhs>
+  void solve_in_place(Eigen::MatrixBase<Rhs>& B) const {
+    B = (inv_ * B).eval();
+  }
+  template <class Rhs>
+  void solve_in_place(Eigen::MatrixBase<Rhs>&& B) const {
+    solve_in_place(B);
+  }
+
+  //! A^-1 B as a new vector or matrix.
+  template <class Rhs>
+  typename Rhs::PlainObject solve(const Eigen::MatrixBase<Rhs>& B) const {
+    typename Rhs::PlainObject X(B.rows(), B.cols());
+    X.noalias() = inv_ * B;
+    return X;
+  }
+
+  void inverse(MatN& Ainv) const { Ainv = inv_; }
+
+ private:
+  MatN inv_ = MatN::Constant(std::numeric_limits<Scalar>::quiet_NaN());
+  bool ok_ = false;
+};
+
+//! The SPD solver the free dynamics use for M(theta): the closed-form SpdInverse for a fixed
+//! N <= 3 (the paper's finger), SpdFactor's LDL^T for larger or run-time sizes.
+template <int N>
+using SmallSpdSolver = std::conditional_t<(N >= 1 && N <= 3), SpdInverse<(N >= 1 && N <= 3) ? N : 1>, SpdFactor<N>>;
+
+}  // namespace finger_lq
