@@ -44,17 +44,14 @@ void reverse_cumulative_sum(const In& x, Out& y) {
   }
 }
 //! Y = L^T X L for a square X: two-dimensional reverse cumulative sum, in place.
+//! Whole rows, then whole columns: each element sees the same additions in the same order as
+//! element-wise running sums, but as n - 1 vector additions per pass (column-major columns are
+//! contiguous), not n^2 scalar ones through memory.
 template <class MatT>
 void congruence_with_cumsum(MatT& X) {
   const Eigen::Index n = static_size(X);
-  for (Eigen::Index j = 0; j < n; ++j) {  // running sums in a register, not re-read from X
-    Scalar acc = 0;
-    for (Eigen::Index i = n - 1; i >= 0; --i) X(i, j) = acc += X(i, j);
-  }
-  for (Eigen::Index i = 0; i < n; ++i) {
-    Scalar acc = 0;
-    for (Eigen::Index j = n - 1; j >= 0; --j) X(i, j) = acc += X(i, j);
-  }
+  for (Eigen::Index i = n - 2; i >= 0; --i) X.row(i) += X.row(i + 1);
+  for (Eigen::Index j = n - 2; j >= 0; --j) X.col(j) += X.col(j + 1);
 }
 }  // namespace detail
 
