@@ -27,7 +27,7 @@ namespace detail {
 
 //! Fills F_x = [0 I; -M^-1 dtau/dtheta, -M^-1 dtau/dthetadot] and F_u = [0; M^-1] from the
 //! inverse-dynamics derivatives at the solved acceleration (implicit function theorem), by
-//! substitution with the factor of M. `Factor`: SmallSpdSolver (the free dynamics, the solvers'
+//! solves with M through `Factor`: SmallSpdSolver (the free dynamics, the solvers'
 //! hot path: the closed-form M^-1 for n <= 3, else SpdFactor) or Eigen::LLT (the contact
 //! dynamics: their design's dense-QP test sits at the edge of its conditioning, so they keep
 //! Eigen's round-off; see test_constrained_lq).

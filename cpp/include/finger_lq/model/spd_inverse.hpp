@@ -6,7 +6,7 @@
 //! next state), so the solve with M sits on a serial chain. An LDL^T of a 3 x 3 has three
 //! dependent pivots, each a division; the adjugate formula needs one division, its cofactors are
 //! independent of each other, and it gives M^-1 itself, which F_u = [0; M^-1] needs anyway
-//! (benchmarks/BENCHMARKS.md, "The closed-form inverse of M").
+//! (BENCHMARKS.md, "What changed per iteration", second round).
 //!
 //! Accuracy: each cofactor and the determinant carry a relative error of a few eps |A|^2 / their
 //! size, so the inverse has a forward error of about kappa(A) eps, as an inverse from a Cholesky
