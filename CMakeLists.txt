@@ -22,16 +22,6 @@ include(CMakePackageConfigHelpers)
 
 configure_file(cmake/version.hpp.in ${PROJECT_BINARY_DIR}/include/finger_lq/version.hpp @ONLY)
 
-# The engine: header-only, needs Eigen only. This is what a C++ controller links.
-add_library(finger_lq INTERFACE)
-add_library(finger_lq::finger_lq ALIAS finger_lq)
-target_include_directories(finger_lq INTERFACE
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(finger_lq INTERFACE Eigen3::Eigen)
-target_compile_features(finger_lq INTERFACE cxx_std_17)
-
 if(FINGER_LQ_BUILD_FUZZERS)
   # Coverage instrumentation and sanitizers for everything the fuzz target links (the loader too).
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -41,11 +31,12 @@ if(FINGER_LQ_BUILD_FUZZERS)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# The non-template parts shared by the front ends (task loading, CSV/summary output).
+# The engine (headers in cpp/include, compiled once in cpp/src: finger_lq::finger_lq, Eigen only) and
+# the front ends' shared task loading and CSV/summary output (finger_lq_io, yaml-cpp).
 add_subdirectory(cpp/src)
 
 if(NOT SKBUILD)
-  install(TARGETS finger_lq EXPORT finger_lqTargets COMPONENT dev)
+  install(TARGETS finger_lq_base finger_lq EXPORT finger_lqTargets COMPONENT dev)
   install(DIRECTORY cpp/include/finger_lq DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
   install(FILES ${PROJECT_BINARY_DIR}/include/finger_lq/version.hpp
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/finger_lq COMPONENT dev)
@@ -65,6 +56,7 @@ endif()
 if(FINGER_LQ_BUILD_TESTS AND NOT SKBUILD)
   enable_testing()
   add_subdirectory(cpp/tests)
+  add_subdirectory(apps/examples)
 endif()
 if(FINGER_LQ_BUILD_BENCHMARKS AND NOT SKBUILD)
   add_subdirectory(benchmarks)

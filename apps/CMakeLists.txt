@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 add_executable(finger_lq_cli main.cpp plot_subprocess.cpp)
 set_target_properties(finger_lq_cli PROPERTIES OUTPUT_NAME finger_lq)
-target_link_libraries(finger_lq_cli PRIVATE finger_lq_io CLI11::CLI11)
+target_link_libraries(finger_lq_cli PRIVATE finger_lq_io finger_lq::finger_lq CLI11::CLI11)
 if(SKBUILD)
   # The wheel puts the CLI on PATH next to python.
   install(TARGETS finger_lq_cli RUNTIME DESTINATION ${SKBUILD_SCRIPTS_DIR} COMPONENT python)

@@ -1,9 +1,7 @@
-# C++ examples of a program that embeds the engine (header-only: finger_lq::finger_lq and Eigen).
-# Each example is also a test.
+# The embedding example: the paper's controllers designed once, then an allocation-free 1 kHz loop.
+# Built and run by ctest (its exit status says whether the tap succeeded).
 add_executable(control_loop control_loop.cpp)
 target_link_libraries(control_loop PRIVATE finger_lq::finger_lq)
-# The loop arms Eigen's allocation check: an allocation inside it aborts the example.
+# The loop runs with Eigen's allocation check armed.
 target_compile_definitions(control_loop PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-if(FINGER_LQ_BUILD_TESTS)
-  add_test(NAME example_control_loop COMMAND control_loop)
-endif()
+add_test(NAME control_loop COMMAND control_loop)

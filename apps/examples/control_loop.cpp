@@ -1,19 +1,26 @@
-// A fixed-rate control loop that embeds the engine: every control period dt the controller
-// reads the state, computes a torque, and the plant advances one period. Here the plant is the
-// engine's hybrid simulator (free motion, the impact at touchdown, contact on the surface
-// x = 0), standing in for the hardware; on a robot, `plant.step` is replaced by sending tau and
-// reading the sensors.
+// A fixed-rate control loop that embeds the engine as a robot controller would.
 //
-// The controller is a stand-in for the paper's pair (the lead swaps in the real ones): a PD law
-// to the contact posture theta0 (controller 0), switched at t_s = 350 ms, before contact, to
-// the same PD law plus the force-production torque u0 = J_Phi(theta0)^T lambda0 (controller 1),
-// the structure of the paper's "switch before contact".
+// Setup (allocates, once): the paper's two controllers are designed with the engine itself,
+//  - the contact controller of Theorem 2 at the equilibrium theta0, lambda0 (eqs. 19-31), and
+//  - the free-phase plan of Theorem 1 (iLQR, eq. 53, with the surface-clearance penalty) and its
+//    time-varying feedback law u_k - K_k (x - x_k),
+// with the numbers of TaskConfig::paper() (the reference problem, docs/reference_problem.md).
 //
-// After setup nothing allocates: the loop runs with Eigen's allocation check armed
-// (EIGEN_RUNTIME_NO_MALLOC: an Eigen allocation aborts) and its log goes into storage sized
-// before the loop. Exit status 0 when the run completes, touches down and presses.
+// The loop (allocation-free): every control period dt = 1 ms it reads the state, computes the
+// torque with the iLQR law before the switch (350 ms) and the Theorem 2 law after it, and the
+// plant advances one period. The plant is the engine's hybrid simulator (free motion, the impact
+// at touchdown, contact on the surface x = 0), standing in for the hardware: on a robot,
+// `begin_interval` / `integrate_interval` are replaced by sending tau and reading the sensors.
+// The loop runs with Eigen's allocation check armed (EIGEN_RUNTIME_NO_MALLOC: an Eigen
+// allocation aborts); its log and timings go into storage sized before the loop.
+//
+// It prints the per-step compute time of each controller (median, max), the contact, and the final
+// force and posture. Exit status 0 when the tap succeeds: touchdown after the switch, lambda within
+// 1e-3 N of lambda0 at the end, every joint within 0.01 deg of theta0, and no pulling (lambda < 0)
+// in contact (the tolerances cpp/tests/test_task.cpp holds run_task to).
 //
 //   control_loop [--realtime]     --realtime paces the loop with the wall clock (sleep_until)
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,105 +28,146 @@
 #include <thread>
 #include <vector>
 
-#include "finger_lq/sim/hybrid_simulator.hpp"
+#include "finger_lq/finger_lq.hpp"
 
 using namespace finger_lq;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180;
+using Clock = std::chrono::steady_clock;
 
-//! The stand-in controller: allocation-free, fixed size.
-struct PdForceController {
-  Vec<3> theta_ref;      // posture reference [rad] (3)
-  Vec<3> u0;             // force-production torque J_Phi(theta0)^T lambda0 [N m] (3)
-  double kp = 0.05;      // [N m / rad]
-  double kd = 0.004;     // [N m s / rad]
-  int k_switch = 0;      // first step of controller 1
+double seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
-  Command<3> compute(const Vec<6>& x, int k) const noexcept {
-    Command<3> c;
-    c.tau = kp * (theta_ref - x.head<3>()) - kd * x.tail<3>();
-    c.controller = k < k_switch ? 0 : 1;
-    if (c.controller == 1) c.tau += u0;
-    return c;
-  }
+struct Timing {
+  double median_us = 0, max_us = 0;
+  int count = 0;
 };
+
+Timing summarise(std::vector<double> t) {  // after the loop: may allocate
+  Timing s;
+  s.count = static_cast<int>(t.size());
+  if (t.empty()) return s;
+  std::sort(t.begin(), t.end());
+  s.median_us = 1e6 * t[t.size() / 2];
+  s.max_us = 1e6 * t.back();
+  return s;
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
   const bool realtime = argc > 1 && std::strcmp(argv[1], "--realtime") == 0;
+  const TaskConfig task = TaskConfig::paper();
+  const int n = 3;
 
-  // ---- setup (allocates)
-  const Chain<3> chain(ChainParams::paper());
-  const Constraint<1> surface = Constraint<1>::paper_surface();
-  SimSettings settings;  // dt = 1 ms, 10 RK4 substeps, t_final = 0.6 s, plastic, bilateral
-  const HybridSimulator<3, 1> plant(chain, surface, settings);
+  // ---- setup (allocates): the paper's controllers, designed once
+  const Chain<3> chain(task.chain);
+  const Constraint<1> surface = Constraint<1>::line(task.surface_normal, task.surface_offset);
+  const int k_contact = task.step_of(task.t_contact), k_switch = task.step_of(task.t_switch);
+  const int steps = task.steps_total();
 
-  const Vec<3> theta0(60 * kDeg, 30 * kDeg, std::acos(-0.6) - 90 * kDeg);  // on x = 0 (problem.md)
-  const double lambda0 = 0.1;                                               // [N]
-  PdForceController controller;
-  controller.theta_ref = theta0;
-  controller.u0 = constraint_jacobian(chain, surface, theta0).transpose() * Vec<1>(lambda0);
-  controller.k_switch = switch_step(0.35, settings.dt);
+  // Theorem 2 on the switch-to-end window (run_task's default).
+  ConstrainedLqSettings lq = ConstrainedLqSettings::paper(n, 1, task.dt, steps - k_switch);
+  lq.P = task.dt * task.contact_r1 * MatX::Identity(1, 1);
+  lq.R = task.dt * task.contact_r2 * MatX::Identity(n, n);
+  lq.Qf = task.contact_qf * MatX::Identity(2 * n, 2 * n);
+  lq.lambda_ref = VecX::Constant(1, *task.lambda_ref);
+  const Vec<3> theta0 = task.theta0;
+  const auto design = design_constrained_lq(chain, surface, theta0, Vec<1>(task.lambda0), lq);
+  const ConstrainedLqController<3, 1> contact_law(design);
 
+  // Theorem 1: the free-phase plan to x* = (theta0, 0) and its feedback law.
+  const EulerChainModel<3> model(chain);
+  const auto cost = QuadraticCost<6, 3>::terminal_and_effort(design.linearisation.x0, task.free_r, task.free_qf);
+  IlqrSettings is;
+  is.mode = task.free_mode;
+  is.max_iterations = task.free_max_iterations;
+  Ilqr<3> solver(model, cost, task.dt, k_contact, is);
+  const SurfaceClearance<3, 1> clearance(chain, surface, task.free_clearance, task.dt, k_contact);
+  solver.set_running_penalty(&clearance);
   Vec<6> x0;
-  x0 << 78.41 * kDeg, 28.04 * kDeg, 28.09 * kDeg, 0, 0, 0;  // at rest, 4 cm from the surface
-  auto state = plant.initial_state(x0);
+  x0 << task.theta_start, task.thetadot_start;
+  const auto& plan = solver.solve(x0);
+  if (!plan.converged()) {
+    std::fprintf(stderr, "control_loop: the free-phase plan did not converge: %s\n", plan.brief_report().c_str());
+    return 1;
+  }
+  const IlqrPolicy<3> free_law(plan);
 
-  const int steps = plant.steps();
+  // The plant and the loop's storage.
+  SimSettings ss;
+  ss.dt = task.dt;
+  ss.substeps = task.substeps;
+  ss.t_final = task.t_final;
+  const HybridSimulator<3, 1> plant(chain, surface, ss);
+  auto state = plant.initial_state(x0);
   std::vector<Sample<3, 1>> log(static_cast<std::size_t>(steps) + 1);
   for (auto& s : log) s.reset(3, 1);
   HybridSimulator<3, 1>::Events events;
-  events.reserve(static_cast<std::size_t>(settings.max_events));
+  events.reserve(static_cast<std::size_t>(ss.max_events));
+  std::vector<double> free_times, contact_times;  // per-step compute time [s]
+  free_times.reserve(static_cast<std::size_t>(steps));
+  contact_times.reserve(static_cast<std::size_t>(steps));
   SimStatus status = SimStatus::Ok;
 
-  // ---- the loop (no allocation)
-  using clock = std::chrono::steady_clock;
-  const auto period = std::chrono::duration_cast<clock::duration>(std::chrono::duration<double>(settings.dt));
-  auto next_tick = clock::now();
-  const auto t_start = clock::now();
+  // ---- the 1 kHz loop (no allocation)
+  const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(task.dt));
+  auto next_tick = Clock::now();
+  const auto t_start = Clock::now();
   Eigen::internal::set_is_malloc_allowed(false);
-  Command<3> cmd;
+  Vec<3> tau = Vec<3>::Zero();
+  int controller = 0;
   for (int k = 0; k < steps && status == SimStatus::Ok; ++k) {
-    cmd = controller.compute(state.x, k);                            // read the state, compute tau
-    status = plant.begin_interval(state, cmd.tau, cmd.controller, events);
-    plant.sample(state, cmd.tau, cmd.controller, log[static_cast<std::size_t>(k)]);
-    if (status == SimStatus::Ok)
-      status = plant.integrate_interval(state, cmd.tau, cmd.controller, events);  // the plant: one period
+    const auto t0 = Clock::now();
+    controller = k < k_switch ? 0 : 1;
+    if (controller == 0)
+      free_law.feedback(state.x, k, tau);            // Theorem 1's law: u_k - K_k (x - x_k)
+    else
+      tau = contact_law.compute(state.x, k - k_switch);  // Theorem 2's law (eq. 24)
+    (controller == 0 ? free_times : contact_times).push_back(seconds(Clock::now() - t0));
+    status = plant.begin_interval(state, tau, controller, events);
+    plant.sample(state, tau, controller, log[static_cast<std::size_t>(k)]);
+    if (status == SimStatus::Ok) status = plant.integrate_interval(state, tau, controller, events);
     if (realtime) {
       next_tick += period;
       std::this_thread::sleep_until(next_tick);
     }
   }
-  if (status == SimStatus::Ok) plant.sample(state, cmd.tau, cmd.controller, log.back());
+  if (status == SimStatus::Ok) plant.sample(state, tau, controller, log.back());
   Eigen::internal::set_is_malloc_allowed(true);
-  const double wall = std::chrono::duration<double>(clock::now() - t_start).count();
+  const double wall = seconds(Clock::now() - t_start);
 
   // ---- report (allocates freely)
-  std::printf("control loop: %d steps of %.3g s, %s, %.3f ms wall (%s)\n", steps, settings.dt, to_string(status),
+  const Timing tf = summarise(free_times), tc = summarise(contact_times);
+  std::printf("control loop: %d steps of %.3g s, %s, %.3f ms wall (%s)\n", steps, task.dt, to_string(status),
               1e3 * wall, realtime ? "paced" : "as fast as possible");
-  std::printf("%8s %6s %4s %10s %10s %10s %10s %11s\n", "t [s]", "phase", "ctl", "theta1", "theta2", "theta3",
-              "Phi [m]", "lambda [N]");
-  for (std::size_t k = 0; k < log.size(); k += 50) {
-    const auto& s = log[k];
-    std::printf("%8.3f %6s %4d %10.4f %10.4f %10.4f %10.2e %11.5f\n", s.t, to_string(s.phase), s.controller,
-                s.theta[0] / kDeg, s.theta[1] / kDeg, s.theta[2] / kDeg, s.phi[0], s.lambda[0]);
-  }
+  std::printf("compute per step: iLQR law median %.3f us, max %.3f us (%d steps); Theorem 2 law median %.3f us, "
+              "max %.3f us (%d steps)\n",
+              tf.median_us, tf.max_us, tf.count, tc.median_us, tc.max_us, tc.count);
+  const HybridSimulator<3, 1>::Event* touchdown = nullptr;
   for (const auto& e : events)
-    std::printf("%s at t = %.9f s: impulse %.6g N s, normal velocity %.6g -> %.3g m/s\n", to_string(e.kind), e.t,
-                e.impulse[0], e.phidot_before[0], e.phidot_after[0]);
+    if (e.kind == EventKind::Touchdown && !touchdown) touchdown = &e;
+  int pulling = 0;
+  for (const auto& s : log)
+    if (s.phase == Phase::Contact && s.lambda[0] < 0) ++pulling;
   const auto& last = log.back();
-  const double err_deg = (last.theta - theta0).cwiseAbs().maxCoeff() / kDeg;
-  std::printf("final: lambda = %.5f N, max posture error %.3f deg\n", last.lambda[0], err_deg);
+  const double err_deg = (last.theta - theta0).cwiseAbs().maxCoeff() * 180 / M_PI;
+  if (touchdown)
+    std::printf("contact: touchdown at %.4f s (switch at %.3f s), impulse %.3g N s, approach %.3g m/s\n",
+                touchdown->t, task.t_switch, touchdown->impulse[0], touchdown->phidot_before[0]);
+  else
+    std::printf("contact: none\n");
+  std::printf("final (t = %.3f s): lambda = %.5f N (target %.3g), max posture error %.4f deg, pulling samples %d\n",
+              last.t, last.lambda[0], task.lambda0, err_deg, pulling);
 
-  const bool touched = !events.empty() && events.front().kind == EventKind::Touchdown;
-  const bool switched_before_contact = touched && controller.k_switch * settings.dt < events.front().t;
-  if (status != SimStatus::Ok || !touched || !(last.lambda[0] > 0)) {
-    std::fprintf(stderr, "control_loop: expected a completed run that touches down and presses\n");
+  // Success is the tap, not the solvers' statuses.
+  const bool ok = status == SimStatus::Ok && touchdown && touchdown->t > task.t_switch &&
+                  last.phase == Phase::Contact && std::abs(last.lambda[0] - task.lambda0) < 1e-3 && err_deg < 0.01 &&
+                  pulling == 0;
+  if (!ok) {
+    std::fprintf(stderr, "control_loop: the tap did not succeed (touchdown after the switch, lambda within 1e-3 N "
+                         "of lambda0, posture within 0.01 deg, no pulling)\n");
     return 1;
   }
-  if (!switched_before_contact) std::printf("note: contact came before the switch\n");
   return 0;
 }

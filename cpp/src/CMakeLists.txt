@@ -1,3 +1,42 @@
+# The engine, compiled once. Its headers (cpp/include) stay usable alone, for any size; these two
+# libraries hold what is compiled once: the non-template code and the explicit instantiations for
+# n = 3 and Dynamic (config.hpp), which every target that links them uses instead of its own.
+#
+# finger_lq_base: the chain and the task's data (TaskConfig and its validation) - all that the task
+# loader needs, so the loader's fuzz build compiles no solver.
+add_library(finger_lq_base STATIC
+  task_config.cpp
+  control/ilqr_settings.cpp
+  instantiate/chain.cpp)
+# finger_lq (finger_lq::finger_lq): the whole engine and run_task. What a C++ controller links.
+add_library(finger_lq STATIC
+  control/constrained_lq.cpp
+  control/dae_realisation.cpp
+  control/relative_degree.cpp
+  instantiate/dynamics_3.cpp
+  instantiate/dynamics_dynamic.cpp
+  instantiate/ilqr_3.cpp
+  instantiate/ilqr_dynamic.cpp
+  instantiate/constrained_lq_3.cpp
+  instantiate/constrained_lq_dynamic.cpp
+  instantiate/simulator_3.cpp
+  instantiate/simulator_dynamic.cpp
+  task/run_task.cpp
+  task/run_task_3.cpp
+  task/run_task_dynamic.cpp)
+add_library(finger_lq::finger_lq ALIAS finger_lq)
+foreach(lib finger_lq_base finger_lq)
+  target_include_directories(${lib} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${lib} PUBLIC Eigen3::Eigen)
+  target_compile_features(${lib} PUBLIC cxx_std_17)
+  # Everything that links the library uses its instantiations (config.hpp).
+  target_compile_definitions(${lib} PUBLIC FINGER_LQ_EXTERN_TEMPLATES=1)
+endforeach()
+target_link_libraries(finger_lq PUBLIC finger_lq_base)
+
 # finger_lq_io: the front ends' shared, non-template code (YAML task files in, CSV/summary out).
 # It is the only user of yaml-cpp; the engine itself needs Eigen only.
 if(FINGER_LQ_BUILD_CLI OR FINGER_LQ_BUILD_PYTHON OR FINGER_LQ_BUILD_FUZZERS OR SKBUILD)
@@ -8,5 +47,6 @@ if(FINGER_LQ_BUILD_CLI OR FINGER_LQ_BUILD_PYTHON OR FINGER_LQ_BUILD_FUZZERS OR S
     io/atomic_file.cpp
     io/task_output.cpp)
   target_include_directories(finger_lq_io PUBLIC ${PROJECT_SOURCE_DIR}/cpp/src)
-  target_link_libraries(finger_lq_io PUBLIC finger_lq::finger_lq PRIVATE yaml-cpp)
+  target_link_libraries(finger_lq_io PUBLIC finger_lq_base)
+  target_link_libraries(finger_lq_io PRIVATE yaml-cpp)
 endif()

@@ -3,10 +3,16 @@ find_package(doctest REQUIRED)
 add_library(finger_lq_test_main OBJECT test_main.cpp)
 target_link_libraries(finger_lq_test_main PUBLIC doctest::doctest)
 
+# The shared fixtures (the paper's finger, surface, postures and test torque laws) and the counting
+# operator new, compiled once for every test that uses them.
+add_library(finger_lq_test_support STATIC support/paper_fixtures.cpp support/allocation_counter.cpp)
+target_link_libraries(finger_lq_test_support PUBLIC finger_lq::finger_lq)
+target_include_directories(finger_lq_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # One executable per test file, registered with ctest under its own name.
 function(finger_lq_add_test name)
   add_executable(${name} ${name}.cpp $<TARGET_OBJECTS:finger_lq_test_main>)
-  target_link_libraries(${name} PRIVATE finger_lq::finger_lq doctest::doctest ${ARGN})
+  target_link_libraries(${name} PRIVATE finger_lq::finger_lq finger_lq_test_support doctest::doctest ${ARGN})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
@@ -15,22 +21,17 @@ finger_lq_add_test(test_chain)
 finger_lq_add_test(test_dynamics)
 finger_lq_add_test(test_model_errors)
 finger_lq_add_test(test_constrained_lq)
-# compute() of the constrained LQ controller makes no heap allocation (Eigen's runtime check compiled in).
-finger_lq_add_test(test_constrained_lq_no_malloc)
-target_compile_definitions(test_constrained_lq_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-
-# The real-time path makes no heap allocation: Eigen's runtime check is compiled in here.
+# The real-time paths (model calls, the constrained LQ controller, the simulator's step loop, an
+# iLQR re-solve and its policy) make no heap allocation: Eigen's runtime check is compiled in here,
+# and the engine instantiated with it (config.hpp).
 finger_lq_add_test(test_no_malloc)
 target_compile_definitions(test_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
-# The hybrid simulator; its no-allocation test needs Eigen's runtime check compiled in.
+# The hybrid simulator.
 finger_lq_add_test(test_hybrid_simulator)
-target_compile_definitions(test_hybrid_simulator PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
-# Free-motion iLQR (Theorem 1) and its no-allocation check.
+# Free-motion iLQR (Theorem 1).
 finger_lq_add_test(test_ilqr)
-finger_lq_add_test(test_ilqr_no_malloc)
-target_compile_definitions(test_ilqr_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 
 # The free-phase surface-clearance penalty and the iLQR with a running penalty.
 finger_lq_add_test(test_surface_clearance)

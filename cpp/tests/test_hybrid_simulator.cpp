@@ -1,63 +1,30 @@
 // The hybrid simulator (sim/hybrid_simulator.hpp): event location against closed forms and an
 // independent fine-step reference, energy conservation of the free phase, the impact law
 // against a dense KKT solve, the constraint held during contact, unilateral liftoff,
-// determinism, and a step loop that makes no heap allocation (this file is compiled with
-// EIGEN_RUNTIME_NO_MALLOC and also counts every operator new).
+// determinism (the step loop's allocation-free promise is tested in test_no_malloc.cpp).
 #include "finger_lq/sim/hybrid_simulator.hpp"
 
 #include <Eigen/LU>
-#include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <cstring>
-#include <new>
 
+#include "support/paper_fixtures.hpp"
 #include "test_utils.hpp"
-
-// ---------------------------------------------------------------- allocation counter
-// Every heap allocation of the process goes through these; the no-allocation test counts the
-// ones made inside its window (Eigen's own check only sees Eigen's allocations).
-namespace {
-std::atomic<long> g_allocations{0};
-}
-void* operator new(std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  ++g_allocations;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace finger_lq;
 using finger_lq::test::rel_err;
 
 namespace {
 
-constexpr double kDeg = M_PI / 180;
 using Sim3 = HybridSimulator<3, 1>;
-
-Vec<3> paper_start() { return Vec<3>(78.41 * kDeg, 28.04 * kDeg, 28.09 * kDeg); }
-Vec<3> paper_theta0() { return Vec<3>(60 * kDeg, 30 * kDeg, std::acos(-0.6) - 90 * kDeg); }
-Vec<6> at_rest(const Vec<3>& q) {
-  Vec<6> x;
-  x << q, Vec<3>::Zero();
-  return x;
-}
-const Chain<3>& paper_chain() {
-  static const Chain<3> c(ChainParams::paper());
-  return c;
-}
-const Constraint<1>& paper_surface() {
-  static const Constraint<1> c = Constraint<1>::paper_surface();
-  return c;
-}
+using test::at_rest;
+using test::kDeg;
+using test::paper_chain;
+using test::paper_start;
+using test::paper_surface;
+using test::paper_theta0;
+using test::PdPress;
+using test::press_pull_press;
 
 //! A constant torque that pushes the fingertip of the start posture towards +x (the surface x = 0).
 struct ConstantPush {
@@ -65,16 +32,6 @@ struct ConstantPush {
   explicit ConstantPush(double force = 0.02)
       : tau(paper_chain().jacobian(paper_start()).transpose() * Vec2(force, 0)) {}
   Vec<3> operator()(const Vec<6>&, double, int) const { return tau; }
-};
-
-//! PD to theta0 plus the force-production torque J_Phi^T lambda_ref (the shape of u0 in the paper).
-struct PdPress {
-  double kp = 0.05, kd = 0.004, lambda_ref = 0.1;
-  Vec<3> operator()(const Vec<6>& x, double, int) const {
-    const Vec<3> q = x.head<3>();
-    const Vec<3> ff = paper_chain().jacobian(paper_theta0()).transpose() * Vec2(lambda_ref, 0);
-    return kp * (paper_theta0() - q) - kd * x.tail<3>() + ff;
-  }
 };
 
 Vec<3> zero_torque(const Vec<6>&, double, int) { return Vec<3>::Zero(); }
@@ -430,15 +387,6 @@ TEST_CASE("ContactForceIsTheMultiplierAlongTheSurfaceNormal") {
   CHECK(tr.samples.back().lambda[0] > 0);
 }
 
-namespace {
-//! Presses, pulls (c < 0 for 0.1 < t < 0.3 s), presses again: c(t) = 0.05 cos(2 pi t / 0.4) N
-//! along J_Phi^T, with a PD to theta0 and joint damping.
-Vec<3> press_pull_press(const Vec<6>& x, double t, int) {
-  const double c = 0.05 * std::cos(2 * M_PI * t / 0.4);
-  const Mat<1, 3> J = constraint_jacobian(paper_chain(), paper_surface(), x.head<3>().eval());
-  return J.transpose() * c - 0.004 * x.tail<3>() + 0.05 * (paper_theta0() - x.head<3>());
-}
-}  // namespace
 
 TEST_CASE("UnilateralContactLiftsOffWhenPulledAndBilateralFlagsThePull") {
   // Start on the surface at theta0 under press_pull_press. With the zero-order hold the
@@ -644,50 +592,4 @@ TEST_CASE("RunTimeSizedSimulatorAgreesWithTheFixedSizeOne") {
   }
   MESSAGE("fixed vs dynamic: worst difference ", worst);
   CHECK(worst <= 1e-10);
-}
-
-// ======================================================================== no allocation
-
-TEST_CASE("TheStepLoopMakesNoHeapAllocation") {
-  // run() after prepare(): touchdown, impact, contact, unilateral liftoff and re-contact all
-  // inside the window (the policy is allocation-free itself: no Constraint built in it).
-  auto policy = press_pull_press;
-  for (bool start_in_contact : {false, true}) {
-    SimSettings s;
-    s.contact_model = ContactModel::Unilateral;
-    s.start_in_contact = start_in_contact;
-    s.t_final = 1.0;
-    const Sim3 sim(paper_chain(), paper_surface(), s);
-    Sim3::TrajectoryT tr;
-    sim.prepare(tr);
-    const Vec<6> x0 = at_rest(start_in_contact ? paper_theta0() : paper_start());
-    const long before = g_allocations.load();
-    Eigen::internal::set_is_malloc_allowed(false);
-    const SimStatus status = sim.run(x0, policy, tr);
-    Eigen::internal::set_is_malloc_allowed(true);
-    const long made = g_allocations.load() - before;
-    CHECK(status == SimStatus::Ok);
-    CHECK(made == 0);
-    CHECK(!tr.events.empty());
-    MESSAGE(tr.brief_report());
-  }
-  // The step-wise API of a fixed-rate loop, likewise.
-  const Sim3 sim(paper_chain(), paper_surface());
-  Sim3::Events events;
-  events.reserve(8);
-  auto st = sim.initial_state(at_rest(paper_start()));
-  Sample<3, 1> smp;
-  smp.reset(3, 1);
-  const long before = g_allocations.load();
-  Eigen::internal::set_is_malloc_allowed(false);
-  bool ok = true;
-  for (int k = 0; k < sim.steps(); ++k) {
-    const Vec<3> tau = PdPress()(st.x, k * 1e-3, k);
-    ok &= sim.step(st, tau, 0, events) == SimStatus::Ok;
-    ok &= sim.sample(st, tau, 0, smp);
-  }
-  Eigen::internal::set_is_malloc_allowed(true);
-  CHECK(g_allocations.load() - before == 0);
-  CHECK(ok);
-  CHECK(events.size() == 1);
 }

@@ -1,6 +1,21 @@
-// For compile-time n the model's calls make no heap allocation (EIGEN_RUNTIME_NO_MALLOC is
-// defined for this file only: any Eigen allocation inside the guarded region aborts the test).
+// The real-time paths make no heap allocation for compile-time sizes: the model's calls, the
+// constrained LQ regulator's compute(), the simulator's step loop, a warm iLQR re-solve and its
+// feedback policy. EIGEN_RUNTIME_NO_MALLOC is defined for this file only (any Eigen allocation inside
+// a guarded region aborts the test), so the engine is instantiated here with the check compiled in,
+// not taken from the library (config.hpp); the counting operator new of the test-support library
+// also catches std::vector growth and std::string building. One file, so that the engine is
+// instantiated with the check once.
+#include <cmath>
+#include <vector>
+
+#include "finger_lq/control/constrained_lq.hpp"
+#include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/ilqr_policy.hpp"
+#include "finger_lq/control/surface_clearance.hpp"
 #include "finger_lq/model/dynamics.hpp"
+#include "finger_lq/sim/hybrid_simulator.hpp"
+#include "support/allocation_counter.hpp"
+#include "support/paper_fixtures.hpp"
 #include "test_utils.hpp"
 
 using namespace finger_lq;
@@ -37,4 +52,173 @@ TEST_CASE("FixedSizeModelCallsMakeNoHeapAllocation") {
 TEST_CASE("NoMallocGuardIsActive") {
   // The guard itself works: a dynamic allocation while forbidden is detected by Eigen.
   CHECK(!Eigen::internal::is_malloc_allowed() == false);
+}
+
+// ---------------------------------------------------------------- constrained LQ controller
+
+namespace {
+template <int N, int M>
+double exercise_controller(const ConstrainedLqController<N, M>& ctl, const Vec<2 * N>& x0) {
+  Vec<2 * N> x = x0;
+  double acc = 0;
+  Eigen::internal::set_is_malloc_allowed(false);
+  for (int k = -1; k <= ctl.horizon() + 2; ++k) {  // before, inside and after the horizon
+    x[0] += 1e-4;
+    const Vec<N> u = ctl.compute(x, k);
+    acc += u.sum() + ctl.predicted_lambda(x, u).sum();
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  return acc;
+}
+}  // namespace
+
+TEST_CASE("ConstrainedLqComputeMakesNoHeapAllocation") {
+  const Chain<3> chain(ChainParams::paper());
+  const Vec<3> theta0(60 * M_PI / 180, 30 * M_PI / 180, std::acos(-0.6) - M_PI / 2);
+  auto settings = ConstrainedLqSettings::paper(3, 1, 1e-3, 20);
+  settings.lambda_ref = VecX::Constant(1, 0.1);
+  const auto design = design_constrained_lq(chain, Constraint<1>::paper_surface(), theta0, Vec<1>(0.1), settings);
+  const ConstrainedLqController<3, 1> ctl(design);
+  CHECK(std::isfinite(exercise_controller(ctl, ctl.x0())));
+
+  const Chain<3> chain3(ChainParams::paper());
+  const auto pin = Constraint<2>::pinned(chain3.fingertip(theta0));
+  auto s2 = ConstrainedLqSettings::paper(3, 2, 1e-3, 10);
+  s2.Q = MatX::Identity(6, 6);
+  const auto d2 = design_constrained_lq(chain3, pin, theta0, Vec<2>(0.1, 0.0), s2);
+  CHECK(std::isfinite(exercise_controller(ConstrainedLqController<3, 2>(d2), ConstrainedLqController<3, 2>(d2).x0())));
+}
+
+TEST_CASE("ConstrainedLqNoMallocGuardIsActive") {
+  // The guard works in this build: an allocation while forbidden would be caught.
+  CHECK(Eigen::internal::is_malloc_allowed());
+}
+
+// ---------------------------------------------------------------- iLQR re-solve and policy
+
+namespace {
+const double deg = M_PI / 180.0;
+
+template <int N>
+void check_resolve_allocates_nothing(IlqrMode mode, bool bounds, bool clearance = false) {
+  const Chain<N> chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N));
+  const EulerChainModel<N> model(chain);
+  Vec<2 * N> x0 = Vec<2 * N>::Zero(), target = Vec<2 * N>::Zero();
+  x0.template head<N>().setConstant(30 * deg);
+  target.template head<N>().setConstant(25 * deg);
+  if (N == 3) {
+    x0.template head<3>() << 78.41 * deg, 28.04 * deg, 28.09 * deg;
+    target.template head<3>() << 60 * deg, 30 * deg, 36.8699 * deg;
+  }
+  const auto cost = QuadraticCost<2 * N, N>::terminal_and_effort(target, 1e-4);
+  IlqrSettings s;
+  s.mode = mode;
+  s.max_iterations = 5;  // the guard covers whole iterations; convergence is not the point here
+  Ilqr<N> solver(model, cost, 1e-3, 100, s);
+  if (bounds) solver.set_control_bounds(Vec<N>::Constant(-0.005), Vec<N>::Constant(0.005));
+  // The surface-clearance running penalty (the paper task's free phase), active near the end.
+  const SurfaceClearance<N, 1> penalty(chain, Constraint<1>::paper_surface(), {1e4, 1e-3, 0.05}, 1e-3, 100);
+  if (clearance) solver.set_running_penalty(&penalty);
+  solver.solve(x0);                                             // first solve: sizes settle
+  const std::vector<Vec<N>> u_warm = solver.result().u;        // a warm start, copied outside the guard
+  const long before = test::allocation_count();
+  Eigen::internal::set_is_malloc_allowed(false);
+  const auto& r1 = solver.solve(x0);                           // cold re-solve
+  const auto& r2 = solver.solve(x0, u_warm);                   // warm start from a sequence
+  const auto& r3 = solver.resolve(x0);                         // warm start from the last solution
+  Eigen::internal::set_is_malloc_allowed(true);
+  const long news = test::allocation_count() - before;
+  INFO("N = " << N << ", mode " << to_string(mode) << ", bounds " << bounds << ", clearance " << clearance);
+  CHECK(news == 0);
+  CHECK(r1.trace.size() >= 1);
+  CHECK(std::isfinite(r2.cost + r3.cost));
+}
+}  // namespace
+
+TEST_CASE("WarmResolveOfTheSameSizeMakesNoHeapAllocation") {
+  for (IlqrMode m : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp}) {
+    check_resolve_allocates_nothing<3>(m, false);
+    check_resolve_allocates_nothing<6>(m, false);
+  }
+  check_resolve_allocates_nothing<3>(IlqrMode::Robust, true);
+  check_resolve_allocates_nothing<12>(IlqrMode::Robust, false);
+  for (IlqrMode m : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp}) check_resolve_allocates_nothing<3>(m, false, true);
+}
+
+TEST_CASE("FeedbackPolicyMakesNoHeapAllocation") {
+  const Chain<3> chain(ChainParams::paper());
+  const EulerChainModel<3> model(chain);
+  const Vec<6> x0 = (Vec<6>() << 78.41 * deg, 28.04 * deg, 28.09 * deg, 0, 0, 0).finished();
+  const Vec<6> target = (Vec<6>() << 60 * deg, 30 * deg, 36.8699 * deg, 0, 0, 0).finished();
+  Ilqr<3> solver(model, QuadraticCost<6, 3>::terminal_and_effort(target, 1e-4), 1e-3, 50);
+  IlqrPolicy<3> policy(solver.solve(x0));
+  policy.set_control_bounds(Vec<3>::Constant(-1), Vec<3>::Constant(1));
+  Vec<6> x = x0;
+  Vec<3> u;
+  const long before = test::allocation_count();
+  Eigen::internal::set_is_malloc_allowed(false);
+  double acc = 0;
+  for (int k = 0; k < 60; ++k) {
+    policy.feedback(x, k, u);
+    acc += policy.feedback(x, k).sum() + policy.feedback_at_time(x, k * 1e-3).sum();
+    x = x + 1e-3 * free_dynamics(chain, x, u);
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(test::allocation_count() - before == 0);
+  CHECK(std::isfinite(acc));
+}
+
+TEST_CASE("AllocationCounterIsActive") {
+  const long before = test::allocation_count();
+  std::vector<int>* v = new std::vector<int>(10);
+  delete v;
+  CHECK(test::allocation_count() - before >= 1);
+}
+
+// ---------------------------------------------------------------- simulator step loop
+
+TEST_CASE("TheStepLoopMakesNoHeapAllocation") {
+  using namespace finger_lq::test;
+  using Sim3 = HybridSimulator<3, 1>;
+  // run() after prepare(): touchdown, impact, contact, unilateral liftoff and re-contact all
+  // inside the window (the policy is allocation-free itself: no Constraint built in it).
+  auto policy = press_pull_press;
+  for (bool start_in_contact : {false, true}) {
+    SimSettings s;
+    s.contact_model = ContactModel::Unilateral;
+    s.start_in_contact = start_in_contact;
+    s.t_final = 1.0;
+    const Sim3 sim(paper_chain(), paper_surface(), s);
+    Sim3::TrajectoryT tr;
+    sim.prepare(tr);
+    const Vec<6> x0 = at_rest(start_in_contact ? paper_theta0() : paper_start());
+    const long before = test::allocation_count();
+    Eigen::internal::set_is_malloc_allowed(false);
+    const SimStatus status = sim.run(x0, policy, tr);
+    Eigen::internal::set_is_malloc_allowed(true);
+    const long made = test::allocation_count() - before;
+    CHECK(status == SimStatus::Ok);
+    CHECK(made == 0);
+    CHECK(!tr.events.empty());
+    MESSAGE(tr.brief_report());
+  }
+  // The step-wise API of a fixed-rate loop, likewise.
+  const Sim3 sim(paper_chain(), paper_surface());
+  Sim3::Events events;
+  events.reserve(8);
+  auto st = sim.initial_state(at_rest(paper_start()));
+  Sample<3, 1> smp;
+  smp.reset(3, 1);
+  const long before = test::allocation_count();
+  Eigen::internal::set_is_malloc_allowed(false);
+  bool ok = true;
+  for (int k = 0; k < sim.steps(); ++k) {
+    const Vec<3> tau = PdPress()(st.x, k * 1e-3, k);
+    ok &= sim.step(st, tau, 0, events) == SimStatus::Ok;
+    ok &= sim.sample(st, tau, 0, smp);
+  }
+  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(test::allocation_count() - before == 0);
+  CHECK(ok);
+  CHECK(events.size() == 1);
 }

@@ -6,6 +6,8 @@
 //! `Chain<Dynamic>`.
 #include <Eigen/Core>
 
+#include "finger_lq/config.hpp"
+
 namespace finger_lq {
 
 using Scalar = double;

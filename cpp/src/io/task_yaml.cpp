@@ -116,7 +116,7 @@ const std::vector<Key>& schema() {
     const TaskConfig d = TaskConfig::paper();
     std::vector<Key> k;
     // model
-    k.push_back({"model", "preset", "-", "paper", "paper (problem.md: 3 links, point masses) or uniform (n equal links, 0.17 m, 0.13 kg in all)",
+    k.push_back({"model", "preset", "-", "paper", "paper (docs/reference_problem.md: 3 links, point masses) or uniform (n equal links, 0.17 m, 0.13 kg in all)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
                    c.model_preset = as_choice(n, w, "model.preset", {"paper", "uniform"});
                    c.chain = c.model_preset == "paper" ? ChainParams::paper() : ChainParams::uniform(3);

@@ -1,10 +1,10 @@
 #pragma once
 //! Linearisation of the constrained DAE (eqs. 17, 19-20) at a constrained equilibrium (x0, lambda0):
 //!   delta x_{k+1} = A delta x_k + B delta u_k + C delta lambda_k,   0 = D delta x_k,
-//! with A = I + dt dF/dx, B = dt dF/du, C = dt dF/dlambda, D = dt [J_Phi, 0] (problem.md: D acts on the full
+//! with A = I + dt dF/dx, B = dt dF/du, C = dt dF/dlambda, D = dt [J_Phi, 0] (docs/reference_problem.md: D acts on the full
 //! state), all from the model's analytic Jacobians, and u0 = C(theta0, 0) + G(theta0) + J_Phi^T lambda0.
 //!
-//! The paper's printed theta0 (theta3 = 37 deg) lies 0.09 mm off the surface (problem.md). An equilibrium
+//! The paper's printed theta0 (theta3 = 37 deg) lies 0.09 mm off the surface (docs/reference_problem.md). An equilibrium
 //! must satisfy Phi(H(theta0)) = 0, so `EquilibriumProjection::GaussNewton` moves a given theta0 onto the
 //! constraint first: theta <- theta - J_Phi^T (J_Phi J_Phi^T)^-1 Phi(H(theta)), the minimum-norm Gauss-Newton
 //! step, repeated until |Phi| <= projection_tolerance. The result records which theta0 was used.
@@ -179,5 +179,16 @@ DaeLinearisation<N, M> linearise_dae(const Chain<N>& chain, const Constraint<M>&
   lin.D.leftCols(n) = dt * lin.J_Phi;
   return lin;
 }
+
+// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
+// (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_LINEARISATION_INSTANTIATIONS(EXTERN, N) \
+  EXTERN template DaeLinearisation<N, 1> linearise_dae<N, 1>(const Chain<N>&, const Constraint<1>&, \
+                                                            const no_deduce<Vec<N>>&, const no_deduce<Vec<1>>&, \
+                                                            const LinearisationSettings&);
+#if FINGER_LQ_EXTERN_TEMPLATES
+FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, 3)
+FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, Dynamic)
+#endif
 
 }  // namespace finger_lq

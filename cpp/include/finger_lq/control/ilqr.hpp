@@ -43,7 +43,10 @@
 #include <utility>
 #include <vector>
 
+#include "finger_lq/control/box_qp.hpp"
 #include "finger_lq/control/discrete_model.hpp"
+#include "finger_lq/control/ilqr_result.hpp"
+#include "finger_lq/control/ilqr_settings.hpp"
 #include "finger_lq/control/quadratic_cost.hpp"
 #include "finger_lq/control/running_penalty.hpp"
 #include "finger_lq/errors.hpp"
@@ -52,207 +55,11 @@
 
 namespace finger_lq {
 
-enum class IlqrMode { Paper, Robust, Ddp };
-enum class IlqrStatus { Converged, IterationLimit, LineSearchFailed, NonFinite };
-
-inline const char* to_string(IlqrMode m) {
-  switch (m) {
-    case IlqrMode::Paper: return "paper";
-    case IlqrMode::Robust: return "robust";
-    case IlqrMode::Ddp: return "ddp";
-  }
-  return "?";
-}
-inline const char* to_string(IlqrStatus s) {
-  switch (s) {
-    case IlqrStatus::Converged: return "converged";
-    case IlqrStatus::IterationLimit: return "iteration limit";
-    case IlqrStatus::LineSearchFailed: return "line search failed";
-    case IlqrStatus::NonFinite: return "non-finite values";
-  }
-  return "?";
-}
-
-//! Solver settings. Defaults reach the paper's free-phase optimum to ~1e-12 relative cost.
-struct IlqrSettings {
-  IlqrMode mode = IlqrMode::Robust;   //!< paper, robust (default) or ddp
-  int max_iterations = 1000;          //!< iteration limit (each: derivatives, backward pass, forward pass)
-  Scalar gradient_tolerance = 1e-9;   //!< relative gradient bound (see the header comment)
-  Scalar cost_tolerance = 1e-15;      //!< relative cost change / expected reduction bound
-  int max_line_search = 30;           //!< backtracking steps alpha = 1, f, f^2, ... (robust, ddp)
-  Scalar line_search_factor = 0.5;    //!< f in (0, 1)
-  Scalar armijo = 1e-4;               //!< accept when actual >= armijo * expected reduction, in [0, 1)
-  Scalar reg_init = 0;                //!< initial mu (dimensionless: Q_uu + mu s I, s = max diag(dt R))
-  Scalar reg_min = 1e-6;              //!< Tassa's lambdaMin: below it mu snaps to 0
-  Scalar reg_max = 1e10;              //!< Tassa's lambdaMax: above it the solve stops (LineSearchFailed)
-  Scalar reg_factor = 1.6;            //!< Tassa's lambdaFactor, > 1
-  //! Control bounds in the backward pass. false (default): the box QP holds at a bound only the
-  //! components whose nominal u_k is already there (an active set taken from the nominal), and
-  //! the feedback rollout clamps into the box. true: Tassa's box on the whole feedforward,
-  //! lower <= u_k + k_k <= upper. On the paper's problem the LQ feedforward from zero torque
-  //! reaches ~250 N m near the end of the horizon (cancelled by the feedback on the deviation),
-  //! so the full box distorts the step and stalls; the default converges for mild bounds.
-  bool full_box = false;
-
-  //! Throws InvalidArgument naming the field if a value is out of range.
-  void validate() const {
-    const char* w = "IlqrSettings";
-    auto req = [w](bool ok, const char* field, const char* expected, Scalar got) {
-      if (!ok) throw InvalidArgument(std::string(w) + ": " + field + " must be " + expected + ", got " + detail::fmt(got));
-    };
-    req(max_iterations >= 0, "max_iterations", ">= 0", max_iterations);
-    req(gradient_tolerance >= 0 && std::isfinite(gradient_tolerance), "gradient_tolerance", ">= 0", gradient_tolerance);
-    req(cost_tolerance >= 0 && std::isfinite(cost_tolerance), "cost_tolerance", ">= 0", cost_tolerance);
-    req(max_line_search >= 1, "max_line_search", ">= 1", max_line_search);
-    req(line_search_factor > 0 && line_search_factor < 1, "line_search_factor", "in (0, 1)", line_search_factor);
-    req(armijo >= 0 && armijo < 1, "armijo", "in [0, 1)", armijo);
-    req(reg_min > 0 && std::isfinite(reg_min), "reg_min", "> 0", reg_min);
-    req(reg_max > reg_min && std::isfinite(reg_max), "reg_max", "> reg_min", reg_max);
-    req(reg_init >= 0 && reg_init <= reg_max, "reg_init", "in [0, reg_max]", reg_init);
-    req(reg_factor > 1 && std::isfinite(reg_factor), "reg_factor", "> 1", reg_factor);
-  }
-};
-
-//! One iteration of the trace.
-struct IlqrIteration {
-  int iteration = 0;                 //!< 0-based
-  Scalar cost = 0;                   //!< J after this iteration
-  Scalar cost_change = 0;            //!< J_before - J_after (>= 0 in robust and ddp modes)
-  Scalar expected_change = 0;        //!< reduction predicted by the quadratic model for the step taken
-  Scalar step = 0;                   //!< line-search alpha taken (0: no step)
-  Scalar regularization = 0;         //!< mu of the backward pass
-  Scalar gradient_norm = 0;          //!< max_k |dJ/du_k|_inf at the nominal before the step
-  Scalar relative_gradient = 0;      //!< gradient_norm over its scale (see header)
-  int line_search_trials = 0;        //!< rollouts tried
-  bool second_order = false;         //!< ddp mode: this iteration used the f_xx terms (else Gauss-Newton)
-  Scalar derivatives_s = 0;          //!< time of a separate pass computing A_k, B_k [s]: only when the
-                                     //!< last rollout's were not the nominal's (first iteration, a
-                                     //!< rejected step); else the rollout computed them (in forward_s)
-  Scalar backward_s = 0;             //!< time of the backward pass(es) [s]
-  Scalar forward_s = 0;              //!< time of the forward pass / line search [s]
-};
-
-//! The solution: trajectory, feedback law, history, status.
-template <int NX, int NU>
-struct IlqrResult {
-  std::vector<Vec<NX>> x;            //!< states x_0..x_N (N+1, each nx)
-  std::vector<Vec<NU>> u;            //!< controls u_0..u_{N-1} [N m] (N, each nu)
-  std::vector<Mat<NU, NX>> K;        //!< feedback gains, u(x, k) = u_k - K_k (x - x_k) (N, each nu x nx)
-  std::vector<Vec<NU>> k;            //!< feedforward steps of the last backward pass (N, each nu)
-  std::vector<Scalar> cost_history;  //!< J of the initial rollout, then after each iteration
-  std::vector<IlqrIteration> trace;  //!< one entry per iteration
-  IlqrStatus status = IlqrStatus::IterationLimit;
-  IlqrMode mode = IlqrMode::Robust;
-  int iterations = 0;                //!< iterations that took a step
-  Scalar cost = 0;                   //!< final J
-  Scalar gradient_norm = 0;          //!< final max_k |dJ/du_k|_inf
-  Scalar relative_gradient = 0;      //!< final relative gradient
-  Scalar dt = 0;                     //!< step [s]
-
-  int horizon() const { return static_cast<int>(u.size()); }
-  bool converged() const { return status == IlqrStatus::Converged; }
-
-  //! One line: mode, status, iterations, cost, gradient.
-  std::string brief_report() const {
-    std::ostringstream os;
-    os.precision(6);
-    os << "iLQR(" << to_string(mode) << "): " << to_string(status) << " after " << iterations << " iterations, cost "
-       << cost << ", |dJ/du| " << gradient_norm << " (relative " << relative_gradient << "), N = " << u.size()
-       << ", dt = " << dt;
-    return os.str();
-  }
-};
-
 namespace detail {
 inline double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 }  // namespace detail
-
-//! A size-n LLT workspace with every member set: Eigen 3.4's LLT(Index) leaves its status
-//! (m_info) uninitialised, and moving such an object reads it (UBSan: "load of value ..., which is
-//! not a valid value for type 'ComputationInfo'", found by the sanitizer CI). Factorising the
-//! identity sets it. Setup only: the Dynamic case allocates here, never in an iteration.
-template <class MatUU>
-Eigen::LLT<MatUU> initialised_llt(Eigen::Index n) {
-  return Eigen::LLT<MatUU>(MatUU::Identity(n, n));
-}
-
-//! Box-constrained QP  min 1/2 d^T H d + g^T d  subject to lo <= d <= hi  (H symmetric), by
-//! projected Newton with an Armijo search along the projection arc, as Tassa's boxQP
-//! (Tassa, Mansard, Todorov, ICRA 2014). Workspace sized once; allocation-free for fixed NU.
-template <int NU>
-struct BoxQp {
-  using VecU = Vec<NU>;
-  using MatUU = Mat<NU, NU>;
-  Eigen::Array<bool, NU, 1> free;  //!< on return: entries not held at a bound (nu)
-  Eigen::LLT<MatUU> llt;           //!< on return: factor of H on the free set, identity elsewhere
-  MatUU Hfree;                     // (nu x nu)
-  VecU grad, dir, cand;            // (nu)
-  int iterations = 0;              //!< Newton iterations of the last solve
-
-  void resize(Eigen::Index nu) {
-    free = Eigen::Array<bool, NU, 1>::Constant(nu, true);
-    llt = initialised_llt<MatUU>(nu);
-    Hfree = MatUU::Zero(nu, nu);
-    grad = dir = cand = VecU::Zero(nu);
-  }
-
-  //! Solves from the start d (in/out, projected into the box first). Returns false if H is not
-  //! positive definite on the free set.
-  bool solve(const MatUU& H, const VecU& g, const VecU& lo, const VecU& hi, VecU& d) {
-    const Eigen::Index n = d.size();
-    d = d.cwiseMax(lo).cwiseMin(hi);
-    Scalar val = value(H, g, d);
-    for (iterations = 0; iterations < 100; ++iterations) {
-      update_free_set(H, g, lo, hi, d);
-      factor(H);
-      if (llt.info() != Eigen::Success) return false;
-      if (!free.any()) break;
-      for (Eigen::Index i = 0; i < n; ++i) if (!free[i]) grad[i] = 0;
-      dir = -llt.solve(grad);  // Newton step on the free set, zero on the clamped set
-      const Scalar sdotg = dir.dot(grad);
-      if (!(sdotg < 0)) break;  // stationary on this face
-      Scalar step = 1, vnew = val;
-      bool ok = false;
-      for (int ls = 0; ls < 60; ++ls, step *= Scalar(0.6)) {
-        cand = (d + step * dir).cwiseMax(lo).cwiseMin(hi);
-        vnew = value(H, g, cand);
-        if (vnew - val <= Scalar(0.1) * grad.dot(cand - d)) {
-          ok = true;
-          break;
-        }
-      }
-      if (!ok) break;
-      const Scalar improvement = val - vnew;
-      d = cand;
-      val = vnew;
-      if (improvement <= Scalar(1e-14) * std::abs(val)) break;
-    }
-    update_free_set(H, g, lo, hi, d);
-    factor(H);
-    return llt.info() == Eigen::Success;
-  }
-
- private:
-  static Scalar value(const MatUU& H, const VecU& g, const VecU& z) { return z.dot(Scalar(0.5) * (H * z) + g); }
-  void update_free_set(const MatUU& H, const VecU& g, const VecU& lo, const VecU& hi, const VecU& d) {
-    grad.noalias() = H * d;
-    grad += g;
-    for (Eigen::Index i = 0; i < d.size(); ++i)
-      free[i] = !((d[i] <= lo[i] && grad[i] > 0) || (d[i] >= hi[i] && grad[i] < 0));
-  }
-  void factor(const MatUU& H) {
-    Hfree = H;
-    for (Eigen::Index i = 0; i < H.rows(); ++i)
-      if (!free[i]) {
-        Hfree.row(i).setZero();
-        Hfree.col(i).setZero();
-        Hfree(i, i) = 1;
-      }
-    llt.compute(Hfree);
-  }
-};
 
 //! iLQR / DDP solver for a discrete model (see discrete_model.hpp). Sizes are fixed at
 //! construction; the workspace is allocated once, so a re-solve allocates nothing (for fixed sizes).
@@ -881,5 +688,15 @@ class IlqrSolver {
 //! The finger's iLQR: explicit-Euler chain dynamics (eq. 8) with N joints (fixed or Dynamic).
 template <int N>
 using Ilqr = IlqrSolver<EulerChainModel<N>>;
+
+// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
+// (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_ILQR_INSTANTIATIONS(EXTERN, N) \
+  EXTERN template class IlqrSolver<EulerChainModel<N>>; \
+  EXTERN template class IlqrSolver<SemiImplicitEulerChainModel<N>>;
+#if FINGER_LQ_EXTERN_TEMPLATES
+FINGER_LQ_ILQR_INSTANTIATIONS(extern, 3)
+FINGER_LQ_ILQR_INSTANTIATIONS(extern, Dynamic)
+#endif
 
 }  // namespace finger_lq

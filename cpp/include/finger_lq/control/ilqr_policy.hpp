@@ -88,4 +88,13 @@ class FeedbackPolicy {
 template <int N>
 using IlqrPolicy = FeedbackPolicy<state_dim(N), N>;
 
+// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
+// (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_POLICY_INSTANTIATIONS(EXTERN, N) \
+  EXTERN template class FeedbackPolicy<state_dim(N), N>;
+#if FINGER_LQ_EXTERN_TEMPLATES
+FINGER_LQ_POLICY_INSTANTIATIONS(extern, 3)
+FINGER_LQ_POLICY_INSTANTIATIONS(extern, Dynamic)
+#endif
+
 }  // namespace finger_lq

@@ -1,5 +1,5 @@
 #pragma once
-//! The quadratic cost of the free phase (eqs. 7 and 9), discretised as problem.md prescribes.
+//! The quadratic cost of the free phase (eqs. 7 and 9), discretised as docs/reference_problem.md prescribes.
 //!
 //! Discrete cost over N steps of length dt (the rectangle rule of eq. 7's integral):
 //!

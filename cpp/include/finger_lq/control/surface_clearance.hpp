@@ -19,30 +19,13 @@
 #include <string>
 
 #include "finger_lq/control/running_penalty.hpp"
+#include "finger_lq/control/surface_clearance_settings.hpp"
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/constraint.hpp"
 
 namespace finger_lq {
-
-//! Settings of the clearance penalty; weight 0 turns it off (the paper's cost).
-struct SurfaceClearanceSettings {
-  Scalar weight = 0;      //!< w [1/(s m^2)]: 0 = off
-  Scalar margin = 1e-3;   //!< m: distance kept from the surface away from the end of the horizon
-  Scalar ramp = 0.15;     //!< s: the margin shrinks to 0 over the last `ramp` of the horizon
-
-  bool enabled() const { return weight > 0; }
-  //! InvalidArgument names the field.
-  void validate(const char* where = "SurfaceClearanceSettings") const {
-    detail::require(std::isfinite(weight) && weight >= 0,
-                    std::string(where) + ": free_phase.clearance_weight must be >= 0 and finite, got " + detail::fmt(weight));
-    detail::require(std::isfinite(margin) && margin >= 0,
-                    std::string(where) + ": free_phase.clearance_margin must be >= 0 and finite, got " + detail::fmt(margin));
-    detail::require(std::isfinite(ramp) && ramp > 0,
-                    std::string(where) + ": free_phase.clearance_ramp must be > 0 and finite, got " + detail::fmt(ramp));
-  }
-};
 
 //! The penalty for a chain of N links and a state x = (theta, thetadot) of size 2n.
 //! Allocation-free after construction (fixed-size N) and cheap: one fingertip and one Jacobian.
@@ -105,5 +88,14 @@ class SurfaceClearance final : public RunningPenalty<state_dim(N)> {
   int horizon_;
   mutable Vec<N> jphi_;  // scratch: J_Phi^T
 };
+
+// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
+// (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_CLEARANCE_INSTANTIATIONS(EXTERN, N) \
+  EXTERN template class SurfaceClearance<N, 1>;
+#if FINGER_LQ_EXTERN_TEMPLATES
+FINGER_LQ_CLEARANCE_INSTANTIATIONS(extern, 3)
+FINGER_LQ_CLEARANCE_INSTANTIATIONS(extern, Dynamic)
+#endif
 
 }  // namespace finger_lq

@@ -8,7 +8,7 @@
 //! in the centre of mass of link i (l_j for j < i, the offset d_i for j = i). The joint-space
 //! quantities are M = L^T Mabs L, C = L^T Cabs, G = L^T Gabs, where multiplying by L^T is a
 //! reverse cumulative sum. For point masses at the distal ends and n = 3 these are eqs. 40-51
-//! (with the M11 correction of problem.md).
+//! (with the M11 correction of docs/reference_problem.md).
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain_params.hpp"
@@ -373,5 +373,14 @@ class Chain {
   MatN h_;           // mass-weighted lever products h_jk [kg m^2] (n x n), inertias on the diagonal
   VecN lever_sum_;   // sum_{i >= j} m_i a_ij [kg m] (n), for gravity
 };
+
+// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
+// (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_CHAIN_INSTANTIATIONS(EXTERN, N) \
+  EXTERN template class Chain<N>;
+#if FINGER_LQ_EXTERN_TEMPLATES
+FINGER_LQ_CHAIN_INSTANTIATIONS(extern, 3)
+FINGER_LQ_CHAIN_INSTANTIATIONS(extern, Dynamic)
+#endif
 
 }  // namespace finger_lq

@@ -31,7 +31,7 @@ struct ChainParams {
     return p;
   }
 
-  //! The paper's index finger (section IV; problem.md): l = (0.06, 0.06, 0.05) m,
+  //! The paper's index finger (section IV; docs/reference_problem.md): l = (0.06, 0.06, 0.05) m,
   //! m = (0.05, 0.05, 0.03) kg as point masses at the distal ends, no gravity.
   static ChainParams paper() {
     return point_masses((VecX(3) << 0.06, 0.06, 0.05).finished(), (VecX(3) << 0.05, 0.05, 0.03).finished());

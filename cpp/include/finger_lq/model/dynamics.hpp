@@ -208,4 +208,25 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
   return contact_dynamics(chain, constraint, x, u, Vec<M>::Zero(constraint.count()).eval());
 }
 
+// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
+// (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_DYNAMICS_INSTANTIATIONS(EXTERN, N) \
+  EXTERN template Vec<state_dim(N)> free_dynamics<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&, \
+                                            Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*); \
+  EXTERN template void free_dynamics_second_order<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&, \
+                                                     const no_deduce<Vec<N>>&, const no_deduce<Vec<N>>&, \
+                                                     Mat<state_dim(N), state_dim(N)>&, Mat<N, state_dim(N)>&); \
+  EXTERN template Vec<state_dim(N)> constrained_dynamics<N, 1>(const Chain<N>&, const Constraint<1>&, const no_deduce<Vec<state_dim(N)>>&, \
+                                                    const no_deduce<Vec<N>>&, const no_deduce<Vec<1>>&, \
+                                                    Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*, Mat<state_dim(N), 1>*); \
+  EXTERN template ContactSolution<N, 1> contact_dynamics<N, 1>(const Chain<N>&, const Constraint<1>&, \
+                                                             const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&, \
+                                                             const no_deduce<Vec<1>>&); \
+  EXTERN template ContactSolution<N, 1> contact_dynamics<N, 1>(const Chain<N>&, const Constraint<1>&, \
+                                                             const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&);
+#if FINGER_LQ_EXTERN_TEMPLATES
+FINGER_LQ_DYNAMICS_INSTANTIATIONS(extern, 3)
+FINGER_LQ_DYNAMICS_INSTANTIATIONS(extern, Dynamic)
+#endif
+
 }  // namespace finger_lq

@@ -458,4 +458,13 @@ class HybridSimulator {
   SimSettings settings_;
 };
 
+// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
+// (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_SIMULATOR_INSTANTIATIONS(EXTERN, N) \
+  EXTERN template class HybridSimulator<N, 1>;
+#if FINGER_LQ_EXTERN_TEMPLATES
+FINGER_LQ_SIMULATOR_INSTANTIATIONS(extern, 3)
+FINGER_LQ_SIMULATOR_INSTANTIATIONS(extern, Dynamic)
+#endif
+
 }  // namespace finger_lq

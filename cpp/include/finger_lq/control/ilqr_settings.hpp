@@ -1,0 +1,54 @@
+#pragma once
+//! The iLQR's algorithm choice, its outcome and its settings (ilqr.hpp says what each mode does).
+#include "finger_lq/fwd.hpp"
+
+namespace finger_lq {
+
+enum class IlqrMode { Paper, Robust, Ddp };
+enum class IlqrStatus { Converged, IterationLimit, LineSearchFailed, NonFinite };
+
+inline const char* to_string(IlqrMode m) {
+  switch (m) {
+    case IlqrMode::Paper: return "paper";
+    case IlqrMode::Robust: return "robust";
+    case IlqrMode::Ddp: return "ddp";
+  }
+  return "?";
+}
+inline const char* to_string(IlqrStatus s) {
+  switch (s) {
+    case IlqrStatus::Converged: return "converged";
+    case IlqrStatus::IterationLimit: return "iteration limit";
+    case IlqrStatus::LineSearchFailed: return "line search failed";
+    case IlqrStatus::NonFinite: return "non-finite values";
+  }
+  return "?";
+}
+
+//! Solver settings. Defaults reach the paper's free-phase optimum to ~1e-12 relative cost.
+struct IlqrSettings {
+  IlqrMode mode = IlqrMode::Robust;   //!< paper, robust (default) or ddp
+  int max_iterations = 1000;          //!< iteration limit (each: derivatives, backward pass, forward pass)
+  Scalar gradient_tolerance = 1e-9;   //!< relative gradient bound (see the header comment)
+  Scalar cost_tolerance = 1e-15;      //!< relative cost change / expected reduction bound
+  int max_line_search = 30;           //!< backtracking steps alpha = 1, f, f^2, ... (robust, ddp)
+  Scalar line_search_factor = 0.5;    //!< f in (0, 1)
+  Scalar armijo = 1e-4;               //!< accept when actual >= armijo * expected reduction, in [0, 1)
+  Scalar reg_init = 0;                //!< initial mu (dimensionless: Q_uu + mu s I, s = max diag(dt R))
+  Scalar reg_min = 1e-6;              //!< Tassa's lambdaMin: below it mu snaps to 0
+  Scalar reg_max = 1e10;              //!< Tassa's lambdaMax: above it the solve stops (LineSearchFailed)
+  Scalar reg_factor = 1.6;            //!< Tassa's lambdaFactor, > 1
+  //! Control bounds in the backward pass. false (default): the box QP holds at a bound only the
+  //! components whose nominal u_k is already there (an active set taken from the nominal), and
+  //! the feedback rollout clamps into the box. true: Tassa's box on the whole feedforward,
+  //! lower <= u_k + k_k <= upper. On the paper's problem the LQ feedforward from zero torque
+  //! reaches ~250 N m near the end of the horizon (cancelled by the feedback on the deviation),
+  //! so the full box distorts the step and stalls; the default converges for mild bounds.
+  bool full_box = false;
+
+  //! Throws InvalidArgument naming the field if a value is out of range.
+  void validate() const;
+
+};
+
+}  // namespace finger_lq

@@ -1,0 +1,98 @@
+// The tapping task's data: the reference problem and the validation of a task, compiled once.
+#include "finger_lq/task_config.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "finger_lq/model/chain.hpp"
+
+namespace finger_lq {
+
+TaskConfig TaskConfig::paper() {
+  TaskConfig c;
+  const Scalar deg = M_PI / 180;
+  c.theta_start = (VecX(3) << 78.41, 28.04, 28.09).finished() * deg;
+  c.thetadot_start = VecX::Zero(3);
+  c.theta0 = (VecX(3) << 60.0 * deg, 30.0 * deg, std::acos(Scalar(-0.6)) - M_PI / 2).finished();
+  c.free_clearance.weight = 1e3;  // with the margin: the plan stays 2.7 um clear in 25 iterations
+  c.free_clearance.margin = 5e-4;
+  c.free_clearance.ramp = 0.15;
+  return c;
+}
+
+TaskConfig TaskConfig::paper_as_printed() {
+  TaskConfig c = paper();
+  c.lambda_ref.reset();
+  return c;
+}
+
+void TaskConfig::validate() const {
+  chain.validate();
+  const long n = chain.dof();
+  const char* w = "task";
+  detail::require_finite(surface_normal, w, "surface.normal");
+  detail::require(surface_normal.norm() > 0, "task: surface.normal must be non-zero, got (0, 0)");
+  detail::require(std::isfinite(surface_offset), "task: surface.offset must be finite");
+  detail::require(std::isfinite(surface_shift), "task: surface.shift must be finite");
+  detail::require(restitution >= 0 && restitution <= 1,
+                  "task: surface.restitution must lie in [0, 1], got " + detail::fmt(restitution));
+  detail::require_size(theta_start.size(), n, w, "start.theta_deg");
+  detail::require_size(thetadot_start.size(), n, w, "start.thetadot_deg_s");
+  detail::require_size(theta0.size(), n, w, "contact_phase.theta0_deg");
+  detail::require_finite(theta_start, w, "start.theta_deg");
+  detail::require_finite(thetadot_start, w, "start.thetadot_deg_s");
+  detail::require_finite(theta0, w, "contact_phase.theta0_deg");
+  auto positive = [](Scalar v, const char* key) {
+    detail::require(std::isfinite(v) && v > 0, std::string("task: ") + key + " must be > 0, got " + detail::fmt(v));
+  };
+  positive(dt, "timing.dt");
+  positive(t_contact, "timing.t_contact");
+  positive(t_final, "timing.t_final");
+  positive(free_r, "free_phase.r");
+  positive(contact_r2, "contact_phase.r2");
+  detail::require(std::isfinite(free_qf) && free_qf >= 0, "task: free_phase.qf must be >= 0, got " + detail::fmt(free_qf));
+  detail::require(std::isfinite(contact_qf) && contact_qf >= 0,
+                  "task: contact_phase.qf must be >= 0, got " + detail::fmt(contact_qf));
+  detail::require(std::isfinite(contact_r1) && contact_r1 >= 0,
+                  "task: contact_phase.r1 must be >= 0, got " + detail::fmt(contact_r1));
+  detail::require(std::isfinite(lambda0), "task: contact_phase.lambda0 must be finite");
+  if (lambda_ref) detail::require(std::isfinite(*lambda_ref), "task: contact_phase.lambda_ref must be finite");
+  detail::require(substeps >= 1 && substeps <= 10000,
+                  "task: timing.substeps must lie in [1, 10000], got " + std::to_string(substeps));
+  free_clearance.validate("task");
+  detail::require(free_max_iterations >= 1,
+                  "task: free_phase.max_iterations must be >= 1, got " + std::to_string(free_max_iterations));
+  detail::require(t_contact < t_final, "task: timing.t_contact (" + detail::fmt(t_contact) +
+                                           " s) must be before timing.t_final (" + detail::fmt(t_final) + " s)");
+  detail::require(t_switch >= 0 && t_switch <= t_contact,
+                  "task: timing.t_switch must lie in [0, t_contact] = [0, " + detail::fmt(t_contact) + "] s, got " +
+                      detail::fmt(t_switch));
+  // On the ratio, before any integer conversion: lround of a ratio beyond long's range is
+  // unspecified (it gave a step count of 0 for t_final / dt = 1e300, which then passed).
+  detail::require(t_final / dt <= 1e7, "task: timing.t_final / timing.dt must be at most 1e7 steps, got " +
+                                           detail::fmt(t_final / dt));
+  const auto on_grid = [&](Scalar t, const char* key) {
+    detail::require(std::abs(t / dt - std::round(t / dt)) < 1e-6,
+                    std::string("task: ") + key + " must be a whole number of timing.dt steps, got " + detail::fmt(t) +
+                        " s with dt = " + detail::fmt(dt) + " s");
+  };
+  on_grid(t_contact, "timing.t_contact");
+  on_grid(t_switch, "timing.t_switch");
+  on_grid(t_final, "timing.t_final");
+  // "On the grid" is relative to dt, so times far below one step passed it as step 0 (the fuzzer
+  // found t_contact = 1e-9 s with dt = 1 s): each phase needs at least one controller step.
+  detail::require(step_of(t_contact) >= 1, "task: timing.t_contact must be at least one timing.dt step, got " +
+                                               detail::fmt(t_contact) + " s with dt = " + detail::fmt(dt) + " s");
+  detail::require(steps_total() > step_of(t_contact),
+                  "task: timing.t_final must be at least one timing.dt step after timing.t_contact, got " +
+                      detail::fmt(t_final) + " s and " + detail::fmt(t_contact) + " s with dt = " + detail::fmt(dt) +
+                      " s");
+  const Chain<Dynamic> finger(chain);
+  const Scalar phi_start =
+      (surface_normal.normalized().dot(finger.fingertip(theta_start)) - surface_offset / surface_normal.norm()) -
+      surface_shift;  // against the real surface, which the simulation uses
+  detail::require(phi_start < 0, "task: start.theta_deg puts the fingertip on or through the surface (Phi = " +
+                                     detail::fmt(phi_start) + " m; the free side is Phi < 0)");
+}
+
+}  // namespace finger_lq
