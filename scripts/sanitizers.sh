@@ -2,12 +2,12 @@
 # Builds the C++ tests with AddressSanitizer and UndefinedBehaviorSanitizer (Debian's GCC) in their own
 # build folder and runs them under ctest. Any report fails the run (halt_on_error, no recovery).
 #
-# A sanitized Eigen + doctest test file takes ~4 minutes to compile on the project's 2-core machine, so CI
-# runs the tests that cover every engine path once: the model (chain, dynamics, model errors), the
-# constrained LQ, the simulator, the iLQR, the task end to end and the task loader. Left out: the
-# no-allocation twins (the same code as their base tests, with Eigen's malloc check compiled in), the
-# clearance-penalty test (its penalty also runs in test_task), the control-loop example and the install
-# consumer (a CMake script). `scripts/sanitizers.sh --all` builds and runs every test.
+# The engine library is compiled once, sanitized, and the tests link it (config.hpp). CI runs the tests
+# that cover every engine path once: the model (chain, dynamics, model errors), the constrained LQ,
+# the simulator, the iLQR, the task end to end and the task loader. Left out: test_no_malloc (the
+# allocation-free paths again, header-only with Eigen's malloc check), the clearance-penalty test (its
+# penalty also runs in test_task), the control-loop example and the install consumer (a CMake
+# script). `scripts/sanitizers.sh --all` builds and runs every test.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
