@@ -1,7 +1,7 @@
 # The paper's tapping task with the constrained-phase cost exactly as printed (eq. 54):
 # 1/2 (x - x*)^T (x - x*) + 1/2 sum dt (r1 lambda^2 + r2 tau^T tau). Nothing in it keeps
 # lambda at 0.1: a torque along J_Phi^T changes only lambda, so the regulator removes the
-# contact force for free (problem.md). Compare with paper.yaml.
+# contact force for free (docs/reference_problem.md). Compare with paper.yaml.
 model:
   preset: paper                 # l = (0.06, 0.06, 0.05) m, m = (0.05, 0.05, 0.03) kg, no gravity
 surface:

@@ -15,7 +15,7 @@ using namespace finger_lq::test;
 
 namespace {
 
-// Eqs. 40-51 of the paper, with the M11 correction of problem.md, written out by hand.
+// Eqs. 40-51 of the paper, with the M11 correction of docs/reference_problem.md, written out by hand.
 Mat<3, 3> paper_mass_matrix(const Vec<3>& q) {
   const double m1 = 0.05, m2 = 0.05, m3 = 0.03, l1 = 0.06, l2 = 0.06, l3 = 0.05;
   const double a1 = (m1 + m2 + m3) * l1 * l1, a2 = (m2 + m3) * l2 * l2, a3 = m3 * l3 * l3;

@@ -20,7 +20,7 @@ namespace {
 
 const double kDeg = M_PI / 180.0;
 
-//! The paper's equilibrium exactly on the surface: theta3 = acos(-0.6) - 90 deg = 36.8699 deg (problem.md).
+//! The paper's equilibrium exactly on the surface: theta3 = acos(-0.6) - 90 deg = 36.8699 deg (docs/reference_problem.md).
 Vec<3> paper_theta0() { return Vec<3>(60 * kDeg, 30 * kDeg, std::acos(-0.6) - M_PI / 2); }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -315,7 +315,7 @@ TEST_CASE("PaperFingerHasSigmaEqualRTwoAndReducedStateFour") {
   CHECK(re.reduced_dim == 4);
   CHECK(re.V2.cols() == 4);
   CHECK(re.Abar.rows() == 4);
-  // The products Definitions 1-2 test are tiny but not zero: D carries dt (problem.md). An absolute
+  // The products Definitions 1-2 test are tiny but not zero: D carries dt (docs/reference_problem.md). An absolute
   // "is zero" test at 1e-6 would call D A B zero and report r = 3; the relative test does not.
   const auto& lin = d.linearisation;
   const double DAB = (lin.D * lin.A * lin.B).norm(), DAC = (lin.D * lin.A * lin.C).norm();
@@ -483,7 +483,7 @@ TEST_CASE("ProjectionOfThePrintedEquilibriumOntoTheSurface") {
   const auto as_given = linearise_dae(chain, Constraint<1>::paper_surface(), printed, Vec<1>(0.1), ls);
   CHECK_FALSE(as_given.projected);
   CHECK(as_given.projection == EquilibriumProjection::None);
-  CHECK(as_given.phi[0] == doctest::Approx(-9.08e-5).epsilon(1e-2));  // problem.md: 0.09 mm short
+  CHECK(as_given.phi[0] == doctest::Approx(-9.08e-5).epsilon(1e-2));  // docs/reference_problem.md: 0.09 mm short
   ls.projection = EquilibriumProjection::GaussNewton;
   const auto proj = linearise_dae(chain, Constraint<1>::paper_surface(), printed, Vec<1>(0.1), ls);
   CHECK(proj.projected);
@@ -693,7 +693,7 @@ TEST_CASE("ClosedLoopFromTwoMillimetresOffTheSurface") {
   report(std::string("printed cost (eq. 54), N = 100"), a, paper_theta0());
   report(std::string("lambda_ref = 0.1, N = 100 then the law after the horizon"), b, paper_theta0());
   report(std::string("lambda_ref = 0.1, N = 400 (the whole run)"), c, paper_theta0());
-  // problem.md: with the printed cost nothing keeps lambda at 0.1: the law cancels u0's push (the regulator
+  // docs/reference_problem.md: with the printed cost nothing keeps lambda at 0.1: the law cancels u0's push (the regulator
   // wants lambda = 0, and V2^T discards the gap), so the fingertip either never reaches the surface or
   // presses with almost no force.
   CHECK((a.t_contact < 0 || std::abs(a.lambda_end) < 0.05));

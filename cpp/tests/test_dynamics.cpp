@@ -109,7 +109,7 @@ TEST_CASE("ContactDynamicsSatisfiesAccelerationConstraint") {
 
 TEST_CASE("PaperEquilibriumTorqueHoldsTheFingerAtRestWithLambda0") {
   // u0 = J_Phi^T lambda0 at the contact posture: contact_dynamics returns zero acceleration
-  // and lambda = lambda0 (the sign convention of problem.md: lambda > 0 presses).
+  // and lambda = lambda0 (the sign convention of docs/reference_problem.md: lambda > 0 presses).
   const Chain<3> chain(ChainParams::paper());
   const auto surface = Constraint<1>::paper_surface();
   const Vec<3> theta0(60 * deg, 30 * deg, std::acos(-0.6) - 90 * deg);
@@ -123,7 +123,7 @@ TEST_CASE("PaperEquilibriumTorqueHoldsTheFingerAtRestWithLambda0") {
   const auto sol = contact_dynamics(chain, surface, x0, u0);
   CHECK(sol.lambda[0] == doctest::Approx(0.1).epsilon(1e-12));
   CHECK(sol.xdot.cwiseAbs().maxCoeff() < 1e-12);
-  // The printed 37 deg leaves the fingertip 0.09 mm short of the surface (problem.md).
+  // The printed 37 deg leaves the fingertip 0.09 mm short of the surface (docs/reference_problem.md).
   const Vec<3> printed(60 * deg, 30 * deg, 37 * deg);
   CHECK(surface.value(chain.fingertip(printed))[0] == doctest::Approx(-9.08e-5).epsilon(1e-2));
 }

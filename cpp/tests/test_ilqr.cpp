@@ -16,7 +16,7 @@ using namespace finger_lq::test;
 namespace {
 const double deg = M_PI / 180.0;
 
-// The reference free phase of problem.md.
+// The reference free phase of docs/reference_problem.md.
 struct PaperFreePhase {
   Chain<3> chain{ChainParams::paper()};
   EulerChainModel<3> model{chain};
@@ -28,7 +28,7 @@ struct PaperFreePhase {
   double r = 1e-4;
 };
 
-// The test's own rollout and adjoint (independent of the solver's code): J(u) of problem.md and
+// The test's own rollout and adjoint (independent of the solver's code): J(u) of docs/reference_problem.md and
 // dJ/du_k = dt r u_k + dt F_u^T p_{k+1}, p_N = x_N - x*, p_k = p_{k+1} + dt F_x^T p_{k+1}.
 double paper_cost(const PaperFreePhase& P, const std::vector<Vec<3>>& u, std::vector<Vec<6>>* xs = nullptr) {
   Vec<6> x = P.x0;
@@ -225,7 +225,7 @@ TEST_CASE("RobustDefaultReachesStationaryOptimumOfPaperFreePhase") {
     // "at rest": the optimum leaves ~1e-9 rad/s; 1e-4 deg/s is the same bound per second
     CHECK(std::abs(r.x.back()[3 + i]) / deg <= 1e-4);
   }
-  // The paper's cost scale (problem.md: the optimum is about 1e-9).
+  // The paper's cost scale (docs/reference_problem.md: the optimum is about 1e-9).
   CHECK(r.cost > 1e-10);
   CHECK(r.cost < 1e-8);
   MESSAGE("robust: " << r.brief_report());

@@ -38,7 +38,7 @@ TEST_CASE("PaperTaskReachesThePostureAndTheForce") {
   // Force: lambda_ref = 0.1 is weighed against the torque cost and the terminal posture cost, which leave
   // ~2e-4 N of the reference; 1 % (1e-3 N) is the README's bound.
   CHECK(std::abs(s.final_lambda - 0.1) < 1e-3);
-  // The fingertip presses (lambda > 0, problem.md's sign) from touchdown to the end, never pulls.
+  // The fingertip presses (lambda > 0, docs/reference_problem.md's sign) from touchdown to the end, never pulls.
   CHECK(s.pulling_samples == 0);
   const auto lam = column(r, "lambda_N"), phase = column(r, "phase"), phi = column(r, "phi_m"), t = column(r, "t_s");
   const auto ctl = column(r, "controller");
@@ -65,7 +65,7 @@ TEST_CASE("PaperTaskReachesThePostureAndTheForce") {
 }
 
 TEST_CASE("PrintedCostLetsTheForceDecay") {
-  // problem.md: with eq. 54 as printed nothing holds lambda at 0.1; the regulator removes the force.
+  // docs/reference_problem.md: with eq. 54 as printed nothing holds lambda at 0.1; the regulator removes the force.
   const TaskResult r = run_task(TaskConfig::paper_as_printed());
   REQUIRE(r.ok());
   MESSAGE("printed cost: final lambda " << r.summary.final_lambda << " N, peak " << r.summary.peak_lambda << " N");

@@ -92,7 +92,7 @@ void bind_ilqr(nb::module_& m) {
 
   nb::class_<CostX>(m, "QuadraticCost",
                     "J = 1/2 (x_N - x*)' Qf (x_N - x*) + 1/2 sum_k dt [(x_k - x_ref)' Q (x_k - x_ref) + "
-                    "(u_k - u_ref)' R (u_k - u_ref)] (eqs. 7, 9; problem.md).")
+                    "(u_k - u_ref)' R (u_k - u_ref)] (eqs. 7, 9; docs/reference_problem.md).")
       .def("__init__",
            [](CostX* c, const MatX& Q, const MatX& R, const MatX& Qf, const VecX& x_target,
               const std::optional<VecX>& x_ref, const std::optional<VecX>& u_ref) {

@@ -50,7 +50,7 @@ void bind_task(nb::module_& m) {
 
   nb::class_<TaskConfig>(m, "TaskConfig",
                          "The tapping task of section IV as data (SI units; the *_deg properties in degrees).\n"
-                         "TaskConfig.paper() is problem.md's task with the force reference; paper_as_printed() has\n"
+                         "TaskConfig.paper() is docs/reference_problem.md's task with the force reference; paper_as_printed() has\n"
                          "the printed eq. 54. Keys and defaults: finger_lq.task_schema().")
       .def(nb::init<>())
       .def_static("paper", &TaskConfig::paper, "The reference problem with lambda_ref = 0.1 N (apps/paper.yaml).")

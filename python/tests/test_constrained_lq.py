@@ -7,7 +7,7 @@ import pytest
 import finger_lq as fl
 
 DEG = np.pi / 180
-THETA0 = np.array([60 * DEG, 30 * DEG, np.arccos(-0.6) - 90 * DEG])  # on the surface (problem.md)
+THETA0 = np.array([60 * DEG, 30 * DEG, np.arccos(-0.6) - 90 * DEG])  # on the surface (docs/reference_problem.md)
 EPS = np.finfo(float).eps
 
 

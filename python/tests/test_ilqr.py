@@ -13,7 +13,7 @@ DT, N, R = 1e-3, 500, 1e-4
 
 
 def rollout_cost(chain, u):
-    """J of problem.md by explicit Euler, written here independently of the solver."""
+    """J of docs/reference_problem.md by explicit Euler, written here independently of the solver."""
     x = X0.copy()
     J = 0.0
     for k in range(N):

@@ -11,9 +11,9 @@ DEG = np.pi / 180
 def test_paper_contact_posture_is_on_the_surface():
     chain = fl.Chain(fl.ChainParams.paper())
     theta0 = np.array([60 * DEG, 30 * DEG, np.arccos(-0.6) - 90 * DEG])
-    # cos(phi3) = -0.6 puts the tip exactly on x = 0 (problem.md); round-off ~1e-17 m.
+    # cos(phi3) = -0.6 puts the tip exactly on x = 0 (docs/reference_problem.md); round-off ~1e-17 m.
     assert abs(chain.fingertip(theta0)[0]) < 1e-15
-    # The printed 37 deg is 0.09 mm short of the surface (problem.md: Phi = -9.08e-5 m).
+    # The printed 37 deg is 0.09 mm short of the surface (docs/reference_problem.md: Phi = -9.08e-5 m).
     assert fl.Constraint.paper_surface().value(chain.fingertip(np.array([60, 30, 37.0]) * DEG))[0] == pytest.approx(
         -9.08e-5, rel=1e-2
     )

@@ -7,7 +7,7 @@ import pytest
 import finger_lq as fl
 
 DEG = np.pi / 180
-THETA0 = np.array([60 * DEG, 30 * DEG, np.arccos(-0.6) - 90 * DEG])  # on x = 0 (problem.md)
+THETA0 = np.array([60 * DEG, 30 * DEG, np.arccos(-0.6) - 90 * DEG])  # on x = 0 (docs/reference_problem.md)
 START = np.array([78.41, 28.04, 28.09]) * DEG  # 4 cm from the surface
 
 

@@ -1,4 +1,4 @@
-# The paper's tapping task (Li & Valero-Cuevas, section IV), made exact by problem.md.
+# The paper's tapping task (Li & Valero-Cuevas, section IV), made exact by docs/reference_problem.md.
 # Every key, its unit and its default: `finger_lq --schema` (and README.md).
 # This file ships the force reference lambda_ref = 0.1 that Fig. 4 needs: with the cost of
 # eq. 54 exactly as printed nothing holds lambda at 0.1 (see paper_as_printed.yaml).
