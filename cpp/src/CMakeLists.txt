@@ -4,23 +4,17 @@
 #
 # finger_lq_base: the chain and the task's data (TaskConfig and its validation) - all that the task
 # loader needs, so the loader's fuzz build compiles no solver.
+option(FINGER_LQ_INSTANTIATE
+  "Compile the engine for n = 3 and Dynamic once, into the library (OFF: every user instantiates it from the headers; the sanitizer build, which runs a few tests, is cheaper that way)"
+  ON)
 add_library(finger_lq_base STATIC
   task_config.cpp
-  control/ilqr_settings.cpp
-  instantiate/chain.cpp)
+  control/ilqr_settings.cpp)
 # finger_lq (finger_lq::finger_lq): the whole engine and run_task. What a C++ controller links.
 add_library(finger_lq STATIC
   control/constrained_lq.cpp
   control/dae_realisation.cpp
   control/relative_degree.cpp
-  instantiate/dynamics_3.cpp
-  instantiate/dynamics_dynamic.cpp
-  instantiate/ilqr_3.cpp
-  instantiate/ilqr_dynamic.cpp
-  instantiate/constrained_lq_3.cpp
-  instantiate/constrained_lq_dynamic.cpp
-  instantiate/simulator_3.cpp
-  instantiate/simulator_dynamic.cpp
   task/run_task.cpp
   task/run_task_3.cpp
   task/run_task_dynamic.cpp)
@@ -32,9 +26,23 @@ foreach(lib finger_lq_base finger_lq)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${lib} PUBLIC Eigen3::Eigen)
   target_compile_features(${lib} PUBLIC cxx_std_17)
-  # Everything that links the library uses its instantiations (config.hpp).
-  target_compile_definitions(${lib} PUBLIC FINGER_LQ_EXTERN_TEMPLATES=1)
 endforeach()
+if(FINGER_LQ_INSTANTIATE)
+  target_sources(finger_lq_base PRIVATE instantiate/chain.cpp)
+  target_sources(finger_lq PRIVATE
+    instantiate/dynamics_3.cpp
+    instantiate/dynamics_dynamic.cpp
+    instantiate/ilqr_3.cpp
+    instantiate/ilqr_dynamic.cpp
+    instantiate/constrained_lq_3.cpp
+    instantiate/constrained_lq_dynamic.cpp
+    instantiate/simulator_3.cpp
+    instantiate/simulator_dynamic.cpp)
+  # Everything that links the library uses its instantiations (config.hpp).
+  foreach(lib finger_lq_base finger_lq)
+    target_compile_definitions(${lib} PUBLIC FINGER_LQ_EXTERN_TEMPLATES=1)
+  endforeach()
+endif()
 target_link_libraries(finger_lq PUBLIC finger_lq_base)
 
 # finger_lq_io: the front ends' shared, non-template code (YAML task files in, CSV/summary out).

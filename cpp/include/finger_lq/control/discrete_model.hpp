@@ -185,8 +185,7 @@ class LinearModel {
 // Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
 #define FINGER_LQ_DISCRETE_MODEL_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template class EulerChainModel<N>; \
-  EXTERN template class SemiImplicitEulerChainModel<N>;
+  EXTERN template class EulerChainModel<N>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_DISCRETE_MODEL_INSTANTIATIONS(extern, 3)
 FINGER_LQ_DISCRETE_MODEL_INSTANTIATIONS(extern, Dynamic)

@@ -692,8 +692,7 @@ using Ilqr = IlqrSolver<EulerChainModel<N>>;
 // Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
 #define FINGER_LQ_ILQR_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template class IlqrSolver<EulerChainModel<N>>; \
-  EXTERN template class IlqrSolver<SemiImplicitEulerChainModel<N>>;
+  EXTERN template class IlqrSolver<EulerChainModel<N>>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_ILQR_INSTANTIATIONS(extern, 3)
 FINGER_LQ_ILQR_INSTANTIATIONS(extern, Dynamic)
