@@ -2,7 +2,7 @@
 # libraries hold what is compiled once: the non-template code and the explicit instantiations for
 # n = 3 and Dynamic (config.hpp), which every target that links them uses instead of its own.
 #
-# finger_lq_base: the chain and the task's data (TaskConfig and its validation) - all that the task
+# finger_lq_base: the task's data (TaskConfig and its validation) and the chain - all that the task
 # loader needs, so the loader's fuzz build compiles no solver.
 option(FINGER_LQ_INSTANTIATE
   "Compile the engine for n = 3 and Dynamic once, into the library (OFF: every user instantiates it from the headers; the sanitizer build, which runs a few tests, is cheaper that way)"
@@ -55,6 +55,5 @@ if(FINGER_LQ_BUILD_CLI OR FINGER_LQ_BUILD_PYTHON OR FINGER_LQ_BUILD_FUZZERS OR S
     io/atomic_file.cpp
     io/task_output.cpp)
   target_include_directories(finger_lq_io PUBLIC ${PROJECT_SOURCE_DIR}/cpp/src)
-  target_link_libraries(finger_lq_io PUBLIC finger_lq_base)
-  target_link_libraries(finger_lq_io PRIVATE yaml-cpp)
+  target_link_libraries(finger_lq_io PUBLIC finger_lq_base PRIVATE yaml-cpp)
 endif()
