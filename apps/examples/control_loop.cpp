@@ -11,13 +11,14 @@
 // plant advances one period. The plant is the engine's hybrid simulator (free motion, the impact
 // at touchdown, contact on the surface x = 0), standing in for the hardware: on a robot,
 // `begin_interval` / `integrate_interval` are replaced by sending tau and reading the sensors.
-// The loop runs with Eigen's allocation check armed (EIGEN_RUNTIME_NO_MALLOC: an Eigen
-// allocation aborts); its log and timings go into storage sized before the loop.
+// Its log and timings go into storage sized before the loop, and it counts the heap allocations
+// made inside it (the tests' counting malloc, cpp/tests/support/allocation_counter.hpp): there must
+// be none.
 //
 // It prints the per-step compute time of each controller (median, max), the contact, and the final
-// force and posture. Exit status 0 when the tap succeeds: touchdown after the switch, lambda within
-// 1e-3 N of lambda0 at the end, every joint within 0.01 deg of theta0, and no pulling (lambda < 0)
-// in contact (the tolerances cpp/tests/test_task.cpp holds run_task to).
+// force and posture. Exit status 0 when the loop made no heap allocation and the tap succeeds:
+// touchdown after the switch, lambda within 1e-3 N of lambda0 at the end, every joint within
+// 0.01 deg of theta0, and no pulling (lambda < 0) in contact (the tolerances cpp/tests/test_task.cpp holds run_task to).
 //
 //   control_loop [--realtime]     --realtime paces the loop with the wall clock (sleep_until)
 #include <algorithm>
@@ -29,6 +30,7 @@
 #include <vector>
 
 #include "finger_lq/finger_lq.hpp"
+#include "support/allocation_counter.hpp"
 
 using namespace finger_lq;
 
@@ -114,7 +116,7 @@ int main(int argc, char** argv) {
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(task.dt));
   auto next_tick = Clock::now();
   const auto t_start = Clock::now();
-  Eigen::internal::set_is_malloc_allowed(false);
+  const test::AllocationWindow allocations;
   Vec<3> tau = Vec<3>::Zero();
   int controller = 0;
   for (int k = 0; k < steps && status == SimStatus::Ok; ++k) {
@@ -134,13 +136,14 @@ int main(int argc, char** argv) {
     }
   }
   if (status == SimStatus::Ok) plant.sample(state, tau, controller, log.back());
-  Eigen::internal::set_is_malloc_allowed(true);
+  const long loop_allocations = allocations.made();
   const double wall = seconds(Clock::now() - t_start);
 
   // ---- report (allocates freely)
   const Timing tf = summarise(free_times), tc = summarise(contact_times);
   std::printf("control loop: %d steps of %.3g s, %s, %.3f ms wall (%s)\n", steps, task.dt, to_string(status),
               1e3 * wall, realtime ? "paced" : "as fast as possible");
+  std::printf("heap allocations in the loop: %ld\n", loop_allocations);
   std::printf("compute per step: iLQR law median %.3f us, max %.3f us (%d steps); Theorem 2 law median %.3f us, "
               "max %.3f us (%d steps)\n",
               tf.median_us, tf.max_us, tf.count, tc.median_us, tc.max_us, tc.count);
@@ -164,6 +167,10 @@ int main(int argc, char** argv) {
   const bool ok = status == SimStatus::Ok && touchdown && touchdown->t > task.t_switch &&
                   last.phase == Phase::Contact && std::abs(last.lambda[0] - task.lambda0) < 1e-3 && err_deg < 0.01 &&
                   pulling == 0;
+  if (loop_allocations != 0) {
+    std::fprintf(stderr, "control_loop: the loop made %ld heap allocations (expected none)\n", loop_allocations);
+    return 1;
+  }
   if (!ok) {
     std::fprintf(stderr, "control_loop: the tap did not succeed (touchdown after the switch, lambda within 1e-3 N "
                          "of lambda0, posture within 0.01 deg, no pulling)\n");

@@ -1,11 +1,12 @@
 # The engine, compiled once. Its headers (cpp/include) stay usable alone, for any size; these two
 # libraries hold what is compiled once: the non-template code and the explicit instantiations for
-# n = 3 and Dynamic (config.hpp), which every target that links them uses instead of its own.
+# n = 3 and Dynamic (with m = Dynamic constraints where the Python bindings need them; config.hpp),
+# which every target that links them uses instead of its own.
 #
 # finger_lq_base: the task's data (TaskConfig and its validation) and the chain - all that the task
 # loader needs, so the loader's fuzz build compiles no solver.
 option(FINGER_LQ_INSTANTIATE
-  "Compile the engine for n = 3 and Dynamic once, into the library (OFF: every user instantiates it from the headers; the sanitizer build, which runs a few tests, is cheaper that way)"
+  "Compile the engine for n = 3 and Dynamic once, into the library (OFF: every user instantiates it from the headers)"
   ON)
 add_library(finger_lq_base STATIC
   task_config.cpp
@@ -37,7 +38,9 @@ if(FINGER_LQ_INSTANTIATE)
     instantiate/constrained_lq_3.cpp
     instantiate/constrained_lq_dynamic.cpp
     instantiate/simulator_3.cpp
-    instantiate/simulator_dynamic.cpp)
+    instantiate/simulator_dynamic.cpp
+    instantiate/contact_dynamic_dynamic.cpp
+    instantiate/simulator_dynamic_dynamic.cpp)
   # Everything that links the library uses its instantiations (config.hpp).
   foreach(lib finger_lq_base finger_lq)
     target_compile_definitions(${lib} PUBLIC FINGER_LQ_EXTERN_TEMPLATES=1)

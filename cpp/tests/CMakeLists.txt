@@ -3,11 +3,16 @@ find_package(doctest REQUIRED)
 add_library(finger_lq_test_main OBJECT test_main.cpp)
 target_link_libraries(finger_lq_test_main PUBLIC doctest::doctest)
 
-# The shared fixtures (the paper's finger, surface, postures and test torque laws) and the counting
-# operator new, compiled once for every test that uses them.
-add_library(finger_lq_test_support STATIC support/paper_fixtures.cpp support/allocation_counter.cpp)
+# The shared fixtures (the paper's finger, surface, postures and test torque laws), compiled once for
+# every test that uses them.
+add_library(finger_lq_test_support STATIC support/paper_fixtures.cpp)
 target_link_libraries(finger_lq_test_support PUBLIC finger_lq::finger_lq)
 target_include_directories(finger_lq_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The counting allocator (replaces malloc and operator new): only for the executables that count
+# allocations (test_no_malloc, the embedding example). An object library, so that its definitions are
+# linked whether or not a symbol pulls them in.
+add_library(finger_lq_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(finger_lq_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # One executable per test file, registered with ctest under its own name.
 function(finger_lq_add_test name)
@@ -22,10 +27,9 @@ finger_lq_add_test(test_dynamics)
 finger_lq_add_test(test_model_errors)
 finger_lq_add_test(test_constrained_lq)
 # The real-time paths (model calls, the constrained LQ controller, the simulator's step loop, an
-# iLQR re-solve and its policy) make no heap allocation: Eigen's runtime check is compiled in here,
-# and the engine instantiated with it (config.hpp).
-finger_lq_add_test(test_no_malloc)
-target_compile_definitions(test_no_malloc PRIVATE EIGEN_RUNTIME_NO_MALLOC)
+# iLQR re-solve and its policy) make no heap allocation: counted by the replaced malloc, in the
+# library's own compiled code.
+finger_lq_add_test(test_no_malloc finger_lq_allocation_counter)
 
 # The hybrid simulator.
 finger_lq_add_test(test_hybrid_simulator)

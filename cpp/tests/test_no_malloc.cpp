@@ -1,10 +1,9 @@
 // The real-time paths make no heap allocation for compile-time sizes: the model's calls, the
 // constrained LQ regulator's compute(), the simulator's step loop, a warm iLQR re-solve and its
-// feedback policy. EIGEN_RUNTIME_NO_MALLOC is defined for this file only (any Eigen allocation inside
-// a guarded region aborts the test), so the engine is instantiated here with the check compiled in,
-// not taken from the library (config.hpp); the counting operator new of the test-support library
-// also catches std::vector growth and std::string building. One file, so that the engine is
-// instantiated with the check once.
+// feedback policy. The counting allocator of support/allocation_counter.hpp replaces malloc and
+// operator new for this executable, so every allocation inside a window is seen: Eigen's, std::vector
+// growth, std::string building, in the library's own compiled code (n = 3) and in the sizes this
+// file instantiates (n = 6, 12).
 #include <cmath>
 #include <vector>
 
@@ -30,14 +29,14 @@ double exercise(const Chain<N>& chain, const Constraint<1>& line) {
   Mat<2 * N, 2 * N> Fx;
   Mat<2 * N, N> Fu;
   Mat<2 * N, 1> Fl;
-  Eigen::internal::set_is_malloc_allowed(false);
+  const test::AllocationWindow window;
   double acc = chain.mass_matrix(x.template head<N>()).sum();
   acc += chain.coriolis(x.template head<N>(), x.template tail<N>()).sum();
   acc += chain.jacobian(x.template head<N>()).sum();
   acc += free_dynamics(chain, x, u, &Fx, &Fu).sum() + Fx.sum() + Fu.sum();
   acc += constrained_dynamics(chain, line, x, u, Vec<1>(0.1), &Fx, &Fu, &Fl).sum();
   acc += contact_dynamics(chain, line, x, u).lambda.sum();
-  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(window.made() == 0);
   return acc;
 }
 }  // namespace
@@ -49,9 +48,17 @@ TEST_CASE("FixedSizeModelCallsMakeNoHeapAllocation") {
   CHECK(std::isfinite(exercise(Chain<12>(ChainParams::uniform(12)), line)));
 }
 
-TEST_CASE("NoMallocGuardIsActive") {
-  // The guard itself works: a dynamic allocation while forbidden is detected by Eigen.
-  CHECK(!Eigen::internal::is_malloc_allowed() == false);
+TEST_CASE("TheCounterSeesEigenAndStandardLibraryAllocations") {
+  // The windows above could not fail if the counter missed Eigen's aligned malloc: it does not.
+  if (!test::malloc_is_counted()) {  // under AddressSanitizer, which owns malloc
+    MESSAGE("malloc is not counted in this build: only operator new");
+    return;
+  }
+  const test::AllocationWindow window;
+  const MatX m = MatX::Identity(7, 7);  // Eigen's aligned allocation (malloc, not operator new)
+  std::vector<int> v(10);               // operator new
+  CHECK(window.made() == 2);
+  CHECK(m.trace() + v.size() == 17);
 }
 
 // ---------------------------------------------------------------- constrained LQ controller
@@ -61,13 +68,13 @@ template <int N, int M>
 double exercise_controller(const ConstrainedLqController<N, M>& ctl, const Vec<2 * N>& x0) {
   Vec<2 * N> x = x0;
   double acc = 0;
-  Eigen::internal::set_is_malloc_allowed(false);
+  const test::AllocationWindow window;
   for (int k = -1; k <= ctl.horizon() + 2; ++k) {  // before, inside and after the horizon
     x[0] += 1e-4;
     const Vec<N> u = ctl.compute(x, k);
     acc += u.sum() + ctl.predicted_lambda(x, u).sum();
   }
-  Eigen::internal::set_is_malloc_allowed(true);
+  CHECK(window.made() == 0);
   return acc;
 }
 }  // namespace
@@ -87,11 +94,6 @@ TEST_CASE("ConstrainedLqComputeMakesNoHeapAllocation") {
   s2.Q = MatX::Identity(6, 6);
   const auto d2 = design_constrained_lq(chain3, pin, theta0, Vec<2>(0.1, 0.0), s2);
   CHECK(std::isfinite(exercise_controller(ConstrainedLqController<3, 2>(d2), ConstrainedLqController<3, 2>(d2).x0())));
-}
-
-TEST_CASE("ConstrainedLqNoMallocGuardIsActive") {
-  // The guard works in this build: an allocation while forbidden would be caught.
-  CHECK(Eigen::internal::is_malloc_allowed());
 }
 
 // ---------------------------------------------------------------- iLQR re-solve and policy
@@ -122,11 +124,9 @@ void check_resolve_allocates_nothing(IlqrMode mode, bool bounds, bool clearance 
   solver.solve(x0);                                             // first solve: sizes settle
   const std::vector<Vec<N>> u_warm = solver.result().u;        // a warm start, copied outside the guard
   const long before = test::allocation_count();
-  Eigen::internal::set_is_malloc_allowed(false);
   const auto& r1 = solver.solve(x0);                           // cold re-solve
   const auto& r2 = solver.solve(x0, u_warm);                   // warm start from a sequence
   const auto& r3 = solver.resolve(x0);                         // warm start from the last solution
-  Eigen::internal::set_is_malloc_allowed(true);
   const long news = test::allocation_count() - before;
   INFO("N = " << N << ", mode " << to_string(mode) << ", bounds " << bounds << ", clearance " << clearance);
   CHECK(news == 0);
@@ -156,23 +156,14 @@ TEST_CASE("FeedbackPolicyMakesNoHeapAllocation") {
   Vec<6> x = x0;
   Vec<3> u;
   const long before = test::allocation_count();
-  Eigen::internal::set_is_malloc_allowed(false);
   double acc = 0;
   for (int k = 0; k < 60; ++k) {
     policy.feedback(x, k, u);
     acc += policy.feedback(x, k).sum() + policy.feedback_at_time(x, k * 1e-3).sum();
     x = x + 1e-3 * free_dynamics(chain, x, u);
   }
-  Eigen::internal::set_is_malloc_allowed(true);
   CHECK(test::allocation_count() - before == 0);
   CHECK(std::isfinite(acc));
-}
-
-TEST_CASE("AllocationCounterIsActive") {
-  const long before = test::allocation_count();
-  std::vector<int>* v = new std::vector<int>(10);
-  delete v;
-  CHECK(test::allocation_count() - before >= 1);
 }
 
 // ---------------------------------------------------------------- simulator step loop
@@ -193,10 +184,8 @@ TEST_CASE("TheStepLoopMakesNoHeapAllocation") {
     sim.prepare(tr);
     const Vec<6> x0 = at_rest(start_in_contact ? paper_theta0() : paper_start());
     const long before = test::allocation_count();
-    Eigen::internal::set_is_malloc_allowed(false);
-    const SimStatus status = sim.run(x0, policy, tr);
-    Eigen::internal::set_is_malloc_allowed(true);
-    const long made = test::allocation_count() - before;
+      const SimStatus status = sim.run(x0, policy, tr);
+      const long made = test::allocation_count() - before;
     CHECK(status == SimStatus::Ok);
     CHECK(made == 0);
     CHECK(!tr.events.empty());
@@ -210,14 +199,12 @@ TEST_CASE("TheStepLoopMakesNoHeapAllocation") {
   Sample<3, 1> smp;
   smp.reset(3, 1);
   const long before = test::allocation_count();
-  Eigen::internal::set_is_malloc_allowed(false);
   bool ok = true;
   for (int k = 0; k < sim.steps(); ++k) {
     const Vec<3> tau = PdPress()(st.x, k * 1e-3, k);
     ok &= sim.step(st, tau, 0, events) == SimStatus::Ok;
     ok &= sim.sample(st, tau, 0, smp);
   }
-  Eigen::internal::set_is_malloc_allowed(true);
   CHECK(test::allocation_count() - before == 0);
   CHECK(ok);
   CHECK(events.size() == 1);

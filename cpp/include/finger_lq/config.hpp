@@ -11,9 +11,13 @@
 //! Turn it off for one file with FINGER_LQ_HEADER_ONLY (the benchmarks do, so that they instantiate the
 //! engine with their own -march=native flags). The library's instantiation files turn it off with
 //! FINGER_LQ_INSTANTIATING, so that the code they compile is inlined exactly as in a header-only build.
-//! A file compiled with EIGEN_RUNTIME_NO_MALLOC (the allocation-free tests, the embedding example) is
-//! header-only too: the library's copies are compiled without Eigen's allocation check, so a check
-//! made through them could not fail.
+//! A file compiled with EIGEN_RUNTIME_NO_MALLOC is header-only too: the library's copies are compiled
+//! without Eigen's allocation check, so a check made through them could not fail. (The project's own
+//! allocation tests count malloc itself instead, in the library's code: cpp/tests/support.)
+//!
+//! The class templates' longer member functions are defined below their classes, not inside them:
+//! an in-class definition is inline, and `extern template` does not keep a translation unit from
+//! instantiating inline members (it compiled them again in every file that called them).
 #if defined(FINGER_LQ_HEADER_ONLY) || defined(FINGER_LQ_INSTANTIATING) || defined(EIGEN_RUNTIME_NO_MALLOC)
 #undef FINGER_LQ_EXTERN_TEMPLATES
 #define FINGER_LQ_EXTERN_TEMPLATES 0

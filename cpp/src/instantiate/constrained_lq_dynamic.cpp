@@ -4,6 +4,6 @@
 #include "finger_lq/control/dae_linearisation.hpp"
 
 namespace finger_lq {
-FINGER_LQ_LINEARISATION_INSTANTIATIONS(, Dynamic)
-FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(, Dynamic)
+FINGER_LQ_LINEARISATION_INSTANTIATIONS(, Dynamic, 1)
+FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(, Dynamic, 1)
 }  // namespace finger_lq

@@ -3,5 +3,5 @@
 #include "finger_lq/sim/hybrid_simulator.hpp"
 
 namespace finger_lq {
-FINGER_LQ_SIMULATOR_INSTANTIATIONS(, 3)
+FINGER_LQ_SIMULATOR_INSTANTIATIONS(, 3, 1)
 }  // namespace finger_lq

@@ -221,52 +221,17 @@ class ConstrainedLqController {
   static constexpr int S = state_dim(N);
   using StateGain = Mat<N, S>;
 
-  explicit ConstrainedLqController(const ConstrainedLqDesign<N, M>& d)
-      : x0_(d.linearisation.x0), u0_(d.linearisation.u0), lambda0_(d.linearisation.lambda0) {
-    const MatX V2t = d.realisation.V2.transpose();
-    gains_.reserve(static_cast<size_t>(d.horizon()));
-    feedforward_.reserve(static_cast<size_t>(d.horizon()));
-    for (int k = 0; k < d.horizon(); ++k) {
-      gains_.push_back(StateGain(d.riccati.Kx[static_cast<size_t>(k)] * V2t));
-      feedforward_.push_back(Vec<N>(d.riccati.feedforward[static_cast<size_t>(k)]));
-    }
-    uses_steady_state_ = d.steady_state.status == SteadyStateStatus::Converged;
-    if (uses_steady_state_) {
-      steady_gain_ = d.steady_state.Kx * V2t;
-      steady_feedforward_ = d.steady_state.feedforward;
-    } else {
-      steady_gain_ = gains_.back();
-      steady_feedforward_ = feedforward_.back();
-    }
-    lambda_x_ = d.realisation.Dbar * V2t;
-    lambda_u_ = d.realisation.Ebar;
-  }
+  explicit ConstrainedLqController(const ConstrainedLqDesign<N, M>& d);
 
   int horizon() const noexcept { return static_cast<int>(gains_.size()); }
   //! True if k >= N uses the steady-state (DARE) law, false if it repeats the last step's law.
   bool uses_steady_state() const noexcept { return uses_steady_state_; }
 
   //! u = u0 + delta u (eq. 24) for the full state x (2n) at step k [N m] (n). noexcept, allocation-free for fixed sizes.
-  Vec<N> compute(const Vec<S>& x, int k) const noexcept {
-    const StateGain* K = &steady_gain_;
-    const Vec<N>* f = &steady_feedforward_;
-    if (k < horizon()) {
-      const size_t i = static_cast<size_t>(k < 0 ? 0 : k);
-      K = &gains_[i];
-      f = &feedforward_[i];
-    }
-    Vec<N> u = u0_ - *f;
-    u.noalias() -= *K * (x - x0_);
-    return u;
-  }
+  Vec<N> compute(const Vec<S>& x, int k) const noexcept;
 
   //! The multiplier predicted by eq. 22 for (x (2n), u (n)) [N] (m); allocation-free for fixed sizes.
-  Vec<M> predicted_lambda(const Vec<S>& x, const Vec<N>& u) const noexcept {
-    Vec<M> l = lambda0_;
-    l.noalias() += lambda_x_ * (x - x0_);
-    l.noalias() += lambda_u_ * (u - u0_);
-    return l;
-  }
+  Vec<M> predicted_lambda(const Vec<S>& x, const Vec<N>& u) const noexcept;
 
   //! Full-state feedback gain of step k (Kx_k V2^T, n x 2n); k >= N gives the law used after the horizon.
   const StateGain& gain(int k) const noexcept { return k < horizon() ? gains_[static_cast<size_t>(k < 0 ? 0 : k)] : steady_gain_; }
@@ -291,16 +256,64 @@ class ConstrainedLqController {
   Mat<M, N> lambda_u_;                // Ebar (m x n)
 };
 
-// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
-// (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template ConstrainedLqDesign<N, 1> design_constrained_lq<N, 1>(const Chain<N>&, const Constraint<1>&, \
-                                                                     const no_deduce<Vec<N>>&, const no_deduce<Vec<1>>&, \
+// ConstrainedLqController: member definitions, out of the class so that they are not inline: the extern
+// template declarations below then keep other translation units from compiling them (config.hpp).
+
+template <int N, int M>
+ConstrainedLqController<N, M>::ConstrainedLqController(const ConstrainedLqDesign<N, M>& d)
+    : x0_(d.linearisation.x0), u0_(d.linearisation.u0), lambda0_(d.linearisation.lambda0) {
+  const MatX V2t = d.realisation.V2.transpose();
+  gains_.reserve(static_cast<size_t>(d.horizon()));
+  feedforward_.reserve(static_cast<size_t>(d.horizon()));
+  for (int k = 0; k < d.horizon(); ++k) {
+    gains_.push_back(StateGain(d.riccati.Kx[static_cast<size_t>(k)] * V2t));
+    feedforward_.push_back(Vec<N>(d.riccati.feedforward[static_cast<size_t>(k)]));
+  }
+  uses_steady_state_ = d.steady_state.status == SteadyStateStatus::Converged;
+  if (uses_steady_state_) {
+    steady_gain_ = d.steady_state.Kx * V2t;
+    steady_feedforward_ = d.steady_state.feedforward;
+  } else {
+    steady_gain_ = gains_.back();
+    steady_feedforward_ = feedforward_.back();
+  }
+  lambda_x_ = d.realisation.Dbar * V2t;
+  lambda_u_ = d.realisation.Ebar;
+}
+
+template <int N, int M>
+auto ConstrainedLqController<N, M>::compute(const Vec<S>& x, int k) const noexcept -> Vec<N> {
+  const StateGain* K = &steady_gain_;
+  const Vec<N>* f = &steady_feedforward_;
+  if (k < horizon()) {
+    const size_t i = static_cast<size_t>(k < 0 ? 0 : k);
+    K = &gains_[i];
+    f = &feedforward_[i];
+  }
+  Vec<N> u = u0_ - *f;
+  u.noalias() -= *K * (x - x0_);
+  return u;
+}
+
+template <int N, int M>
+auto ConstrainedLqController<N, M>::predicted_lambda(const Vec<S>& x, const Vec<N>& u) const noexcept -> Vec<M> {
+  Vec<M> l = lambda0_;
+  l.noalias() += lambda_x_ * (x - x0_);
+  l.noalias() += lambda_u_ * (u - u0_);
+  return l;
+}
+
+// Explicit instantiations for (n, m) = (3, 1), (Dynamic, 1) and (Dynamic, Dynamic), the last for the
+// Python bindings: declared extern here, defined once in the library (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(EXTERN, N, M) \
+  EXTERN template ConstrainedLqDesign<N, M> design_constrained_lq<N, M>(const Chain<N>&, const Constraint<M>&, \
+                                                                     const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
                                                                      const ConstrainedLqSettings&); \
-  EXTERN template class ConstrainedLqController<N, 1>;
+  EXTERN template class ConstrainedLqController<N, M>;
 #if FINGER_LQ_EXTERN_TEMPLATES
-FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, 3)
-FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, Dynamic)
+FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, 3, 1)
+FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, Dynamic, 1)
+FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, Dynamic, Dynamic)
 #endif
 
 }  // namespace finger_lq

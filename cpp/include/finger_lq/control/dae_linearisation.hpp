@@ -180,15 +180,16 @@ DaeLinearisation<N, M> linearise_dae(const Chain<N>& chain, const Constraint<M>&
   return lin;
 }
 
-// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
-// (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_LINEARISATION_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template DaeLinearisation<N, 1> linearise_dae<N, 1>(const Chain<N>&, const Constraint<1>&, \
-                                                            const no_deduce<Vec<N>>&, const no_deduce<Vec<1>>&, \
+// Explicit instantiations for (n, m) = (3, 1), (Dynamic, 1) and (Dynamic, Dynamic), the last for the
+// Python bindings: declared extern here, defined once in the library (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_LINEARISATION_INSTANTIATIONS(EXTERN, N, M) \
+  EXTERN template DaeLinearisation<N, M> linearise_dae<N, M>(const Chain<N>&, const Constraint<M>&, \
+                                                            const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
                                                             const LinearisationSettings&);
 #if FINGER_LQ_EXTERN_TEMPLATES
-FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, 3)
-FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, Dynamic)
+FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, 3, 1)
+FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, Dynamic, 1)
+FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, Dynamic, Dynamic)
 #endif
 
 }  // namespace finger_lq

@@ -64,14 +64,7 @@ class EulerChainModel {
   const Chain<N>& chain() const { return chain_; }
 
   //! x_next = x + dt F(x, u); A = I + dt dF/dx (nx x nx), B = dt dF/du (nx x nu) when non-null (eq. 8).
-  void step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A = nullptr, MatSU* B = nullptr) const {
-    x_next = x + dt * free_dynamics(chain_, x, u, A, B);
-    if (A) {
-      *A *= dt;
-      A->diagonal().array() += 1;
-    }
-    if (B) *B *= dt;
-  }
+  void step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A = nullptr, MatSU* B = nullptr) const;
 
   //! Hxx = sum_i p_i d2f_i/dx2 (nx x nx, symmetric), Hux = sum_i p_i d2f_i/dudx (nu x nx), analytic.
   //! p^T f = p^T x + dt p_q^T thetadot + dt p_v^T thetaddot, so only thetaddot's second derivatives,
@@ -85,6 +78,19 @@ class EulerChainModel {
  private:
   Chain<N> chain_;
 };
+
+// EulerChainModel: member definitions, out of the class so that they are not inline: the extern
+// template declarations below then keep other translation units from compiling them (config.hpp).
+
+template <int N>
+auto EulerChainModel<N>::step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A, MatSU* B) const -> void {
+  x_next = x + dt * free_dynamics(chain_, x, u, A, B);
+  if (A) {
+    *A *= dt;
+    A->diagonal().array() += 1;
+  }
+  if (B) *B *= dt;
+}
 
 //! The chain's free dynamics under semi-implicit (symplectic) Euler: v' = v + dt a(q, v, u),
 //! q' = q + dt v'. Not the paper's scheme; it is Crocoddyl's IntegratedActionModelEuler, here so
@@ -107,23 +113,7 @@ class SemiImplicitEulerChainModel {
   const Chain<N>& chain() const { return chain_; }
 
   //! x_next = (q + dt v', v') with v' = v + dt a; A (nx x nx), B (nx x nu) when non-null.
-  void step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A = nullptr, MatSU* B = nullptr) const {
-    const int n = chain_.dof();
-    const VecS xdot = free_dynamics(chain_, x, u, A, B);
-    x_next.resize(2 * n);
-    x_next.tail(n) = x.tail(n) + dt * xdot.tail(n);
-    x_next.head(n) = x.head(n) + dt * x_next.tail(n);
-    if (A) {  // F_x = [0 I; a_q a_v] -> dv'/dx = [0 I] + dt [a_q a_v], dq'/dx = [I 0] + dt dv'/dx
-      A->bottomRows(n) *= dt;
-      A->bottomRightCorner(n, n).diagonal().array() += 1;
-      A->topRows(n) = dt * A->bottomRows(n);
-      A->topLeftCorner(n, n).diagonal().array() += 1;
-    }
-    if (B) {  // F_u = [0; a_u] -> dv'/du = dt a_u, dq'/du = dt^2 a_u
-      B->bottomRows(n) *= dt;
-      B->topRows(n) = dt * B->bottomRows(n);
-    }
-  }
+  void step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A = nullptr, MatSU* B = nullptr) const;
 
   //! As EulerChainModel::second_order, analytic: p^T x_next = p_q^T (q + dt v + dt^2 a) + p_v^T (v + dt a),
   //! so the acceleration's second derivatives are contracted with dt p_v + dt^2 p_q.
@@ -135,6 +125,28 @@ class SemiImplicitEulerChainModel {
  private:
   Chain<N> chain_;
 };
+
+// SemiImplicitEulerChainModel: member definitions, out of the class so that they are not inline: the extern
+// template declarations below then keep other translation units from compiling them (config.hpp).
+
+template <int N>
+auto SemiImplicitEulerChainModel<N>::step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A, MatSU* B) const -> void {
+  const int n = chain_.dof();
+  const VecS xdot = free_dynamics(chain_, x, u, A, B);
+  x_next.resize(2 * n);
+  x_next.tail(n) = x.tail(n) + dt * xdot.tail(n);
+  x_next.head(n) = x.head(n) + dt * x_next.tail(n);
+  if (A) {  // F_x = [0 I; a_q a_v] -> dv'/dx = [0 I] + dt [a_q a_v], dq'/dx = [I 0] + dt dv'/dx
+    A->bottomRows(n) *= dt;
+    A->bottomRightCorner(n, n).diagonal().array() += 1;
+    A->topRows(n) = dt * A->bottomRows(n);
+    A->topLeftCorner(n, n).diagonal().array() += 1;
+  }
+  if (B) {  // F_u = [0; a_u] -> dv'/du = dt a_u, dq'/du = dt^2 a_u
+    B->bottomRows(n) *= dt;
+    B->topRows(n) = dt * B->bottomRows(n);
+  }
+}
 
 //! A linear (affine) discrete system x_{k+1} = A x_k + B u_k + c, time-invariant; dt is ignored
 //! by the dynamics (it is already discrete) but still weights the running cost.

@@ -23,26 +23,10 @@ class FeedbackPolicy {
 
   //! From a solver result (x: N+1 states, u: N controls, K: N gains, dt > 0). InvalidArgument if
   //! the result is empty or inconsistent.
-  explicit FeedbackPolicy(const IlqrResult<NX, NU>& result)
-      : x_(result.x), u_(result.u), K_(result.K), dt_(result.dt) {
-    const std::size_t N = u_.size();
-    detail::require(N >= 1, "FeedbackPolicy: the result must have at least one control, got 0");
-    detail::require(x_.size() == N + 1 && K_.size() == N,
-                    "FeedbackPolicy: the result must have N + 1 states and N gains for N = " + std::to_string(N));
-    detail::require(dt_ > 0, "FeedbackPolicy: result.dt must be > 0, got " + detail::fmt(dt_));
-    lower_ = VecU::Constant(u_[0].size(), -std::numeric_limits<Scalar>::infinity());
-    upper_ = VecU::Constant(u_[0].size(), std::numeric_limits<Scalar>::infinity());
-  }
+  explicit FeedbackPolicy(const IlqrResult<NX, NU>& result);
 
   //! Saturates the output into lower <= u <= upper (nu each).
-  void set_control_bounds(const VecU& lower, const VecU& upper) {
-    detail::require_size(lower.size(), nu(), "FeedbackPolicy::set_control_bounds", "lower");
-    detail::require_size(upper.size(), nu(), "FeedbackPolicy::set_control_bounds", "upper");
-    detail::require(!(lower.array() > upper.array()).any() && !lower.hasNaN() && !upper.hasNaN(),
-                    "FeedbackPolicy::set_control_bounds: need lower <= upper");
-    lower_ = lower;
-    upper_ = upper;
-  }
+  void set_control_bounds(const VecU& lower, const VecU& upper);
 
   int horizon() const { return static_cast<int>(u_.size()); }
   int nx() const { return static_cast<int>(x_[0].size()); }
@@ -63,12 +47,7 @@ class FeedbackPolicy {
     return out;
   }
   //! As feedback(x, k), written into `out` (nu).
-  void feedback(const VecS& x, int k, VecU& out) const noexcept {
-    const int kk = std::min(std::max(k, 0), horizon() - 1);
-    out = u_[kk];
-    out.noalias() -= K_[kk] * (x - x_[kk]);
-    out = out.cwiseMax(lower_).cwiseMin(upper_);
-  }
+  void feedback(const VecS& x, int k, VecU& out) const noexcept;
   //! feedback(x, index_at(t)).
   VecU feedback_at_time(const VecS& x, Scalar t) const noexcept { return feedback(x, index_at(t)); }
 
@@ -83,6 +62,39 @@ class FeedbackPolicy {
   Scalar dt_;             // step [s]
   VecU lower_, upper_;    // output saturation [N m] (nu)
 };
+
+// FeedbackPolicy: member definitions, out of the class so that they are not inline: the extern
+// template declarations below then keep other translation units from compiling them (config.hpp).
+
+template <int NX, int NU>
+FeedbackPolicy<NX, NU>::FeedbackPolicy(const IlqrResult<NX, NU>& result)
+    : x_(result.x), u_(result.u), K_(result.K), dt_(result.dt) {
+  const std::size_t N = u_.size();
+  detail::require(N >= 1, "FeedbackPolicy: the result must have at least one control, got 0");
+  detail::require(x_.size() == N + 1 && K_.size() == N,
+                  "FeedbackPolicy: the result must have N + 1 states and N gains for N = " + std::to_string(N));
+  detail::require(dt_ > 0, "FeedbackPolicy: result.dt must be > 0, got " + detail::fmt(dt_));
+  lower_ = VecU::Constant(u_[0].size(), -std::numeric_limits<Scalar>::infinity());
+  upper_ = VecU::Constant(u_[0].size(), std::numeric_limits<Scalar>::infinity());
+}
+
+template <int NX, int NU>
+auto FeedbackPolicy<NX, NU>::set_control_bounds(const VecU& lower, const VecU& upper) -> void {
+  detail::require_size(lower.size(), nu(), "FeedbackPolicy::set_control_bounds", "lower");
+  detail::require_size(upper.size(), nu(), "FeedbackPolicy::set_control_bounds", "upper");
+  detail::require(!(lower.array() > upper.array()).any() && !lower.hasNaN() && !upper.hasNaN(),
+                  "FeedbackPolicy::set_control_bounds: need lower <= upper");
+  lower_ = lower;
+  upper_ = upper;
+}
+
+template <int NX, int NU>
+auto FeedbackPolicy<NX, NU>::feedback(const VecS& x, int k, VecU& out) const noexcept -> void {
+  const int kk = std::min(std::max(k, 0), horizon() - 1);
+  out = u_[kk];
+  out.noalias() -= K_[kk] * (x - x_[kk]);
+  out = out.cwiseMax(lower_).cwiseMin(upper_);
+}
 
 //! The finger's iLQR policy for N joints.
 template <int N>

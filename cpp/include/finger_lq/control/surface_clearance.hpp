@@ -67,18 +67,7 @@ class SurfaceClearance final : public RunningPenalty<state_dim(N)> {
   }
 
   //! Adds scale * gradient to g and scale * the Gauss-Newton Hessian to H (nx, nx x nx).
-  void accumulate(const VecS& x, int k, Scalar scale, VecS& g, MatSS& H) const override {
-    const int n = chain_.dof();
-    const Scalar s = violation(x, k);
-    if (s <= 0) return;
-    const auto theta = x.head(n);
-    // J_Phi^T = J^T (dPhi/dp)^T for the first constraint row (n)
-    jphi_.noalias() = chain_.jacobian(theta).transpose() * surface_.jacobian().row(0).transpose();
-    const Scalar w = scale * settings_.weight;
-    g.head(n).noalias() += (w * s) * jphi_;
-    jphi_ *= std::sqrt(w);  // H += v v^T with v = sqrt(w) J_Phi^T: symmetric to the last bit
-    H.topLeftCorner(n, n).noalias() += jphi_ * jphi_.transpose();
-  }
+  void accumulate(const VecS& x, int k, Scalar scale, VecS& g, MatSS& H) const override;
 
  private:
   Chain<N> chain_;
@@ -88,6 +77,23 @@ class SurfaceClearance final : public RunningPenalty<state_dim(N)> {
   int horizon_;
   mutable Vec<N> jphi_;  // scratch: J_Phi^T
 };
+
+// SurfaceClearance: member definitions, out of the class so that they are not inline: the extern
+// template declarations below then keep other translation units from compiling them (config.hpp).
+
+template <int N, int MC>
+auto SurfaceClearance<N, MC>::accumulate(const VecS& x, int k, Scalar scale, VecS& g, MatSS& H) const -> void {
+  const int n = chain_.dof();
+  const Scalar s = violation(x, k);
+  if (s <= 0) return;
+  const auto theta = x.head(n);
+  // J_Phi^T = J^T (dPhi/dp)^T for the first constraint row (n)
+  jphi_.noalias() = chain_.jacobian(theta).transpose() * surface_.jacobian().row(0).transpose();
+  const Scalar w = scale * settings_.weight;
+  g.head(n).noalias() += (w * s) * jphi_;
+  jphi_ *= std::sqrt(w);  // H += v v^T with v = sqrt(w) J_Phi^T: symmetric to the last bit
+  H.topLeftCorner(n, n).noalias() += jphi_ * jphi_.transpose();
+}
 
 // Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).

@@ -68,26 +68,7 @@ class Chain {
   using Positions = Mat<2, plus_one(N)>;
 
   //! Validates `params` (InvalidArgument names the field) and its size against N.
-  explicit Chain(const ChainParams& params) : params_(params) {
-    params_.validate();
-    if (N != Dynamic) detail::require_size(params_.dof(), N, "Chain", "params.lengths");
-    const int n = params_.dof();
-    lengths_ = params_.lengths;
-    h_.setZero(n, n);
-    lever_sum_.setZero(n);
-    // a_ij: lever of link j in the centre of mass of link i (j <= i).
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j <= i; ++j) {
-        const Scalar aij = (j < i) ? params_.lengths[j] : params_.com_offsets[i];
-        lever_sum_[j] += params_.masses[i] * aij;
-        for (int k = 0; k <= i; ++k) {
-          const Scalar aik = (k < i) ? params_.lengths[k] : params_.com_offsets[i];
-          h_(j, k) += params_.masses[i] * aij * aik;
-        }
-      }
-      h_(i, i) += params_.inertias[i];
-    }
-  }
+  explicit Chain(const ChainParams& params);
 
   int dof() const { return static_cast<int>(lengths_.size()); }
   const ChainParams& params() const { return params_; }
@@ -98,37 +79,15 @@ class Chain {
   struct LinkTrig {
     VecN c, s;
   };
-  LinkTrig link_trig(const VecN& theta) const {
-    check(theta, "theta");
-    LinkTrig t{VecN(dof()), VecN(dof())};
-    Scalar phi = 0;
-    for (int i = 0; i < dof(); ++i) {
-      phi += theta[i];
-      t.c[i] = std::cos(phi);
-      t.s[i] = std::sin(phi);
-    }
-    return t;
-  }
+  LinkTrig link_trig(const VecN& theta) const;
 
   // ---------------------------------------------------------------- kinematics
 
   //! Absolute link angles phi_i = theta_1 + ... + theta_i [rad] (n).
-  VecN absolute_angles(const VecN& theta) const {
-    check(theta, "theta");
-    VecN phi(dof());
-    detail::cumulative_sum(theta, phi);
-    return phi;
-  }
+  VecN absolute_angles(const VecN& theta) const;
 
   //! Base, every joint and the fingertip in the plane [m] (2 x n+1); column 0 is the base (0, 0).
-  Positions joint_positions(const VecN& theta) const {
-    const VecN phi = absolute_angles(theta);
-    Positions P(2, dof() + 1);
-    P.col(0).setZero();
-    for (int i = 0; i < dof(); ++i)
-      P.col(i + 1) = P.col(i) + lengths_[i] * Vec2(std::cos(phi[i]), std::sin(phi[i]));
-    return P;
-  }
+  Positions joint_positions(const VecN& theta) const;
 
   //! Fingertip position p = H(theta) [m] (2).
   Vec2 fingertip(const VecN& theta) const { return fingertip(link_trig(theta)); }
@@ -140,80 +99,27 @@ class Chain {
 
   //! J(theta) = dH/dtheta (eq. 2) [m/rad] (2 x n).
   Mat2N jacobian(const VecN& theta) const { return jacobian(link_trig(theta)); }
-  Mat2N jacobian(const LinkTrig& t) const {
-    Mat2N J(2, dof());
-    Vec2 acc = Vec2::Zero();
-    for (int i = dof() - 1; i >= 0; --i) {
-      acc += lengths_[i] * Vec2(-t.s[i], t.c[i]);
-      J.col(i) = acc;
-    }
-    return J;
-  }
+  Mat2N jacobian(const LinkTrig& t) const;
 
   //! Jdot(theta, thetadot) thetadot: the velocity-product part of the fingertip acceleration [m/s^2] (2).
   Vec2 jacobian_dot_times_velocity(const VecN& theta, const VecN& thetadot) const {
     return jacobian_dot_times_velocity(link_trig(theta), thetadot);
   }
-  Vec2 jacobian_dot_times_velocity(const LinkTrig& t, const VecN& thetadot) const {
-    check(thetadot, "thetadot");
-    Vec2 a = Vec2::Zero();
-    Scalar w = 0;
-    for (int i = 0; i < dof(); ++i) {
-      w += thetadot[i];
-      a -= lengths_[i] * w * w * Vec2(t.c[i], t.s[i]);
-    }
-    return a;
-  }
+  Vec2 jacobian_dot_times_velocity(const LinkTrig& t, const VecN& thetadot) const;
 
   // ---------------------------------------------------------------- dynamics (eq. 1)
 
   //! Inertia matrix M(theta) [kg m^2] (n x n), symmetric positive definite (eqs. 40-45 for the paper).
   MatN mass_matrix(const VecN& theta) const { return mass_matrix(link_trig(theta)); }
-  MatN mass_matrix(const LinkTrig& t) const {
-    const VecN &c = t.c, &s = t.s;
-    MatN M(dof(), dof());
-    for (int j = 0; j < dof(); ++j)
-      for (int k = 0; k < dof(); ++k) M(j, k) = h_(j, k) * (c[j] * c[k] + s[j] * s[k]);  // cos(phi_j - phi_k)
-    detail::congruence_with_cumsum(M);
-    return M;
-  }
+  MatN mass_matrix(const LinkTrig& t) const;
 
   //! Centripetal and Coriolis torques C(theta, thetadot) [N m] (n) (eqs. 46-48 for the paper).
   VecN coriolis(const VecN& theta, const VecN& thetadot) const { return coriolis(link_trig(theta), thetadot); }
-  VecN coriolis(const LinkTrig& t, const VecN& thetadot) const {
-    check(thetadot, "thetadot");
-    const VecN &cs = t.c, &sn = t.s;
-    VecN w(dof()), out(dof());
-    detail::cumulative_sum(thetadot, w);
-    for (int j = 0; j < dof(); ++j) {
-      Scalar acc = 0;
-      for (int k = 0; k < dof(); ++k) acc += h_(j, k) * (sn[j] * cs[k] - cs[j] * sn[k]) * w[k] * w[k];  // sin(phi_j - phi_k)
-      out[j] = acc;
-    }
-    detail::reverse_cumulative_sum(out, out);
-    return out;
-  }
+  VecN coriolis(const LinkTrig& t, const VecN& thetadot) const;
 
   //! Gravity torques G(theta) [N m] (n); zero for the paper's horizontal plane.
-  VecN gravity(const VecN& theta) const {
-    if (params_.gravity.isZero(0)) {  // the paper's horizontal plane: skip the trigonometry
-      check(theta, "theta");
-      return VecN::Zero(dof());
-    }
-    return gravity(link_trig(theta));
-  }
-  VecN gravity(const LinkTrig& t) const {
-    VecN g(dof());
-    const Vec2& gv = params_.gravity;
-    if (gv.isZero(0)) {
-      g.setZero();
-      return g;
-    }
-    const VecN &c = t.c, &s = t.s;
-    for (int j = 0; j < dof(); ++j) g[j] = -lever_sum_[j] * (-s[j] * gv.x() + c[j] * gv.y());
-    detail::reverse_cumulative_sum(g, g);
-    return g;
-  }
+  VecN gravity(const VecN& theta) const;
+  VecN gravity(const LinkTrig& t) const;
 
   //! C(theta, thetadot) + G(theta) [N m] (n).
   VecN nonlinear_effects(const VecN& theta, const VecN& thetadot) const {
@@ -240,39 +146,7 @@ class Chain {
     inverse_dynamics_derivatives(link_trig(theta), thetadot, thetaddot, tip_force, dtau_dtheta, dtau_dthetadot);
   }
   void inverse_dynamics_derivatives(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot,
-                                    const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const {
-    check(thetadot, "thetadot");
-    check(thetaddot, "thetaddot");
-    const int n = dof();
-    const VecN &c = t.c, &s = t.s;
-    VecN w(n), a(n);
-    detail::cumulative_sum(thetadot, w);
-    detail::cumulative_sum(thetaddot, a);
-    // One sweep over the pairs (j, m) for both outputs: they share sin(phi_j - phi_m).
-    MatN* Dq = dtau_dtheta;
-    MatN* Dv = dtau_dthetadot;
-    if (Dq) Dq->resize(n, n);
-    if (Dv) Dv->resize(n, n);
-    for (int j = 0; j < n; ++j) {
-      Scalar row = 0;
-      for (int m = 0; m < n; ++m) {
-        const Scalar sin_d = s[j] * c[m] - c[j] * s[m];
-        if (Dq) {
-          const Scalar cos_d = c[j] * c[m] + s[j] * s[m];
-          const Scalar v = h_(j, m) * (sin_d * a[m] - cos_d * w[m] * w[m]);
-          (*Dq)(j, m) = v;
-          row += v;
-        }
-        if (Dv) (*Dv)(j, m) = 2 * h_(j, m) * sin_d * w[m];
-      }
-      if (Dq) {
-        const Vec2 e(c[j], s[j]);
-        (*Dq)(j, j) += -row + lever_sum_[j] * e.dot(params_.gravity) - lengths_[j] * e.dot(tip_force);
-      }
-    }
-    if (Dq) detail::congruence_with_cumsum(*Dq);
-    if (Dv) detail::congruence_with_cumsum(*Dv);
-  }
+                                    const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const;
 
   //! D = d(M(theta) v)/dtheta (n x n) for a fixed v: how the inertia matrix times a vector turns
   //! with the posture. With v = M^-1 c it gives the cross terms of the forward dynamics' second
@@ -280,23 +154,7 @@ class Chain {
   void mass_matrix_product_derivative(const VecN& theta, const VecN& v, MatN& D) const {
     mass_matrix_product_derivative(link_trig(theta), v, D);
   }
-  void mass_matrix_product_derivative(const LinkTrig& t, const VecN& v, MatN& D) const {
-    check(v, "v");
-    const int n = dof();
-    const VecN &c = t.c, &s = t.s;
-    VecN a(n);
-    detail::cumulative_sum(v, a);
-    D.resize(n, n);
-    for (int j = 0; j < n; ++j) {
-      Scalar row = 0;
-      for (int m = 0; m < n; ++m) {
-        D(j, m) = h_(j, m) * (s[j] * c[m] - c[j] * s[m]) * a[m];  // h_jm sin(phi_j - phi_m) (L v)_m
-        row += D(j, m);
-      }
-      D(j, j) -= row;
-    }
-    detail::congruence_with_cumsum(D);
-  }
+  void mass_matrix_product_derivative(const LinkTrig& t, const VecN& v, MatN& D) const;
 
   //! Second derivatives of the scalar mu^T tau(theta, thetadot) of inverse_dynamics, holding
   //! thetaddot, the tip force and mu fixed: H_qq = d2/dtheta2, H_qv = d2/dtheta dthetadot (rows
@@ -312,42 +170,7 @@ class Chain {
     inverse_dynamics_hessian(link_trig(theta), thetadot, thetaddot, tip_force, mu, H_qq, H_qv, H_vv);
   }
   void inverse_dynamics_hessian(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force,
-                                const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const {
-    check(thetadot, "thetadot");
-    check(thetaddot, "thetaddot");
-    check(mu, "mu");
-    const int n = dof();
-    const VecN &c = t.c, &s = t.s;
-    VecN w(n), at(n), mt(n);
-    detail::cumulative_sum(thetadot, w);
-    detail::cumulative_sum(thetaddot, at);
-    detail::cumulative_sum(mu, mt);
-    H_qq.resize(n, n);
-    H_qv.resize(n, n);
-    H_vv.setZero(n, n);
-    for (int a = 0; a < n; ++a) {
-      Scalar row = 0, cos_sum = 0;
-      for (int b = 0; b < n; ++b) {
-        const Scalar sin_ab = s[a] * c[b] - c[a] * s[b], cos_ab = c[a] * c[b] + s[a] * s[b];
-        // phi-phi, a != b: the cos-terms give (w_ab + w_ba) cos, the sin-terms (w_ab - w_ba) sin.
-        const Scalar hab = (a == b) ? 0
-                                    : (h_(a, b) * mt[a] * at[b] + h_(b, a) * mt[b] * at[a]) * cos_ab +
-                                          (h_(a, b) * mt[a] * w[b] * w[b] - h_(b, a) * mt[b] * w[a] * w[a]) * sin_ab;
-        H_qq(a, b) = hab;
-        row += hab;
-        // phi_a-omega_b: d/dphi_a of 2 omega_b sum_j h_jb mt_j sin(phi_j - phi_b).
-        H_qv(a, b) = 2 * w[b] * h_(a, b) * mt[a] * cos_ab;
-        cos_sum += h_(b, a) * mt[b] * cos_ab;  // sum_j h_ja mt_j cos(phi_j - phi_a)
-        H_vv(a, a) += 2 * h_(b, a) * mt[b] * (s[b] * c[a] - c[b] * s[a]);  // omega_a-omega_a
-      }
-      H_qv(a, a) -= 2 * w[a] * cos_sum;
-      const Vec2 e_perp(-s[a], c[a]);
-      H_qq(a, a) = -row + mt[a] * (lever_sum_[a] * e_perp.dot(params_.gravity) - lengths_[a] * e_perp.dot(tip_force));
-    }
-    detail::congruence_with_cumsum(H_qq);
-    detail::congruence_with_cumsum(H_qv);
-    detail::congruence_with_cumsum(H_vv);
-  }
+                                const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const;
 
   //! Kinetic energy 1/2 thetadot^T M thetadot [J].
   Scalar kinetic_energy(const VecN& theta, const VecN& thetadot) const {
@@ -355,12 +178,7 @@ class Chain {
   }
 
   //! Gravitational potential energy -sum_i m_i g . c_i [J] (zero without gravity).
-  Scalar potential_energy(const VecN& theta) const {
-    const VecN phi = absolute_angles(theta);
-    Scalar v = 0;
-    for (int j = 0; j < dof(); ++j) v -= lever_sum_[j] * Vec2(std::cos(phi[j]), std::sin(phi[j])).dot(params_.gravity);
-    return v;
-  }
+  Scalar potential_energy(const VecN& theta) const;
 
  private:
   template <class V>
@@ -373,6 +191,234 @@ class Chain {
   MatN h_;           // mass-weighted lever products h_jk [kg m^2] (n x n), inertias on the diagonal
   VecN lever_sum_;   // sum_{i >= j} m_i a_ij [kg m] (n), for gravity
 };
+
+// Chain: member definitions, out of the class so that they are not inline: the extern
+// template declarations below then keep other translation units from compiling them (config.hpp).
+
+template <int N>
+Chain<N>::Chain(const ChainParams& params)
+    : params_(params) {
+  params_.validate();
+  if (N != Dynamic) detail::require_size(params_.dof(), N, "Chain", "params.lengths");
+  const int n = params_.dof();
+  lengths_ = params_.lengths;
+  h_.setZero(n, n);
+  lever_sum_.setZero(n);
+  // a_ij: lever of link j in the centre of mass of link i (j <= i).
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      const Scalar aij = (j < i) ? params_.lengths[j] : params_.com_offsets[i];
+      lever_sum_[j] += params_.masses[i] * aij;
+      for (int k = 0; k <= i; ++k) {
+        const Scalar aik = (k < i) ? params_.lengths[k] : params_.com_offsets[i];
+        h_(j, k) += params_.masses[i] * aij * aik;
+      }
+    }
+    h_(i, i) += params_.inertias[i];
+  }
+}
+
+template <int N>
+auto Chain<N>::link_trig(const VecN& theta) const -> LinkTrig {
+  check(theta, "theta");
+  LinkTrig t{VecN(dof()), VecN(dof())};
+  Scalar phi = 0;
+  for (int i = 0; i < dof(); ++i) {
+    phi += theta[i];
+    t.c[i] = std::cos(phi);
+    t.s[i] = std::sin(phi);
+  }
+  return t;
+}
+
+template <int N>
+auto Chain<N>::absolute_angles(const VecN& theta) const -> VecN {
+  check(theta, "theta");
+  VecN phi(dof());
+  detail::cumulative_sum(theta, phi);
+  return phi;
+}
+
+template <int N>
+auto Chain<N>::joint_positions(const VecN& theta) const -> Positions {
+  const VecN phi = absolute_angles(theta);
+  Positions P(2, dof() + 1);
+  P.col(0).setZero();
+  for (int i = 0; i < dof(); ++i)
+    P.col(i + 1) = P.col(i) + lengths_[i] * Vec2(std::cos(phi[i]), std::sin(phi[i]));
+  return P;
+}
+
+template <int N>
+auto Chain<N>::jacobian(const LinkTrig& t) const -> Mat2N {
+  Mat2N J(2, dof());
+  Vec2 acc = Vec2::Zero();
+  for (int i = dof() - 1; i >= 0; --i) {
+    acc += lengths_[i] * Vec2(-t.s[i], t.c[i]);
+    J.col(i) = acc;
+  }
+  return J;
+}
+
+template <int N>
+auto Chain<N>::jacobian_dot_times_velocity(const LinkTrig& t, const VecN& thetadot) const -> Vec2 {
+  check(thetadot, "thetadot");
+  Vec2 a = Vec2::Zero();
+  Scalar w = 0;
+  for (int i = 0; i < dof(); ++i) {
+    w += thetadot[i];
+    a -= lengths_[i] * w * w * Vec2(t.c[i], t.s[i]);
+  }
+  return a;
+}
+
+template <int N>
+auto Chain<N>::mass_matrix(const LinkTrig& t) const -> MatN {
+  const VecN &c = t.c, &s = t.s;
+  MatN M(dof(), dof());
+  for (int j = 0; j < dof(); ++j)
+    for (int k = 0; k < dof(); ++k) M(j, k) = h_(j, k) * (c[j] * c[k] + s[j] * s[k]);  // cos(phi_j - phi_k)
+  detail::congruence_with_cumsum(M);
+  return M;
+}
+
+template <int N>
+auto Chain<N>::coriolis(const LinkTrig& t, const VecN& thetadot) const -> VecN {
+  check(thetadot, "thetadot");
+  const VecN &cs = t.c, &sn = t.s;
+  VecN w(dof()), out(dof());
+  detail::cumulative_sum(thetadot, w);
+  for (int j = 0; j < dof(); ++j) {
+    Scalar acc = 0;
+    for (int k = 0; k < dof(); ++k) acc += h_(j, k) * (sn[j] * cs[k] - cs[j] * sn[k]) * w[k] * w[k];  // sin(phi_j - phi_k)
+    out[j] = acc;
+  }
+  detail::reverse_cumulative_sum(out, out);
+  return out;
+}
+
+template <int N>
+auto Chain<N>::gravity(const VecN& theta) const -> VecN {
+  if (params_.gravity.isZero(0)) {  // the paper's horizontal plane: skip the trigonometry
+    check(theta, "theta");
+    return VecN::Zero(dof());
+  }
+  return gravity(link_trig(theta));
+}
+
+template <int N>
+auto Chain<N>::gravity(const LinkTrig& t) const -> VecN {
+  VecN g(dof());
+  const Vec2& gv = params_.gravity;
+  if (gv.isZero(0)) {
+    g.setZero();
+    return g;
+  }
+  const VecN &c = t.c, &s = t.s;
+  for (int j = 0; j < dof(); ++j) g[j] = -lever_sum_[j] * (-s[j] * gv.x() + c[j] * gv.y());
+  detail::reverse_cumulative_sum(g, g);
+  return g;
+}
+
+template <int N>
+auto Chain<N>::inverse_dynamics_derivatives(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const -> void {
+  check(thetadot, "thetadot");
+  check(thetaddot, "thetaddot");
+  const int n = dof();
+  const VecN &c = t.c, &s = t.s;
+  VecN w(n), a(n);
+  detail::cumulative_sum(thetadot, w);
+  detail::cumulative_sum(thetaddot, a);
+  // One sweep over the pairs (j, m) for both outputs: they share sin(phi_j - phi_m).
+  MatN* Dq = dtau_dtheta;
+  MatN* Dv = dtau_dthetadot;
+  if (Dq) Dq->resize(n, n);
+  if (Dv) Dv->resize(n, n);
+  for (int j = 0; j < n; ++j) {
+    Scalar row = 0;
+    for (int m = 0; m < n; ++m) {
+      const Scalar sin_d = s[j] * c[m] - c[j] * s[m];
+      if (Dq) {
+        const Scalar cos_d = c[j] * c[m] + s[j] * s[m];
+        const Scalar v = h_(j, m) * (sin_d * a[m] - cos_d * w[m] * w[m]);
+        (*Dq)(j, m) = v;
+        row += v;
+      }
+      if (Dv) (*Dv)(j, m) = 2 * h_(j, m) * sin_d * w[m];
+    }
+    if (Dq) {
+      const Vec2 e(c[j], s[j]);
+      (*Dq)(j, j) += -row + lever_sum_[j] * e.dot(params_.gravity) - lengths_[j] * e.dot(tip_force);
+    }
+  }
+  if (Dq) detail::congruence_with_cumsum(*Dq);
+  if (Dv) detail::congruence_with_cumsum(*Dv);
+}
+
+template <int N>
+auto Chain<N>::mass_matrix_product_derivative(const LinkTrig& t, const VecN& v, MatN& D) const -> void {
+  check(v, "v");
+  const int n = dof();
+  const VecN &c = t.c, &s = t.s;
+  VecN a(n);
+  detail::cumulative_sum(v, a);
+  D.resize(n, n);
+  for (int j = 0; j < n; ++j) {
+    Scalar row = 0;
+    for (int m = 0; m < n; ++m) {
+      D(j, m) = h_(j, m) * (s[j] * c[m] - c[j] * s[m]) * a[m];  // h_jm sin(phi_j - phi_m) (L v)_m
+      row += D(j, m);
+    }
+    D(j, j) -= row;
+  }
+  detail::congruence_with_cumsum(D);
+}
+
+template <int N>
+auto Chain<N>::inverse_dynamics_hessian(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force, const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const -> void {
+  check(thetadot, "thetadot");
+  check(thetaddot, "thetaddot");
+  check(mu, "mu");
+  const int n = dof();
+  const VecN &c = t.c, &s = t.s;
+  VecN w(n), at(n), mt(n);
+  detail::cumulative_sum(thetadot, w);
+  detail::cumulative_sum(thetaddot, at);
+  detail::cumulative_sum(mu, mt);
+  H_qq.resize(n, n);
+  H_qv.resize(n, n);
+  H_vv.setZero(n, n);
+  for (int a = 0; a < n; ++a) {
+    Scalar row = 0, cos_sum = 0;
+    for (int b = 0; b < n; ++b) {
+      const Scalar sin_ab = s[a] * c[b] - c[a] * s[b], cos_ab = c[a] * c[b] + s[a] * s[b];
+      // phi-phi, a != b: the cos-terms give (w_ab + w_ba) cos, the sin-terms (w_ab - w_ba) sin.
+      const Scalar hab = (a == b) ? 0
+                                  : (h_(a, b) * mt[a] * at[b] + h_(b, a) * mt[b] * at[a]) * cos_ab +
+                                        (h_(a, b) * mt[a] * w[b] * w[b] - h_(b, a) * mt[b] * w[a] * w[a]) * sin_ab;
+      H_qq(a, b) = hab;
+      row += hab;
+      // phi_a-omega_b: d/dphi_a of 2 omega_b sum_j h_jb mt_j sin(phi_j - phi_b).
+      H_qv(a, b) = 2 * w[b] * h_(a, b) * mt[a] * cos_ab;
+      cos_sum += h_(b, a) * mt[b] * cos_ab;  // sum_j h_ja mt_j cos(phi_j - phi_a)
+      H_vv(a, a) += 2 * h_(b, a) * mt[b] * (s[b] * c[a] - c[b] * s[a]);  // omega_a-omega_a
+    }
+    H_qv(a, a) -= 2 * w[a] * cos_sum;
+    const Vec2 e_perp(-s[a], c[a]);
+    H_qq(a, a) = -row + mt[a] * (lever_sum_[a] * e_perp.dot(params_.gravity) - lengths_[a] * e_perp.dot(tip_force));
+  }
+  detail::congruence_with_cumsum(H_qq);
+  detail::congruence_with_cumsum(H_qv);
+  detail::congruence_with_cumsum(H_vv);
+}
+
+template <int N>
+auto Chain<N>::potential_energy(const VecN& theta) const -> Scalar {
+  const VecN phi = absolute_angles(theta);
+  Scalar v = 0;
+  for (int j = 0; j < dof(); ++j) v -= lever_sum_[j] * Vec2(std::cos(phi[j]), std::sin(phi[j])).dot(params_.gravity);
+  return v;
+}
 
 // Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).

@@ -208,25 +208,30 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
   return contact_dynamics(chain, constraint, x, u, Vec<M>::Zero(constraint.count()).eval());
 }
 
-// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
+// Explicit instantiations for n = 3 and Dynamic (the contact functions for m = 1, and for m = Dynamic
+// with n = Dynamic, the Python bindings' sizes): declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
 #define FINGER_LQ_DYNAMICS_INSTANTIATIONS(EXTERN, N) \
   EXTERN template Vec<state_dim(N)> free_dynamics<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&, \
                                             Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*); \
   EXTERN template void free_dynamics_second_order<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&, \
                                                      const no_deduce<Vec<N>>&, const no_deduce<Vec<N>>&, \
-                                                     Mat<state_dim(N), state_dim(N)>&, Mat<N, state_dim(N)>&); \
-  EXTERN template Vec<state_dim(N)> constrained_dynamics<N, 1>(const Chain<N>&, const Constraint<1>&, const no_deduce<Vec<state_dim(N)>>&, \
-                                                    const no_deduce<Vec<N>>&, const no_deduce<Vec<1>>&, \
-                                                    Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*, Mat<state_dim(N), 1>*); \
-  EXTERN template ContactSolution<N, 1> contact_dynamics<N, 1>(const Chain<N>&, const Constraint<1>&, \
+                                                     Mat<state_dim(N), state_dim(N)>&, Mat<N, state_dim(N)>&);
+#define FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(EXTERN, N, M) \
+  EXTERN template Vec<state_dim(N)> constrained_dynamics<N, M>(const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<state_dim(N)>>&, \
+                                                    const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
+                                                    Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*, Mat<state_dim(N), M>*); \
+  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(const Chain<N>&, const Constraint<M>&, \
                                                              const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&, \
-                                                             const no_deduce<Vec<1>>&); \
-  EXTERN template ContactSolution<N, 1> contact_dynamics<N, 1>(const Chain<N>&, const Constraint<1>&, \
+                                                             const no_deduce<Vec<M>>&); \
+  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(const Chain<N>&, const Constraint<M>&, \
                                                              const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&);
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_DYNAMICS_INSTANTIATIONS(extern, 3)
 FINGER_LQ_DYNAMICS_INSTANTIATIONS(extern, Dynamic)
+FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(extern, 3, 1)
+FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(extern, Dynamic, 1)
+FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(extern, Dynamic, Dynamic)
 #endif
 
 }  // namespace finger_lq

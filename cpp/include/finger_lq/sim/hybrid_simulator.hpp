@@ -68,13 +68,7 @@ class HybridSimulator {
   using TrajectoryT = Trajectory<N, M>;
 
   //! Validates the settings (InvalidArgument names the field). Copies the chain and surface.
-  HybridSimulator(const Chain<N>& chain, const Constraint<M>& surface, const SimSettings& settings = SimSettings())
-      : chain_(chain), surface_(surface), settings_(settings) {
-    settings_.validate();
-    if (settings_.contact_model == ContactModel::Unilateral)
-      detail::require(surface_.count() == 1, "HybridSimulator: unilateral contact needs a single constraint (m = 1), got m = " +
-                                                 std::to_string(surface_.count()));
-  }
+  HybridSimulator(const Chain<N>& chain, const Constraint<M>& surface, const SimSettings& settings = SimSettings());
 
   const Chain<N>& chain() const { return chain_; }
   const Constraint<M>& surface() const { return surface_; }
@@ -86,34 +80,7 @@ class HybridSimulator {
   //! The state at t = 0 from x0 = (theta, thetadot). A free start needs Phi(x0) < 0 (m = 1);
   //! with start_in_contact, |Phi(x0)| <= start_contact_tolerance and x0 is projected onto the
   //! surface (Phi = 0, J_Phi thetadot = 0). Throws InvalidArgument otherwise.
-  State initial_state(const no_deduce<VecS>& x0) const {
-    // Checks as `if (!ok) throw`: no message is built on the success path, which stays allocation-free.
-    const char* where = "HybridSimulator";
-    detail::require_size(x0.size(), 2 * dof(), where, "x0");
-    detail::require_finite(x0, where, "x0");
-    State st;
-    st.k = 0;
-    st.x = x0;
-    const VecM phi = surface_.value(chain_.fingertip(theta_of(st.x)));
-    if (!settings_.start_in_contact) {
-      if (surface_.count() != 1)
-        throw InvalidArgument("HybridSimulator: a free start needs a single constraint (m = 1), got m = " +
-                              std::to_string(surface_.count()) + " (set start_in_contact to start on the surface)");
-      if (!(phi[0] < 0))
-        throw InvalidArgument("HybridSimulator: x0 puts the fingertip on or through the surface (Phi = " +
-                              detail::fmt(phi[0]) + " m); a free start needs Phi < 0 (or set start_in_contact)");
-      st.phase = Phase::Free;
-      return st;
-    }
-    const Scalar err = phi.cwiseAbs().maxCoeff();
-    if (!(err <= settings_.start_contact_tolerance))
-      throw InvalidArgument("HybridSimulator: start_in_contact needs |Phi(x0)| <= start_contact_tolerance (" +
-                            detail::fmt(settings_.start_contact_tolerance) + " m), got " + detail::fmt(err) + " m");
-    if (!project_state(st.x))
-      throw InvalidArgument("HybridSimulator: x0 could not be projected onto the surface (singular J_Phi or no convergence)");
-    st.phase = Phase::Contact;
-    return st;
-  }
+  State initial_state(const no_deduce<VecS>& x0) const;
 
   //! Sizes `out` for this simulator (K + 1 samples, max_events events), all NaN. Allocates.
   void prepare(TrajectoryT& out) const { out.allocate(steps(), dof(), surface_.count(), settings_.max_events); }
@@ -122,43 +89,12 @@ class HybridSimulator {
 
   //! Applies what happens at the control instant t = k dt when the torque becomes `tau`: a
   //! unilateral contact that the new torque would pull on lifts off here. Allocation-free.
-  SimStatus begin_interval(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept {
-    if (!tau.allFinite()) return SimStatus::NonFiniteTorque;
-    if (st.phase == Phase::Contact && unilateral()) {
-      VecM lambda;
-      if (!contact_xdot(st.x, tau, &lambda, nullptr)) return SimStatus::SingularConstraint;
-      if (lambda.minCoeff() < 0) {
-        Event ev;
-        ev.kind = EventKind::Liftoff;
-        ev.t = time_of(st.k);
-        ev.bracket = 0;
-        ev.step = st.k;
-        return liftoff(st, ev, tau, controller, events);
-      }
-    }
-    return SimStatus::Ok;
-  }
+  SimStatus begin_interval(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept;
 
   //! Integrates one control period [k dt, (k+1) dt] with `tau` held, handling every event
   //! inside it (appended to `events`, which must have spare capacity). On success st.k is k+1.
   //! Allocation-free for fixed N, M.
-  SimStatus integrate_interval(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept {
-    const Scalar h = settings_.substep();
-    const Scalar t0 = time_of(st.k);
-    for (int s = 0; s < settings_.substeps; ++s) {
-      const Scalar tb = (s + 1 == settings_.substeps) ? time_of(st.k + 1) : t0 + (s + 1) * h;
-      Scalar t = t0 + s * h;
-      int events_here = 0;
-      while (t < tb) {
-        if (++events_here > kMaxEventsPerSubstep) return SimStatus::TooManyEvents;
-        const SimStatus status = (st.phase == Phase::Free) ? free_substep(st, t, tb, tau, controller, events)
-                                                           : contact_substep(st, t, tb, tau, controller, events);
-        if (status != SimStatus::Ok) return status;
-      }
-    }
-    ++st.k;
-    return SimStatus::Ok;
-  }
+  SimStatus integrate_interval(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept;
 
   //! begin_interval then integrate_interval: one control period of a fixed-rate loop.
   SimStatus step(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept {
@@ -245,67 +181,23 @@ class HybridSimulator {
     }
   }
 
-  void record(const State& st, const VecN& tau, int controller, TrajectoryT& out) const noexcept {
-    SampleT& s = out.samples[static_cast<std::size_t>(st.k)];
-    fill_sample(time_of(st.k), st.k, st.phase, st.x, tau, controller, s);
-    if (s.pulling) {
-      if (out.pulling_samples == 0) out.first_pull_time = s.t;
-      ++out.pulling_samples;
-    }
-  }
+  void record(const State& st, const VecN& tau, int controller, TrajectoryT& out) const noexcept;
 
   //! Free dynamics xdot (eq. 6).
   VecS free_xdot(const VecS& x, const VecN& tau) const { return free_dynamics(chain_, x, tau); }
 
   //! Contact dynamics xdot with the Baumgarte target; false if the DAE is singular.
-  bool contact_xdot(const VecS& x, const VecN& tau, VecM* lambda, VecS* xdot) const noexcept {
-    const VecN q = theta_of(x), qd = thetadot_of(x);
-    const Scalar a = settings_.baumgarte_alpha;
-    const VecM phi = surface_.value(chain_.fingertip(q));
-    const VecM phidot = constraint_jacobian(chain_, surface_, q) * qd;
-    const VecM target = -2 * a * phidot - a * a * phi;
-    try {
-      const auto sol = contact_dynamics(chain_, surface_, x, tau, target);
-      if (lambda) *lambda = sol.lambda;
-      if (xdot) *xdot = sol.xdot;
-      return true;
-    } catch (const NumericalError&) {
-      return false;
-    }
-  }
+  bool contact_xdot(const VecS& x, const VecN& tau, VecM* lambda, VecS* xdot) const noexcept;
 
   VecS rk4_free(const VecS& x, const VecN& tau, Scalar H) const {
     return rk4_step([&](const VecS& y) { return free_xdot(y, tau); }, x, H);
   }
 
   //! RK4 step of the contact dynamics; false if any stage is singular.
-  bool rk4_contact(const VecS& x, const VecN& tau, Scalar H, VecS& x1) const noexcept {
-    bool ok = true;
-    x1 = rk4_step(
-        [&](const VecS& y) {
-          VecS f;
-          if (!contact_xdot(y, tau, nullptr, &f)) {
-            ok = false;
-            f.setZero(y.size());
-          }
-          return f;
-        },
-        x, H);
-    return ok;
-  }
+  bool rk4_contact(const VecS& x, const VecN& tau, Scalar H, VecS& x1) const noexcept;
 
   //! Projects x onto Phi = 0 and J_Phi thetadot = 0 (in place); false if it fails.
-  bool project_state(VecS& x) const noexcept {
-    const int n = dof();
-    const auto pr = project_onto_surface(chain_, surface_, theta_of(x), settings_.projection_tolerance,
-                                         settings_.projection_max_iterations);
-    if (!pr.converged) return false;
-    const auto im = apply_impact(chain_, surface_, pr.theta, thetadot_of(x), Scalar(0));
-    if (!im.ok) return false;
-    x.head(n) = pr.theta;
-    x.tail(n) = im.thetadot;
-    return true;
-  }
+  bool project_state(VecS& x) const noexcept;
 
   bool push(Events& events, const Event& ev) const noexcept {
     if (events.size() >= events.capacity()) return false;
@@ -314,157 +206,305 @@ class HybridSimulator {
   }
 
   //! One free substep from t towards tb; on a touchdown stops at the event (t = event time).
-  SimStatus free_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept {
-    const Scalar H = tb - t;
-    const VecS x1 = rk4_free(st.x, tau, H);
-    if (!x1.allFinite()) return SimStatus::NonFiniteState;
-    const Scalar g0 = phi0(st.x), g1 = phi0(x1);
-    if (!(g0 < 0 && g1 >= 0)) {
-      st.x = x1;
-      t = tb;
-      return SimStatus::Ok;
-    }
-    const VecS x0 = st.x;
-    const EventBracket br = locate_event([&](Scalar s) { return phi0(rk4_free(x0, tau, s)); }, Scalar(0), g0, H, g1,
-                                         settings_.event_tolerance, settings_.event_max_iterations);
-    Event ev;
-    ev.kind = EventKind::Touchdown;
-    ev.t = (br.hi >= H) ? tb : t + br.hi;
-    ev.bracket = br.hi - br.lo;
-    ev.step = st.k;
-    VecS xe = (br.hi >= H) ? x1 : rk4_free(x0, tau, br.hi);
-    if (!xe.allFinite()) return SimStatus::NonFiniteState;
-    fill_sample(ev.t, st.k, Phase::Free, xe, tau, controller, ev.before);
-    // Posture onto Phi = 0 (the bracket leaves Phi of order tolerance * Phidot >= 0), then the impact.
-    const int n = dof();
-    const auto pr = project_onto_surface(chain_, surface_, theta_of(xe), settings_.projection_tolerance,
-                                         settings_.projection_max_iterations);
-    if (!pr.converged) return SimStatus::ProjectionFailed;
-    xe.head(n) = pr.theta;
-    const VecN qd_minus = thetadot_of(xe);
-    const VecM v_minus = constraint_jacobian(chain_, surface_, pr.theta) * qd_minus;
-    const bool bounce = settings_.restitution > 0 && v_minus.maxCoeff() >= settings_.min_bounce_velocity;
-    const auto im = apply_impact(chain_, surface_, pr.theta, qd_minus, bounce ? settings_.restitution : Scalar(0));
-    if (!im.ok) return SimStatus::SingularConstraint;
-    xe.tail(n) = im.thetadot;
-    ev.impulse = im.impulse;
-    ev.phidot_before = v_minus;
-    ev.phidot_after = constraint_jacobian(chain_, surface_, pr.theta) * im.thetadot;
-    ev.energy_loss = im.energy_loss;
-    ev.bounced = bounce;
-    st.x = xe;
-    st.phase = bounce ? Phase::Free : Phase::Contact;
-    t = ev.t;
-    if (!fill_sample(ev.t, st.k, st.phase, st.x, tau, controller, ev.after)) return SimStatus::SingularConstraint;
-    if (!push(events, ev)) return SimStatus::TooManyEvents;
-    // Unilateral: a torque that pulls right after the impact lifts off at once.
-    if (st.phase == Phase::Contact && unilateral() && ev.after.lambda.minCoeff() < 0) {
-      Event lo;
-      lo.kind = EventKind::Liftoff;
-      lo.t = ev.t;
-      lo.bracket = 0;
-      lo.step = st.k;
-      return liftoff(st, lo, tau, controller, events);
-    }
-    return SimStatus::Ok;
-  }
+  SimStatus free_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept;
 
   //! One contact substep from t towards tb; on a unilateral liftoff stops at the event.
-  SimStatus contact_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept {
-    const Scalar H = tb - t;
-    VecS x1;
-    if (!rk4_contact(st.x, tau, H, x1)) return SimStatus::SingularConstraint;
-    if (!x1.allFinite()) return SimStatus::NonFiniteState;
-    if (settings_.project && !project_state(x1)) return SimStatus::ProjectionFailed;
-    if (unilateral()) {
-      VecM l0, l1;
-      if (!contact_xdot(st.x, tau, &l0, nullptr) || !contact_xdot(x1, tau, &l1, nullptr))
-        return SimStatus::SingularConstraint;
-      if (l1[0] < 0) {
-        const VecS x0 = st.x;
-        // g = -lambda: < 0 (pressing) at the substep start, >= 0 (pulling) at the end.
-        auto g = [&](Scalar s) {
-          VecS xs;
-          VecM ls;
-          if (!rk4_contact(x0, tau, s, xs) || !contact_xdot(xs, tau, &ls, nullptr)) return Scalar(NAN);
-          return -ls[0];
-        };
-        const EventBracket br =
-            locate_event(g, Scalar(0), -l0[0], H, -l1[0], settings_.event_tolerance, settings_.event_max_iterations);
-        Event ev;
-        ev.kind = EventKind::Liftoff;
-        ev.t = (br.hi >= H) ? tb : t + br.hi;
-        ev.bracket = br.hi - br.lo;
-        ev.step = st.k;
-        VecS xe = x1;
-        if (br.hi < H) {
-          if (!rk4_contact(x0, tau, br.hi, xe)) return SimStatus::SingularConstraint;
-          if (settings_.project && !project_state(xe)) return SimStatus::ProjectionFailed;
-        }
-        st.x = xe;
-        t = ev.t;
-        return liftoff(st, ev, tau, controller, events);
-      }
-    }
-    st.x = x1;
-    t = tb;
-    return SimStatus::Ok;
-  }
+  SimStatus contact_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept;
 
   //! Records a liftoff at st (phase Contact -> Free).
-  SimStatus liftoff(State& st, Event& ev, const VecN& tau, int controller, Events& events) const noexcept {
-    if (!fill_sample(ev.t, st.k, Phase::Contact, st.x, tau, controller, ev.before)) return SimStatus::SingularConstraint;
-    ev.impulse.setZero(surface_.count());
-    ev.phidot_before = ev.before.phidot;
-    ev.phidot_after = ev.before.phidot;
-    ev.energy_loss = 0;
-    st.phase = Phase::Free;
-    fill_sample(ev.t, st.k, Phase::Free, st.x, tau, controller, ev.after);
-    if (!push(events, ev)) return SimStatus::TooManyEvents;
-    return SimStatus::Ok;
-  }
+  SimStatus liftoff(State& st, Event& ev, const VecN& tau, int controller, Events& events) const noexcept;
 
   //! Fills a sample; false if the contact system is singular (lambda NaN then).
-  bool fill_sample(Scalar t, int k, Phase phase, const VecS& x, const VecN& tau, int controller, SampleT& s) const noexcept {
-    const VecN q = theta_of(x), qd = thetadot_of(x);
-    s.t = t;
-    s.step = k;
-    s.phase = phase;
-    s.controller = controller;
-    s.theta = q;
-    s.thetadot = qd;
-    s.tau = tau;
-    s.tip = chain_.fingertip(q);
-    const auto J = chain_.jacobian(q);
-    s.tip_velocity = J * qd;
-    s.phi = surface_.value(s.tip);
-    s.phidot = surface_.jacobian() * s.tip_velocity;
-    bool ok = true;
-    if (phase == Phase::Contact) {
-      VecM lambda;
-      ok = contact_xdot(x, tau, &lambda, nullptr);
-      if (ok) s.lambda = lambda;
-      else s.lambda.setConstant(surface_.count(), std::numeric_limits<Scalar>::quiet_NaN());
-    } else {
-      s.lambda.setZero(surface_.count());
-    }
-    s.force = surface_.jacobian().transpose() * s.lambda;  // eq. 5
-    s.pulling = phase == Phase::Contact && ok && s.lambda.minCoeff() < 0;
-    return ok;
-  }
+  bool fill_sample(Scalar t, int k, Phase phase, const VecS& x, const VecN& tau, int controller, SampleT& s) const noexcept;
 
   Chain<N> chain_;
   Constraint<M> surface_;
   SimSettings settings_;
 };
 
-// Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
-// (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_SIMULATOR_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template class HybridSimulator<N, 1>;
+// HybridSimulator: member definitions, out of the class so that they are not inline: the extern
+// template declarations below then keep other translation units from compiling them (config.hpp).
+
+template <int N, int M>
+HybridSimulator<N, M>::HybridSimulator(const Chain<N>& chain, const Constraint<M>& surface, const SimSettings& settings)
+    : chain_(chain), surface_(surface), settings_(settings) {
+  settings_.validate();
+  if (settings_.contact_model == ContactModel::Unilateral)
+    detail::require(surface_.count() == 1, "HybridSimulator: unilateral contact needs a single constraint (m = 1), got m = " +
+                                               std::to_string(surface_.count()));
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::initial_state(const no_deduce<VecS>& x0) const -> State {
+  // Checks as `if (!ok) throw`: no message is built on the success path, which stays allocation-free.
+  const char* where = "HybridSimulator";
+  detail::require_size(x0.size(), 2 * dof(), where, "x0");
+  detail::require_finite(x0, where, "x0");
+  State st;
+  st.k = 0;
+  st.x = x0;
+  const VecM phi = surface_.value(chain_.fingertip(theta_of(st.x)));
+  if (!settings_.start_in_contact) {
+    if (surface_.count() != 1)
+      throw InvalidArgument("HybridSimulator: a free start needs a single constraint (m = 1), got m = " +
+                            std::to_string(surface_.count()) + " (set start_in_contact to start on the surface)");
+    if (!(phi[0] < 0))
+      throw InvalidArgument("HybridSimulator: x0 puts the fingertip on or through the surface (Phi = " +
+                            detail::fmt(phi[0]) + " m); a free start needs Phi < 0 (or set start_in_contact)");
+    st.phase = Phase::Free;
+    return st;
+  }
+  const Scalar err = phi.cwiseAbs().maxCoeff();
+  if (!(err <= settings_.start_contact_tolerance))
+    throw InvalidArgument("HybridSimulator: start_in_contact needs |Phi(x0)| <= start_contact_tolerance (" +
+                          detail::fmt(settings_.start_contact_tolerance) + " m), got " + detail::fmt(err) + " m");
+  if (!project_state(st.x))
+    throw InvalidArgument("HybridSimulator: x0 could not be projected onto the surface (singular J_Phi or no convergence)");
+  st.phase = Phase::Contact;
+  return st;
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::begin_interval(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept -> SimStatus {
+  if (!tau.allFinite()) return SimStatus::NonFiniteTorque;
+  if (st.phase == Phase::Contact && unilateral()) {
+    VecM lambda;
+    if (!contact_xdot(st.x, tau, &lambda, nullptr)) return SimStatus::SingularConstraint;
+    if (lambda.minCoeff() < 0) {
+      Event ev;
+      ev.kind = EventKind::Liftoff;
+      ev.t = time_of(st.k);
+      ev.bracket = 0;
+      ev.step = st.k;
+      return liftoff(st, ev, tau, controller, events);
+    }
+  }
+  return SimStatus::Ok;
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::integrate_interval(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept -> SimStatus {
+  const Scalar h = settings_.substep();
+  const Scalar t0 = time_of(st.k);
+  for (int s = 0; s < settings_.substeps; ++s) {
+    const Scalar tb = (s + 1 == settings_.substeps) ? time_of(st.k + 1) : t0 + (s + 1) * h;
+    Scalar t = t0 + s * h;
+    int events_here = 0;
+    while (t < tb) {
+      if (++events_here > kMaxEventsPerSubstep) return SimStatus::TooManyEvents;
+      const SimStatus status = (st.phase == Phase::Free) ? free_substep(st, t, tb, tau, controller, events)
+                                                         : contact_substep(st, t, tb, tau, controller, events);
+      if (status != SimStatus::Ok) return status;
+    }
+  }
+  ++st.k;
+  return SimStatus::Ok;
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::record(const State& st, const VecN& tau, int controller, TrajectoryT& out) const noexcept -> void {
+  SampleT& s = out.samples[static_cast<std::size_t>(st.k)];
+  fill_sample(time_of(st.k), st.k, st.phase, st.x, tau, controller, s);
+  if (s.pulling) {
+    if (out.pulling_samples == 0) out.first_pull_time = s.t;
+    ++out.pulling_samples;
+  }
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::contact_xdot(const VecS& x, const VecN& tau, VecM* lambda, VecS* xdot) const noexcept -> bool {
+  const VecN q = theta_of(x), qd = thetadot_of(x);
+  const Scalar a = settings_.baumgarte_alpha;
+  const VecM phi = surface_.value(chain_.fingertip(q));
+  const VecM phidot = constraint_jacobian(chain_, surface_, q) * qd;
+  const VecM target = -2 * a * phidot - a * a * phi;
+  try {
+    const auto sol = contact_dynamics(chain_, surface_, x, tau, target);
+    if (lambda) *lambda = sol.lambda;
+    if (xdot) *xdot = sol.xdot;
+    return true;
+  } catch (const NumericalError&) {
+    return false;
+  }
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::rk4_contact(const VecS& x, const VecN& tau, Scalar H, VecS& x1) const noexcept -> bool {
+  bool ok = true;
+  x1 = rk4_step(
+      [&](const VecS& y) {
+        VecS f;
+        if (!contact_xdot(y, tau, nullptr, &f)) {
+          ok = false;
+          f.setZero(y.size());
+        }
+        return f;
+      },
+      x, H);
+  return ok;
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::project_state(VecS& x) const noexcept -> bool {
+  const int n = dof();
+  const auto pr = project_onto_surface(chain_, surface_, theta_of(x), settings_.projection_tolerance,
+                                       settings_.projection_max_iterations);
+  if (!pr.converged) return false;
+  const auto im = apply_impact(chain_, surface_, pr.theta, thetadot_of(x), Scalar(0));
+  if (!im.ok) return false;
+  x.head(n) = pr.theta;
+  x.tail(n) = im.thetadot;
+  return true;
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::free_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept -> SimStatus {
+  const Scalar H = tb - t;
+  const VecS x1 = rk4_free(st.x, tau, H);
+  if (!x1.allFinite()) return SimStatus::NonFiniteState;
+  const Scalar g0 = phi0(st.x), g1 = phi0(x1);
+  if (!(g0 < 0 && g1 >= 0)) {
+    st.x = x1;
+    t = tb;
+    return SimStatus::Ok;
+  }
+  const VecS x0 = st.x;
+  const EventBracket br = locate_event([&](Scalar s) { return phi0(rk4_free(x0, tau, s)); }, Scalar(0), g0, H, g1,
+                                       settings_.event_tolerance, settings_.event_max_iterations);
+  Event ev;
+  ev.kind = EventKind::Touchdown;
+  ev.t = (br.hi >= H) ? tb : t + br.hi;
+  ev.bracket = br.hi - br.lo;
+  ev.step = st.k;
+  VecS xe = (br.hi >= H) ? x1 : rk4_free(x0, tau, br.hi);
+  if (!xe.allFinite()) return SimStatus::NonFiniteState;
+  fill_sample(ev.t, st.k, Phase::Free, xe, tau, controller, ev.before);
+  // Posture onto Phi = 0 (the bracket leaves Phi of order tolerance * Phidot >= 0), then the impact.
+  const int n = dof();
+  const auto pr = project_onto_surface(chain_, surface_, theta_of(xe), settings_.projection_tolerance,
+                                       settings_.projection_max_iterations);
+  if (!pr.converged) return SimStatus::ProjectionFailed;
+  xe.head(n) = pr.theta;
+  const VecN qd_minus = thetadot_of(xe);
+  const VecM v_minus = constraint_jacobian(chain_, surface_, pr.theta) * qd_minus;
+  const bool bounce = settings_.restitution > 0 && v_minus.maxCoeff() >= settings_.min_bounce_velocity;
+  const auto im = apply_impact(chain_, surface_, pr.theta, qd_minus, bounce ? settings_.restitution : Scalar(0));
+  if (!im.ok) return SimStatus::SingularConstraint;
+  xe.tail(n) = im.thetadot;
+  ev.impulse = im.impulse;
+  ev.phidot_before = v_minus;
+  ev.phidot_after = constraint_jacobian(chain_, surface_, pr.theta) * im.thetadot;
+  ev.energy_loss = im.energy_loss;
+  ev.bounced = bounce;
+  st.x = xe;
+  st.phase = bounce ? Phase::Free : Phase::Contact;
+  t = ev.t;
+  if (!fill_sample(ev.t, st.k, st.phase, st.x, tau, controller, ev.after)) return SimStatus::SingularConstraint;
+  if (!push(events, ev)) return SimStatus::TooManyEvents;
+  // Unilateral: a torque that pulls right after the impact lifts off at once.
+  if (st.phase == Phase::Contact && unilateral() && ev.after.lambda.minCoeff() < 0) {
+    Event lo;
+    lo.kind = EventKind::Liftoff;
+    lo.t = ev.t;
+    lo.bracket = 0;
+    lo.step = st.k;
+    return liftoff(st, lo, tau, controller, events);
+  }
+  return SimStatus::Ok;
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::contact_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept -> SimStatus {
+  const Scalar H = tb - t;
+  VecS x1;
+  if (!rk4_contact(st.x, tau, H, x1)) return SimStatus::SingularConstraint;
+  if (!x1.allFinite()) return SimStatus::NonFiniteState;
+  if (settings_.project && !project_state(x1)) return SimStatus::ProjectionFailed;
+  if (unilateral()) {
+    VecM l0, l1;
+    if (!contact_xdot(st.x, tau, &l0, nullptr) || !contact_xdot(x1, tau, &l1, nullptr))
+      return SimStatus::SingularConstraint;
+    if (l1[0] < 0) {
+      const VecS x0 = st.x;
+      // g = -lambda: < 0 (pressing) at the substep start, >= 0 (pulling) at the end.
+      auto g = [&](Scalar s) {
+        VecS xs;
+        VecM ls;
+        if (!rk4_contact(x0, tau, s, xs) || !contact_xdot(xs, tau, &ls, nullptr)) return Scalar(NAN);
+        return -ls[0];
+      };
+      const EventBracket br =
+          locate_event(g, Scalar(0), -l0[0], H, -l1[0], settings_.event_tolerance, settings_.event_max_iterations);
+      Event ev;
+      ev.kind = EventKind::Liftoff;
+      ev.t = (br.hi >= H) ? tb : t + br.hi;
+      ev.bracket = br.hi - br.lo;
+      ev.step = st.k;
+      VecS xe = x1;
+      if (br.hi < H) {
+        if (!rk4_contact(x0, tau, br.hi, xe)) return SimStatus::SingularConstraint;
+        if (settings_.project && !project_state(xe)) return SimStatus::ProjectionFailed;
+      }
+      st.x = xe;
+      t = ev.t;
+      return liftoff(st, ev, tau, controller, events);
+    }
+  }
+  st.x = x1;
+  t = tb;
+  return SimStatus::Ok;
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::liftoff(State& st, Event& ev, const VecN& tau, int controller, Events& events) const noexcept -> SimStatus {
+  if (!fill_sample(ev.t, st.k, Phase::Contact, st.x, tau, controller, ev.before)) return SimStatus::SingularConstraint;
+  ev.impulse.setZero(surface_.count());
+  ev.phidot_before = ev.before.phidot;
+  ev.phidot_after = ev.before.phidot;
+  ev.energy_loss = 0;
+  st.phase = Phase::Free;
+  fill_sample(ev.t, st.k, Phase::Free, st.x, tau, controller, ev.after);
+  if (!push(events, ev)) return SimStatus::TooManyEvents;
+  return SimStatus::Ok;
+}
+
+template <int N, int M>
+auto HybridSimulator<N, M>::fill_sample(Scalar t, int k, Phase phase, const VecS& x, const VecN& tau, int controller, SampleT& s) const noexcept -> bool {
+  const VecN q = theta_of(x), qd = thetadot_of(x);
+  s.t = t;
+  s.step = k;
+  s.phase = phase;
+  s.controller = controller;
+  s.theta = q;
+  s.thetadot = qd;
+  s.tau = tau;
+  s.tip = chain_.fingertip(q);
+  const auto J = chain_.jacobian(q);
+  s.tip_velocity = J * qd;
+  s.phi = surface_.value(s.tip);
+  s.phidot = surface_.jacobian() * s.tip_velocity;
+  bool ok = true;
+  if (phase == Phase::Contact) {
+    VecM lambda;
+    ok = contact_xdot(x, tau, &lambda, nullptr);
+    if (ok) s.lambda = lambda;
+    else s.lambda.setConstant(surface_.count(), std::numeric_limits<Scalar>::quiet_NaN());
+  } else {
+    s.lambda.setZero(surface_.count());
+  }
+  s.force = surface_.jacobian().transpose() * s.lambda;  // eq. 5
+  s.pulling = phase == Phase::Contact && ok && s.lambda.minCoeff() < 0;
+  return ok;
+}
+
+// Explicit instantiations for (n, m) = (3, 1), (Dynamic, 1) and (Dynamic, Dynamic), the last for the
+// Python bindings: declared extern here, defined once in the library (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_SIMULATOR_INSTANTIATIONS(EXTERN, N, M) \
+  EXTERN template class HybridSimulator<N, M>;
 #if FINGER_LQ_EXTERN_TEMPLATES
-FINGER_LQ_SIMULATOR_INSTANTIATIONS(extern, 3)
-FINGER_LQ_SIMULATOR_INSTANTIATIONS(extern, Dynamic)
+FINGER_LQ_SIMULATOR_INSTANTIATIONS(extern, 3, 1)
+FINGER_LQ_SIMULATOR_INSTANTIATIONS(extern, Dynamic, 1)
+FINGER_LQ_SIMULATOR_INSTANTIATIONS(extern, Dynamic, Dynamic)
 #endif
 
 }  // namespace finger_lq
