@@ -4,19 +4,23 @@
 //   finger_lq --schema            (every task-file key, its unit and default)
 //   finger_lq --config task.yaml --describe   (the finger at its contact posture: tip, J, M)
 //
-// Exit codes: 0 ok; 2 bad config or arguments; 3 a solver did not converge (results still
-// written); 1 anything else (e.g. an output file that cannot be written). Errors are one line
+// Exit codes: 0 the tap succeeded; 2 bad config or arguments; 3 a solver did not converge or the
+// tap did not succeed (no touchdown, the force or posture not held, pulling: summary.json
+// "outcome"; results still written); 1 anything else (e.g. an output file that cannot be written). Errors are one line
 // on stderr; output files are written whole or not at all.
 #include <CLI/CLI.hpp>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
+#include <system_error>
 #include <iostream>
 
 #include "finger_lq/errors.hpp"
 #include "finger_lq/task.hpp"
 #include "finger_lq/version.hpp"
-#include "io/atomic_file.hpp"
+#include "io/output_folder.hpp"
 #include "io/describe.hpp"
 #include "io/task_output.hpp"
 #include "io/task_yaml.hpp"
@@ -44,15 +48,33 @@ void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
   if (s.pulling_samples > 0)
     std::printf("WARNING: the fingertip pulled on the surface (lambda < 0) in %d samples from t = %.4f s\n",
                 s.pulling_samples, s.first_pull_time);
+  std::printf("tap: %s\n", s.outcome.succeeded() ? "succeeded (touched down, held the force and the posture, never pulled)"
+                                                  : ("did not succeed: " + s.outcome.failure()).c_str());
   std::printf("time: %.1f ms (design %.1f, iLQR %.1f, simulation %.1f)\n", s.time_total_s * 1e3, s.time_design_s * 1e3,
               s.time_ilqr_s * 1e3, s.time_simulation_s * 1e3);
-  std::printf("wrote %s/series.csv, ilqr_trace.csv, summary.json, task.yaml\n", out_dir.c_str());
+  std::printf("wrote %s/series.csv, ilqr_trace.csv, summary.json, task.yaml, timings.json\n", out_dir.c_str());
   std::fflush(stdout);  // before a --plot child writes to the same stream
 }
+
+//! Whether `config` is a file inside the folder `out_dir` (which a run replaces as a whole).
+bool config_inside(const std::string& config, const std::string& out_dir) {
+  std::error_code ec;
+  const std::filesystem::path cfg = std::filesystem::weakly_canonical(config, ec);
+  if (ec) return false;
+  const std::filesystem::path out = std::filesystem::weakly_canonical(out_dir, ec);
+  if (ec) return false;
+  return cfg.parent_path() == out;
+}
+
+//! Standard output took every byte (a full disk or a closed pipe is an error, not a success).
+bool stdout_ok() { return std::fflush(stdout) == 0 && !std::ferror(stdout); }
 
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A closed pipe on stdout (finger_lq ... | head) is a write error to report, not a SIGPIPE death
+  // that turns exit status 3 into 141.
+  std::signal(SIGPIPE, SIG_IGN);
   CLI::App app{"finger_lq: optimal control of a fingertip's transition from free motion to contact force"};
   std::string config, out_dir = "out";
   bool quiet = false, schema = false, describe = false, plot = false, gif = false;
@@ -72,6 +94,8 @@ int main(int argc, char** argv) {
   }
   if (schema) {
     finger_lq::io::write_task_schema(std::cout);
+    std::cout.flush();
+    if (!std::cout || !stdout_ok()) return fail(1, "cannot write the schema to standard output");
     return 0;
   }
   if (config.empty()) return fail(2, "--config is required (try --help)");
@@ -84,8 +108,13 @@ int main(int argc, char** argv) {
   }
   if (describe) {
     finger_lq::io::describe_posture(std::cout, cfg.chain, cfg.theta0);
+    std::cout.flush();
+    if (!std::cout || !stdout_ok()) return fail(1, "cannot write the description to standard output");
     return 0;
   }
+  if (config_inside(config, out_dir))
+    return fail(2, "--config " + config + " lies in the output folder --out " + out_dir +
+                       ", which a run replaces as a whole; choose another --out");
   try {
     finger_lq::io::ensure_writable_directory(out_dir);  // fail before the work, not after
     const auto progress = [&](const std::string& stage, double f) {
@@ -98,8 +127,14 @@ int main(int argc, char** argv) {
       const std::string failure = finger_lq::cli::run_plot(out_dir, gif, quiet);
       if (!failure.empty()) return fail(1, failure);
     }
+    // The results are written; the exit status says what the user cares about, and a summary that did
+    // not reach standard output (a full disk, a closed pipe) is not a success.
+    const bool printed = quiet || stdout_ok();
     if (!result.summary.ilqr_converged) return fail(3, "the free-phase iLQR did not converge (" + result.summary.ilqr_status + "); results written");
     if (result.summary.sim_status != "ok") return fail(3, "the simulation stopped early (" + result.summary.sim_status + "); results written");
+    if (!result.summary.outcome.succeeded())
+      return fail(3, "the tap did not succeed: " + result.summary.outcome.failure() + " (summary.json \"outcome\"); results written");
+    if (!printed) return fail(1, "cannot write the summary to standard output; results written");
   } catch (const finger_lq::InvalidArgument& e) {
     return fail(2, e.what());
   } catch (const std::exception& e) {

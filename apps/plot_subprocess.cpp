@@ -28,8 +28,11 @@ std::string plot_interpreter() {
 
 std::string run_plot(const std::string& dir, bool gif, bool quiet) {
   const std::string python = plot_interpreter();
-  std::vector<std::string> args = {python, "-m", "finger_lq", "plot", dir};
+  // The folder after "--": a folder named like an option (--out=-h) is still a folder, not a flag.
+  std::vector<std::string> args = {python, "-m", "finger_lq", "plot"};
   if (gif) args.push_back("--gif");
+  args.push_back("--");
+  args.push_back(dir);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

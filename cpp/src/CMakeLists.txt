@@ -56,6 +56,7 @@ if(FINGER_LQ_BUILD_CLI OR FINGER_LQ_BUILD_PYTHON OR FINGER_LQ_BUILD_FUZZERS OR S
     io/describe.cpp
     io/task_yaml.cpp
     io/atomic_file.cpp
+    io/output_folder.cpp
     io/task_output.cpp)
   target_include_directories(finger_lq_io PUBLIC ${PROJECT_SOURCE_DIR}/cpp/src)
   target_link_libraries(finger_lq_io PUBLIC finger_lq_base PRIVATE yaml-cpp)

@@ -27,11 +27,28 @@ TaskConfig TaskConfig::paper_as_printed() {
 }
 
 void TaskConfig::validate() const {
-  chain.validate();
+  // The chain's own messages name its fields (ChainParams: masses ...); a task names its keys, and
+  // a list of the wrong size is measured against model.lengths, which sets n.
+  try {
+    chain.validate();
+  } catch (const InvalidArgument& e) {
+    std::string m = e.what();
+    const std::string prefix = "ChainParams: ";
+    if (m.compare(0, prefix.size(), prefix) == 0) m = "task: model." + m.substr(prefix.size());
+    if (m.find("must have size") != std::string::npos)
+      m += " (model.lengths has " + std::to_string(chain.lengths.size()) +
+           " entries, one per link: model.masses, model.com_offsets and model.inertias need as many)";
+    throw InvalidArgument(m);
+  }
   const long n = chain.dof();
   const char* w = "task";
   detail::require_finite(surface_normal, w, "surface.normal");
   detail::require(surface_normal.norm() > 0, "task: surface.normal must be non-zero, got (0, 0)");
+  // Its length is taken as sqrt(x^2 + y^2): components beyond ~1e154 overflow it (and were then
+  // reported as a start "through the surface").
+  detail::require(std::isfinite(surface_normal.norm()),
+                  "task: surface.normal must be a direction of moderate length (its components' squares overflow), got (" +
+                      detail::fmt(surface_normal.x()) + ", " + detail::fmt(surface_normal.y()) + ")");
   detail::require(std::isfinite(surface_offset), "task: surface.offset must be finite");
   detail::require(std::isfinite(surface_shift), "task: surface.shift must be finite");
   detail::require(restitution >= 0 && restitution <= 1,
@@ -57,11 +74,17 @@ void TaskConfig::validate() const {
                   "task: contact_phase.r1 must be >= 0, got " + detail::fmt(contact_r1));
   detail::require(std::isfinite(lambda0), "task: contact_phase.lambda0 must be finite");
   if (lambda_ref) detail::require(std::isfinite(*lambda_ref), "task: contact_phase.lambda_ref must be finite");
+  detail::require(std::isfinite(success_lambda_tolerance) && success_lambda_tolerance > 0,
+                  "task: success.lambda_tolerance must be > 0 and finite, got " + detail::fmt(success_lambda_tolerance));
+  detail::require(std::isfinite(success_posture_tolerance) && success_posture_tolerance > 0,
+                  "task: success.posture_tolerance_deg must be > 0 and finite, got " +
+                      detail::fmt(success_posture_tolerance * 180 / M_PI));
   detail::require(substeps >= 1 && substeps <= 10000,
                   "task: timing.substeps must lie in [1, 10000], got " + std::to_string(substeps));
   free_clearance.validate("task");
-  detail::require(free_max_iterations >= 1,
-                  "task: free_phase.max_iterations must be >= 1, got " + std::to_string(free_max_iterations));
+  detail::require(free_max_iterations >= 1 && free_max_iterations <= IlqrSettings::kMaxIterations,
+                  "task: free_phase.max_iterations must lie in [1, 100000] (its trace is reserved up front), got " +
+                      std::to_string(free_max_iterations));
   detail::require(t_contact < t_final, "task: timing.t_contact (" + detail::fmt(t_contact) +
                                            " s) must be before timing.t_final (" + detail::fmt(t_final) + " s)");
   detail::require(t_switch >= 0 && t_switch <= t_contact,
@@ -71,6 +94,16 @@ void TaskConfig::validate() const {
   // unspecified (it gave a step count of 0 for t_final / dt = 1e300, which then passed).
   detail::require(t_final / dt <= 1e7, "task: timing.t_final / timing.dt must be at most 1e7 steps, got " +
                                            detail::fmt(t_final / dt));
+  // The memory the run needs, bounded before it starts (1e7 steps asked for ~17 GB and ended in
+  // std::bad_alloc): per step, the free phase keeps ~6 matrices of (2n)^2 (linearisation, gains, value
+  // Hessians) and the simulation and the series ~200 numbers; 8 bytes each.
+  const double per_step_bytes = 8.0 * (6.0 * 4.0 * double(n) * double(n) + 200.0);
+  const double need_bytes = per_step_bytes * (t_final / dt);
+  constexpr double kMaxTaskBytes = 2.0 * 1024 * 1024 * 1024;
+  detail::require(need_bytes <= kMaxTaskBytes,
+                  "task: timing.t_final / timing.dt = " + detail::fmt(t_final / dt) + " steps for n = " +
+                      std::to_string(n) + " joints would need about " + detail::fmt(need_bytes / 1e9) +
+                      " GB; at most 2 GB (a larger timing.dt or a shorter timing.t_final)");
   const auto on_grid = [&](Scalar t, const char* key) {
     detail::require(std::abs(t / dt - std::round(t / dt)) < 1e-6,
                     std::string("task: ") + key + " must be a whole number of timing.dt steps, got " + detail::fmt(t) +

@@ -67,7 +67,14 @@ TEST_CASE("PaperTaskReachesThePostureAndTheForce") {
 TEST_CASE("PrintedCostLetsTheForceDecay") {
   // docs/reference_problem.md: with eq. 54 as printed nothing holds lambda at 0.1; the regulator removes the force.
   const TaskResult r = run_task(TaskConfig::paper_as_printed());
-  REQUIRE(r.ok());
+  // The solvers do their part, but the tap does not hold the force: not a success (TaskOutcome).
+  REQUIRE(r.summary.ilqr_converged);
+  REQUIRE(r.summary.sim_status == "ok");
+  CHECK(!r.ok());
+  CHECK(r.summary.outcome.touched_down);
+  CHECK(!r.summary.outcome.force_held);
+  CHECK(r.summary.outcome.posture_held);
+  CHECK(r.summary.outcome.never_pulled);
   MESSAGE("printed cost: final lambda " << r.summary.final_lambda << " N, peak " << r.summary.peak_lambda << " N");
   CHECK(r.summary.final_lambda < 0.02);                // far from 0.1 (it decays to ~4e-4 N)
   CHECK(r.summary.final_posture_error_deg < 0.01);     // the posture is still regulated
@@ -90,4 +97,71 @@ TEST_CASE("BadConfigIsInvalidArgumentNamingTheKey") {
   c = TaskConfig::paper();
   c.theta_start = (VecX(3) << 60, 30, 30).finished() * deg;
   CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("through the surface"), InvalidArgument);
+  // Work the engine cannot do is refused before it starts, naming the key (1e7 steps needed ~17 GB and
+  // ended in std::bad_alloc; 1e8 iterations reserved their trace up front).
+  c = TaskConfig::paper();
+  c.t_final = 1e4;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("timing.t_final / timing.dt"), InvalidArgument);
+  c = TaskConfig::paper();
+  c.free_max_iterations = 100000000;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("free_phase.max_iterations"), InvalidArgument);
+  c.free_max_iterations = 2147483647;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("free_phase.max_iterations"), InvalidArgument);
+  c = TaskConfig::paper();
+  c.success_lambda_tolerance = 0;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("success.lambda_tolerance"), InvalidArgument);
+  c = TaskConfig::paper();
+  c.success_posture_tolerance = std::nan("");
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("success.posture_tolerance_deg"), InvalidArgument);
+}
+
+TEST_CASE("TheVerdictIsTheTapNotTheSolversStatuses") {
+  // Each criterion of TaskOutcome fails on its own while the solvers report success.
+  SUBCASE("the paper's tap succeeds with the default tolerances") {
+    const TaskOutcome& o = paper_result().summary.outcome;
+    CHECK(o.touched_down);
+    CHECK(o.force_held);
+    CHECK(o.posture_held);
+    CHECK(o.never_pulled);
+    CHECK(o.failure().empty());
+  }
+  SUBCASE("no contact: the surface out of reach") {
+    TaskConfig c = TaskConfig::paper();
+    c.surface_shift = 0.5;  // the real surface 50 cm beyond the modelled one: beyond the 17 cm finger
+    const TaskResult r = run_task(c);
+    CHECK(r.summary.sim_status == "ok");
+    CHECK(!r.summary.outcome.touched_down);
+    CHECK(!r.ok());
+    CHECK(r.summary.outcome.failure().find("no contact") != std::string::npos);
+  }
+  SUBCASE("pulling: a finger ten times shorter, with the paper's weights") {
+    // Its regulator diverges after touchdown: the fingertip pulls (~ -2.6 N at the end) and the
+    // posture is far off, while the iLQR converges and the simulation reports ok.
+    TaskConfig c = TaskConfig::paper();
+    c.chain.lengths *= 0.1;
+    c.chain.com_offsets *= 0.1;
+    const TaskResult r = run_task(c);
+    CHECK(r.summary.ilqr_converged);
+    CHECK(r.summary.sim_status == "ok");
+    CHECK(r.summary.pulling_samples > 0);
+    CHECK(r.summary.outcome.touched_down);
+    CHECK(!r.summary.outcome.never_pulled);
+    CHECK(!r.summary.outcome.posture_held);
+    CHECK(!r.ok());
+  }
+  SUBCASE("the tolerances come from the config") {
+    // The paper's tap ends ~2e-4 N off the force reference and ~1e-3 deg off theta0 (the first test):
+    // tolerances a decade below those must fail it, each on its own criterion.
+    TaskConfig c = TaskConfig::paper();
+    c.success_lambda_tolerance = 1e-5;
+    const TaskResult r1 = run_task(c);
+    CHECK(!r1.summary.outcome.force_held);
+    CHECK(r1.summary.outcome.posture_held);
+    c = TaskConfig::paper();
+    c.success_posture_tolerance = 1e-4 * deg;
+    const TaskResult r2 = run_task(c);
+    CHECK(r2.summary.outcome.force_held);
+    CHECK(!r2.summary.outcome.posture_held);
+    CHECK(!r2.ok());
+  }
 }

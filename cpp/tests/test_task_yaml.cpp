@@ -1,12 +1,18 @@
 // The task-file loader: the shipped configs load, defaults equal TaskConfig::paper(), and each
 // kind of bad input gives one clear InvalidArgument naming the place and the key.
+#include <fcntl.h>
+#include <sys/file.h>
+
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "io/atomic_file.hpp"
+#include "io/output_folder.hpp"
 #include "io/task_yaml.hpp"
 #include "test_utils.hpp"
 
@@ -195,5 +201,174 @@ TEST_CASE("AtomicWriteCreatesAndReplacesLeavingOnlyTheFile") {
   }
   CHECK(threw);
   CHECK(entries() == 2);  // series.csv and sub/, no temporary
+  // The named-temporary path (a file system without O_TMPFILE), taken on purpose: a new file, a
+  // replaced one, a symlink at the target replaced rather than written through, nothing left over.
+  const fs::path named = dir / "summary.json";
+  io::write_file_atomic(named.string(), "a\n", io::TemporaryKind::Named);
+  io::write_file_atomic(named.string(), "bb\n", io::TemporaryKind::Named);
+  CHECK(read(named) == "bb\n");
+  const fs::path elsewhere = dir / "sub" / "victim.txt";
+  { std::ofstream(elsewhere) << "keep\n"; }
+  fs::create_symlink(elsewhere, dir / "task.yaml");
+  io::write_file_atomic((dir / "task.yaml").string(), "new\n", io::TemporaryKind::Named);
+  CHECK(!fs::is_symlink(dir / "task.yaml"));
+  CHECK(read(dir / "task.yaml") == "new\n");
+  CHECK(read(elsewhere) == "keep\n");
+  CHECK(entries() == 4);  // series.csv, summary.json, task.yaml, sub/: no temporary
   fs::remove_all(dir);
+}
+
+namespace {
+std::string read_file(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+std::string folder_error(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files) {
+  try {
+    io::write_folder_atomic(dir, files);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST_CASE("AnOutputFolderIsWrittenAsOneSetByOneRunAtATime") {
+  namespace fs = std::filesystem;
+  const fs::path base = fs::temp_directory_path() / ("finger_lq_folder_" + std::to_string(::getpid()));
+  fs::remove_all(base);
+  fs::create_directories(base);
+  const fs::path out = base / "out", staging = base / ".out.finger_lq-staging";
+  const auto listing = [](const fs::path& d) {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(d)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  };
+  // A new folder appears whole, and nothing is staged beside it afterwards.
+  io::write_folder_atomic(out.string(), {{"series.csv", "1\n"}, {"summary.json", "{}\n"}});
+  CHECK(listing(out) == std::vector<std::string>{"series.csv", "summary.json"});
+  CHECK(listing(base) == std::vector<std::string>{"out"});
+  // With the permissions of any folder the user creates (the umask's), not a staging folder's private ones.
+  fs::create_directory(base / "plain");
+  CHECK(fs::status(out).permissions() == fs::status(base / "plain").permissions());
+  fs::remove(base / "plain");
+  // A second set replaces the first as a whole: a figure of the old run does not survive beside it.
+  { std::ofstream(out / "fig2_joint_angles.png") << "old figure"; }
+  io::write_folder_atomic(out.string(), {{"series.csv", "2\n"}, {"task.yaml", "t\n"}});
+  CHECK(listing(out) == std::vector<std::string>{"series.csv", "task.yaml"});
+  CHECK(read_file(out / "series.csv") == "2\n");
+  CHECK(listing(base) == std::vector<std::string>{"out"});
+  // A failure while staging (here a name that cannot be created) leaves the old set untouched.
+  CHECK(has(folder_error(out.string(), {{"series.csv", "3\n"}, {"no/such/dir.csv", "x"}}), "cannot write"));
+  CHECK(read_file(out / "series.csv") == "2\n");
+  CHECK(listing(base) == std::vector<std::string>{"out"});
+  // A second run writing the same folder now is told so (the staging folder is locked), and writes nothing.
+  REQUIRE(::mkdir(staging.c_str(), 0700) == 0);
+  const int held = ::open(staging.c_str(), O_RDONLY | O_DIRECTORY);
+  REQUIRE(::flock(held, LOCK_EX | LOCK_NB) == 0);
+  CHECK(has(folder_error(out.string(), {{"series.csv", "4\n"}}), "is being written by another finger_lq run"));
+  CHECK(read_file(out / "series.csv") == "2\n");
+  ::close(held);
+  // A killed run's staging folder (here with a planted symlink in it) is cleared, not written through.
+  const fs::path victim = base / "victim.txt";
+  { std::ofstream(victim) << "keep\n"; }
+  fs::create_symlink(victim, staging / "series.csv");
+  io::write_folder_atomic(out.string(), {{"series.csv", "5\n"}});
+  CHECK(read_file(out / "series.csv") == "5\n");
+  CHECK(read_file(victim) == "keep\n");
+  CHECK(listing(base) == std::vector<std::string>{"out", "victim.txt"});
+  // A folder holding other files is refused, before anything is written, and kept as it is.
+  const fs::path mine = base / "mine";
+  fs::create_directories(mine);
+  { std::ofstream(mine / "notes.txt") << "mine\n"; }
+  CHECK(has(folder_error(mine.string(), {{"series.csv", "6\n"}}), "holds files a run does not write (e.g. 'notes.txt')"));
+  CHECK(has([&] {
+    try {
+      io::ensure_writable_directory(mine.string());
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  }(), "holds files a run does not write"));
+  CHECK(listing(mine) == std::vector<std::string>{"notes.txt"});
+  // The pre-run check creates nothing but parents: a run that fails before writing leaves no folder.
+  io::ensure_writable_directory((base / "new" / "deeper").string());
+  CHECK(fs::exists(base / "new"));
+  CHECK(!fs::exists(base / "new" / "deeper"));
+  fs::remove_all(base);
+}
+
+namespace {
+std::string file_error_of(const std::string& path) {
+  try {
+    io::load_task_file(path);
+  } catch (const InvalidArgument& e) {
+    return e.what();
+  }
+  return "no error";
+}
+}  // namespace
+
+TEST_CASE("OnlyASmallRegularFileIsATaskFile") {
+  // A directory was read as an empty file (the default task ran, exit 0); a FIFO blocked forever;
+  // /dev/zero was read until memory ran out.
+  const auto dir = std::filesystem::temp_directory_path() / ("finger_lq_cfg_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  CHECK(has(file_error_of(dir.string()), "is not a regular file (a directory)"));
+  const auto fifo = dir / "fifo.yaml";
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  CHECK(has(file_error_of(fifo.string()), "is not a regular file (a FIFO)"));  // returns: opened without blocking
+  CHECK(has(file_error_of("/dev/zero"), "is not a regular file (a device)"));
+  CHECK(has(file_error_of((dir / "missing.yaml").string()), "cannot open"));
+  const auto big = dir / "big.yaml";
+  {
+    std::ofstream out(big);
+    out << "# " << std::string(static_cast<std::size_t>(io::kMaxTaskFileBytes), 'x') << "\n";
+  }
+  CHECK(has(file_error_of(big.string()), "a task file may have at most"));
+  const auto ok = dir / "ok.yaml";
+  {
+    std::ofstream out(ok);
+    out << "timing: {t_switch: 0.3}\n";
+  }
+  CHECK(io::load_task_file(ok.string()).t_switch == 0.3);
+  // A newline in a path is shown escaped: the message stays one line.
+  CHECK(file_error_of((dir / "a\nb.yaml").string()).find('\n') == std::string::npos);
+  std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("YamlThatOtherReadersTakeDifferentlyIsRejected") {
+  // yaml-cpp kept the first of two equal keys, PyYAML keeps the last: refuse both readings.
+  CHECK(has(error_of("timing: {t_switch: 0.3, t_switch: 0.2}\n"), "timing.t_switch: given twice"));
+  CHECK(has(error_of("timing: {t_switch: 0.3}\ntiming: {t_final: 0.7}\n"), "timing: given twice"));
+  // A second document was ignored.
+  CHECK(has(error_of("timing: {t_switch: 0.3}\n---\ntiming: {t_switch: 0.2}\n"), "expected one YAML document, got 2"));
+  // Explicit tags were ignored.
+  CHECK(has(error_of("timing: {t_switch: !!str 0.3}\n"), "explicit YAML tags are not supported"));
+  CHECK(has(error_of("timing: !custom {t_switch: 0.3}\n"), "explicit YAML tags are not supported"));
+  // An alias bomb stops at the node budget instead of expanding.
+  std::string bomb = "a: &a [x, x, x, x, x, x, x, x, x, x]\n";
+  for (char c = 'b'; c <= 'i'; ++c)
+    bomb += std::string(1, c) + ": &" + c + " [*" + char(c - 1) + ", *" + char(c - 1) + ", *" + char(c - 1) + ", *" +
+            char(c - 1) + ", *" + char(c - 1) + ", *" + char(c - 1) + ", *" + char(c - 1) + ", *" + char(c - 1) +
+            ", *" + char(c - 1) + ", *" + char(c - 1) + "]\n";
+  CHECK(has(error_of(bomb), "more than 100000 nodes"));
+  // One document with an explicit start marker is still one document.
+  CHECK(io::load_task_yaml("---\ntiming: {t_switch: 0.3}\n", "task.yaml").t_switch == 0.3);
+}
+
+TEST_CASE("MessagesNameTheKeyTheUserWrote") {
+  // A list of the wrong length is measured against model.lengths and named by its key.
+  CHECK(has(error_of("model: {lengths: [0.06, 0.06]}\n"), "model.masses must have size 2, got 3"));
+  CHECK(has(error_of("model: {lengths: [0.06, 0.06]}\n"), "model.lengths has 2 entries"));
+  // A normal whose length overflows is named as such, not as a start "through the surface".
+  CHECK(has(error_of("surface: {normal: [1.0e200, 0]}\n"), "surface.normal must be a direction of moderate length"));
+  // At rest unless thetadot_deg_s is given, for any n, as the schema says.
+  const TaskConfig five = io::load_task_yaml(
+      "model: {preset: uniform, n: 5}\nstart: {theta_deg: [80, 30, 20, 20, 10]}\n"
+      "contact_phase: {theta0_deg: [60, 30, 20, 20, 10], project_theta0: true}\n", "task.yaml");
+  CHECK(five.thetadot_start == VecX::Zero(5));
 }

@@ -66,6 +66,15 @@ struct TaskConfig {
   std::optional<Scalar> lambda_ref = 0.1;  //!< force reference [N]; none = the printed cost of eq. 54
   ContactHorizon contact_horizon = ContactHorizon::SwitchToEnd;
 
+  // ---- success: what counts as a tap, whatever the solvers' statuses say (TaskOutcome)
+  //! The force held: |lambda(t_final) - lambda target| at most this [N] (target: lambda_ref, else lambda0).
+  Scalar success_lambda_tolerance = 0.01;
+  //! The posture held: every |theta_i(t_final) - theta0_i| at most this [rad] (YAML: degrees).
+  Scalar success_posture_tolerance = 0.5 * 3.14159265358979323846 / 180;
+
+  //! The force the contact phase is meant to hold [N]: lambda_ref, or lambda0 without one.
+  Scalar lambda_target() const { return lambda_ref ? *lambda_ref : lambda0; }
+
   int dof() const { return chain.dof(); }
   int steps_total() const { return static_cast<int>(std::lround(t_final / dt)); }
   int step_of(Scalar t) const { return static_cast<int>(std::lround(t / dt)); }

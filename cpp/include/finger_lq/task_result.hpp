@@ -14,6 +14,29 @@ namespace finger_lq {
 //! Controller ids in the time series.
 enum class ControllerId : int { FreeIlqr = 0, ContactLq = 1 };
 
+//! Whether the run did what the task is for, whatever the solvers' statuses say: it touched down
+//! and was in contact at t_final, held the force and the posture there within the config's
+//! success tolerances, and never pulled. TaskResult::ok() needs this and the solvers' statuses.
+struct TaskOutcome {
+  bool touched_down = false;  //!< a touchdown, and in contact at t_final
+  bool force_held = false;    //!< |final_lambda - lambda target| <= success.lambda_tolerance
+  bool posture_held = false;  //!< final_posture_error_deg <= success.posture_tolerance_deg
+  bool never_pulled = false;  //!< no sample in contact with lambda < 0
+  bool succeeded() const { return touched_down && force_held && posture_held && never_pulled; }
+  //! What did not hold, in one line ("" when it succeeded).
+  std::string failure() const {
+    std::string out;
+    const auto add = [&](bool held, const char* what) {
+      if (!held) out += (out.empty() ? "" : ", ") + std::string(what);
+    };
+    add(touched_down, "no contact at the end (no touchdown, or lifted off)");
+    add(force_held, "the force was not held");
+    add(posture_held, "the posture was not held");
+    add(never_pulled, "the fingertip pulled on the surface");
+    return out;
+  }
+};
+
 //! The figures a user looks at first. NaN where a quantity does not exist (no contact, ...).
 struct TaskSummary {
   static constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
@@ -42,6 +65,7 @@ struct TaskSummary {
   Scalar lambda_rise_time = nan;     //!< 10 % to 90 % of final_lambda after contact [s]
   int pulling_samples = 0;           //!< samples in contact with lambda < 0
   Scalar first_pull_time = nan;      //!< [s]
+  TaskOutcome outcome;               //!< the verdict on the tap (success tolerances of the config)
   // cost of each stage [s]
   Scalar time_design_s = 0, time_ilqr_s = 0, time_simulation_s = 0, time_total_s = 0;
 };
@@ -57,7 +81,8 @@ struct TaskResult {
   MatX ilqr_trace;                          //!< per-iteration iLQR trace (iterations x trace_columns)
   std::vector<Scalar> ilqr_cost_history;    //!< cost before the first and after every iteration
   TaskSummary summary;
-  bool ok() const { return summary.ilqr_converged && summary.sim_status == "ok"; }
+  //! The tap succeeded (TaskOutcome) and the solvers did their part.
+  bool ok() const { return summary.ilqr_converged && summary.sim_status == "ok" && summary.outcome.succeeded(); }
 };
 
 //! Progress callback: a stage name and a fraction in [0, 1].

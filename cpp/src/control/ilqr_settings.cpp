@@ -13,7 +13,9 @@ void IlqrSettings::validate() const {
   auto req = [w](bool ok, const char* field, const char* expected, Scalar got) {
     if (!ok) throw InvalidArgument(std::string(w) + ": " + field + " must be " + expected + ", got " + detail::fmt(got));
   };
-  req(max_iterations >= 0, "max_iterations", ">= 0", max_iterations);
+  // At most kMaxIterations: the cost history and the trace are reserved up front (so that a re-solve
+  // allocates nothing), and 1e8 asked for gigabytes before the first iteration.
+  req(max_iterations >= 0 && max_iterations <= kMaxIterations, "max_iterations", "in [0, 100000]", max_iterations);
   req(gradient_tolerance >= 0 && std::isfinite(gradient_tolerance), "gradient_tolerance", ">= 0", gradient_tolerance);
   req(cost_tolerance >= 0 && std::isfinite(cost_tolerance), "cost_tolerance", ">= 0", cost_tolerance);
   req(max_line_search >= 1, "max_line_search", ">= 1", max_line_search);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <random>
 #include <stdexcept>
 #include <system_error>
 
@@ -36,24 +37,41 @@ void write_all(int fd, const std::string& content, const std::string& path) {
   }
 }
 
+//! ".<name>.<16 random hex digits>.tmp" beside `path`: not guessable, so nothing can be planted there.
+std::string random_temporary(const std::string& path) {
+  static thread_local std::mt19937_64 gen{std::random_device{}()};
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(gen()));
+  return parent_of(path) + "/." + std::filesystem::path(path).filename().string() + "." + hex + ".tmp";
+}
+
+//! Opens a new named temporary for `path` (O_EXCL | O_NOFOLLOW); sets `tmp` to its name.
+int open_named_temporary(const std::string& path, std::string& tmp) {
+  for (int attempt = 0; attempt < 16; ++attempt) {
+    tmp = random_temporary(path);
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd >= 0 || errno != EEXIST) return fd;
+  }
+  errno = EEXIST;
+  return -1;
+}
+
 }  // namespace
 
 // A process killed at any instant must leave either the old file, or the whole new one, and no
 // partial file beside it. With O_TMPFILE the data goes to an unnamed inode that a kill simply
 // frees; it gets a name only once complete and flushed. A new file is linked straight under its
-// own name (one atomic step, so no temporary name ever exists: in a fresh output folder a kill
-// leaves nothing else behind). Replacing an existing file needs a rename, since linkat cannot
-// replace: the inode is linked as a hidden ".<name>.<pid>.tmp" and renamed over the target (a kill
-// in the moment between the two leaves that complete hidden temporary; the CI's kill test once
-// landed there, which is why a new file no longer takes this path). Where the file system has no
-// O_TMPFILE, the hidden temporary is named from the start (a kill during the write can then leave
-// a partial one behind, never a partial <name>).
-void write_file_atomic(const std::string& path, const std::string& content) {
-  const std::string name = std::filesystem::path(path).filename().string();
-  const std::string tmp = parent_of(path) + "/." + name + "." + std::to_string(::getpid()) + ".tmp";
-  int fd = ::open(parent_of(path).c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
+// own name (one atomic step, so no temporary name ever exists). Replacing an existing file needs a
+// rename, since linkat cannot replace: the inode is linked under a random hidden name and renamed
+// over the target. Where the file system has no O_TMPFILE (or with TemporaryKind::Named), the
+// random hidden temporary is named from the start, and removed on any failure; a kill during the
+// write can leave it behind, never a partial <name>. (Output folders are written through a private
+// staging folder, output_folder.hpp, which the next run clears.)
+void write_file_atomic(const std::string& path, const std::string& content, TemporaryKind kind) {
+  std::string tmp;
+  int fd = kind == TemporaryKind::Auto ? ::open(parent_of(path).c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644) : -1;
   const bool unnamed = fd >= 0;
-  if (!unnamed) fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (!unnamed) fd = open_named_temporary(path, tmp);
   if (fd < 0) fail(path, std::strerror(errno));
   try {
     write_all(fd, content, path);
@@ -83,8 +101,13 @@ void write_file_atomic(const std::string& path, const std::string& content) {
       ::close(fd);
       fail(path, why);
     }
-    ::unlink(tmp.c_str());  // a stale temporary of an earlier process with this pid
-    if (::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW) != 0) {
+    int linked = -1;
+    for (int attempt = 0; attempt < 16 && linked != 0; ++attempt) {
+      tmp = random_temporary(path);
+      linked = ::linkat(AT_FDCWD, proc.c_str(), AT_FDCWD, tmp.c_str(), AT_SYMLINK_FOLLOW);
+      if (linked != 0 && errno != EEXIST) break;
+    }
+    if (linked != 0) {
       const std::string why = std::strerror(errno);
       ::close(fd);
       fail(path, why);
@@ -102,20 +125,15 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   }
 }
 
-void ensure_writable_directory(const std::string& dir) {
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("output directory '" + dir + "' is not writable: " + ec.message());
-  if (!std::filesystem::is_directory(dir, ec))
-    throw std::runtime_error("output directory '" + dir + "' is not a directory");
+void probe_writable(const std::string& dir, const std::string& what) {
   // O_TMPFILE: the probe never has a name, so a kill here leaves nothing behind either.
   int fd = ::open(dir.c_str(), O_TMPFILE | O_WRONLY | O_CLOEXEC, 0644);
   if (fd < 0 && (errno == EOPNOTSUPP || errno == EISDIR || errno == EINVAL)) {
-    const std::string probe = dir + "/.finger_lq_probe." + std::to_string(::getpid());
-    fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    std::string probe;
+    fd = open_named_temporary(dir + "/probe", probe);
     if (fd >= 0) ::unlink(probe.c_str());
   }
-  if (fd < 0) throw std::runtime_error("output directory '" + dir + "' is not writable: " + std::strerror(errno));
+  if (fd < 0) throw std::runtime_error(what + " is not writable: " + std::strerror(errno));
   ::close(fd);
 }
 

@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 #include "finger_lq/version.hpp"
-#include "io/atomic_file.hpp"
+#include "io/output_folder.hpp"
 #include "io/task_yaml.hpp"
 
 namespace finger_lq::io {
@@ -58,7 +58,47 @@ std::string series_csv(const TaskResult& r) {
   return table_csv(r.columns, r.series, {{2, {"free", "contact"}}, {3, {"ilqr", "contact_lq"}}});
 }
 
-std::string trace_csv(const TaskResult& r) { return table_csv(r.trace_columns, r.ilqr_trace, {}); }
+namespace {
+//! The trace's wall-clock columns (their names end in "_s": derivatives_s, backward_s, forward_s):
+//! written to timings.json, so that ilqr_trace.csv is the same bytes for the same config.
+bool is_timing_column(const std::string& name) {
+  return name.size() > 2 && name.compare(name.size() - 2, 2, "_s") == 0;
+}
+}  // namespace
+
+std::string trace_csv(const TaskResult& r) {
+  std::vector<std::string> columns;
+  std::vector<Eigen::Index> keep;
+  for (std::size_t c = 0; c < r.trace_columns.size(); ++c)
+    if (!is_timing_column(r.trace_columns[c])) {
+      columns.push_back(r.trace_columns[c]);
+      keep.push_back(static_cast<Eigen::Index>(c));
+    }
+  MatX kept(r.ilqr_trace.rows(), static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t j = 0; j < keep.size(); ++j) kept.col(static_cast<Eigen::Index>(j)) = r.ilqr_trace.col(keep[j]);
+  return table_csv(columns, kept, {});
+}
+
+std::string timings_json(const TaskResult& r) {
+  const TaskSummary& s = r.summary;
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"note\": \"wall-clock times of this run on this machine: the one output file that differs between runs of the same config\",\n";
+  o << "  \"stages_s\": {\"contact_design\": " << json_num(s.time_design_s) << ", \"ilqr\": " << json_num(s.time_ilqr_s)
+    << ", \"simulation\": " << json_num(s.time_simulation_s) << ", \"total\": " << json_num(s.time_total_s) << "},\n";
+  o << "  \"ilqr_iterations_s\": {";
+  bool first = true;
+  for (std::size_t c = 0; c < r.trace_columns.size(); ++c) {
+    if (!is_timing_column(r.trace_columns[c])) continue;
+    o << (first ? "" : ", ") << json_str(r.trace_columns[c]) << ": [";
+    for (Eigen::Index i = 0; i < r.ilqr_trace.rows(); ++i)
+      o << (i ? ", " : "") << json_num(r.ilqr_trace(i, static_cast<Eigen::Index>(c)));
+    o << "]";
+    first = false;
+  }
+  o << "}\n}\n";
+  return o.str();
+}
 
 std::string summary_json(const TaskResult& r) {
   const TaskSummary& s = r.summary;
@@ -82,8 +122,14 @@ std::string summary_json(const TaskResult& r) {
     << json_num(s.final_posture_error_deg) << ", \"torque_jump_at_switch_Nm\": " << json_num(s.torque_jump_at_switch)
     << ", \"lambda_rise_time_s\": " << json_num(s.lambda_rise_time) << ", \"pulling_samples\": " << s.pulling_samples
     << ", \"first_pull_time_s\": " << json_num(s.first_pull_time) << "},\n";
-  o << "  \"time_s\": {\"contact_design\": " << json_num(s.time_design_s) << ", \"ilqr\": " << json_num(s.time_ilqr_s)
-    << ", \"simulation\": " << json_num(s.time_simulation_s) << ", \"total\": " << json_num(s.time_total_s) << "}\n";
+  const TaskOutcome& v = s.outcome;
+  const auto yes = [](bool b) { return b ? "true" : "false"; };
+  o << "  \"outcome\": {\"succeeded\": " << yes(v.succeeded()) << ", \"touched_down\": " << yes(v.touched_down)
+    << ", \"force_held\": " << yes(v.force_held) << ", \"posture_held\": " << yes(v.posture_held)
+    << ", \"never_pulled\": " << yes(v.never_pulled) << ", \"lambda_target_N\": " << json_num(r.config.lambda_target())
+    << ", \"lambda_tolerance_N\": " << json_num(r.config.success_lambda_tolerance)
+    << ", \"posture_tolerance_deg\": " << json_num(r.config.success_posture_tolerance * 180 / M_PI)
+    << ", \"failure\": " << json_str(v.failure()) << "}\n";
   o << "}\n";
   return o.str();
 }
@@ -100,18 +146,12 @@ std::vector<std::string> write_task_outputs(const TaskResult& r, const std::stri
     }
   TaskResult trimmed_view = r;
   trimmed_view.series.conservativeResize(rows, Eigen::NoChange);
-  ensure_writable_directory(dir);
-  const std::vector<std::pair<std::string, std::string>> files = {
-      {dir + "/series.csv", series_csv(trimmed_view)},
-      {dir + "/ilqr_trace.csv", trace_csv(r)},
-      {dir + "/summary.json", summary_json(r)},
-      {dir + "/task.yaml", write_task_yaml(r.config)}};  // the run's config, every key: rerun it with --config
-  std::vector<std::string> written;
-  for (const auto& [path, content] : files) {
-    write_file_atomic(path, content);
-    written.push_back(path);
-  }
-  return written;
+  // The run's config, every key, as task.yaml: rerun it with --config.
+  return write_folder_atomic(dir, {{"series.csv", series_csv(trimmed_view)},
+                                   {"ilqr_trace.csv", trace_csv(r)},
+                                   {"summary.json", summary_json(r)},
+                                   {"task.yaml", write_task_yaml(r.config)},
+                                   {"timings.json", timings_json(r)}});
 }
 
 }  // namespace finger_lq::io

@@ -6,7 +6,13 @@
 
 #include "finger_lq/version.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <fstream>
 #include <cstdio>
@@ -111,6 +117,8 @@ std::string fmt_vec(const VecX& v, Scalar scale = 1) {
   return os.str();
 }
 
+std::string shortest(Scalar v, Scalar scale = 1);
+
 const std::vector<Key>& schema() {
   static const std::vector<Key> keys = [] {
     const TaskConfig d = TaskConfig::paper();
@@ -158,7 +166,7 @@ const std::vector<Key>& schema() {
     // start
     k.push_back({"start", "theta_deg", "deg", fmt_vec(d.theta_start, kDeg), "start posture (n), at rest unless thetadot_deg_s is given; must be on the free side",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.theta_start = as_vector(n, w, "start.theta_deg") * kDeg; }});
-    k.push_back({"start", "thetadot_deg_s", "deg/s", "[0, 0, 0]", "start joint velocities (n)",
+    k.push_back({"start", "thetadot_deg_s", "deg/s", "[0, 0, 0]", "start joint velocities (n); not given: at rest, for any n",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.thetadot_start = as_vector(n, w, "start.thetadot_deg_s") * kDeg; }});
     // timing
     k.push_back({"timing", "dt", "s", "0.001", "controller period and discretisation step (eqs. 8, 19)",
@@ -212,6 +220,17 @@ const std::vector<Key>& schema() {
                    c.contact_horizon = as_choice(n, w, "contact_phase.horizon", {"switch_to_end", "paper_window"}) == "switch_to_end"
                                            ? ContactHorizon::SwitchToEnd : ContactHorizon::PaperWindow;
                  }});
+    // success: the verdict on the tap (summary.json "outcome", the CLI's exit status 3)
+    k.push_back({"success", "lambda_tolerance", "N", shortest(d.success_lambda_tolerance),
+                 "the force is held when |lambda(t_final) - lambda_ref| is at most this (lambda0 without a lambda_ref)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.success_lambda_tolerance = as_number(n, w, "success.lambda_tolerance");
+                 }});
+    k.push_back({"success", "posture_tolerance_deg", "deg", shortest(d.success_posture_tolerance, kDeg),
+                 "the posture is held when every |theta_i(t_final) - theta0_i| is at most this",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.success_posture_tolerance = as_number(n, w, "success.posture_tolerance_deg") * kDeg;
+                 }});
     return k;
   }();
   return keys;
@@ -220,7 +239,7 @@ const std::vector<Key>& schema() {
 
 //! The shortest decimal that reads back as exactly `v` (at most 17 significant digits), or, with a
 //! scale (degrees), the shortest whose value times the scale is exactly v: 60 deg, not 59.999999999999993.
-std::string shortest(Scalar v, Scalar scale = 1) {
+std::string shortest(Scalar v, Scalar scale) {
   char buf[64];
   const Scalar x = v / scale;
   const Scalar mag = std::abs(x);
@@ -294,6 +313,8 @@ const std::vector<std::pair<std::string, Emit>>& emitters() {
       {"contact_phase.horizon", [](const TaskConfig& c) {
          return std::string(c.contact_horizon == ContactHorizon::SwitchToEnd ? "switch_to_end" : "paper_window");
        }},
+      {"success.lambda_tolerance", [](const TaskConfig& c) { return num17(c.success_lambda_tolerance); }},
+      {"success.posture_tolerance_deg", [](const TaskConfig& c) { return shortest(c.success_posture_tolerance, kDeg); }},
   };
   return e;
 }
@@ -321,6 +342,35 @@ std::string did_you_mean(const std::string& key, const std::vector<std::string>&
     }
   }
   return best.empty() ? "" : " (did you mean '" + best + "'?)";
+}
+
+//! YAML that other readers take differently is refused: a key given twice (yaml-cpp keeps the first,
+//! PyYAML the last) and an explicit tag (`!!str 5`, `!custom x`: the loader would ignore it).
+//! `budget` bounds the nodes visited: aliases share nodes, so a small "billion laughs" document
+//! expands exponentially; a task file has a few hundred nodes.
+void reject_tags_and_duplicates(const YAML::Node& node, const std::string& source, long& budget,
+                                const std::string& path = "task") {
+  if (--budget < 0)
+    fail(where_of(source, node), path, "the document expands to more than 100000 nodes (aliases?); a task file has a few hundred");
+  const std::string& tag = node.Tag();
+  if (!tag.empty() && tag != "?" && tag != "!")
+    fail(where_of(source, node), path, "explicit YAML tags are not supported, got '" + tag + "'");
+  if (node.IsMap()) {
+    std::vector<std::string> seen;
+    for (const auto& entry : node) {
+      const std::string key = entry.first.IsScalar() ? entry.first.Scalar() : std::string();
+      const std::string where = path == "task" ? key : path + "." + key;
+      if (entry.first.IsScalar()) {
+        if (std::find(seen.begin(), seen.end(), key) != seen.end())
+          fail(where_of(source, entry.first), where, "given twice (each key may appear once)");
+        seen.push_back(key);
+      }
+      reject_tags_and_duplicates(entry.first, source, budget, where);
+      reject_tags_and_duplicates(entry.second, source, budget, where);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& item : node) reject_tags_and_duplicates(item, source, budget, path);
+  }
 }
 
 TaskConfig parse(const YAML::Node& root, const std::string& source) {
@@ -369,6 +419,9 @@ TaskConfig parse(const YAML::Node& root, const std::string& source) {
       fail(where_of(source, node), k.section + "." + k.name, e.what());
     }
   }
+  // At rest unless start.thetadot_deg_s is given, for any n (the default was the paper's 3 zeros).
+  const YAML::Node start = root["start"];
+  if (!(start && start.IsMap() && start["thetadot_deg_s"])) cfg.thetadot_start = VecX::Zero(cfg.chain.dof());
   // With preset uniform and n given, the paper's 3-joint postures no longer fit: say so by key.
   try {
     cfg.validate();
@@ -411,7 +464,14 @@ std::string one_clean_line(const std::string& s) {
 TaskConfig load_task_yaml_unclean(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
-    root = YAML::Load(text);
+    // One document: a second one was ignored silently.
+    std::vector<YAML::Node> docs = YAML::LoadAll(text);
+    if (docs.size() > 1)
+      fail(where_of(source, docs[1]), "task", "expected one YAML document, got " + std::to_string(docs.size()) +
+                                                  " (a second '---' starts another)");
+    if (!docs.empty()) root = docs.front();
+    long budget = 100000;
+    reject_tags_and_duplicates(root, source, budget);
   } catch (const YAML::ParserException& e) {
     throw InvalidArgument("config " + source + ":" + std::to_string(e.mark.line + 1) + ":" +
                           std::to_string(e.mark.column + 1) + ": malformed YAML: " + e.msg);
@@ -436,11 +496,41 @@ TaskConfig load_task_yaml(const std::string& text, const std::string& source) {
 }
 
 TaskConfig load_task_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InvalidArgument("config: cannot read file '" + path + "'");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return load_task_yaml(text.str(), path);
+  // A task file is a small regular file. Opened without blocking (a FIFO would wait for a writer
+  // forever), checked to be regular (a directory read as an empty file ran the default task;
+  // /dev/zero was read until memory ran out), bounded in size, and every read checked.
+  const std::string shown = "'" + one_clean_line(path) + "'";
+  if (path.find('\0') != std::string::npos) throw InvalidArgument("config: the path " + shown + " contains a NUL byte");
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) throw InvalidArgument("config: cannot open " + shown + ": " + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw InvalidArgument("config: cannot stat " + shown + ": " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode))
+    throw InvalidArgument("config: " + shown + " is not a regular file (" +
+                          (S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO"
+                           : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device" : "not a file") + ")");
+  if (st.st_size > kMaxTaskFileBytes)
+    throw InvalidArgument("config: " + shown + " is " + std::to_string(st.st_size) + " bytes; a task file may have at most " +
+                          std::to_string(kMaxTaskFileBytes));
+  std::string text;
+  char buf[8192];
+  for (;;) {
+    const ssize_t got = ::read(fd, buf, sizeof buf);
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      throw InvalidArgument("config: cannot read " + shown + ": " + std::strerror(errno));
+    }
+    if (got == 0) break;
+    text.append(buf, static_cast<std::size_t>(got));
+    if (text.size() > static_cast<std::size_t>(kMaxTaskFileBytes))  // it grew while being read
+      throw InvalidArgument("config: " + shown + " has more than " + std::to_string(kMaxTaskFileBytes) +
+                            " bytes; a task file may have at most that");
+  }
+  return load_task_yaml(text, one_clean_line(path));
 }
 
 std::string write_task_yaml(const TaskConfig& config) {

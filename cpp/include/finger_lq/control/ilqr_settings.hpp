@@ -27,8 +27,10 @@ inline const char* to_string(IlqrStatus s) {
 
 //! Solver settings. Defaults reach the paper's free-phase optimum to ~1e-12 relative cost.
 struct IlqrSettings {
+  //! The largest max_iterations accepted: the trace is reserved up front for that many.
+  static constexpr int kMaxIterations = 100000;
   IlqrMode mode = IlqrMode::Robust;   //!< paper, robust (default) or ddp
-  int max_iterations = 1000;          //!< iteration limit (each: derivatives, backward pass, forward pass)
+  int max_iterations = 1000;          //!< iteration limit, at most kMaxIterations (each: derivatives, backward pass, forward pass)
   Scalar gradient_tolerance = 1e-9;   //!< relative gradient bound (see the header comment)
   Scalar cost_tolerance = 1e-15;      //!< relative cost change / expected reduction bound
   int max_line_search = 30;           //!< backtracking steps alpha = 1, f, f^2, ... (robust, ddp)
