@@ -4,6 +4,8 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/Eigenvalues>
+
 #include "finger_lq/model/chain.hpp"
 
 namespace finger_lq {
@@ -42,6 +44,9 @@ void TaskConfig::validate() const {
   }
   const long n = chain.dof();
   const char* w = "task";
+  // One link pressed on a line has no motion left to regulate (n - m = 0 in eq. 21).
+  detail::require(n >= 2, "task: model: the contact task needs at least 2 links (one is held still by the surface), got " +
+                              std::to_string(n));
   detail::require_finite(surface_normal, w, "surface.normal");
   detail::require(surface_normal.norm() > 0, "task: surface.normal must be non-zero, got (0, 0)");
   // Its length is taken as sqrt(x^2 + y^2): components beyond ~1e154 overflow it (and were then
@@ -72,6 +77,17 @@ void TaskConfig::validate() const {
                   "task: contact_phase.qf must be >= 0, got " + detail::fmt(contact_qf));
   detail::require(std::isfinite(contact_r1) && contact_r1 >= 0,
                   "task: contact_phase.r1 must be >= 0, got " + detail::fmt(contact_r1));
+  // Weights far from one another leave the Riccati recursions no digits (qf 1e300 overflowed, r2
+  // 1e-300 lost positive definiteness): each positive weight within 1e-12 .. 1e12.
+  const auto weight = [](Scalar v, const char* key) {
+    detail::require(v == 0 || (v >= 1e-12 && v <= 1e12),
+                    std::string("task: ") + key + " must be 0 or lie in [1e-12, 1e12], got " + detail::fmt(v));
+  };
+  weight(free_r, "free_phase.r");
+  weight(free_qf, "free_phase.qf");
+  weight(contact_r1, "contact_phase.r1");
+  weight(contact_r2, "contact_phase.r2");
+  weight(contact_qf, "contact_phase.qf");
   detail::require(std::isfinite(lambda0), "task: contact_phase.lambda0 must be finite");
   if (lambda_ref) detail::require(std::isfinite(*lambda_ref), "task: contact_phase.lambda_ref must be finite");
   detail::require(std::isfinite(success_lambda_tolerance) && success_lambda_tolerance > 0,
@@ -121,6 +137,16 @@ void TaskConfig::validate() const {
                       detail::fmt(t_final) + " s and " + detail::fmt(t_contact) + " s with dt = " + detail::fmt(dt) +
                       " s");
   const Chain<Dynamic> finger(chain);
+  // The inertia matrix must be positive definite: a link whose centre of mass sits on its joint
+  // (com_offsets 0, allowed) with no inertia of its own moves no mass when that joint turns.
+  {
+    const Eigen::SelfAdjointEigenSolver<MatX> eig(finger.mass_matrix(theta_start), Eigen::EigenvaluesOnly);
+    const Scalar lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
+    detail::require(lo > 1e-12 * hi,
+                    "task: model: the inertia matrix is singular at start.theta_deg (eigenvalues " + detail::fmt(lo) +
+                        " .. " + detail::fmt(hi) + " kg m^2): a link whose centre of mass is on its joint "
+                        "(model.com_offsets = 0) needs an inertia (model.inertias > 0)");
+  }
   const Scalar phi_start =
       (surface_normal.normalized().dot(finger.fingertip(theta_start)) - surface_offset / surface_normal.norm()) -
       surface_shift;  // against the real surface, which the simulation uses

@@ -3,6 +3,8 @@
 // contact, and bit-for-bit determinism. The README states the same tolerances.
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "finger_lq/task.hpp"
 #include "test_utils.hpp"
@@ -163,5 +165,49 @@ TEST_CASE("TheVerdictIsTheTapNotTheSolversStatuses") {
     CHECK(r2.summary.outcome.force_held);
     CHECK(!r2.summary.outcome.posture_held);
     CHECK(!r2.ok());
+  }
+}
+
+TEST_CASE("ValidLookingConfigsTheEngineCannotServeAreRefusedByKey") {
+  // Configs that passed the loader and then failed inside the engine with an internal message
+  // ("solve_riccati: ... not positive definite at k = 249") and exit 1: each now either runs or is an
+  // InvalidArgument that names the keys it comes from.
+  std::vector<std::pair<std::string, TaskConfig>> cases;
+  TaskConfig c = TaskConfig::paper();
+  c.chain = ChainParams::uniform(1);
+  c.theta_start = VecX::Constant(1, 100 * deg);
+  c.thetadot_start = VecX::Zero(1);
+  c.theta0 = VecX::Constant(1, 90 * deg);
+  c.project_theta0 = true;
+  cases.push_back({"model: the contact task needs at least 2 links", c});
+  c = TaskConfig::paper();
+  c.chain.com_offsets.setZero();
+  cases.push_back({"model: the inertia matrix is singular", c});
+  c = TaskConfig::paper();
+  c.contact_qf = 1e300;
+  cases.push_back({"contact_phase.qf must be 0 or lie in [1e-12, 1e12]", c});
+  c = TaskConfig::paper();
+  c.contact_r2 = 1e-300;
+  cases.push_back({"contact_phase.r2 must be 0 or lie in [1e-12, 1e12]", c});
+  c = TaskConfig::paper();
+  c.theta0.setZero();  // the finger straight along the normal: the constraint is singular there
+  c.project_theta0 = true;
+  cases.push_back({"contact_phase.theta0_deg", c});
+  c = TaskConfig::paper();
+  c.chain.masses *= 1e-6;
+  cases.push_back({"model.", c});
+  c = TaskConfig::paper();
+  c.chain.lengths *= 1e-3;
+  c.chain.com_offsets *= 1e-3;
+  cases.push_back({"model.", c});
+  for (const auto& [expected, config] : cases) {
+    INFO("expected: " << expected);
+    try {
+      const TaskResult r = run_task(config);
+      MESSAGE("ran: ok = " << r.ok() << ", " << r.summary.outcome.failure());
+    } catch (const InvalidArgument& e) {
+      CHECK(std::string(e.what()).find(expected) != std::string::npos);
+      CHECK(std::string(e.what()).rfind("task: ", 0) == 0);
+    }
   }
 }

@@ -322,7 +322,7 @@ TEST_CASE("OnlyASmallRegularFileIsATaskFile") {
   REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
   CHECK(has(file_error_of(fifo.string()), "is not a regular file (a FIFO)"));  // returns: opened without blocking
   CHECK(has(file_error_of("/dev/zero"), "is not a regular file (a device)"));
-  CHECK(has(file_error_of((dir / "missing.yaml").string()), "cannot open"));
+  CHECK(has(file_error_of((dir / "missing.yaml").string()), "cannot read file"));
   const auto big = dir / "big.yaml";
   {
     std::ofstream out(big);
@@ -345,7 +345,9 @@ TEST_CASE("YamlThatOtherReadersTakeDifferentlyIsRejected") {
   CHECK(has(error_of("timing: {t_switch: 0.3, t_switch: 0.2}\n"), "timing.t_switch: given twice"));
   CHECK(has(error_of("timing: {t_switch: 0.3}\ntiming: {t_final: 0.7}\n"), "timing: given twice"));
   // A second document was ignored.
-  CHECK(has(error_of("timing: {t_switch: 0.3}\n---\ntiming: {t_switch: 0.2}\n"), "expected one YAML document, got 2"));
+  CHECK(has(error_of("timing: {t_switch: 0.3}\n---\ntiming: {t_switch: 0.2}\n"), "expected one YAML document, got more"));
+  // yaml-cpp's LoadAll never ended on this one (document after document until memory ran out).
+  CHECK(has(error_of(","), "config task.yaml"));
   // Explicit tags were ignored.
   CHECK(has(error_of("timing: {t_switch: !!str 0.3}\n"), "explicit YAML tags are not supported"));
   CHECK(has(error_of("timing: !custom {t_switch: 0.3}\n"), "explicit YAML tags are not supported"));

@@ -41,6 +41,27 @@ void set_checked_angles(TaskConfig& c, VecX TaskConfig::*field, const VecX& deg,
   detail::require_finite(deg, "TaskConfig", key);
   c.*field = deg * kDeg;
 }
+//! A path argument as Python users pass it: str or os.PathLike (pathlib.Path), through os.fspath.
+std::string path_arg(const nb::handle& path, const char* what) {
+  nb::object p = nb::module_::import_("os").attr("fspath")(path);
+  if (!nb::isinstance<nb::str>(p))
+    throw nb::type_error((std::string(what) + ": expected a str or os.PathLike path, got bytes").c_str());
+  return nb::cast<std::string>(p);
+}
+
+//! A setter for an enum field that takes only that enum: nanobind's conversion also took True and 1.
+template <class E, class Field>
+auto strict_enum_setter(Field TaskConfig::*field, const char* name) {
+  return [field, name](TaskConfig& c, nb::handle v) {
+    if (!nb::isinstance<E>(v)) {
+      const std::string type = nb::cast<std::string>(nb::handle(v.type()).attr("__name__"));
+      const std::string expected = nb::cast<std::string>(nb::type<E>().attr("__name__"));
+      throw nb::type_error((std::string(name) + ": expected a " + expected + ", got " + type).c_str());
+    }
+    c.*field = nb::cast<E>(v);
+  };
+}
+
 }  // namespace
 
 void bind_task(nb::module_& m) {
@@ -63,6 +84,13 @@ void bind_task(nb::module_& m) {
       // Pickling (process pools, Dask workers): the task file, plus the angles in radians as they are,
       // so that the copy is bit-identical (a round trip through degrees could move an ulp).
       .def("__getstate__", [](const TaskConfig& c) {
+             // An invalid config would pickle but not unpickle (its task file does not load): say so
+             // here, where it is made, rather than in a worker process.
+             try {
+               c.validate();
+             } catch (const InvalidArgument& e) {
+               throw InvalidArgument(std::string("cannot pickle an invalid TaskConfig: ") + e.what());
+             }
              return nb::make_tuple(io::write_task_yaml(c), c.theta_start, c.thetadot_start, c.theta0);
            })
       .def("__setstate__", [](TaskConfig& c, const std::tuple<std::string, VecX, VecX, VecX>& state) {
@@ -77,7 +105,9 @@ void bind_task(nb::module_& m) {
       .def_rw("surface_offset", &TaskConfig::surface_offset, "[m]")
       .def_rw("surface_shift", &TaskConfig::surface_shift,
               "[m] the real surface's shift along its normal from the modelled one (only the simulation sees it)")
-      .def_rw("contact_model", &TaskConfig::contact_model, "ContactModel.bilateral (the paper) or unilateral")
+      .def_prop_rw("contact_model", [](const TaskConfig& c) { return c.contact_model; },
+                   strict_enum_setter<ContactModel>(&TaskConfig::contact_model, "contact_model"),
+                   "ContactModel.Bilateral (the paper) or Unilateral")
       .def_rw("restitution", &TaskConfig::restitution, "impact restitution in [0, 1]")
       .def_prop_rw("theta_start_deg", [](const TaskConfig& c) { return VecX(c.theta_start / kDeg); },
                    [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::theta_start, v, "theta_start_deg"); },
@@ -93,7 +123,8 @@ void bind_task(nb::module_& m) {
       .def_rw("t_switch", &TaskConfig::t_switch, "switch to the constrained-LQ controller [s]")
       .def_rw("t_final", &TaskConfig::t_final, "end of the task [s]")
       .def_rw("substeps", &TaskConfig::substeps, "RK4 substeps per controller period")
-      .def_rw("free_mode", &TaskConfig::free_mode, "IlqrMode of the free phase")
+      .def_prop_rw("free_mode", [](const TaskConfig& c) { return c.free_mode; },
+                   strict_enum_setter<IlqrMode>(&TaskConfig::free_mode, "free_mode"), "IlqrMode of the free phase")
       .def_rw("free_r", &TaskConfig::free_r, "control weight r of eq. 53")
       .def_rw("free_qf", &TaskConfig::free_qf, "terminal weight of eq. 53")
       .def_rw("free_max_iterations", &TaskConfig::free_max_iterations, "iLQR iteration limit")
@@ -109,9 +140,16 @@ void bind_task(nb::module_& m) {
       .def_rw("contact_r1", &TaskConfig::contact_r1, "multiplier weight r1 of eq. 54")
       .def_rw("contact_r2", &TaskConfig::contact_r2, "torque weight r2 of eq. 54")
       .def_rw("contact_qf", &TaskConfig::contact_qf, "terminal weight of eq. 54")
-      .def_rw("contact_horizon", &TaskConfig::contact_horizon, "ContactHorizon of the Theorem 2 design");
+      .def_prop_rw("contact_horizon", [](const TaskConfig& c) { return c.contact_horizon; },
+                   strict_enum_setter<ContactHorizon>(&TaskConfig::contact_horizon, "contact_horizon"),
+                   "ContactHorizon of the Theorem 2 design")
+      .def_rw("success_lambda_tolerance", &TaskConfig::success_lambda_tolerance,
+              "the force is held when |lambda(t_final) - lambda target| is at most this [N]")
+      .def_prop_rw("success_posture_tolerance_deg", [](const TaskConfig& c) { return c.success_posture_tolerance / kDeg; },
+                   [](TaskConfig& c, Scalar v) { c.success_posture_tolerance = v * kDeg; },
+                   "the posture is held when every |theta_i(t_final) - theta0_i| is at most this [deg]");
 
-  m.def("load_task", &io::load_task_file, nb::arg("path"),
+  m.def("load_task", [](nb::handle path) { return io::load_task_file(path_arg(path, "load_task")); }, nb::arg("path"),
         "Reads a task file (YAML) into a validated TaskConfig; ValueError with file:line:col and the key.");
   m.def("load_task_yaml", &io::load_task_yaml, nb::arg("text"), nb::arg("source") = "<string>",
         "The same from YAML text.");
@@ -141,18 +179,28 @@ void bind_task(nb::module_& m) {
       .def("series_csv", &io::series_csv, "series.csv as text (the CLI's bytes)")
       .def("trace_csv", &io::trace_csv, "ilqr_trace.csv as text")
       .def("summary_json", &io::summary_json, "summary.json as text")
-      .def("write", [](const TaskResult& r, const std::string& dir) { return io::write_task_outputs(r, dir); },
-           nb::arg("dir"), "Writes series.csv, ilqr_trace.csv, summary.json and task.yaml into dir, each atomically; returns the paths.");
+      .def("timings_json", &io::timings_json, "timings.json as text: the run's wall-clock times")
+      .def_prop_ro("timings", [](const TaskResult& r) {
+             return nb::module_::import_("json").attr("loads")(io::timings_json(r));
+           }, "timings.json as a dict: the stage times and the iLQR's per-iteration times [s]")
+      .def("write", [](const TaskResult& r, nb::handle dir) { return io::write_task_outputs(r, path_arg(dir, "write")); },
+           nb::arg("dir"), "Writes series.csv, ilqr_trace.csv, summary.json, task.yaml and timings.json into dir as one set (whole or not at all); returns the paths.");
 
   m.def("run_task", [](const TaskConfig& c, std::function<void(const std::string&, double)> progress) {
+          // The run works on its own copy, taken while the GIL is held: the caller's TaskConfig may be
+          // changed (from the progress callback, or another thread once the GIL is released) while the
+          // run goes on; it was validated and then read live, which crashed the interpreter.
+          const TaskConfig config = c;
           // The run releases the GIL; a Python progress callback takes it back for each report.
-          TaskProgress report;
-          if (progress) report = [&](const std::string& stage, double f) {
+          // Each report also takes Ctrl-C (KeyboardInterrupt) at the stage it reaches: with the GIL
+          // released, Python would otherwise see the signal only after the whole run.
+          TaskProgress report = [&](const std::string& stage, double f) {
             nb::gil_scoped_acquire acquire;
-            progress(stage, f);
+            if (PyErr_CheckSignals() != 0) throw nb::python_error();
+            if (progress) progress(stage, f);
           };
           nb::gil_scoped_release release;
-          return run_task(c, report);
+          return run_task(config, report);
         },
         nb::arg("config"), nb::arg("progress") = nb::none(),
         "Runs the task: contact design, free-phase iLQR, hybrid simulation, summary. ValueError on a bad config;\n"

@@ -170,9 +170,14 @@ def animate(result, path, fps: int = 25, speed: float = 0.25):
 
     anim = FuncAnimation(fig, draw, frames=frames, blit=False)
     path = Path(path)
+    remove_stale_temporaries(path.parent)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp.gif")  # hidden until whole
-    anim.save(tmp, writer=PillowWriter(fps=fps))
-    os.replace(tmp, path)
+    try:
+        anim.save(tmp, writer=PillowWriter(fps=fps))
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     plt.close(fig)
     return path
 
@@ -185,12 +190,36 @@ FIGURES = {
 }
 
 
+def remove_stale_temporaries(folder) -> None:
+    """Removes the hidden ".<figure>.<pid>.tmp.png|gif" files that a killed plotter left in `folder`
+    (a plotter still running, whose pid is alive, keeps its own)."""
+    for p in Path(folder).glob(".*.tmp.*"):
+        parts = p.name.split(".")
+        if len(parts) < 5 or parts[-2] != "tmp" or parts[-1] not in ("png", "gif") or not parts[-3].isdigit():
+            continue
+        pid = int(parts[-3])
+        try:
+            os.kill(pid, 0)
+            alive = pid != os.getpid()
+        except ProcessLookupError:
+            alive = False
+        except PermissionError:
+            alive = True
+        if not alive:
+            p.unlink(missing_ok=True)
+
+
 def save_atomic(fig, path, dpi: int = 120) -> Path:
     """Saves `fig` to `path`, whole or not at all: drawn under a hidden temporary name, then renamed."""
     path = Path(path)
+    remove_stale_temporaries(path.parent)
     tmp = path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
-    fig.savefig(tmp, dpi=dpi)
-    os.replace(tmp, path)
+    try:
+        fig.savefig(tmp, dpi=dpi)
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
     return path
 
 
@@ -263,6 +292,10 @@ def main(argv=None) -> int:
         return 1
     except (ValueError, OSError) as e:
         print(f"finger_lq.plot: {e}", file=sys.stderr)
+        return 1
+    except (KeyError, TypeError, IndexError) as e:  # a hand-edited summary.json or series.csv
+        print(f"finger_lq.plot: the run in {a.folder} is not a finger_lq output as written "
+              f"(missing or malformed {e!s}); rerun the task", file=sys.stderr)
         return 1
     print("wrote " + ", ".join(str(p) for p in paths))
     return 0

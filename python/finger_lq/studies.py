@@ -59,11 +59,14 @@ def _force_direction_error_deg(result) -> float:
 
 
 def _force_ok(result, config: TaskConfig, lambda_tol: float) -> bool:
-    """The run is ok, lambda ends within lambda_tol of its reference (or of lambda0) and never pulls."""
+    """The solvers did their part, lambda ends within lambda_tol of its reference (or of lambda0) and never
+    pulls. (Not result.ok: that also asks for the posture within the task's success tolerance, which a
+    study weighs with its own tolerances, or not at all.)"""
     sim = result.summary["simulation"]
     final = sim["final_lambda_N"]
     target = config.lambda_ref if config.lambda_ref is not None else config.lambda0
-    return bool(result.ok and final is not None and math.isfinite(final) and abs(final - target) <= lambda_tol
+    solvers_ok = result.summary["free_phase"]["converged"] and sim["status"] == "ok"
+    return bool(solvers_ok and final is not None and math.isfinite(final) and abs(final - target) <= lambda_tol
                 and sim["pulling_samples"] == 0)
 
 
@@ -154,6 +157,13 @@ def _run_rows(keys, row_of, out: Path, columns, key_column: str, workers, progre
     """Runs row_of(key) for every key not yet in `out` and appends each row as it finishes."""
     out.parent.mkdir(parents=True, exist_ok=True)
     _drop_partial_last_line(out)
+    if out.exists() and out.stat().st_size > 0:
+        # Resume only a table of this study: rows appended under another header would be misread.
+        with out.open(newline="") as f:
+            header = next(csv.reader(f), [])
+        if header != list(columns):
+            raise ValueError(f"out: {out} holds a table with other columns ({', '.join(header[:4])}, ...), not this "
+                             f"study's ({', '.join(columns[:4])}, ...); choose another file or remove it")
     done = {round(r[key_column], 9) for r in _read_rows(out)}
     todo = [k for k in keys if round(float(k), 9) not in done]
     new_file = not out.exists() or out.stat().st_size == 0
@@ -211,11 +221,14 @@ def plot_switching_time(sweep: dict, ax=None, paper_lead_ms: float = 150.0):
 
 
 # --------------------------------------------------------------------------- surface uncertainty
-UNCERTAINTY_COLUMNS = [
-    "sample", "surface_offset_m", "start_dtheta1_deg", "start_dtheta2_deg", "start_dtheta3_deg", "ok",
-    "contact_time_s", "impact_impulse_Ns", "peak_lambda_N", "final_lambda_N", "final_posture_error_deg",
-    "pulling_samples", "force_success", "posture_success", "success",
-]
+def uncertainty_columns(dof: int = 3) -> list:
+    """The surface-uncertainty table's columns for a finger of `dof` joints (one start perturbation each)."""
+    return (["sample", "surface_offset_m"] + [f"start_dtheta{i + 1}_deg" for i in range(dof)] +
+            ["ok", "contact_time_s", "impact_impulse_Ns", "peak_lambda_N", "final_lambda_N", "final_posture_error_deg",
+             "pulling_samples", "force_success", "posture_success", "success"])
+
+
+UNCERTAINTY_COLUMNS = uncertainty_columns(3)  # the paper's finger
 SUCCESS_CRITERIA = ("force", "full")
 
 
@@ -239,8 +252,8 @@ def uncertainty_row(config: TaskConfig, sample: int, seed: int, offset_range_m: 
     c.theta_start_deg = np.asarray(config.theta_start_deg) + dtheta
     c.surface_shift = offset
     nan = math.nan
-    base = {"sample": float(sample), "surface_offset_m": offset, "start_dtheta1_deg": float(dtheta[0]),
-            "start_dtheta2_deg": float(dtheta[1]), "start_dtheta3_deg": float(dtheta[2])}
+    base = {"sample": float(sample), "surface_offset_m": offset,
+            **{f"start_dtheta{i + 1}_deg": float(d) for i, d in enumerate(dtheta)}}
     try:
         r = run_task(c)
     except ValueError:  # the perturbed start is through the (real) surface: a failed sample, not a crash
@@ -277,8 +290,8 @@ def surface_uncertainty(config: TaskConfig | None = None, samples: int = 200, se
     out = Path(out)
     _run_rows([float(i) for i in range(samples)],
               functools.partial(_uncertainty_row_of, config, seed, offset_range_m, start_sigma_deg, criterion), out,
-              UNCERTAINTY_COLUMNS, "sample", workers, progress, "surface-uncertainty Monte Carlo", scheduler)
-    table = read_sweep(out, UNCERTAINTY_COLUMNS, "sample")
+              uncertainty_columns(config.dof), "sample", workers, progress, "surface-uncertainty Monte Carlo", scheduler)
+    table = read_sweep(out, uncertainty_columns(config.dof), "sample")
     table["success_rate"] = float(np.mean(table["success"])) if len(table["success"]) else math.nan
     return table
 

@@ -12,6 +12,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 APPS = ROOT / "apps"
 CLI = shutil.which("finger_lq")
+SET_NAMES = {"series.csv", "ilqr_trace.csv", "summary.json", "task.yaml", "timings.json"}
 # Skipped only outside CI: in CI a missing CLI is an install bug and must fail.
 pytestmark = pytest.mark.skipif(CLI is None and not os.environ.get("CI"), reason="the finger_lq CLI is not on PATH (pip install the package)")
 
@@ -31,7 +32,7 @@ def test_paper_task_writes_outputs_and_exits_zero(tmp_path):
     r = run(["--config", str(APPS / "paper.yaml"), "--out", str(out), "--quiet"])
     assert r.returncode == 0, r.stderr
     assert r.stdout == ""  # --quiet
-    assert sorted(p.name for p in out.iterdir()) == ["ilqr_trace.csv", "series.csv", "summary.json", "task.yaml"]
+    assert sorted(p.name for p in out.iterdir()) == sorted(SET_NAMES)
     summary = json.loads((out / "summary.json").read_text())
     assert summary["free_phase"]["converged"]
     header = (out / "series.csv").read_text().splitlines()[0].split(",")
@@ -44,8 +45,12 @@ def test_same_config_gives_the_same_bytes(tmp_path):
     a, b = tmp_path / "a", tmp_path / "b"
     assert run(["--config", str(APPS / "paper.yaml"), "--out", str(a), "--quiet"]).returncode == 0
     assert run(["--config", str(APPS / "paper.yaml"), "--out", str(b), "--quiet"]).returncode == 0
-    assert (a / "series.csv").read_bytes() == (b / "series.csv").read_bytes()
-    assert (a / "ilqr_trace.csv").read_bytes().splitlines()[0] == (b / "ilqr_trace.csv").read_bytes().splitlines()[0]
+    # Every file but timings.json (the wall-clock times) is the same bytes: README "Reproducible files".
+    for name in sorted(SET_NAMES - {"timings.json"}):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    assert json.loads((a / "timings.json").read_text())["stages_s"]["total"] > 0
+    assert "time_s" not in json.loads((a / "summary.json").read_text())
+    assert not [c for c in (a / "ilqr_trace.csv").read_text().splitlines()[0].split(",") if c.endswith("_s")]
 
 
 @pytest.mark.parametrize(
@@ -112,6 +117,31 @@ def test_iteration_limit_is_exit_3_with_results_written(tmp_path):
     assert json.loads((out / "summary.json").read_text())["free_phase"]["converged"] is False
 
 
+def test_a_failed_tap_is_exit_3_with_results_written(tmp_path):
+    # The solvers succeed, the tap does not: the real surface lies 50 cm beyond the modelled one, out of reach.
+    cfg = write_config(tmp_path, "surface: {shift: 0.5}\n")
+    out = tmp_path / "out"
+    r = run(["--config", str(cfg), "--out", str(out), "--quiet"])
+    assert r.returncode == 3, r.stderr
+    assert "the tap did not succeed: no contact" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["ok"] is False and summary["free_phase"]["converged"] is True
+    assert summary["simulation"]["status"] == "ok"
+    assert summary["outcome"]["touched_down"] is False and summary["outcome"]["succeeded"] is False
+    assert (out / "series.csv").exists() and (out / "task.yaml").exists()
+
+
+def test_the_success_tolerances_are_task_keys(tmp_path):
+    # The paper's tap ends ~2e-4 N off lambda_ref: a tolerance below that fails it on the force alone.
+    cfg = write_config(tmp_path, "success: {lambda_tolerance: 1.0e-5}\n")
+    out = tmp_path / "out"
+    assert run(["--config", str(cfg), "--out", str(out), "--quiet"]).returncode == 3
+    outcome = json.loads((out / "summary.json").read_text())["outcome"]
+    assert outcome["force_held"] is False and outcome["posture_held"] is True
+    assert outcome["lambda_tolerance_N"] == 1e-5
+    assert "  lambda_tolerance: 1e-05\n" in (out / "task.yaml").read_text()
+
+
 def test_readme_documents_every_task_key():
     # The README's key table is `finger_lq --schema` verbatim: a key added to the loader must reach the docs.
     r = run(["--schema"])
@@ -136,7 +166,7 @@ def test_a_killed_run_leaves_no_partial_file(tmp_path):
     run(["--config", str(APPS / "paper.yaml"), "--out", str(tmp_path / "timing"), "--quiet"])
     duration = time.perf_counter() - start
     rng = random.Random(7)
-    outcomes = {"killed, nothing written": 0, "killed, some files written": 0, "finished": 0}
+    outcomes = {"killed, nothing written": 0, "killed, whole set written": 0, "finished": 0}
     for i in range(30):
         out = tmp_path / f"kill{i}"
         proc = subprocess.Popen([CLI, "--config", str(APPS / "paper.yaml"), "--out", str(out), "--quiet"],
@@ -146,7 +176,8 @@ def test_a_killed_run_leaves_no_partial_file(tmp_path):
         proc.send_signal(signal.SIGKILL)
         proc.wait()
         names = sorted(p.name for p in out.iterdir()) if out.exists() else []
-        assert set(names) <= {"series.csv", "ilqr_trace.csv", "summary.json", "task.yaml"}, names  # no temporary left
+        # The folder is written as one set: nothing, or all four files (never some), and no temporary.
+        assert names in ([], sorted(SET_NAMES)), names
         if "series.csv" in names:
             assert (out / "series.csv").read_bytes() == ref_series
         if "ilqr_trace.csv" in names:
@@ -158,9 +189,16 @@ def test_a_killed_run_leaves_no_partial_file(tmp_path):
         if proc.returncode == 0:
             outcomes["finished"] += 1
         else:
-            outcomes["killed, nothing written" if not names else "killed, some files written"] += 1
+            outcomes["killed, nothing written" if not names else "killed, whole set written"] += 1
     print(outcomes)
     assert outcomes["killed, nothing written"] > 0  # the kills did land during the run
+    # A killed run may leave its hidden staging folder; the next run to that folder clears it.
+    left = [p for p in tmp_path.iterdir() if p.name.endswith(".finger_lq-staging")]
+    for staging in left:
+        out = tmp_path / staging.name[1:-len(".finger_lq-staging")]
+        assert run(["--config", str(APPS / "paper.yaml"), "--out", str(out), "--quiet"]).returncode == 0
+        assert sorted(p.name for p in out.iterdir()) == sorted(SET_NAMES)
+        assert not staging.exists()
 
 
 def test_the_written_task_yaml_reruns_the_same_task(tmp_path):

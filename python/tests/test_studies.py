@@ -136,3 +136,29 @@ def test_study_command_writes_csv_and_plot(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "finger_lq", "study", "surface-uncertainty", "--samples", "0",
                           "--out", str(out)], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and bad.stderr.strip() == "finger_lq-study: --samples: expected >= 1, got 0"
+
+
+@pytest.mark.parametrize("n", [2, 5])
+def test_surface_uncertainty_perturbs_every_joint_of_any_finger(n):
+    # It assumed 3 joints: an IndexError for 2 links, and only 3 perturbations for more.
+    c = fl.TaskConfig.paper()
+    c.chain = fl.ChainParams.uniform(n)
+    c.theta_start_deg = np.array([80.0, 40.0, 20.0, 20.0, 10.0][:n])
+    c.theta0_deg = np.array([60.0, 30.0, 20.0, 20.0, 10.0][:n])
+    row = studies.uncertainty_row(c, 0, seed=1, offset_range_m=1e-3, start_sigma_deg=1.0)
+    names = [k for k in row if k.startswith("start_dtheta")]
+    assert names == [f"start_dtheta{i + 1}_deg" for i in range(n)]
+    assert list(row) == studies.uncertainty_columns(n)
+
+
+def test_a_resume_file_of_another_table_is_refused(tmp_path):
+    out = tmp_path / "s.csv"
+    out.write_text("a,b,c\n1,2,3\n")
+    with pytest.raises(ValueError, match="holds a table with other columns"):
+        studies.switching_time_sweep(leads_ms=[0], out=out, workers=1, progress=False)
+    assert out.read_text() == "a,b,c\n1,2,3\n"  # not appended to
+    # The study command says so and exits 2 (it appended and exited 0).
+    (tmp_path / "switching_time.csv").write_text("x,y\n")
+    r = subprocess.run([sys.executable, "-m", "finger_lq", "study", "switching-time", "--leads-ms", "0", "0", "10",
+                        "--out", str(tmp_path), "--quiet"], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "holds a table with other columns" in r.stderr

@@ -28,14 +28,18 @@ def test_python_and_cli_write_the_same_bytes(paper, tmp_path):
     subprocess.run([CLI, "--config", str(PAPER), "--out", str(cli_out), "--quiet"], check=True, timeout=120)
     py_out = tmp_path / "py"
     written = paper.write(str(py_out))
-    assert sorted(Path(p).name for p in written) == ["ilqr_trace.csv", "series.csv", "summary.json", "task.yaml"]
-    # Both run the same engine on the same config, and write 17 significant digits: bit for bit.
-    assert (py_out / "series.csv").read_bytes() == (cli_out / "series.csv").read_bytes()
+    names = ["ilqr_trace.csv", "series.csv", "summary.json", "task.yaml", "timings.json"]
+    assert sorted(Path(p).name for p in written) == names
+    # Both run the same engine on the same config, and write 17 significant digits: bit for bit, every
+    # file but timings.json (the measured times, kept apart for that reason).
+    for name in names[:-1]:
+        assert (py_out / name).read_bytes() == (cli_out / name).read_bytes(), name
     assert paper.series_csv().encode() == (cli_out / "series.csv").read_bytes()
-    # The summary differs only in the measured stage times.
-    a, b = json.loads((py_out / "summary.json").read_text()), json.loads((cli_out / "summary.json").read_text())
-    a.pop("time_s"), b.pop("time_s")
-    assert a == b
+    assert paper.summary_json().encode() == (cli_out / "summary.json").read_bytes()
+    assert set(paper.timings["stages_s"]) == {"contact_design", "ilqr", "simulation", "total"}
+    # One time per row of the trace (the header line aside), for each timed step of an iteration.
+    for step in ("derivatives_s", "backward_s", "forward_s"):
+        assert len(paper.timings["ilqr_iterations_s"][step]) == len(paper.trace_csv().splitlines()) - 1
 
 
 def test_series_is_a_read_only_view_without_copy(paper):
@@ -64,7 +68,10 @@ def test_config_in_code_and_printed_cost():
     c = fl.TaskConfig.paper()
     c.lambda_ref = None  # eq. 54 as printed
     r = fl.run_task(c)
-    assert r.ok
+    # The solvers do their part, but nothing holds the force: not a success.
+    assert r.summary["free_phase"]["converged"] and r.summary["simulation"]["status"] == "ok"
+    assert not r.ok and not r.summary["ok"]
+    assert r.summary["outcome"]["force_held"] is False and r.summary["outcome"]["posture_held"] is True
     assert r.summary["simulation"]["final_lambda_N"] < 0.02  # nothing holds the force
     assert r.summary["contact_design"]["lambda_ref_N"] is None
 
@@ -146,4 +153,4 @@ def test_paper_figures_example_runs(tmp_path):
     result = mod["main"]([str(PAPER), "--out", str(tmp_path / "ex")])
     assert result.ok
     names = {p.name for p in (tmp_path / "ex").iterdir()}
-    assert set(fl.plot.FIGURES) | {"series.csv", "summary.json", "ilqr_trace.csv", "task.yaml"} <= names
+    assert set(fl.plot.FIGURES) | {"series.csv", "summary.json", "ilqr_trace.csv", "task.yaml", "timings.json"} <= names

@@ -2,6 +2,7 @@
 // did-you-mean) and the schema printed by `finger_lq --schema`, so the three cannot drift apart.
 #include "io/task_yaml.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "finger_lq/version.hpp"
@@ -222,12 +223,12 @@ const std::vector<Key>& schema() {
                  }});
     // success: the verdict on the tap (summary.json "outcome", the CLI's exit status 3)
     k.push_back({"success", "lambda_tolerance", "N", shortest(d.success_lambda_tolerance),
-                 "the force is held when |lambda(t_final) - lambda_ref| is at most this (lambda0 without a lambda_ref)",
+                 "the force is held when lambda at t_final is within this of lambda_ref (of lambda0 without a lambda_ref)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
                    c.success_lambda_tolerance = as_number(n, w, "success.lambda_tolerance");
                  }});
     k.push_back({"success", "posture_tolerance_deg", "deg", shortest(d.success_posture_tolerance, kDeg),
-                 "the posture is held when every |theta_i(t_final) - theta0_i| is at most this",
+                 "the posture is held when every joint ends within this of theta0",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
                    c.success_posture_tolerance = as_number(n, w, "success.posture_tolerance_deg") * kDeg;
                  }});
@@ -343,6 +344,20 @@ std::string did_you_mean(const std::string& key, const std::vector<std::string>&
   }
   return best.empty() ? "" : " (did you mean '" + best + "'?)";
 }
+
+//! Where each document of a YAML text starts (the event parser's handler; nothing else is kept).
+struct DocumentCounter : YAML::EventHandler {
+  YAML::Mark last;
+  void OnDocumentStart(const YAML::Mark& mark) override { last = mark; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
 
 //! YAML that other readers take differently is refused: a key given twice (yaml-cpp keeps the first,
 //! PyYAML the last) and an explicit tag (`!!str 5`, `!custom x`: the loader would ignore it).
@@ -464,12 +479,20 @@ std::string one_clean_line(const std::string& s) {
 TaskConfig load_task_yaml_unclean(const std::string& text, const std::string& source) {
   YAML::Node root;
   try {
-    // One document: a second one was ignored silently.
-    std::vector<YAML::Node> docs = YAML::LoadAll(text);
-    if (docs.size() > 1)
-      fail(where_of(source, docs[1]), "task", "expected one YAML document, got " + std::to_string(docs.size()) +
-                                                  " (a second '---' starts another)");
-    if (!docs.empty()) root = docs.front();
+    // One document: a second one was ignored silently. Counted with the event parser, stopping at the
+    // second: yaml-cpp's LoadAll never ends on some malformed input ("," yields document after
+    // document until memory runs out; the hypothesis tests found it).
+    {
+      std::istringstream in(text);
+      YAML::Parser parser(in);
+      DocumentCounter counter;
+      int docs = 0;
+      while (docs < 2 && parser.HandleNextDocument(counter)) ++docs;
+      if (docs > 1)
+        fail(source + ":" + std::to_string(counter.last.line + 1) + ":" + std::to_string(counter.last.column + 1), "task",
+             "expected one YAML document, got more (a second '---' starts another)");
+    }
+    root = YAML::Load(text);
     long budget = 100000;
     reject_tags_and_duplicates(root, source, budget);
   } catch (const YAML::ParserException& e) {
@@ -502,7 +525,7 @@ TaskConfig load_task_file(const std::string& path) {
   const std::string shown = "'" + one_clean_line(path) + "'";
   if (path.find('\0') != std::string::npos) throw InvalidArgument("config: the path " + shown + " contains a NUL byte");
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) throw InvalidArgument("config: cannot open " + shown + ": " + std::strerror(errno));
+  if (fd < 0) throw InvalidArgument("config: cannot read file " + shown + ": " + std::strerror(errno));
   struct Closer {
     int fd;
     ~Closer() { ::close(fd); }

@@ -72,7 +72,19 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   lq.Qf = cfg.contact_qf * MatX::Identity(2 * n, 2 * n);
   if (cfg.lambda_ref) lq.lambda_ref = VecX::Constant(1, *cfg.lambda_ref);
   const Vec<N> theta0 = cfg.theta0;
-  const auto design = design_constrained_lq(chain, surface, theta0, Vec<1>(cfg.lambda0), lq);
+  // A valid config the design cannot serve is the user's input, not an engine fault: say which keys
+  // it comes from (the engine's own message names only its internal quantities).
+  const auto design = [&] {
+    try {
+      return design_constrained_lq(chain, surface, theta0, Vec<1>(cfg.lambda0), lq);
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InvalidArgument(std::string("task: no contact controller (Theorem 2) for this finger (model.*), posture "
+                                        "(contact_phase.theta0_deg) and weights (contact_phase.r1, r2, qf): ") +
+                            e.what());
+    }
+  }();
   const ConstrainedLqController<N, 1> contact_controller(design);
   sum.theta0_used = design.linearisation.x0.head(n);
   sum.theta0_source = design.linearisation.projected ? "projected onto Phi = 0" : "as given";
@@ -96,7 +108,16 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   if (cfg.free_clearance.enabled()) solver.set_running_penalty(&clearance);
   Vec<state_dim(N)> x_start(2 * n);
   x_start << cfg.theta_start, cfg.thetadot_start;
-  const auto& plan = solver.solve(x_start);
+  const auto& plan = [&]() -> const IlqrResult<state_dim(N), N>& {
+    try {
+      return solver.solve(x_start);
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InvalidArgument(std::string("task: no free-phase plan (Theorem 1) for this finger (model.*), start "
+                                        "(start.*) and weights (free_phase.*): ") + e.what());
+    }
+  }();
   sum.ilqr_status = to_string(plan.status);
   sum.ilqr_converged = plan.converged();
   sum.ilqr_iterations = plan.iterations;

@@ -1,0 +1,1 @@
+success: {lambda_tolerance: 0.001, posture_tolerance_deg: 0.01}

@@ -1,0 +1,60 @@
+"""The Python API used carelessly: the types it takes, the paths it takes, pickling, Ctrl-C."""
+import os
+import pickle
+import signal
+import threading
+from pathlib import Path
+
+import pytest
+
+import finger_lq as fl
+
+ROOT = Path(__file__).resolve().parents[2]
+PAPER = ROOT / "apps" / "paper.yaml"
+
+
+def test_enum_fields_take_only_their_enum():
+    c = fl.TaskConfig.paper()
+    for field, value in (("free_mode", fl.IlqrMode.ddp), ("contact_model", fl.ContactModel.Unilateral),
+                         ("contact_horizon", fl.ContactHorizon.paper_window)):
+        setattr(c, field, value)
+        assert getattr(c, field) == value
+        for wrong in (True, 1, "ddp"):
+            with pytest.raises(TypeError, match=field):
+                setattr(c, field, wrong)
+        assert getattr(c, field) == value  # unchanged
+
+
+def test_paths_are_str_or_pathlike_and_a_nul_is_refused(tmp_path):
+    assert fl.load_task(PAPER).t_switch == fl.load_task(str(PAPER)).t_switch  # pathlib.Path
+    with pytest.raises(ValueError, match="NUL"):
+        fl.load_task(str(PAPER) + "\0ignored")
+    with pytest.raises(TypeError):
+        fl.load_task(bytes(PAPER))
+    r = fl.run_task(fl.TaskConfig.paper())
+    written = r.write(tmp_path / "out")  # pathlib.Path
+    assert len(written) == 5 and (tmp_path / "out" / "series.csv").exists()
+
+
+def test_an_invalid_config_fails_when_pickled_not_in_the_worker():
+    c = fl.TaskConfig.paper()
+    c.t_switch = 0.7  # after t_contact
+    with pytest.raises(ValueError, match="cannot pickle an invalid TaskConfig: .*timing.t_switch"):
+        pickle.dumps(c)
+    good = fl.TaskConfig.paper()
+    assert pickle.loads(pickle.dumps(good)).to_yaml() == good.to_yaml()
+
+
+def test_ctrl_c_stops_the_run_at_the_next_stage():
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals reach the main thread only")
+    stages = []
+
+    def progress(stage, f):
+        stages.append(stage)
+        if stage == "free-phase iLQR":  # from another thread, while the run has released the GIL
+            threading.Timer(0.001, os.kill, (os.getpid(), signal.SIGINT)).start()
+
+    with pytest.raises(KeyboardInterrupt):
+        fl.run_task(fl.TaskConfig.paper(), progress=progress)
+    assert "done" not in stages  # the run stopped before its end
