@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The whole `finger_lq --config apps/paper.yaml` as a process: the median wall time of repeated runs
 (start-up, YAML, contact design, iLQR, simulation, CSV/JSON writing) and the median of each stage as
-the run's summary.json reports it. Figures, not assertions.
+the run's timings.json reports it. Figures, not assertions.
 
     python3 benchmarks/bench_cli.py [--cli PATH] [--config apps/paper.yaml] [--runs 21]
 """
@@ -37,7 +37,11 @@ def main():
             if i == 0:
                 continue  # the first run warms the page cache
             walls.append(wall)
-            t = json.loads((out / "summary.json").read_text())["time_s"]
+            # timings.json since the output files became reproducible; summary.json "time_s" before
+            # (so that a previous main's CLI can be measured with this script too).
+            timings = out / "timings.json"
+            t = (json.loads(timings.read_text())["stages_s"] if timings.exists()
+                 else json.loads((out / "summary.json").read_text())["time_s"])
             for k in stages:
                 stages[k].append(t[k])
     med = lambda v: 1e3 * statistics.median(v)

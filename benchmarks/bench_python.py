@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The paper's task from Python: runs per second on one thread and on every core (run_task releases the
 GIL, so threads scale), and the overhead of the Python call: the wall time of run_task against the C++
-time of the same run (summary time_s.total, measured inside the engine), and the per-call cost of small
+time of the same run (timings stages_s.total, measured inside the engine), and the per-call cost of small
 calls (Chain.mass_matrix, free_dynamics) whose C++ cost BENCHMARKS.md's Model table gives. Figures only.
 
     python3 benchmarks/bench_python.py [--runs 40]
@@ -50,7 +50,7 @@ def main():
         t0 = time.perf_counter()
         r = fl.run_task(config)
         walls.append(time.perf_counter() - t0)
-        engine.append(r.summary["time_s"]["total"])
+        engine.append(r.timings["stages_s"]["total"])
     w, e = statistics.median(walls), statistics.median(engine)
     print(f"run_task: {w * 1e3:.2f} ms wall from Python, {e * 1e3:.2f} ms inside the engine: "
           f"overhead {(w - e) * 1e3:.3f} ms ({(w - e) / e:.1%})")

@@ -2,22 +2,24 @@
 # Builds the C++ tests with AddressSanitizer and UndefinedBehaviorSanitizer (Debian's GCC) in their own
 # build folder and runs them under ctest. Any report fails the run (halt_on_error, no recovery).
 #
-# The library is compiled sanitized once, with its instantiations, and the tests use them: the code
-# checked is the code that ships. CI runs the tests that cover every engine path once: the model
-# (chain, dynamics, model errors), the constrained LQ, the simulator, the iLQR, the task end to end
-# and the task loader. Left out: test_no_malloc (the allocation-free paths again; under ASan, which
-# owns malloc, it could count operator new only), the clearance-penalty test (its penalty also runs
-# in test_task), the control-loop example and the install consumer (a CMake script).
-# `scripts/sanitizers.sh --all` builds and runs every test.
+# The tests instantiate the engine from the headers (FINGER_LQ_INSTANTIATE=OFF): for the few tests run
+# here that is cheaper than compiling the library's every instantiation sanitized (measured: the
+# library's instantiation files take 2-4x their release time under ASan). Each sanitized test file is
+# expensive to compile (ASan, header-only: test_constrained_lq 1077 s, test_dynamics 637 s,
+# test_hybrid_simulator 600 s, test_ilqr > 600 s of one core; all eight took 49 min), so CI runs the
+# ones that reach every engine path through the task and every line of the I/O: the chain, the model
+# errors, the task end to end (design, iLQR, simulator with impact and contact, n = 3 and run-time n)
+# and the task loader and output folder. `scripts/sanitizers.sh --all` builds and runs every test
+# (the solver tests' own sizes and oracles, the simulator's unilateral paths, the no-allocation tests).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # -g1: line tables only, enough for the reports' stack traces (file:line per frame) and much cheaper
 # to compile for Eigen-heavy code than full debug information.
 flags="-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
 cmake -S . -B build/sanitizers -G Ninja -DCMAKE_BUILD_TYPE=Debug \
-  -DFINGER_LQ_BUILD_PYTHON=OFF -DFINGER_LQ_BUILD_BENCHMARKS=OFF \
+  -DFINGER_LQ_BUILD_PYTHON=OFF -DFINGER_LQ_BUILD_BENCHMARKS=OFF -DFINGER_LQ_INSTANTIATE=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
-tests=(test_chain test_dynamics test_model_errors test_constrained_lq test_hybrid_simulator test_ilqr test_task test_task_yaml)
+tests=(test_chain test_model_errors test_task test_task_yaml)
 if [[ "${1:-}" == "--all" ]]; then
   cmake --build build/sanitizers -j "$(nproc)"
   selection=()

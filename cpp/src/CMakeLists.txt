@@ -6,7 +6,7 @@
 # finger_lq_base: the task's data (TaskConfig and its validation) and the chain - all that the task
 # loader needs, so the loader's fuzz build compiles no solver.
 option(FINGER_LQ_INSTANTIATE
-  "Compile the engine for n = 3 and Dynamic once, into the library (OFF: every user instantiates it from the headers)"
+  "Compile the engine for n = 3 and Dynamic once, into the library (OFF: every user instantiates it from the headers; the sanitizer build, which runs a few tests, is cheaper that way)"
   ON)
 add_library(finger_lq_base STATIC
   task_config.cpp

@@ -358,8 +358,19 @@ TEST_CASE("YamlThatOtherReadersTakeDifferentlyIsRejected") {
             char(c - 1) + ", *" + char(c - 1) + ", *" + char(c - 1) + ", *" + char(c - 1) + ", *" + char(c - 1) +
             ", *" + char(c - 1) + ", *" + char(c - 1) + "]\n";
   CHECK(has(error_of(bomb), "more than 100000 nodes"));
+  // Deep nesting is refused before the checks recurse through it (the fuzzer overflowed the stack).
+  CHECK(has(error_of("timing: " + std::string(3000, '[') + std::string(3000, ']') + "\n"), "config task.yaml"));
   // One document with an explicit start marker is still one document.
   CHECK(io::load_task_yaml("---\ntiming: {t_switch: 0.3}\n", "task.yaml").t_switch == 0.3);
+}
+
+TEST_CASE("AHugeBadValueIsNotEchoedWhole") {
+  // A 10 MB bad value was echoed whole in the one-line message.
+  const std::string value(1'000'000, 'x');
+  const std::string message = error_of("surface: {contact: " + value + "}\n");
+  CHECK(has(message, "surface.contact"));
+  CHECK(message.size() < 1000);
+  CHECK(has(message, "bytes ...]"));
 }
 
 TEST_CASE("MessagesNameTheKeyTheUserWrote") {

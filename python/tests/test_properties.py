@@ -143,3 +143,40 @@ def test_load_task_yaml_text(text):
     except ValueError as e:
         assert type(e) is ValueError  # not UnicodeDecodeError, a ValueError subclass (a bug this test found)
         assert str(e).startswith("config ") and "\n" not in str(e)
+
+
+# The loader's rules of hardening round 2, as properties over the schema's own keys.
+_SCHEMA_KEYS = [line.split("`")[1] for line in fl.task_schema().splitlines() if line.startswith("| `")]
+
+
+@PROPERTY_SETTINGS
+@given(key=st.sampled_from(_SCHEMA_KEYS), twice_section=st.booleans())
+def test_a_repeated_key_or_section_is_refused_naming_it(key, twice_section):
+    section, name = key.split(".", 1)
+    text = (f"{section}: {{{name}: null}}\n{section}: {{{name}: null}}\n" if twice_section
+            else f"{section}: {{{name}: null, {name}: null}}\n")
+    with pytest.raises(ValueError, match="given twice") as e:
+        fl.load_task_yaml(text)
+    assert (section if twice_section else key) + ": given twice" in str(e.value)
+
+
+@PROPERTY_SETTINGS
+@given(key=st.sampled_from(["success.lambda_tolerance", "success.posture_tolerance_deg"]),
+       value=st.floats(allow_nan=True, allow_infinity=True, width=64))
+def test_the_success_tolerances_are_positive_and_finite(key, value):
+    section, name = key.split(".")
+    text = f"{section}: {{{name}: {value!r}}}\n".replace("nan", ".nan").replace("inf", ".inf")
+    if math.isfinite(value) and value > 0 and value * (math.pi / 180 if "deg" in key else 1) > 0:
+        fl.load_task_yaml(text)
+    else:
+        with pytest.raises(ValueError, match=key.replace(".", r"\.")):
+            fl.load_task_yaml(text)
+
+
+@PROPERTY_SETTINGS
+@given(tag=st.sampled_from(["!!str", "!!float", "!custom", "!<tag:yaml.org,2002:str>"]),
+       key=st.sampled_from(["timing.t_switch", "surface.offset", "free_phase.r"]))
+def test_an_explicit_tag_is_refused(tag, key):
+    section, name = key.split(".")
+    with pytest.raises(ValueError, match="explicit YAML tags are not supported"):
+        fl.load_task_yaml(f"{section}: {{{name}: {tag} 0.3}}\n")

@@ -3,6 +3,7 @@ import os
 import pickle
 import signal
 import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -48,13 +49,25 @@ def test_an_invalid_config_fails_when_pickled_not_in_the_worker():
 def test_ctrl_c_stops_the_run_at_the_next_stage():
     if threading.current_thread() is not threading.main_thread():
         pytest.skip("signals reach the main thread only")
-    stages = []
+    stages, timers = [], []
 
     def progress(stage, f):
         stages.append(stage)
         if stage == "free-phase iLQR":  # from another thread, while the run has released the GIL
-            threading.Timer(0.001, os.kill, (os.getpid(), signal.SIGINT)).start()
+            timers.append(threading.Timer(0.001, os.kill, (os.getpid(), signal.SIGINT)))
+            timers[-1].start()
 
-    with pytest.raises(KeyboardInterrupt):
+    interrupted = False
+    try:
         fl.run_task(fl.TaskConfig.paper(), progress=progress)
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        try:  # a signal that landed after the run ended is taken here, not by pytest
+            for t in timers:
+                t.join()
+            time.sleep(0.05)
+        except KeyboardInterrupt:
+            pass
+    assert interrupted
     assert "done" not in stages  # the run stopped before its end

@@ -363,10 +363,13 @@ struct DocumentCounter : YAML::EventHandler {
 //! PyYAML the last) and an explicit tag (`!!str 5`, `!custom x`: the loader would ignore it).
 //! `budget` bounds the nodes visited: aliases share nodes, so a small "billion laughs" document
 //! expands exponentially; a task file has a few hundred nodes.
+//! `depth` bounds the recursion (the fuzzer overflowed the stack with ~2000 nested brackets); a task
+//! file is three levels deep.
 void reject_tags_and_duplicates(const YAML::Node& node, const std::string& source, long& budget,
-                                const std::string& path = "task") {
+                                const std::string& path = "task", int depth = 0) {
   if (--budget < 0)
     fail(where_of(source, node), path, "the document expands to more than 100000 nodes (aliases?); a task file has a few hundred");
+  if (depth > 32) fail(where_of(source, node), path, "nested deeper than 32 levels; a task file has three");
   const std::string& tag = node.Tag();
   if (!tag.empty() && tag != "?" && tag != "!")
     fail(where_of(source, node), path, "explicit YAML tags are not supported, got '" + tag + "'");
@@ -380,11 +383,11 @@ void reject_tags_and_duplicates(const YAML::Node& node, const std::string& sourc
           fail(where_of(source, entry.first), where, "given twice (each key may appear once)");
         seen.push_back(key);
       }
-      reject_tags_and_duplicates(entry.first, source, budget, where);
-      reject_tags_and_duplicates(entry.second, source, budget, where);
+      reject_tags_and_duplicates(entry.first, source, budget, where, depth + 1);
+      reject_tags_and_duplicates(entry.second, source, budget, where, depth + 1);
     }
   } else if (node.IsSequence()) {
-    for (const auto& item : node) reject_tags_and_duplicates(item, source, budget, path);
+    for (const auto& item : node) reject_tags_and_duplicates(item, source, budget, path, depth + 1);
   }
 }
 
@@ -510,11 +513,22 @@ TaskConfig load_task_yaml_unclean(const std::string& text, const std::string& so
 
 }  // namespace
 
+//! A message quotes the user's input (a value, a key): a 10 MB bad value was echoed whole. The
+//! first and last 240 characters say where and what; the middle is counted, not shown.
+std::string bounded(const std::string& s) {
+  constexpr std::size_t keep = 240;
+  if (s.size() <= 2 * keep + 64) return s;
+  std::size_t head = keep, tail = s.size() - keep;
+  while (head > 0 && (static_cast<unsigned char>(s[head]) & 0xC0) == 0x80) --head;  // whole UTF-8 characters
+  while (tail < s.size() && (static_cast<unsigned char>(s[tail]) & 0xC0) == 0x80) ++tail;
+  return s.substr(0, head) + " [... " + std::to_string(tail - head) + " bytes ...] " + s.substr(tail);
+}
+
 TaskConfig load_task_yaml(const std::string& text, const std::string& source) {
   try {
     return load_task_yaml_unclean(text, source);
   } catch (const InvalidArgument& e) {
-    throw InvalidArgument(one_clean_line(e.what()));
+    throw InvalidArgument(bounded(one_clean_line(e.what())));
   }
 }
 
