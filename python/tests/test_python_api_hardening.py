@@ -71,3 +71,33 @@ def test_ctrl_c_stops_the_run_at_the_next_stage():
             pass
     assert interrupted
     assert "done" not in stages  # the run stopped before its end
+
+
+def test_the_plotter_clears_a_killed_plotters_temporaries(tmp_path):
+    from finger_lq import plot
+
+    dead = tmp_path / ".fig2_joint_angles.999999999.tmp.png"  # no such pid
+    alive = tmp_path / f".fig3_joint_torques.{os.getppid()}.tmp.png"  # a plotter still running
+    mine = tmp_path / "notes.tmp.png"  # not a plotter's name
+    for p in (dead, alive, mine):
+        p.write_bytes(b"partial")
+    plot.remove_stale_temporaries(tmp_path)
+    assert not dead.exists() and alive.exists() and mine.exists()
+
+
+def test_a_hand_edited_summary_is_one_line_not_a_traceback(tmp_path):
+    pytest.importorskip("matplotlib")
+    import json
+    import subprocess
+    import sys
+
+    out = tmp_path / "run"
+    fl.run_task(fl.TaskConfig.paper()).write(out)
+    summary = json.loads((out / "summary.json").read_text())
+    del summary["simulation"]
+    (out / "summary.json").write_text(json.dumps(summary))
+    r = subprocess.run([sys.executable, "-m", "finger_lq", "plot", str(out)], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 1
+    assert "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert "not a finger_lq output as written" in r.stderr
