@@ -204,6 +204,8 @@ TEST_CASE("ValidLookingConfigsTheEngineCannotServeAreRefusedByKey") {
     INFO("expected: " << expected);
     try {
       const TaskResult r = run_task(config);
+      // Only the scaled fingers (the "model." cases) may run instead of being refused.
+      CHECK(expected == "model.");
       MESSAGE("ran: ok = " << r.ok() << ", " << r.summary.outcome.failure());
     } catch (const InvalidArgument& e) {
       CHECK(std::string(e.what()).find(expected) != std::string::npos);

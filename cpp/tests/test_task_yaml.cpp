@@ -19,13 +19,19 @@
 using namespace finger_lq;
 
 namespace {
-std::string error_of(const std::string& yaml) {
+//! The message of the E that `call` throws ("no error" if it returns): one helper for every
+//! error-message test here, each naming the exception type the API documents.
+template <class E, class F>
+std::string message_of(F&& call) {
   try {
-    io::load_task_yaml(yaml, "task.yaml");
-  } catch (const InvalidArgument& e) {
+    call();
+  } catch (const E& e) {
     return e.what();
   }
   return "no error";
+}
+std::string error_of(const std::string& yaml) {
+  return message_of<InvalidArgument>([&] { io::load_task_yaml(yaml, "task.yaml"); });
 }
 bool has(const std::string& s, const std::string& part) {
   const bool ok = s.find(part) != std::string::npos;
@@ -226,12 +232,7 @@ std::string read_file(const std::filesystem::path& p) {
   return ss.str();
 }
 std::string folder_error(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& files) {
-  try {
-    io::write_folder_atomic(dir, files);
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "no error";
+  return message_of<std::runtime_error>([&] { io::write_folder_atomic(dir, files); });
 }
 }  // namespace
 
@@ -285,14 +286,8 @@ TEST_CASE("AnOutputFolderIsWrittenAsOneSetByOneRunAtATime") {
   fs::create_directories(mine);
   { std::ofstream(mine / "notes.txt") << "mine\n"; }
   CHECK(has(folder_error(mine.string(), {{"series.csv", "6\n"}}), "holds files a run does not write (e.g. 'notes.txt')"));
-  CHECK(has([&] {
-    try {
-      io::ensure_writable_directory(mine.string());
-    } catch (const std::runtime_error& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  }(), "holds files a run does not write"));
+  CHECK(has(message_of<std::runtime_error>([&] { io::ensure_writable_directory(mine.string()); }),
+            "holds files a run does not write"));
   CHECK(listing(mine) == std::vector<std::string>{"notes.txt"});
   // The pre-run check creates nothing but parents: a run that fails before writing leaves no folder.
   io::ensure_writable_directory((base / "new" / "deeper").string());
@@ -303,12 +298,7 @@ TEST_CASE("AnOutputFolderIsWrittenAsOneSetByOneRunAtATime") {
 
 namespace {
 std::string file_error_of(const std::string& path) {
-  try {
-    io::load_task_file(path);
-  } catch (const InvalidArgument& e) {
-    return e.what();
-  }
-  return "no error";
+  return message_of<InvalidArgument>([&] { io::load_task_file(path); });
 }
 }  // namespace
 

@@ -111,7 +111,9 @@ bool is_output_name(const std::string& name) {
   return name.size() > 4 && name.compare(name.size() - 4, 4, ".png") == 0;  // the figures of --plot
 }
 
-void ensure_writable_directory(const std::string& dir) {
+namespace {
+//! The pre-run checks of ensure_writable_directory; returns the resolved target (target_of).
+fs::path checked_target(const std::string& dir) {
   const fs::path target = target_of(dir);
   const fs::path parent = parent_of(target);
   std::error_code ec;
@@ -120,12 +122,15 @@ void ensure_writable_directory(const std::string& dir) {
   if (!fs::is_directory(parent, ec)) fail(target, "is not writable: '" + parent.string() + "' is not a directory");
   check_replaceable(target);
   probe_writable(parent.string(), "output directory '" + target.string() + "'");
+  return target;
 }
+}  // namespace
+
+void ensure_writable_directory(const std::string& dir) { checked_target(dir); }
 
 std::vector<std::string> write_folder_atomic(const std::string& dir,
                                              const std::vector<std::pair<std::string, std::string>>& files) {
-  ensure_writable_directory(dir);
-  const fs::path target = target_of(dir);
+  const fs::path target = checked_target(dir);
   const fs::path staging = staging_of(target);
   const int lock = open_staging(target, staging);
   struct Unlock {
