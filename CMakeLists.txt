@@ -15,6 +15,25 @@ option(FINGER_LQ_BUILD_CLI "Build the finger_lq command-line program (needs yaml
 option(FINGER_LQ_BUILD_BENCHMARKS "Build the benchmark programs" ON)
 option(FINGER_LQ_BUILD_PYTHON "Build the nanobind extension finger_lq._core" OFF)
 option(FINGER_LQ_BUILD_FUZZERS "Build the libFuzzer target of the task loader (clang only)" OFF)
+# The project's own code is clean under -Wall -Wextra -Wpedantic (Eigen, doctest, nanobind and the
+# other dependencies come in as system headers, so their warnings are theirs). CI (CI=true in the
+# environment) makes them errors, in the wheel's build and the tests' alike, so that both compile with
+# the same flags and share one build folder; a user's build only shows them, so that a newer
+# compiler's new warning cannot break an install.
+option(FINGER_LQ_WARNINGS_AS_ERRORS "Make the project's warnings errors (default: on under CI=true)" "$ENV{CI}")
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  add_compile_options(-Wall -Wextra -Wpedantic)
+  if(FINGER_LQ_WARNINGS_AS_ERRORS)
+    add_compile_options(-Werror)
+    if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      # GCC 12's flow-sensitive warnings fire inside Eigen's own code once it is inlined into ours,
+      # falsely: -Wuse-after-free on the free in Eigen's resize of a dynamic vector, -Warray-bounds on a
+      # packet load in the vectorised loop of a 1 x 1 copy (which runs for none of its one element).
+      # Shown, not errors.
+      add_compile_options(-Wno-error=use-after-free -Wno-error=array-bounds -Wno-error=maybe-uninitialized)
+    endif()
+  endif()
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 include(GNUInstallDirs)

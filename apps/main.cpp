@@ -14,14 +14,14 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
-#include <system_error>
 #include <iostream>
+#include <system_error>
 
 #include "finger_lq/errors.hpp"
 #include "finger_lq/task.hpp"
 #include "finger_lq/version.hpp"
-#include "io/output_folder.hpp"
 #include "io/describe.hpp"
+#include "io/output_folder.hpp"
 #include "io/task_output.hpp"
 #include "io/task_yaml.hpp"
 #include "plot_subprocess.hpp"
@@ -48,8 +48,9 @@ void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
   if (s.pulling_samples > 0)
     std::printf("WARNING: the fingertip pulled on the surface (lambda < 0) in %d samples from t = %.4f s\n",
                 s.pulling_samples, s.first_pull_time);
-  std::printf("tap: %s\n", s.outcome.succeeded() ? "succeeded (touched down, held the force and the posture, never pulled)"
-                                                  : ("did not succeed: " + s.outcome.failure()).c_str());
+  std::printf("tap: %s\n", s.outcome.succeeded()
+                               ? "succeeded (touched down, held the force and the posture, never pulled)"
+                               : ("did not succeed: " + s.outcome.failure()).c_str());
   std::printf("time: %.1f ms (design %.1f, iLQR %.1f, simulation %.1f)\n", s.time_total_s * 1e3, s.time_design_s * 1e3,
               s.time_ilqr_s * 1e3, s.time_simulation_s * 1e3);
   std::printf("wrote %s/series.csv, ilqr_trace.csv, summary.json, task.yaml, timings.json\n", out_dir.c_str());
@@ -117,8 +118,11 @@ int main(int argc, char** argv) {
                        ", which a run replaces as a whole; choose another --out");
   try {
     finger_lq::io::ensure_writable_directory(out_dir);  // fail before the work, not after
+    std::string last_stage;  // a stage reports many times (each iLQR iteration): one line per stage
     const auto progress = [&](const std::string& stage, double f) {
-      if (!quiet) std::fprintf(stderr, "[%3.0f%%] %s\n", 100 * f, stage.c_str());
+      if (quiet || stage == last_stage) return;
+      last_stage = stage;
+      std::fprintf(stderr, "[%3.0f%%] %s\n", 100 * f, stage.c_str());
     };
     const finger_lq::TaskResult result = finger_lq::run_task(cfg, progress);
     finger_lq::io::write_task_outputs(result, out_dir);
@@ -130,10 +134,13 @@ int main(int argc, char** argv) {
     // The results are written; the exit status says what the user cares about, and a summary that did
     // not reach standard output (a full disk, a closed pipe) is not a success.
     const bool printed = quiet || stdout_ok();
-    if (!result.summary.ilqr_converged) return fail(3, "the free-phase iLQR did not converge (" + result.summary.ilqr_status + "); results written");
-    if (result.summary.sim_status != "ok") return fail(3, "the simulation stopped early (" + result.summary.sim_status + "); results written");
+    if (!result.summary.ilqr_converged)
+      return fail(3, "the free-phase iLQR did not converge (" + result.summary.ilqr_status + "); results written");
+    if (result.summary.sim_status != "ok")
+      return fail(3, "the simulation stopped early (" + result.summary.sim_status + "); results written");
     if (!result.summary.outcome.succeeded())
-      return fail(3, "the tap did not succeed: " + result.summary.outcome.failure() + " (summary.json \"outcome\"); results written");
+      return fail(3, "the tap did not succeed: " + result.summary.outcome.failure() +
+                         " (summary.json \"outcome\"); results written");
     if (!printed) return fail(1, "cannot write the summary to standard output; results written");
   } catch (const finger_lq::InvalidArgument& e) {
     return fail(2, e.what());

@@ -42,7 +42,9 @@ std::string run_plot(const std::string& dir, bool gif, bool quiet) {
   pid_t pid = 0;
   const int rc = posix_spawnp(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return "--plot: cannot run " + python + " (" + std::strerror(rc) + "); set FINGER_LQ_PYTHON to an interpreter with finger_lq installed";
+  if (rc != 0)
+    return "--plot: cannot run " + python + " (" + std::strerror(rc) +
+           "); set FINGER_LQ_PYTHON to an interpreter with finger_lq installed";
   int status = 0;
   while (waitpid(pid, &status, 0) < 0) {
     if (errno != EINTR) return std::string("--plot: waiting for the plotter failed: ") + std::strerror(errno);

@@ -24,13 +24,15 @@ void run(const char* label, const ChainParams& params, const VecX& theta0_in, bo
   s.lambda_ref = VecX::Constant(1, 0.1);
   s.steady_state = steady;
   const Vec<1> lambda0(0.1);
-  const double t_lin = median_ns_per_call([&] { do_not_optimize(linearise_dae(chain, line, theta0, lambda0, s.linearisation).A); }, 9);
+  const double t_lin =
+      median_ns_per_call([&] { do_not_optimize(linearise_dae(chain, line, theta0, lambda0, s.linearisation).A); }, 9);
   const auto lin = linearise_dae(chain, line, theta0, lambda0, s.linearisation);
   const double t_real = median_ns_per_call([&] { do_not_optimize(realise_dae(lin.A, lin.B, lin.C, lin.D).W2); }, 9);
   const auto re = realise_dae(lin.A, lin.B, lin.C, lin.D);
   const auto cost = reduce_cost(re, lin.x0, lin.lambda0, lin.u0, s);
   const double t_ric = median_ns_per_call([&] { do_not_optimize(solve_riccati(re.Abar, re.Bbar, cost, 100).S[0]); }, 9);
-  const double t_design = median_ns_per_call([&] { do_not_optimize(design_constrained_lq(chain, line, theta0, lambda0, s).riccati.S[0]); }, 9);
+  const double t_design = median_ns_per_call(
+      [&] { do_not_optimize(design_constrained_lq(chain, line, theta0, lambda0, s).riccati.S[0]); }, 9);
   const auto d = design_constrained_lq(chain, line, theta0, lambda0, s);
   const ConstrainedLqController<N, 1> ctl(d);
   Vec<state_dim(N)> x = ctl.x0();
@@ -53,7 +55,9 @@ VecX bent(int n) {
 }  // namespace
 
 int main() {
-  std::printf("| chain            | linearise [us] | realise (SVD) [us] | Riccati N=100 [us] | design total [us] | compute [ns] |\n");
+  std::printf(
+      "| chain            | linearise [us] | realise (SVD) [us] | Riccati N=100 [us] | design total [us] | compute "
+      "[ns] |\n");
   std::printf("|---|---|---|---|---|---|\n");
   const VecX paper = (VecX(3) << 60 * M_PI / 180, 30 * M_PI / 180, std::acos(-0.6) - M_PI / 2).finished();
   run<3>("n=3 paper", ChainParams::paper(), paper, false);

@@ -28,8 +28,7 @@ template <int N>
 struct Problem {
   Chain<N> chain;
   Vec<2 * N> x0, target;
-  explicit Problem()
-      : chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N)) {
+  explicit Problem() : chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N)) {
     x0.setZero();
     target.setZero();
     if (N == 3) {
@@ -73,8 +72,16 @@ Row run(int horizon, IlqrMode mode, int reps) {
       f += it.forward_s;
     }
     const double iters = static_cast<double>(res.trace.size());
-    row = Row{N, horizon, res.iterations, to_string(res.status), 0, 0, d / iters / horizon * 1e9,
-              b / iters / horizon * 1e9, f / std::max(1.0, iters - 1) / horizon * 1e9, res.cost};
+    row = Row{N,
+              horizon,
+              res.iterations,
+              to_string(res.status),
+              0,
+              0,
+              d / iters / horizon * 1e9,
+              b / iters / horizon * 1e9,
+              f / std::max(1.0, iters - 1) / horizon * 1e9,
+              res.cost};
   }
   std::nth_element(times.begin(), times.begin() + times.size() / 2, times.end());
   row.solve_ms = times[times.size() / 2] * 1e3;
@@ -87,10 +94,14 @@ Row run(int horizon, IlqrMode mode, int reps) {
 template <template <int> class ModelT>
 int one_line(int n, int horizon, int reps) {
   Row r{};
-  if (n == 3) r = run<3, ModelT>(horizon, IlqrMode::Robust, reps);
-  else if (n == 6) r = run<6, ModelT>(horizon, IlqrMode::Robust, reps);
-  else if (n == 12) r = run<12, ModelT>(horizon, IlqrMode::Robust, reps);
-  else return 2;
+  if (n == 3)
+    r = run<3, ModelT>(horizon, IlqrMode::Robust, reps);
+  else if (n == 6)
+    r = run<6, ModelT>(horizon, IlqrMode::Robust, reps);
+  else if (n == 12)
+    r = run<12, ModelT>(horizon, IlqrMode::Robust, reps);
+  else
+    return 2;
   std::printf("iters=%d solve_ms=%.6f iter_us=%.6f backward_ns_node=%.3f cost=%.15e converged=%d\n", r.iterations,
               r.solve_ms, r.iter_us, r.backward_ns_node, r.cost, std::strcmp(r.status, "converged") == 0);
   return 0;
@@ -124,7 +135,7 @@ template <int N>
 std::pair<double, double> second_order_ns() {
   Problem<N> P;
   const EulerChainModel<N> model(P.chain);
-  Vec<2 * N> x = P.x0, p;
+  Vec<2 *N> x = P.x0, p;
   Vec<N> u;
   for (int i = 0; i < N; ++i) {
     x[N + i] = 0.3 * std::sin(i + 1.0);
@@ -169,7 +180,9 @@ int main(int argc, char** argv) {
                                                    : one_line<SemiImplicitEulerChainModel>(n, horizon, 15);
   }
   if (argc == 2 && std::strcmp(argv[1], "--modes") == 0) {  // the modes table and the DDP terms only
-    std::printf("| chain | N | iters | status | solve [ms] | per iter [us] | A,B [ns/node] | backward [ns/node] | forward [ns/node] | cost |\n");
+    std::printf(
+        "| chain | N | iters | status | solve [ms] | per iter [us] | A,B [ns/node] | backward [ns/node] | forward "
+        "[ns/node] | cost |\n");
     std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     for (IlqrMode m : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp}) {
       std::printf("%s:\n", to_string(m));
@@ -181,7 +194,9 @@ int main(int argc, char** argv) {
   const bool quick = argc > 1 && std::strcmp(argv[1], "--quick") == 0;
   const int reps = quick ? 3 : 9;
   std::printf("## Robust (default) iLQR from zero torque, dt = 1 ms; median of %d solves\n\n", reps);
-  std::printf("| chain | N | iters | status | solve [ms] | per iter [us] | A,B [ns/node] | backward [ns/node] | forward [ns/node] | cost |\n");
+  std::printf(
+      "| chain | N | iters | status | solve [ms] | per iter [us] | A,B [ns/node] | backward [ns/node] | forward "
+      "[ns/node] | cost |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (int horizon : {100, 500, 2000}) {
     print(run<3>(horizon, IlqrMode::Robust, reps));
@@ -189,7 +204,9 @@ int main(int argc, char** argv) {
     print(run<12>(horizon, IlqrMode::Robust, reps));
   }
   std::printf("\n## Modes on the paper's free phase (n = 3, N = 500)\n\n");
-  std::printf("| chain | N | iters | status | solve [ms] | per iter [us] | A,B [ns/node] | backward [ns/node] | forward [ns/node] | cost |\n");
+  std::printf(
+      "| chain | N | iters | status | solve [ms] | per iter [us] | A,B [ns/node] | backward [ns/node] | forward "
+      "[ns/node] | cost |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (IlqrMode m : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp}) {
     std::printf("%s:\n", to_string(m));

@@ -30,17 +30,20 @@ void run(const char* label, int n) {
     do_not_optimize(Fx);
   });
   const double t_K = median_ns_per_call([&] { do_not_optimize(contact_dynamics(chain, line, x, u).lambda); });
-  const double t_fd = median_ns_per_call([&] {
-    MatX a, b;
-    free_dynamics_numdiff(chain, x, u, &a, &b);
-    do_not_optimize(a);
-  }, 7);
+  const double t_fd = median_ns_per_call(
+      [&] {
+        MatX a, b;
+        free_dynamics_numdiff(chain, x, u, &a, &b);
+        do_not_optimize(a);
+      },
+      7);
   std::printf("| %-12s | %6.0f | %6.0f | %6.0f | %9.0f | %8.0f | %10.0f |\n", label, t_M, t_C, t_F, t_J, t_K, t_fd);
 }
 }  // namespace
 
 int main() {
-  std::printf("| chain        | M [ns] | C [ns] | F [ns] | F,F_x,F_u [ns] | contact DAE [ns] | numdiff F_x,F_u [ns] |\n");
+  std::printf(
+      "| chain        | M [ns] | C [ns] | F [ns] | F,F_x,F_u [ns] | contact DAE [ns] | numdiff F_x,F_u [ns] |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   run<3>("n=3 (fixed)", 3);
   run<6>("n=6 (fixed)", 6);

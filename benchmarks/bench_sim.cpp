@@ -37,18 +37,21 @@ void scenario(const char* label, const Constraint<M>& surface, SimSettings s, bo
   Vec<N> theta0(3), start(3);
   theta0 << 60 * kDeg, 30 * kDeg, std::acos(-0.6) - 90 * kDeg;
   start << 78.41 * kDeg, 28.04 * kDeg, 28.09 * kDeg;
-  PdPress<N> policy{theta0, constraint_jacobian(chain, Constraint<M>::paper_surface(), theta0).transpose() * Vec<M>::Constant(1, 0.1),
-                    start_in_contact ? 0 : 350};
+  PdPress<N> policy{
+      theta0, constraint_jacobian(chain, Constraint<M>::paper_surface(), theta0).transpose() * Vec<M>::Constant(1, 0.1),
+      start_in_contact ? 0 : 350};
   Vec<state_dim(N)> x0(6);
   x0 << (start_in_contact ? theta0 : start), Vec<N>::Zero(3);
   typename HybridSimulator<N, M>::TrajectoryT tr;
   sim.prepare(tr);
   sim.run(x0, policy, tr);
   const int events = static_cast<int>(tr.events.size());
-  const double ns = median_ns_per_call([&] {
-    sim.run(x0, policy, tr);
-    do_not_optimize(tr.samples.back().theta[0]);
-  }, 11);
+  const double ns = median_ns_per_call(
+      [&] {
+        sim.run(x0, policy, tr);
+        do_not_optimize(tr.samples.back().theta[0]);
+      },
+      11);
   const double steps = s.steps();
   std::printf("| %-34s | %8d | %6d | %9.3f | %11.0f | %8.0f |\n", label, s.substeps, events, ns * 1e-6,
               steps / (ns * 1e-9), ns / (steps * s.substeps));

@@ -9,7 +9,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
   -DFINGER_LQ_BUILD_FUZZERS=ON -DFINGER_LQ_BUILD_TESTS=OFF -DFINGER_LQ_BUILD_CLI=OFF \
-  -DFINGER_LQ_BUILD_BENCHMARKS=OFF -DFINGER_LQ_BUILD_PYTHON=OFF >/dev/null
+  -DFINGER_LQ_BUILD_BENCHMARKS=OFF -DFINGER_LQ_BUILD_PYTHON=OFF -DFINGER_LQ_WARNINGS_AS_ERRORS=OFF >/dev/null
 cmake --build build/fuzz --target fuzz_task_yaml
 mkdir -p build/fuzz/corpus build/fuzz/findings
 # -timeout: an input taking over 5 s is a hang; -rss_limit_mb: a memory blow-up is a finding too.

@@ -13,11 +13,16 @@
 # (the solver tests' own sizes and oracles, the simulator's unilateral paths, the no-allocation tests).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# Warnings are shown but not errors here (nor in the fuzz build): GCC's manual recommends against
+# combining -Werror with sanitizers, which raise the rate of false -Wmaybe-uninitialized warnings. The
+# release build, which CI holds to -Werror, compiles the same code.
 # -g1: line tables only, enough for the reports' stack traces (file:line per frame) and much cheaper
-# to compile for Eigen-heavy code than full debug information.
+# to compile for Eigen-heavy code than full debug information. CMAKE_CXX_FLAGS_DEBUG is emptied so that
+# the Debug build type appends nothing after these flags (its -g overrode -g1: run_task_3.cpp took
+# 494 s of one core with it, 265 s without).
 flags="-O1 -g1 -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
-cmake -S . -B build/sanitizers -G Ninja -DCMAKE_BUILD_TYPE=Debug \
-  -DFINGER_LQ_BUILD_PYTHON=OFF -DFINGER_LQ_BUILD_BENCHMARKS=OFF -DFINGER_LQ_INSTANTIATE=OFF \
+cmake -S . -B build/sanitizers -G Ninja -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG= \
+  -DFINGER_LQ_BUILD_PYTHON=OFF -DFINGER_LQ_BUILD_BENCHMARKS=OFF -DFINGER_LQ_INSTANTIATE=OFF -DFINGER_LQ_WARNINGS_AS_ERRORS=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 tests=(test_chain test_model_errors test_task test_task_yaml)
 if [[ "${1:-}" == "--all" ]]; then

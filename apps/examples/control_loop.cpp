@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
     const auto t0 = Clock::now();
     controller = k < k_switch ? 0 : 1;
     if (controller == 0)
-      free_law.feedback(state.x, k, tau);            // Theorem 1's law: u_k - K_k (x - x_k)
+      free_law.feedback(state.x, k, tau);  // Theorem 1's law: u_k - K_k (x - x_k)
     else
       tau = contact_law.compute(state.x, k - k_switch);  // Theorem 2's law (eq. 24)
     (controller == 0 ? free_times : contact_times).push_back(seconds(Clock::now() - t0));
@@ -144,9 +144,10 @@ int main(int argc, char** argv) {
   std::printf("control loop: %d steps of %.3g s, %s, %.3f ms wall (%s)\n", steps, task.dt, to_string(status),
               1e3 * wall, realtime ? "paced" : "as fast as possible");
   std::printf("heap allocations in the loop: %ld\n", loop_allocations);
-  std::printf("compute per step: iLQR law median %.3f us, max %.3f us (%d steps); Theorem 2 law median %.3f us, "
-              "max %.3f us (%d steps)\n",
-              tf.median_us, tf.max_us, tf.count, tc.median_us, tc.max_us, tc.count);
+  std::printf(
+      "compute per step: iLQR law median %.3f us, max %.3f us (%d steps); Theorem 2 law median %.3f us, "
+      "max %.3f us (%d steps)\n",
+      tf.median_us, tf.max_us, tf.count, tc.median_us, tc.max_us, tc.count);
   const HybridSimulator<3, 1>::Event* touchdown = nullptr;
   for (const auto& e : events)
     if (e.kind == EventKind::Touchdown && !touchdown) touchdown = &e;
@@ -156,8 +157,8 @@ int main(int argc, char** argv) {
   const auto& last = log.back();
   const double err_deg = (last.theta - theta0).cwiseAbs().maxCoeff() * 180 / M_PI;
   if (touchdown)
-    std::printf("contact: touchdown at %.4f s (switch at %.3f s), impulse %.3g N s, approach %.3g m/s\n",
-                touchdown->t, task.t_switch, touchdown->impulse[0], touchdown->phidot_before[0]);
+    std::printf("contact: touchdown at %.4f s (switch at %.3f s), impulse %.3g N s, approach %.3g m/s\n", touchdown->t,
+                task.t_switch, touchdown->impulse[0], touchdown->phidot_before[0]);
   else
     std::printf("contact: none\n");
   std::printf("final (t = %.3f s): lambda = %.5f N (target %.3g), max posture error %.4f deg, pulling samples %d\n",
@@ -172,8 +173,9 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (!ok) {
-    std::fprintf(stderr, "control_loop: the tap did not succeed (touchdown after the switch, lambda within 1e-3 N "
-                         "of lambda0, posture within 0.01 deg, no pulling)\n");
+    std::fprintf(stderr,
+                 "control_loop: the tap did not succeed (touchdown after the switch, lambda within 1e-3 N "
+                 "of lambda0, posture within 0.01 deg, no pulling)\n");
     return 1;
   }
   return 0;

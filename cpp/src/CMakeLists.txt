@@ -1,6 +1,7 @@
 # The engine, compiled once. Its headers (cpp/include) stay usable alone, for any size; these two
 # libraries hold what is compiled once: the non-template code and the explicit instantiations for
-# n = 3 and Dynamic (with m = Dynamic constraints where the Python bindings need them; config.hpp),
+# n = 3 and Dynamic (with m = Dynamic constraints where the Python bindings need them, and the pinned
+# fingertip m = 2 for n = 3; config.hpp),
 # which every target that links them uses instead of its own.
 #
 # finger_lq_base: the task's data (TaskConfig and its validation) and the chain - all that the task
@@ -10,7 +11,8 @@ option(FINGER_LQ_INSTANTIATE
   ON)
 add_library(finger_lq_base STATIC
   task_config.cpp
-  control/ilqr_settings.cpp)
+  control/ilqr_settings.cpp
+  model/singular_values.cpp)
 # finger_lq (finger_lq::finger_lq): the whole engine and run_task. What a C++ controller links.
 add_library(finger_lq STATIC
   control/constrained_lq.cpp
@@ -39,6 +41,7 @@ if(FINGER_LQ_INSTANTIATE)
     instantiate/constrained_lq_dynamic.cpp
     instantiate/simulator_3.cpp
     instantiate/simulator_dynamic.cpp
+    instantiate/contact_3_2.cpp
     instantiate/contact_dynamic_dynamic.cpp
     instantiate/simulator_dynamic_dynamic.cpp)
   # Everything that links the library uses its instantiations (config.hpp).
@@ -59,5 +62,15 @@ if(FINGER_LQ_BUILD_CLI OR FINGER_LQ_BUILD_PYTHON OR FINGER_LQ_BUILD_FUZZERS OR S
     io/output_folder.cpp
     io/task_output.cpp)
   target_include_directories(finger_lq_io PUBLIC ${PROJECT_SOURCE_DIR}/cpp/src)
-  target_link_libraries(finger_lq_io PUBLIC finger_lq_base PRIVATE yaml-cpp)
+  # The wheel carries yaml-cpp itself, so that it installs and runs where Debian's libyaml-cpp is
+  # absent: its CLI links yaml-cpp's static archive (apps/), its extension the shared library, copied
+  # beside it (python/bindings/; Debian's archive is not position-independent enough for a shared
+  # object). scripts/fresh_install.sh checks the wheel's ELF files with ldd. Elsewhere the programs
+  # link Debian's shared library through finger_lq_io.
+  if(SKBUILD)
+    target_include_directories(finger_lq_io PRIVATE $<TARGET_PROPERTY:yaml-cpp,INTERFACE_INCLUDE_DIRECTORIES>)
+    target_link_libraries(finger_lq_io PUBLIC finger_lq_base)
+  else()
+    target_link_libraries(finger_lq_io PUBLIC finger_lq_base PRIVATE yaml-cpp)
+  endif()
 endif()

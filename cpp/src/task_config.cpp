@@ -45,15 +45,17 @@ void TaskConfig::validate() const {
   const long n = chain.dof();
   const char* w = "task";
   // One link pressed on a line has no motion left to regulate (n - m = 0 in eq. 21).
-  detail::require(n >= 2, "task: model: the contact task needs at least 2 links (one is held still by the surface), got " +
-                              std::to_string(n));
+  detail::require(n >= 2,
+                  "task: model: the contact task needs at least 2 links (one is held still by the surface), got " +
+                      std::to_string(n));
   detail::require_finite(surface_normal, w, "surface.normal");
   detail::require(surface_normal.norm() > 0, "task: surface.normal must be non-zero, got (0, 0)");
   // Its length is taken as sqrt(x^2 + y^2): components beyond ~1e154 overflow it (and were then
   // reported as a start "through the surface").
-  detail::require(std::isfinite(surface_normal.norm()),
-                  "task: surface.normal must be a direction of moderate length (its components' squares overflow), got (" +
-                      detail::fmt(surface_normal.x()) + ", " + detail::fmt(surface_normal.y()) + ")");
+  detail::require(
+      std::isfinite(surface_normal.norm()),
+      "task: surface.normal must be a direction of moderate length (its components' squares overflow), got (" +
+          detail::fmt(surface_normal.x()) + ", " + detail::fmt(surface_normal.y()) + ")");
   detail::require(std::isfinite(surface_offset), "task: surface.offset must be finite");
   detail::require(std::isfinite(surface_shift), "task: surface.shift must be finite");
   detail::require(restitution >= 0 && restitution <= 1,
@@ -72,7 +74,8 @@ void TaskConfig::validate() const {
   positive(t_final, "timing.t_final");
   positive(free_r, "free_phase.r");
   positive(contact_r2, "contact_phase.r2");
-  detail::require(std::isfinite(free_qf) && free_qf >= 0, "task: free_phase.qf must be >= 0, got " + detail::fmt(free_qf));
+  detail::require(std::isfinite(free_qf) && free_qf >= 0,
+                  "task: free_phase.qf must be >= 0, got " + detail::fmt(free_qf));
   detail::require(std::isfinite(contact_qf) && contact_qf >= 0,
                   "task: contact_phase.qf must be >= 0, got " + detail::fmt(contact_qf));
   detail::require(std::isfinite(contact_r1) && contact_r1 >= 0,
@@ -90,8 +93,9 @@ void TaskConfig::validate() const {
   weight(contact_qf, "contact_phase.qf");
   detail::require(std::isfinite(lambda0), "task: contact_phase.lambda0 must be finite");
   if (lambda_ref) detail::require(std::isfinite(*lambda_ref), "task: contact_phase.lambda_ref must be finite");
-  detail::require(std::isfinite(success_lambda_tolerance) && success_lambda_tolerance > 0,
-                  "task: success.lambda_tolerance must be > 0 and finite, got " + detail::fmt(success_lambda_tolerance));
+  detail::require(
+      std::isfinite(success_lambda_tolerance) && success_lambda_tolerance > 0,
+      "task: success.lambda_tolerance must be > 0 and finite, got " + detail::fmt(success_lambda_tolerance));
   detail::require(std::isfinite(success_posture_tolerance) && success_posture_tolerance > 0,
                   "task: success.posture_tolerance_deg must be > 0 and finite, got " +
                       detail::fmt(success_posture_tolerance * 180 / M_PI));
@@ -103,13 +107,13 @@ void TaskConfig::validate() const {
                       std::to_string(free_max_iterations));
   detail::require(t_contact < t_final, "task: timing.t_contact (" + detail::fmt(t_contact) +
                                            " s) must be before timing.t_final (" + detail::fmt(t_final) + " s)");
-  detail::require(t_switch >= 0 && t_switch <= t_contact,
-                  "task: timing.t_switch must lie in [0, t_contact] = [0, " + detail::fmt(t_contact) + "] s, got " +
-                      detail::fmt(t_switch));
+  detail::require(t_switch >= 0 && t_switch <= t_contact, "task: timing.t_switch must lie in [0, t_contact] = [0, " +
+                                                              detail::fmt(t_contact) + "] s, got " +
+                                                              detail::fmt(t_switch));
   // On the ratio, before any integer conversion: lround of a ratio beyond long's range is
   // unspecified (it gave a step count of 0 for t_final / dt = 1e300, which then passed).
-  detail::require(t_final / dt <= 1e7, "task: timing.t_final / timing.dt must be at most 1e7 steps, got " +
-                                           detail::fmt(t_final / dt));
+  detail::require(t_final / dt <= 1e7,
+                  "task: timing.t_final / timing.dt must be at most 1e7 steps, got " + detail::fmt(t_final / dt));
   // The memory the run needs, bounded before it starts (1e7 steps asked for ~17 GB and ended in
   // std::bad_alloc): per step, the free phase keeps ~6 matrices of (2n)^2 (linearisation, gains, value
   // Hessians) and the simulation and the series ~200 numbers; 8 bytes each.
@@ -142,10 +146,10 @@ void TaskConfig::validate() const {
   {
     const Eigen::SelfAdjointEigenSolver<MatX> eig(finger.mass_matrix(theta_start), Eigen::EigenvaluesOnly);
     const Scalar lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
-    detail::require(lo > 1e-12 * hi,
-                    "task: model: the inertia matrix is singular at start.theta_deg (eigenvalues " + detail::fmt(lo) +
-                        " .. " + detail::fmt(hi) + " kg m^2): a link whose centre of mass is on its joint "
-                        "(model.com_offsets = 0) needs an inertia (model.inertias > 0)");
+    detail::require(lo > 1e-12 * hi, "task: model: the inertia matrix is singular at start.theta_deg (eigenvalues " +
+                                         detail::fmt(lo) + " .. " + detail::fmt(hi) +
+                                         " kg m^2): a link whose centre of mass is on its joint "
+                                         "(model.com_offsets = 0) needs an inertia (model.inertias > 0)");
   }
   const Scalar phi_start =
       (surface_normal.normalized().dot(finger.fingertip(theta_start)) - surface_offset / surface_normal.norm()) -

@@ -8,6 +8,11 @@ target_link_libraries(finger_lq_test_main PUBLIC doctest::doctest)
 add_library(finger_lq_test_support STATIC support/paper_fixtures.cpp)
 target_link_libraries(finger_lq_test_support PUBLIC finger_lq::finger_lq)
 target_include_directories(finger_lq_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The contact design's three reference problems, designed in their own file so that their sizes
+# (m = 2, n = 4) compile beside test_constrained_lq.cpp rather than inside it (together they took
+# 356 s of one core, the test build's second-longest pole).
+add_library(finger_lq_contact_designs STATIC support/contact_designs.cpp)
+target_link_libraries(finger_lq_contact_designs PUBLIC finger_lq_test_support doctest::doctest)
 # The counting allocator (replaces malloc and operator new): only for the executables that count
 # allocations (test_no_malloc, the embedding example). An object library, so that its definitions are
 # linked whether or not a symbol pulls them in.
@@ -25,11 +30,14 @@ endfunction()
 finger_lq_add_test(test_chain)
 finger_lq_add_test(test_dynamics)
 finger_lq_add_test(test_model_errors)
-finger_lq_add_test(test_constrained_lq)
+finger_lq_add_test(test_constrained_lq finger_lq_contact_designs)
 # The real-time paths (model calls, the constrained LQ controller, the simulator's step loop, an
 # iLQR re-solve and its policy) make no heap allocation: counted by the replaced malloc, in the
-# library's own compiled code.
+# library's own compiled code. Three files, so that the sizes they instantiate (n = 6, 12) compile
+# side by side: as one file it was the test build's longest pole (448 s of one core).
 finger_lq_add_test(test_no_malloc finger_lq_allocation_counter)
+finger_lq_add_test(test_no_malloc_ilqr finger_lq_allocation_counter)
+finger_lq_add_test(test_no_malloc_long_chain finger_lq_allocation_counter)
 
 # The hybrid simulator.
 finger_lq_add_test(test_hybrid_simulator)

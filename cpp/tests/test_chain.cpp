@@ -22,11 +22,11 @@ Mat<3, 3> paper_mass_matrix(const Vec<3>& q) {
   const double a4 = (m2 + m3) * l1 * l2, a5 = m3 * l2 * l3, a6 = m3 * l1 * l3;
   const double c2 = std::cos(q[1]), c3 = std::cos(q[2]), c23 = std::cos(q[1] + q[2]);
   Mat<3, 3> M;
-  M(2, 2) = a3;                                                  // eq. 45
-  M(2, 1) = M(2, 2) + a5 * c3;                                   // eq. 44
-  M(1, 1) = M(2, 2) + a2 + 2 * a5 * c3;                          // eq. 42
-  M(2, 0) = M(2, 1) + a6 * c23;                                  // eq. 43
-  M(1, 0) = M(1, 1) + a4 * c2 + a6 * c23;                        // eq. 41
+  M(2, 2) = a3;                                                       // eq. 45
+  M(2, 1) = M(2, 2) + a5 * c3;                                        // eq. 44
+  M(1, 1) = M(2, 2) + a2 + 2 * a5 * c3;                               // eq. 42
+  M(2, 0) = M(2, 1) + a6 * c23;                                       // eq. 43
+  M(1, 0) = M(1, 1) + a4 * c2 + a6 * c23;                             // eq. 41
   M(0, 0) = a1 + a2 + a3 + 2 * a4 * c2 + 2 * a5 * c3 + 2 * a6 * c23;  // eq. 40 corrected
   M(0, 1) = M(1, 0);
   M(0, 2) = M(2, 0);
@@ -141,7 +141,8 @@ TEST_CASE("InverseDynamicsInvertsForwardDynamics") {
 TEST_CASE("GravityIsGradientOfPotential") {
   const Chain<Dynamic> chain(rich_params(4));
   const VecX q = random_vector(4, -M_PI, M_PI);
-  const MatX dV = central_difference([&](const VecX& qq) { return VecX::Constant(1, chain.potential_energy(qq)); }, q, 1);
+  const MatX dV =
+      central_difference([&](const VecX& qq) { return VecX::Constant(1, chain.potential_energy(qq)); }, q, 1);
   CHECK(close_rel(chain.gravity(q), VecX(dV.transpose()), kCentralDiff));
 }
 
@@ -156,8 +157,8 @@ TEST_CASE("ZeroTorqueEnergyDriftShrinksAtFourthOrder") {
     ChainParams params;
     double dt;
   };
-  for (const Case& c : {Case{3, ChainParams::paper(), 4e-3}, Case{6, ChainParams::uniform(6), 4e-3},
-                        Case{4, rich_params(4), 5e-4}}) {
+  for (const Case& c :
+       {Case{3, ChainParams::paper(), 4e-3}, Case{6, ChainParams::uniform(6), 4e-3}, Case{4, rich_params(4), 5e-4}}) {
     const int n = c.n;
     const Chain<Dynamic> chain(c.params);
     VecX x0(2 * n);
@@ -166,7 +167,9 @@ TEST_CASE("ZeroTorqueEnergyDriftShrinksAtFourthOrder") {
       x0[n + i] = (i % 2) ? -1.0 : 1.5;
     }
     const VecX u = VecX::Zero(n);
-    auto energy = [&](const VecX& x) { return chain.kinetic_energy(x.head(n), x.tail(n)) + chain.potential_energy(x.head(n)); };
+    auto energy = [&](const VecX& x) {
+      return chain.kinetic_energy(x.head(n), x.tail(n)) + chain.potential_energy(x.head(n));
+    };
     const double scale = chain.kinetic_energy(x0.head(n), x0.tail(n)) + std::abs(chain.potential_energy(x0.head(n)));
     auto drift = [&](double dt) {
       VecX x = x0;

@@ -11,6 +11,7 @@
 #include "finger_lq/control/constrained_lq.hpp"
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/model/integrators.hpp"
+#include "support/contact_designs.hpp"
 #include "test_utils.hpp"
 
 using namespace finger_lq;
@@ -185,56 +186,6 @@ double max_diff(const std::vector<VecX>& a, const std::vector<VecX>& b) {
   return m;
 }
 
-
-
-// ---------------------------------------------------------------------------------------------------------
-// The three reference problems.
-
-//! The paper's finger on the surface x = 0 (eq. 52) with the weights of eq. 54.
-ConstrainedLqDesign<3, 1> paper_design(double lambda_ref = -1, int horizon = 100) {
-  auto s = ConstrainedLqSettings::paper(3, 1, 1e-3, horizon);
-  if (lambda_ref >= 0) s.lambda_ref = VecX::Constant(1, lambda_ref);
-  return design_constrained_lq(Chain<3>(ChainParams::paper()), Constraint<1>::paper_surface(), paper_theta0(),
-                               Vec<1>(0.1), s);
-}
-
-//! The paper's finger with the fingertip pinned where it touches (m = 2), with a state cost.
-ConstrainedLqDesign<3, 2> pinned_design(int horizon = 100) {
-  const Chain<3> chain(ChainParams::paper());
-  auto s = ConstrainedLqSettings::paper(3, 2, 1e-3, horizon);
-  s.Q = MatX::Identity(6, 6);
-  s.Q(0, 0) = 2;
-  s.Q.bottomRightCorner(3, 3) *= 0.1;
-  s.P = 1e-3 * MatX::Identity(2, 2);
-  s.R = 1e-5 * MatX::Identity(3, 3);
-  return design_constrained_lq(chain, Constraint<2>::pinned(chain.fingertip(paper_theta0())), paper_theta0(),
-                               Vec<2>(0.1, -0.03), s);
-}
-
-//! A 4-link chain against a tilted line through its fingertip, with a state cost, references and a
-//! terminal target x* OFF the constraint manifold (where eqs. 23/34 and eq. 31 disagree).
-ConstrainedLqDesign<4, 1> chain4_design(int horizon = 80) {
-  const Chain<4> chain(ChainParams::uniform(4));
-  const Vec<4> theta0(50 * kDeg, 30 * kDeg, 20 * kDeg, 25 * kDeg);
-  const Vec2 normal(1, 0.3);
-  const auto line = Constraint<1>::line(normal, normal.dot(chain.fingertip(theta0)));
-  ConstrainedLqSettings s;
-  s.linearisation.dt = 2e-3;
-  s.horizon = horizon;
-  s.Q = MatX::Identity(8, 8);
-  s.Q.bottomRightCorner(4, 4) *= 0.1;
-  s.Qf = 10 * MatX::Identity(8, 8);
-  s.P = 2e-3 * MatX::Identity(1, 1);
-  s.R = 1e-5 * MatX::Identity(4, 4);
-  VecX x0(8);
-  x0 << theta0, Vec<4>::Zero();
-  s.x_star = x0 + 0.02 * random_vector(8, -1, 1);
-  s.x_ref = x0 + 0.01 * random_vector(8, -1, 1);
-  s.lambda_ref = VecX::Constant(1, 0.25);
-  s.u_ref = 0.01 * random_vector(4, -1, 1);
-  return design_constrained_lq(chain, line, theta0, Vec<1>(0.2), s);
-}
-
 template <class Fn>
 void check_throws_with(Fn&& fn, const char* kind, const std::string& needle) {
   bool thrown = false;
@@ -351,7 +302,8 @@ TEST_CASE("RelativeDegreesOfASyntheticSystem") {
   }
   SUBCASE("C never reaches the constraint") {
     MatX C0 = MatX::Zero(2, 1);
-    check_throws_with([&] { relative_degrees(A, C, C0, D); }, "InvalidArgument", "no finite constraint relative degree");
+    check_throws_with([&] { relative_degrees(A, C, C0, D); }, "InvalidArgument",
+                      "no finite constraint relative degree");
   }
   SUBCASE("wrong sizes") {
     check_throws_with([&] { relative_degrees(A, C, C, MatX::Zero(1, 3)); }, "InvalidArgument", "D.cols");
@@ -391,7 +343,8 @@ void check_against_dense(const ConstrainedLqDesign<N, M>& d, double control_tol,
   CHECK(max_diff(dxt, dxd) <= control_tol * max_abs(dxd));
   // The multiplier Theorem 2 predicts (eq. 22) is the one the DAE produces.
   double pred = 0;
-  for (int k = 0; k < p.N; ++k) pred = std::max(pred, (d.predicted_lambda(th.x[k], th.u[k]) - th.lambda[k]).cwiseAbs().maxCoeff());
+  for (int k = 0; k < p.N; ++k)
+    pred = std::max(pred, (d.predicted_lambda(th.x[k], th.u[k]) - th.lambda[k]).cwiseAbs().maxCoeff());
   INFO("eq. 22 vs DAE multiplier " << pred / lmax);
   CHECK(pred <= 1e-9 * lmax);
   // The real-time controller applies the same law as the design.
@@ -412,7 +365,9 @@ TEST_CASE("Theorem2EqualsDenseQpForThePaperWeights") {
 TEST_CASE("Theorem2EqualsDenseQpWithAStateCost") {
   // With Q > 0 nothing is near-singular: the controls agree to 1e-9 relative.
   SUBCASE("pinned fingertip, m = 2") { check_against_dense(pinned_design(), 1e-9, 1e-2); }
-  SUBCASE("4-link chain, tilted line, references, x* off the manifold") { check_against_dense(chain4_design(), 1e-9, 1e-2); }
+  SUBCASE("4-link chain, tilted line, references, x* off the manifold") {
+    check_against_dense(chain4_design(), 1e-9, 1e-2);
+  }
 }
 
 TEST_CASE("Eq28AsPrintedAgreesWithThePsdForm") {
@@ -510,8 +465,8 @@ TEST_CASE("SteadyStateGainSolvesTheReducedDare") {
   const MatX K = Hs.llt().solve(B.transpose() * ss.S * c.calA);
   const MatX residual = c.calA.transpose() * ss.S * (c.calA - B * K) + c.calQ - ss.S;
   INFO("DARE residual " << residual.norm() / ss.S.norm() << ", closed-loop spectral radius " << ss.spectral_radius
-                         << ", Kx_0 vs steady " << rel_err(d.riccati.Kx[0], ss.Kx) << ", feed-forward "
-                         << rel_err(d.riccati.feedforward[0], ss.feedforward));
+                        << ", Kx_0 vs steady " << rel_err(d.riccati.Kx[0], ss.Kx) << ", feed-forward "
+                        << rel_err(d.riccati.feedforward[0], ss.feedforward));
   // The DARE holds to round-off amplified by cond(Bbar^T S Bbar + Rbar) (~1e3 here) after the Newton refinement.
   CHECK(residual.norm() <= 1e-10 * ss.S.norm());
   // A long horizon's first gain and feed-forward approach the steady-state ones: the finite-horizon error decays
@@ -550,54 +505,55 @@ TEST_CASE("BadInputIsRejectedWithAClearError") {
                       "got rank 0");
     // Pinned while stretched: J has rank 1 < m = 2.
     const auto pin = Constraint<2>::pinned(Vec2(0.17, 0));
-    check_throws_with([&] { design_constrained_lq(chain, pin, Vec<3>::Zero(), Vec<2>(0.1, 0), ConstrainedLqSettings::paper(3, 2)); },
-                      "NumericalError", "got rank 1");
+    check_throws_with(
+        [&] { design_constrained_lq(chain, pin, Vec<3>::Zero(), Vec<2>(0.1, 0), ConstrainedLqSettings::paper(3, 2)); },
+        "NumericalError", "got rank 1");
   }
   SUBCASE("weights") {
     auto bad = s;
     bad.Q = -MatX::Identity(6, 6);
-    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
-                      "Q must be positive semi-definite");
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); },
+                      "InvalidArgument", "Q must be positive semi-definite");
     bad = s;
     bad.P = -MatX::Identity(1, 1);
-    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
-                      "P must be positive semi-definite");
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); },
+                      "InvalidArgument", "P must be positive semi-definite");
     bad = s;
     bad.Qf(0, 0) = -1;
-    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
-                      "Qf must be positive semi-definite");
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); },
+                      "InvalidArgument", "Qf must be positive semi-definite");
     bad = s;
     bad.R = MatX::Zero(3, 3);
-    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
-                      "R must be positive definite");
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); },
+                      "InvalidArgument", "R must be positive definite");
     bad = s;
     bad.R(0, 1) = 1e-3;
-    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
-                      "R must be symmetric");
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); },
+                      "InvalidArgument", "R must be symmetric");
   }
   SUBCASE("sizes") {
     auto bad = s;
     bad.Q = MatX::Zero(5, 5);
-    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
-                      "Q must be 6 x 6, got 5 x 5");
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); },
+                      "InvalidArgument", "Q must be 6 x 6, got 5 x 5");
     bad = s;
     bad.lambda_ref = VecX::Zero(2);
-    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
-                      "lambda_ref must be empty (the default) or have size 1, got 2");
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); },
+                      "InvalidArgument", "lambda_ref must be empty (the default) or have size 1, got 2");
     bad = s;
     bad.horizon = 0;
-    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
-                      "horizon must be >= 1");
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); },
+                      "InvalidArgument", "horizon must be >= 1");
     bad = s;
     bad.linearisation.dt = -1;
-    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); }, "InvalidArgument",
-                      "dt must be finite and > 0");
+    check_throws_with([&] { design_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), bad); },
+                      "InvalidArgument", "dt must be finite and > 0");
     const Chain<Dynamic> dyn(ChainParams::paper());
     const auto dsurf = Constraint<Dynamic>::paper_surface();
-    check_throws_with([&] { design_constrained_lq(dyn, dsurf, VecX::Zero(4), VecX::Constant(1, 0.1), s); }, "InvalidArgument",
-                      "theta0 must have size 3, got 4");
-    check_throws_with([&] { design_constrained_lq(dyn, dsurf, VecX(paper_theta0()), VecX::Zero(2), s); }, "InvalidArgument",
-                      "lambda0 must have size 1, got 2");
+    check_throws_with([&] { design_constrained_lq(dyn, dsurf, VecX::Zero(4), VecX::Constant(1, 0.1), s); },
+                      "InvalidArgument", "theta0 must have size 3, got 4");
+    check_throws_with([&] { design_constrained_lq(dyn, dsurf, VecX(paper_theta0()), VecX::Zero(2), s); },
+                      "InvalidArgument", "lambda0 must have size 1, got 2");
   }
 }
 
@@ -605,11 +561,11 @@ namespace {
 //! Where the closed loop went: the paper's finger on the nonlinear model, started at rest 2 mm off the
 //! surface, under the constrained LQ law from k = 0 (as the tapping task switches before contact).
 struct ClosedLoopReport {
-  double t_contact = -1;           // [s]
+  double t_contact = -1;                                                                                // [s]
   double lambda_10ms = 0, lambda_horizon = 0, lambda_end = 0, lambda_min = 1e300, lambda_max = -1e300;  // [N]
-  Vec<3> theta_end = Vec<3>::Zero();  // [rad]
-  double tip_y_drift = 0;          // fingertip height at the end minus at x0 [m]
-  double phi_end = 0;              // [m]
+  Vec<3> theta_end = Vec<3>::Zero();                                                                    // [rad]
+  double tip_y_drift = 0;  // fingertip height at the end minus at x0 [m]
+  double phi_end = 0;      // [m]
 };
 
 ClosedLoopReport closed_loop(const ConstrainedLqDesign<3, 1>& d, double t_end) {
@@ -620,8 +576,8 @@ ClosedLoopReport closed_loop(const ConstrainedLqDesign<3, 1>& d, double t_end) {
   const int sub = 10;  // RK4 substeps per control period (zero-order hold)
   const double h = dt / sub;
   // Start: at rest, the posture moved (minimum norm) until the fingertip is 2 mm on the free side.
-  const Vec<3> theta_off = project_onto_constraint(chain, Constraint<1>::line(Vec2(1, 0), -0.002),
-                                                   ctl.x0().head<3>().eval()).theta;
+  const Vec<3> theta_off =
+      project_onto_constraint(chain, Constraint<1>::line(Vec2(1, 0), -0.002), ctl.x0().head<3>().eval()).theta;
   Vec<6> x;
   x << theta_off, Vec<3>::Zero();
   const double alpha = 200;  // Baumgarte rate [1/s]: holds Phi = 0 against drift (critically damped)
@@ -676,9 +632,9 @@ ClosedLoopReport closed_loop(const ConstrainedLqDesign<3, 1>& d, double t_end) {
 void report(const std::string& name, const ClosedLoopReport& r, const Vec<3>& theta0) {
   MESSAGE(name << ": contact at " << r.t_contact * 1e3 << " ms; lambda 10 ms after contact " << r.lambda_10ms
                << " N, at the end of the horizon " << r.lambda_horizon << " N, at the end " << r.lambda_end
-               << " N (min " << r.lambda_min << ", max " << r.lambda_max << "); theta_end - theta0 = "
-               << ((r.theta_end - theta0) / kDeg).transpose() << " deg; fingertip height drift "
-               << r.tip_y_drift * 1e3 << " mm; Phi_end " << r.phi_end);
+               << " N (min " << r.lambda_min << ", max " << r.lambda_max
+               << "); theta_end - theta0 = " << ((r.theta_end - theta0) / kDeg).transpose()
+               << " deg; fingertip height drift " << r.tip_y_drift * 1e3 << " mm; Phi_end " << r.phi_end);
 }
 }  // namespace
 

@@ -89,8 +89,8 @@ TEST_CASE("ContactDynamicsSatisfiesAccelerationConstraint") {
     const MatX JPhi = constraint_jacobian(chain, *c, q);
     const VecX gamma = c->jacobian() * chain.jacobian_dot_times_velocity(q, qd);
     const VecX residual = JPhi * qdd + gamma;
-    CHECK(residual.cwiseAbs().maxCoeff() <= kRoundOff * (JPhi.cwiseAbs().maxCoeff() * qdd.cwiseAbs().maxCoeff() +
-                                                         gamma.cwiseAbs().maxCoeff()));
+    CHECK(residual.cwiseAbs().maxCoeff() <=
+          kRoundOff * (JPhi.cwiseAbs().maxCoeff() * qdd.cwiseAbs().maxCoeff() + gamma.cwiseAbs().maxCoeff()));
     MatX K = MatX::Zero(4 + m, 4 + m);
     K.topLeftCorner(4, 4) = chain.mass_matrix(q);
     K.topRightCorner(4, m) = JPhi.transpose();
@@ -157,8 +157,8 @@ TEST_CASE("InverseDynamicsHessianMatchesDifferencesOfItsGradient") {
       const VecX v = random_vector(n, -1, 1);
       MatX Y;
       chain.mass_matrix_product_derivative(x.head(n), v, Y);
-      const MatX Y_fd = central_difference([&](const VecX& q) { return (chain.mass_matrix(q) * v).eval(); },
-                                           x.head(n).eval(), n);
+      const MatX Y_fd =
+          central_difference([&](const VecX& q) { return (chain.mass_matrix(q) * v).eval(); }, x.head(n).eval(), n);
       INFO("rel err d(Mv)/dtheta " << rel_err(Y, Y_fd));
       CHECK(close_rel(Y, Y_fd, kCentralDiff));
     }

@@ -119,7 +119,7 @@ TEST_CASE("ContactTimeOfAConstantVelocityLinkMatchesTheClosedForm") {
   // exactly, so RK4 is exact) reaches the line x = c at cos(theta0 + w t) = c / l.
   const double l = 0.1, c = -0.05, w = -2.0, th0 = 0.9 * M_PI;
   const Chain<1> link(ChainParams::point_masses(VecX::Constant(1, l), VecX::Constant(1, 0.1)));
-  const auto line = Constraint<1>::line(Vec2(1, 0), c);  // Phi = x - c
+  const auto line = Constraint<1>::line(Vec2(1, 0), c);                       // Phi = x - c
   const double t_exact = (std::acos(c / l) + 2 * M_PI - th0 - 2 * M_PI) / w;  // acos in [0, pi]: 2pi/3
   REQUIRE(t_exact > 0);
   for (double tol : {1e-6, 1e-9, 1e-12}) {
@@ -187,7 +187,8 @@ TEST_CASE("ContactTimeAndFreeMotionMatchAnIndependentFineStepReference") {
       }
     }
     REQUIRE(!std::isnan(t_ref));
-    MESSAGE(std::string(name), ": t_sim = ", t_sim, ", t_ref = ", t_ref, ", diff = ", t_sim - t_ref, ", state err ", max_state_err);
+    MESSAGE(std::string(name), ": t_sim = ", t_sim, ", t_ref = ", t_ref, ", diff = ", t_sim - t_ref, ", state err ",
+            max_state_err);
     // Before contact the two integrations agree to RK4's global error at h = 1e-4 s (~1e-12
     // relative for these smooth motions, measured: the error shrinks 16x when h halves);
     // 1e-9 relative would still catch a wrong hold (a one-substep shift is ~1e-3 relative).
@@ -224,7 +225,8 @@ TEST_CASE("ZeroTorqueFreeMotionConservesEnergyToFourthOrder") {
   // Coarse steps (h = 10, 5, 2.5 ms), so the truncation error stands above round-off.
   const double d1 = drift(0.01, 1), d2 = drift(0.01, 2), d4 = drift(0.01, 4);
   const double d_default = drift(1e-3, 10);
-  MESSAGE("relative energy drift: h = 10 ms: ", d1, ", 5 ms: ", d2, ", 2.5 ms: ", d4, "; default (0.1 ms): ", d_default);
+  MESSAGE("relative energy drift: h = 10 ms: ", d1, ", 5 ms: ", d2, ", 2.5 ms: ", d4,
+          "; default (0.1 ms): ", d_default);
   // RK4's energy error is O(h^4): halving h divides it by 16 (measured 16.5 and 16.3). The
   // window [12, 21] rejects a third-order (8x) or fifth-order (32x) behaviour.
   CHECK(d1 / d2 > 12);
@@ -279,7 +281,7 @@ TEST_CASE("SimulatedTouchdownIsPlasticByDefaultAndBouncesWithRestitution") {
     const auto& e = *tr.first(EventKind::Touchdown);
     CHECK(e.phidot_before[0] > 0);  // approaching from the free side
     CHECK(std::abs(e.phidot_after[0]) <= test::kRoundOff * e.phidot_before[0]);
-    CHECK(e.impulse[0] > 0);        // the fingertip presses during the impact
+    CHECK(e.impulse[0] > 0);  // the fingertip presses during the impact
     CHECK(!e.bounced);
     CHECK(e.before.phase == Phase::Free);
     CHECK(e.after.phase == Phase::Contact);
@@ -304,7 +306,8 @@ TEST_CASE("SimulatedTouchdownIsPlasticByDefaultAndBouncesWithRestitution") {
       CHECK(e.kind == EventKind::Touchdown);
       CHECK(e.phidot_before[0] < v_prev);  // each bounce comes in slower
       v_prev = e.phidot_before[0];
-      if (e.bounced) CHECK(std::abs(e.phidot_after[0] + 0.5 * e.phidot_before[0]) <= test::kRoundOff * e.phidot_before[0]);
+      if (e.bounced)
+        CHECK(std::abs(e.phidot_after[0] + 0.5 * e.phidot_before[0]) <= test::kRoundOff * e.phidot_before[0]);
     }
     // The sequence ends: the last impact is slower than min_bounce_velocity and plastic.
     CHECK(!tr.events.back().bounced);
@@ -386,7 +389,6 @@ TEST_CASE("ContactForceIsTheMultiplierAlongTheSurfaceNormal") {
   // The PD + press law settles at lambda ~ lambda_ref = 0.1 N, pressing.
   CHECK(tr.samples.back().lambda[0] > 0);
 }
-
 
 TEST_CASE("UnilateralContactLiftsOffWhenPulledAndBilateralFlagsThePull") {
   // Start on the surface at theta0 under press_pull_press. With the zero-order hold the
@@ -577,9 +579,7 @@ TEST_CASE("RunTimeSizedSimulatorAgreesWithTheFixedSizeOne") {
   const HybridSimulator<Dynamic, Dynamic> sim_x(chain_x, surface_x);
   const auto fixed = Sim3(paper_chain(), paper_surface()).simulate(at_rest(paper_start()), PdPress());
   const VecX x0 = at_rest(paper_start());
-  const auto dyn = sim_x.simulate(x0, [](const VecX& x, double t, int k) {
-    return VecX(PdPress()(Vec<6>(x), t, k));
-  });
+  const auto dyn = sim_x.simulate(x0, [](const VecX& x, double t, int k) { return VecX(PdPress()(Vec<6>(x), t, k)); });
   REQUIRE(dyn.status == SimStatus::Ok);
   REQUIRE(dyn.events.size() == fixed.events.size());
   // Both located times lie in [root, root + event_tolerance] of nearly the same root.

@@ -43,8 +43,7 @@ double paper_cost(const PaperFreePhase& P, const std::vector<Vec<3>>& u, std::ve
 }
 // Returns max_k |dJ/du_k|_inf and, in *scale, max_k max(|dt r u_k|, |dt F_u^T p|) (the two terms
 // that cancel at a stationary point).
-double paper_gradient(const PaperFreePhase& P, const std::vector<Vec<3>>& u, std::vector<Vec<3>>* grad,
-                      double* scale) {
+double paper_gradient(const PaperFreePhase& P, const std::vector<Vec<3>>& u, std::vector<Vec<3>>* grad, double* scale) {
   std::vector<Vec<6>> xs;
   paper_cost(P, u, &xs);
   Vec<6> p = xs[P.N] - P.target;
@@ -91,8 +90,10 @@ std::vector<VecX> kkt_controls(const MatX& A, const MatX& B, const VecX& c, cons
     G.block(row, xi(k + 1), nx, nx) = MatX::Identity(nx, nx);
     G.block(row, ui(k), nx, nu) = -B;
     b.segment(row, nx) = c;
-    if (k == 0) b.segment(row, nx) += A * x0;
-    else G.block(row, xi(k), nx, nx) = -A;
+    if (k == 0)
+      b.segment(row, nx) += A * x0;
+    else
+      G.block(row, xi(k), nx, nx) = -A;
   }
   MatX KKT = MatX::Zero(nw + ne, nw + ne);
   KKT.topLeftCorner(nw, nw) = H;
@@ -292,8 +293,20 @@ TEST_CASE("DiscreteModelJacobiansMatchCentralDifferences") {
       Mat<6, 3> B;
       Vec<6> xn;
       model.step(x, u, P.dt, xn, &A, &B);
-      const MatX A_fd = central_difference([&](const Vec<6>& xx) { Vec<6> y; model.step(xx, u, P.dt, y); return y; }, x, 6);
-      const MatX B_fd = central_difference([&](const Vec<3>& uu) { Vec<6> y; model.step(x, uu, P.dt, y); return y; }, u, 6);
+      const MatX A_fd = central_difference(
+          [&](const Vec<6>& xx) {
+            Vec<6> y;
+            model.step(xx, u, P.dt, y);
+            return y;
+          },
+          x, 6);
+      const MatX B_fd = central_difference(
+          [&](const Vec<3>& uu) {
+            Vec<6> y;
+            model.step(x, uu, P.dt, y);
+            return y;
+          },
+          u, 6);
       INFO("rel err A " << rel_err(A, A_fd) << ", B " << rel_err(B, B_fd));
       CHECK(close_rel(A, A_fd, kCentralDiff));
       CHECK(close_rel(B, B_fd, kCentralDiff));
@@ -325,16 +338,16 @@ TEST_CASE("DdpSecondDerivativesMatchSecondDifferences") {
       Vec<6> e_i = Vec<6>::Zero(), e_j = Vec<6>::Zero();
       e_i[i] = h;
       e_j[j] = h;
-      Hfd(i, j) = (phi(x + e_i + e_j, u) - phi(x + e_i - e_j, u) - phi(x - e_i + e_j, u) + phi(x - e_i - e_j, u)) /
-                  (4 * h * h);
+      Hfd(i, j) =
+          (phi(x + e_i + e_j, u) - phi(x + e_i - e_j, u) - phi(x - e_i + e_j, u) + phi(x - e_i - e_j, u)) / (4 * h * h);
     }
     for (int a = 0; a < 3; ++a) {
       Vec<6> e_i = Vec<6>::Zero();
       Vec<3> e_a = Vec<3>::Zero();
       e_i[i] = h;
       e_a[a] = h;
-      Hux_fd(a, i) = (phi(x + e_i, u + e_a) - phi(x + e_i, u - e_a) - phi(x - e_i, u + e_a) + phi(x - e_i, u - e_a)) /
-                     (4 * h * h);
+      Hux_fd(a, i) =
+          (phi(x + e_i, u + e_a) - phi(x + e_i, u - e_a) - phi(x - e_i, u + e_a) + phi(x - e_i, u - e_a)) / (4 * h * h);
     }
   }
   INFO("rel err Hxx " << rel_err(Hxx, Hfd) << ", Hux " << rel_err(Hux, Hux_fd));
@@ -418,7 +431,7 @@ TEST_CASE("ControlBoundsAreRespectedAndTheBoxOptimumIsStationary") {
     }
   }
   INFO("active bounds " << active << ", projected gradient " << worst << " of scale " << scale);
-  CHECK(active > 0);  // the bound matters
+  CHECK(active > 0);             // the bound matters
   CHECK(worst <= 1e-3 * scale);  // same floor argument as the unconstrained optimum
   // The bounded optimum costs more than the free one.
   CHECK(r.cost > solved().robust.cost);

@@ -1,4 +1,5 @@
 // Bad input gets InvalidArgument (or NumericalError for a singular posture) naming the field.
+#include <Eigen/SVD>
 #include <cmath>
 #include <string>
 
@@ -54,11 +55,31 @@ TEST_CASE("WrongSizesAreRejectedByName") {
 }
 
 TEST_CASE("ZeroConstraintNormalIsRejected") {
-  CHECK(contains(message_of([] { Constraint<1>::line(Vec2::Zero(), 0); }), "Constraint::line: normal must be non-zero"));
+  CHECK(
+      contains(message_of([] { Constraint<1>::line(Vec2::Zero(), 0); }), "Constraint::line: normal must be non-zero"));
   Mat<2, 2> N;
   N << 1, 0, 2, 0;
   CHECK(contains(message_of([&] { Constraint<2> c(N, Vec2::Zero()); }), "linearly independent"));
   CHECK(contains(message_of([] { Constraint<1>::line(Vec2(NAN, 1), 0); }), "normal must be finite"));
+}
+
+TEST_CASE("TwoRowNormalsAreRefusedExactlyWhereTheirSvdSaysRankOne") {
+  // The constructor decides rank 1 by the 2 x 2 singular values in closed form; Eigen's JacobiSVD is
+  // the reference. Rows at angles 10^-e apart, e = 8 ... 16, straddle the 1e-12 threshold (smin / smax
+  // ~ angle / 2 for unit rows); either method is accurate to ~eps relative there, so no case lies
+  // within round-off of the threshold except by chance, and none does for these angles.
+  for (int e = 8; e <= 16; ++e) {
+    for (double scale : {1e-150, 1.0, 1e150}) {  // scaled so that f and det over/underflow unscaled
+      const double angle = std::pow(10.0, -e);
+      Mat<2, 2> N;
+      N << scale, 0, scale * std::cos(angle), scale * std::sin(angle);
+      const Eigen::JacobiSVD<Mat<2, 2>> svd(N);
+      const bool independent = svd.singularValues()(1) > 1e-12 * svd.singularValues()(0);
+      const std::string msg = message_of([&] { Constraint<2> c(N, Vec2::Zero()); });
+      INFO("angle 1e-" << e << ", scale " << scale << ": " << msg);
+      CHECK(contains(msg, "linearly independent") == !independent);
+    }
+  }
 }
 
 TEST_CASE("RankDeficientConstraintJacobianIsANumericalErrorNamingTheRank") {

@@ -1,16 +1,14 @@
 // The real-time paths make no heap allocation for compile-time sizes: the model's calls, the
-// constrained LQ regulator's compute(), the simulator's step loop, a warm iLQR re-solve and its
-// feedback policy. The counting allocator of support/allocation_counter.hpp replaces malloc and
-// operator new for this executable, so every allocation inside a window is seen: Eigen's, std::vector
-// growth, std::string building, in the library's own compiled code (n = 3) and in the sizes this
-// file instantiates (n = 6, 12).
+// constrained LQ regulator's compute() and the simulator's step loop (the iLQR's re-solve and its
+// feedback policy: test_no_malloc_ilqr.cpp, test_no_malloc_long_chain.cpp; three files so that the
+// two cores compile them side by side). The counting allocator of support/allocation_counter.hpp
+// replaces malloc and operator new for this executable, so every allocation inside a window is seen:
+// Eigen's, std::vector growth, std::string building, in the library's own compiled code (n = 3) and in
+// the sizes this file instantiates (n = 6, 12).
 #include <cmath>
 #include <vector>
 
 #include "finger_lq/control/constrained_lq.hpp"
-#include "finger_lq/control/ilqr.hpp"
-#include "finger_lq/control/ilqr_policy.hpp"
-#include "finger_lq/control/surface_clearance.hpp"
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
 #include "support/allocation_counter.hpp"
@@ -96,76 +94,6 @@ TEST_CASE("ConstrainedLqComputeMakesNoHeapAllocation") {
   CHECK(std::isfinite(exercise_controller(ConstrainedLqController<3, 2>(d2), ConstrainedLqController<3, 2>(d2).x0())));
 }
 
-// ---------------------------------------------------------------- iLQR re-solve and policy
-
-namespace {
-const double deg = M_PI / 180.0;
-
-template <int N>
-void check_resolve_allocates_nothing(IlqrMode mode, bool bounds, bool clearance = false) {
-  const Chain<N> chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N));
-  const EulerChainModel<N> model(chain);
-  Vec<2 * N> x0 = Vec<2 * N>::Zero(), target = Vec<2 * N>::Zero();
-  x0.template head<N>().setConstant(30 * deg);
-  target.template head<N>().setConstant(25 * deg);
-  if (N == 3) {
-    x0.template head<3>() << 78.41 * deg, 28.04 * deg, 28.09 * deg;
-    target.template head<3>() << 60 * deg, 30 * deg, 36.8699 * deg;
-  }
-  const auto cost = QuadraticCost<2 * N, N>::terminal_and_effort(target, 1e-4);
-  IlqrSettings s;
-  s.mode = mode;
-  s.max_iterations = 5;  // the guard covers whole iterations; convergence is not the point here
-  Ilqr<N> solver(model, cost, 1e-3, 100, s);
-  if (bounds) solver.set_control_bounds(Vec<N>::Constant(-0.005), Vec<N>::Constant(0.005));
-  // The surface-clearance running penalty (the paper task's free phase), active near the end.
-  const SurfaceClearance<N, 1> penalty(chain, Constraint<1>::paper_surface(), {1e4, 1e-3, 0.05}, 1e-3, 100);
-  if (clearance) solver.set_running_penalty(&penalty);
-  solver.solve(x0);                                             // first solve: sizes settle
-  const std::vector<Vec<N>> u_warm = solver.result().u;        // a warm start, copied outside the guard
-  const long before = test::allocation_count();
-  const auto& r1 = solver.solve(x0);                           // cold re-solve
-  const auto& r2 = solver.solve(x0, u_warm);                   // warm start from a sequence
-  const auto& r3 = solver.resolve(x0);                         // warm start from the last solution
-  const long news = test::allocation_count() - before;
-  INFO("N = " << N << ", mode " << to_string(mode) << ", bounds " << bounds << ", clearance " << clearance);
-  CHECK(news == 0);
-  CHECK(r1.trace.size() >= 1);
-  CHECK(std::isfinite(r2.cost + r3.cost));
-}
-}  // namespace
-
-TEST_CASE("WarmResolveOfTheSameSizeMakesNoHeapAllocation") {
-  for (IlqrMode m : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp}) {
-    check_resolve_allocates_nothing<3>(m, false);
-    check_resolve_allocates_nothing<6>(m, false);
-  }
-  check_resolve_allocates_nothing<3>(IlqrMode::Robust, true);
-  check_resolve_allocates_nothing<12>(IlqrMode::Robust, false);
-  for (IlqrMode m : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp}) check_resolve_allocates_nothing<3>(m, false, true);
-}
-
-TEST_CASE("FeedbackPolicyMakesNoHeapAllocation") {
-  const Chain<3> chain(ChainParams::paper());
-  const EulerChainModel<3> model(chain);
-  const Vec<6> x0 = (Vec<6>() << 78.41 * deg, 28.04 * deg, 28.09 * deg, 0, 0, 0).finished();
-  const Vec<6> target = (Vec<6>() << 60 * deg, 30 * deg, 36.8699 * deg, 0, 0, 0).finished();
-  Ilqr<3> solver(model, QuadraticCost<6, 3>::terminal_and_effort(target, 1e-4), 1e-3, 50);
-  IlqrPolicy<3> policy(solver.solve(x0));
-  policy.set_control_bounds(Vec<3>::Constant(-1), Vec<3>::Constant(1));
-  Vec<6> x = x0;
-  Vec<3> u;
-  const long before = test::allocation_count();
-  double acc = 0;
-  for (int k = 0; k < 60; ++k) {
-    policy.feedback(x, k, u);
-    acc += policy.feedback(x, k).sum() + policy.feedback_at_time(x, k * 1e-3).sum();
-    x = x + 1e-3 * free_dynamics(chain, x, u);
-  }
-  CHECK(test::allocation_count() - before == 0);
-  CHECK(std::isfinite(acc));
-}
-
 // ---------------------------------------------------------------- simulator step loop
 
 TEST_CASE("TheStepLoopMakesNoHeapAllocation") {
@@ -184,8 +112,8 @@ TEST_CASE("TheStepLoopMakesNoHeapAllocation") {
     sim.prepare(tr);
     const Vec<6> x0 = at_rest(start_in_contact ? paper_theta0() : paper_start());
     const long before = test::allocation_count();
-      const SimStatus status = sim.run(x0, policy, tr);
-      const long made = test::allocation_count() - before;
+    const SimStatus status = sim.run(x0, policy, tr);
+    const long made = test::allocation_count() - before;
     CHECK(status == SimStatus::Ok);
     CHECK(made == 0);
     CHECK(!tr.events.empty());

@@ -78,8 +78,8 @@ TEST_CASE("PrintedCostLetsTheForceDecay") {
   CHECK(r.summary.outcome.posture_held);
   CHECK(r.summary.outcome.never_pulled);
   MESSAGE("printed cost: final lambda " << r.summary.final_lambda << " N, peak " << r.summary.peak_lambda << " N");
-  CHECK(r.summary.final_lambda < 0.02);                // far from 0.1 (it decays to ~4e-4 N)
-  CHECK(r.summary.final_posture_error_deg < 0.01);     // the posture is still regulated
+  CHECK(r.summary.final_lambda < 0.02);             // far from 0.1 (it decays to ~4e-4 N)
+  CHECK(r.summary.final_posture_error_deg < 0.01);  // the posture is still regulated
 }
 
 TEST_CASE("SameConfigGivesTheSameSeriesBitForBit") {

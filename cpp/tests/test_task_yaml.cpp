@@ -3,13 +3,13 @@
 #include <fcntl.h>
 #include <sys/file.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include "io/atomic_file.hpp"
 #include "io/output_folder.hpp"
@@ -69,7 +69,8 @@ TEST_CASE("MalformedYamlGivesLineAndColumn") {
 }
 
 TEST_CASE("UnknownKeyIsNamedWithDidYouMean") {
-  CHECK(has(error_of("timing:\n  t_swich: 0.3\n"), "task.yaml:2:3: timing.t_swich: unknown key (did you mean 't_switch'?)"));
+  CHECK(has(error_of("timing:\n  t_swich: 0.3\n"),
+            "task.yaml:2:3: timing.t_swich: unknown key (did you mean 't_switch'?)"));
   CHECK(has(error_of("timming: {dt: 0.001}\n"), "timming: unknown section (did you mean 'timing'?)"));
 }
 
@@ -87,7 +88,8 @@ TEST_CASE("WrongTypesAndSizesAreNamed") {
 TEST_CASE("SwitchOutsideTheTaskAndStartThroughTheSurfaceAreRejected") {
   CHECK(has(error_of("timing: {t_switch: 0.55}\n"), "timing.t_switch must lie in [0, t_contact]"));
   CHECK(has(error_of("timing: {t_switch: -0.1}\n"), "timing.t_switch must lie in [0, t_contact]"));
-  CHECK(has(error_of("start: {theta_deg: [60, 30, 30]}\n"), "start.theta_deg puts the fingertip on or through the surface"));
+  CHECK(has(error_of("start: {theta_deg: [60, 30, 30]}\n"),
+            "start.theta_deg puts the fingertip on or through the surface"));
 }
 
 TEST_CASE("UniformPresetNeedsMatchingPostures") {
@@ -109,14 +111,16 @@ TEST_CASE("SubStepTimesAreRejectedNotRunAsZeroSteps") {
             "timing.t_contact must be at least one timing.dt step, got 1e-09 s with dt = 1 s"));
   CHECK(has(error_of("timing: {dt: 0.001, t_contact: 0.5, t_switch: 0.35, t_final: 0.5000000001}\n"),
             "timing.t_final must be at least one timing.dt step after timing.t_contact"));
-  CHECK(error_of("timing: {dt: 0.001, t_contact: 0.001, t_switch: 0, t_final: 0.002}\n") == "no error");  // 1 + 1 steps: fine
+  CHECK(error_of("timing: {dt: 0.001, t_contact: 0.001, t_switch: 0, t_final: 0.002}\n") ==
+        "no error");  // 1 + 1 steps: fine
 }
 
 // Regression (found by the fuzzer, cpp/tests/fuzz/corpus/regression_complex_key.yaml): a list or a map
 // used as a key ("? [a, b]") made as<std::string>() throw yaml-cpp's TypedBadConversion, an
 // undocumented exception type, out of the loader.
 TEST_CASE("NonScalarKeyIsAnInvalidArgumentNotAYamlCppException") {
-  CHECK(has(error_of("start:\n? theta_deg: [20, 1]\n  g: 1\n"), "expected a key name, got a list or a mapping as a key"));
+  CHECK(
+      has(error_of("start:\n? theta_deg: [20, 1]\n  g: 1\n"), "expected a key name, got a list or a mapping as a key"));
   CHECK(has(error_of("? [timing, start]\n: 1\n"), "task.yaml:1:3: task: expected a key name"));
   CHECK(has(error_of("timing:\n  {dt: 1}: 0.001\n"), "expected a key name"));
 }
@@ -136,7 +140,8 @@ TEST_CASE("MessagesAreOneLineOfValidUtf8") {
 // Regression: a bad list element was located as "task.yaml:1:10:1:20" (the list's place, then the
 // element's): the element's own place replaces the list's.
 TEST_CASE("ListElementLocationIsNotDoubled") {
-  CHECK(has(error_of("start: {theta_deg: [1, 2, x]}\n"), "config task.yaml:1:27: start.theta_deg[2]: expected a number, got 'x'"));
+  CHECK(has(error_of("start: {theta_deg: [1, 2, x]}\n"),
+            "config task.yaml:1:27: start.theta_deg[2]: expected a number, got 'x'"));
 }
 
 // apps/paper.yaml and TaskConfig::paper() are the same task, key for key (write_task_yaml writes every
@@ -285,7 +290,8 @@ TEST_CASE("AnOutputFolderIsWrittenAsOneSetByOneRunAtATime") {
   const fs::path mine = base / "mine";
   fs::create_directories(mine);
   { std::ofstream(mine / "notes.txt") << "mine\n"; }
-  CHECK(has(folder_error(mine.string(), {{"series.csv", "6\n"}}), "holds files a run does not write (e.g. 'notes.txt')"));
+  CHECK(
+      has(folder_error(mine.string(), {{"series.csv", "6\n"}}), "holds files a run does not write (e.g. 'notes.txt')"));
   CHECK(has(message_of<std::runtime_error>([&] { io::ensure_writable_directory(mine.string()); }),
             "holds files a run does not write"));
   CHECK(listing(mine) == std::vector<std::string>{"notes.txt"});
@@ -335,7 +341,8 @@ TEST_CASE("YamlThatOtherReadersTakeDifferentlyIsRejected") {
   CHECK(has(error_of("timing: {t_switch: 0.3, t_switch: 0.2}\n"), "timing.t_switch: given twice"));
   CHECK(has(error_of("timing: {t_switch: 0.3}\ntiming: {t_final: 0.7}\n"), "timing: given twice"));
   // A second document was ignored.
-  CHECK(has(error_of("timing: {t_switch: 0.3}\n---\ntiming: {t_switch: 0.2}\n"), "expected one YAML document, got more"));
+  CHECK(
+      has(error_of("timing: {t_switch: 0.3}\n---\ntiming: {t_switch: 0.2}\n"), "expected one YAML document, got more"));
   // yaml-cpp's LoadAll never ended on this one (document after document until memory ran out).
   CHECK(has(error_of(","), "config task.yaml"));
   // Explicit tags were ignored.
@@ -372,6 +379,7 @@ TEST_CASE("MessagesNameTheKeyTheUserWrote") {
   // At rest unless thetadot_deg_s is given, for any n, as the schema says.
   const TaskConfig five = io::load_task_yaml(
       "model: {preset: uniform, n: 5}\nstart: {theta_deg: [80, 30, 20, 20, 10]}\n"
-      "contact_phase: {theta0_deg: [60, 30, 20, 20, 10], project_theta0: true}\n", "task.yaml");
+      "contact_phase: {theta0_deg: [60, 30, 20, 20, 10], project_theta0: true}\n",
+      "task.yaml");
   CHECK(five.thetadot_start == VecX::Zero(5));
 }

@@ -15,6 +15,13 @@ target_link_libraries(_core PRIVATE finger_lq::finger_lq finger_lq_io)
 target_compile_definitions(_core PRIVATE FINGER_LQ_VERSION_INFO="${PROJECT_VERSION}")
 
 if(SKBUILD)
+  # The wheel's extension carries yaml-cpp's shared library beside it, found through $ORIGIN
+  # (cpp/src/CMakeLists.txt says why).
+  find_package(yaml-cpp REQUIRED)
+  target_link_libraries(_core PRIVATE yaml-cpp)
+  set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN")
+  install(FILES $<TARGET_FILE:yaml-cpp> DESTINATION finger_lq RENAME $<TARGET_SONAME_FILE_NAME:yaml-cpp>
+          COMPONENT python)
   install(TARGETS _core LIBRARY DESTINATION finger_lq COMPONENT python)
   # Type stubs generated from the compiled module (checked for drift by the tests).
   nanobind_add_stub(_core_stub MODULE _core OUTPUT _core.pyi

@@ -33,20 +33,23 @@ void bind_constrained_lq(nb::module_& m) {
       .def(nb::init<>())
       .def_rw("dt", &LinearisationSettings::dt, "time step [s]")
       .def_rw("projection", &LinearisationSettings::projection, "EquilibriumProjection")
-      .def_rw("projection_tolerance", &LinearisationSettings::projection_tolerance, "Gauss-Newton stops at max |Phi| <= this [m]")
+      .def_rw("projection_tolerance", &LinearisationSettings::projection_tolerance,
+              "Gauss-Newton stops at max |Phi| <= this [m]")
       .def_rw("projection_max_iterations", &LinearisationSettings::projection_max_iterations)
       .def_rw("rank_tolerance", &LinearisationSettings::rank_tolerance, "relative rank test of J_Phi")
       .def("validate", &LinearisationSettings::validate);
 
   nb::class_<RealisationSettings>(m, "RealisationSettings", "Rank and zero tolerances of the realisation (eqs. 21-22).")
       .def(nb::init<>())
-      .def_rw("rank_tolerance", &RealisationSettings::rank_tolerance, "singular values of Gamma below this * s_max are zero")
+      .def_rw("rank_tolerance", &RealisationSettings::rank_tolerance,
+              "singular values of Gamma below this * s_max are zero")
       .def_rw("zero_tolerance", &RealisationSettings::zero_tolerance, "relative zero test of Definitions 1-2")
       .def("validate", &RealisationSettings::validate);
 
-  nb::class_<ConstrainedLqSettings>(m, "ConstrainedLqSettings",
-                                    "Design settings of the constrained LQ regulator (Theorem 2). Empty references mean "
-                                    "the paper's cost (zero); empty x_star means x0.")
+  nb::class_<ConstrainedLqSettings>(
+      m, "ConstrainedLqSettings",
+      "Design settings of the constrained LQ regulator (Theorem 2). Empty references mean "
+      "the paper's cost (zero); empty x_star means x0.")
       .def(nb::init<>())
       .def_rw("linearisation", &ConstrainedLqSettings::linearisation)
       .def_rw("realisation", &ConstrainedLqSettings::realisation)
@@ -85,23 +88,27 @@ void bind_constrained_lq(nb::module_& m) {
       .def_ro("C", &LinX::C, "dt dF/dlambda (2n, m)")
       .def_ro("D", &LinX::D, "dt [J_Phi, 0] (m, 2n)");
 
-  m.def("linearise_dae",
-        [](const ChainX& c, const ConstraintX& k, const VecX& theta0, const VecX& lambda0, const LinearisationSettings& s) {
-          check_vector(theta0, c.dof(), "linearise_dae", "theta0");
-          check_vector(lambda0, k.count(), "linearise_dae", "lambda0");
-          return linearise_dae(c, k, theta0, lambda0, s);
-        },
-        nb::arg("chain"), nb::arg("constraint"), nb::arg("theta0"), nb::arg("lambda0"),
-        nb::arg("settings") = LinearisationSettings(), "Linearises the constrained DAE at (theta0, 0, lambda0) (eqs. 19-20).");
+  m.def(
+      "linearise_dae",
+      [](const ChainX& c, const ConstraintX& k, const VecX& theta0, const VecX& lambda0,
+         const LinearisationSettings& s) {
+        check_vector(theta0, c.dof(), "linearise_dae", "theta0");
+        check_vector(lambda0, k.count(), "linearise_dae", "lambda0");
+        return linearise_dae(c, k, theta0, lambda0, s);
+      },
+      nb::arg("chain"), nb::arg("constraint"), nb::arg("theta0"), nb::arg("lambda0"),
+      nb::arg("settings") = LinearisationSettings(),
+      "Linearises the constrained DAE at (theta0, 0, lambda0) (eqs. 19-20).");
 
-  m.def("project_onto_constraint",
-        [](const ChainX& c, const ConstraintX& k, const VecX& theta, Scalar tol, int max_it) {
-          check_vector(theta, c.dof(), "project_onto_constraint", "theta");
-          const auto r = project_onto_constraint(c, k, theta, tol, max_it);
-          return std::make_tuple(VecX(r.theta), r.iterations, r.converged);
-        },
-        nb::arg("chain"), nb::arg("constraint"), nb::arg("theta"), nb::arg("tolerance") = 1e-13,
-        nb::arg("max_iterations") = 50, "Minimum-norm Gauss-Newton onto Phi = 0: (theta, iterations, converged).");
+  m.def(
+      "project_onto_constraint",
+      [](const ChainX& c, const ConstraintX& k, const VecX& theta, Scalar tol, int max_it) {
+        check_vector(theta, c.dof(), "project_onto_constraint", "theta");
+        const auto r = project_onto_constraint(c, k, theta, tol, max_it);
+        return std::make_tuple(VecX(r.theta), r.iterations, r.converged);
+      },
+      nb::arg("chain"), nb::arg("constraint"), nb::arg("theta"), nb::arg("tolerance") = 1e-13,
+      nb::arg("max_iterations") = 50, "Minimum-norm Gauss-Newton onto Phi = 0: (theta, iterations, converged).");
 
   nb::class_<RelativeDegrees>(m, "RelativeDegrees", "r_i and sigma_i (Definitions 1-2).")
       .def_ro("r", &RelativeDegrees::r)
@@ -191,15 +198,17 @@ void bind_constrained_lq(nb::module_& m) {
       .def("predicted_cost", &DesignX::predicted_cost, nb::arg("x"), "optimal cost from x at k = 0")
       .def("full_state_gain", &DesignX::full_state_gain, nb::arg("k"), "Kx_k V2^T (n, 2n)");
 
-  m.def("design_constrained_lq",
-        [](const ChainX& c, const ConstraintX& k, const VecX& theta0, const VecX& lambda0, const ConstrainedLqSettings& s) {
-          check_vector(theta0, c.dof(), "design_constrained_lq", "theta0");
-          check_vector(lambda0, k.count(), "design_constrained_lq", "lambda0");
-          nb::gil_scoped_release release;
-          return design_constrained_lq(c, k, theta0, lambda0, s);
-        },
-        nb::arg("chain"), nb::arg("constraint"), nb::arg("theta0"), nb::arg("lambda0"), nb::arg("settings"),
-        "Designs the regulator of Theorem 2 at (theta0, 0, lambda0).");
+  m.def(
+      "design_constrained_lq",
+      [](const ChainX& c, const ConstraintX& k, const VecX& theta0, const VecX& lambda0,
+         const ConstrainedLqSettings& s) {
+        check_vector(theta0, c.dof(), "design_constrained_lq", "theta0");
+        check_vector(lambda0, k.count(), "design_constrained_lq", "lambda0");
+        nb::gil_scoped_release release;
+        return design_constrained_lq(c, k, theta0, lambda0, s);
+      },
+      nb::arg("chain"), nb::arg("constraint"), nb::arg("theta0"), nb::arg("lambda0"), nb::arg("settings"),
+      "Designs the regulator of Theorem 2 at (theta0, 0, lambda0).");
 
   nb::class_<ControllerX>(m, "ConstrainedLqController",
                           "The real-time law u = u0 - Kx_k V2^T (x - x0) - feedforward_k (eq. 24); k >= N uses the "
@@ -210,21 +219,25 @@ void bind_constrained_lq(nb::module_& m) {
       .def_prop_ro("x0", [](const ControllerX& c) { return VecX(c.x0()); })
       .def_prop_ro("u0", [](const ControllerX& c) { return VecX(c.u0()); })
       .def_prop_ro("lambda0", [](const ControllerX& c) { return VecX(c.lambda0()); })
-      .def("compute",
-           [](const ControllerX& c, const VecX& x, int k) {
-             check_vector(x, c.x0().size(), "ConstrainedLqController.compute", "x");
-             return VecX(c.compute(x, k));
-           },
-           nb::arg("x"), nb::arg("k"), "u [N m] (n,) at full state x (2n,) and step k")
-      .def("predicted_lambda",
-           [](const ControllerX& c, const VecX& x, const VecX& u) {
-             check_vector(x, c.x0().size(), "ConstrainedLqController.predicted_lambda", "x");
-             check_vector(u, c.u0().size(), "ConstrainedLqController.predicted_lambda", "u");
-             return VecX(c.predicted_lambda(x, u));
-           },
-           nb::arg("x"), nb::arg("u"), "eq. 22 [N] (m,)")
-      .def("gain", [](const ControllerX& c, int k) { return MatX(c.gain(k)); }, nb::arg("k"), "Kx_k V2^T (n, 2n)")
-      .def("feedforward", [](const ControllerX& c, int k) { return VecX(c.feedforward(k)); }, nb::arg("k"));
+      .def(
+          "compute",
+          [](const ControllerX& c, const VecX& x, int k) {
+            check_vector(x, c.x0().size(), "ConstrainedLqController.compute", "x");
+            return VecX(c.compute(x, k));
+          },
+          nb::arg("x"), nb::arg("k"), "u [N m] (n,) at full state x (2n,) and step k")
+      .def(
+          "predicted_lambda",
+          [](const ControllerX& c, const VecX& x, const VecX& u) {
+            check_vector(x, c.x0().size(), "ConstrainedLqController.predicted_lambda", "x");
+            check_vector(u, c.u0().size(), "ConstrainedLqController.predicted_lambda", "u");
+            return VecX(c.predicted_lambda(x, u));
+          },
+          nb::arg("x"), nb::arg("u"), "eq. 22 [N] (m,)")
+      .def(
+          "gain", [](const ControllerX& c, int k) { return MatX(c.gain(k)); }, nb::arg("k"), "Kx_k V2^T (n, 2n)")
+      .def(
+          "feedforward", [](const ControllerX& c, int k) { return VecX(c.feedforward(k)); }, nb::arg("k"));
 }
 
 }  // namespace finger_lq::python

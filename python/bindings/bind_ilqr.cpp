@@ -64,10 +64,10 @@ struct PySolver {
 }  // namespace
 
 void bind_ilqr(nb::module_& m) {
-  nb::enum_<IlqrMode>(m, "IlqrMode", "iLQR variant: paper (Theorem 1 literally), robust (default), ddp (second order).")
-      .value("paper", IlqrMode::Paper)
-      .value("robust", IlqrMode::Robust)
-      .value("ddp", IlqrMode::Ddp);
+  nb::enum_<IlqrMode> mode(m, "IlqrMode",
+                           "iLQR variant: paper (Theorem 1 literally), robust (default), ddp (second order).");
+  for (IlqrMode value : {IlqrMode::Paper, IlqrMode::Robust, IlqrMode::Ddp})  // the names: to_string's
+    mode.value(to_string(value), value);
   nb::enum_<IlqrStatus>(m, "IlqrStatus", "Why the solver stopped.")
       .value("converged", IlqrStatus::Converged)
       .value("iteration_limit", IlqrStatus::IterationLimit)
@@ -93,22 +93,23 @@ void bind_ilqr(nb::module_& m) {
   nb::class_<CostX>(m, "QuadraticCost",
                     "J = 1/2 (x_N - x*)' Qf (x_N - x*) + 1/2 sum_k dt [(x_k - x_ref)' Q (x_k - x_ref) + "
                     "(u_k - u_ref)' R (u_k - u_ref)] (eqs. 7, 9; docs/reference_problem.md).")
-      .def("__init__",
-           [](CostX* c, const MatX& Q, const MatX& R, const MatX& Qf, const VecX& x_target,
-              const std::optional<VecX>& x_ref, const std::optional<VecX>& u_ref) {
-             new (c) CostX();
-             c->Q = Q;
-             c->R = R;
-             c->Qf = Qf;
-             c->x_target = x_target;
-             c->x_ref = x_ref ? *x_ref : VecX::Zero(Q.rows());
-             c->u_ref = u_ref ? *u_ref : VecX::Zero(R.rows());
-             c->validate(Q.rows(), R.rows(), "QuadraticCost");
-           },
-           nb::arg("Q"), nb::arg("R"), nb::arg("Qf"), nb::arg("x_target"), nb::arg("x_ref") = nb::none(),
-           nb::arg("u_ref") = nb::none())
-      .def_static("terminal_and_effort", &CostX::terminal_and_effort, nb::arg("target"), nb::arg("r"), nb::arg("qf") = 1.0,
-                  "Q = 0, R = r I, Qf = qf I: the paper's eq. 53 with r = 1e-4.")
+      .def(
+          "__init__",
+          [](CostX* c, const MatX& Q, const MatX& R, const MatX& Qf, const VecX& x_target,
+             const std::optional<VecX>& x_ref, const std::optional<VecX>& u_ref) {
+            new (c) CostX();
+            c->Q = Q;
+            c->R = R;
+            c->Qf = Qf;
+            c->x_target = x_target;
+            c->x_ref = x_ref ? *x_ref : VecX::Zero(Q.rows());
+            c->u_ref = u_ref ? *u_ref : VecX::Zero(R.rows());
+            c->validate(Q.rows(), R.rows(), "QuadraticCost");
+          },
+          nb::arg("Q"), nb::arg("R"), nb::arg("Qf"), nb::arg("x_target"), nb::arg("x_ref") = nb::none(),
+          nb::arg("u_ref") = nb::none())
+      .def_static("terminal_and_effort", &CostX::terminal_and_effort, nb::arg("target"), nb::arg("r"),
+                  nb::arg("qf") = 1.0, "Q = 0, R = r I, Qf = qf I: the paper's eq. 53 with r = 1e-4.")
       .def_rw("Q", &CostX::Q, "running state weight [1/s] (2n, 2n)")
       .def_rw("R", &CostX::R, "running control weight [1/s] (n, n)")
       .def_rw("Qf", &CostX::Qf, "terminal weight (2n, 2n)")
@@ -132,10 +133,14 @@ void bind_ilqr(nb::module_& m) {
       .def_ro("forward_s", &IlqrIteration::forward_s);
 
   nb::class_<ResultX>(m, "IlqrResult", "Trajectory, feedback law u = u_k - K_k (x - x_k), history and status.")
-      .def_prop_ro("x", [](const ResultX& r) { return stack_rows(r.x); }, "states (N+1, 2n)")
-      .def_prop_ro("u", [](const ResultX& r) { return stack_rows(r.u); }, "controls [N m] (N, n)")
-      .def_prop_ro("K", [](const ResultX& r) { return stack_gains(r.K); }, nb::rv_policy::move, "feedback gains (N, n, 2n)")
-      .def_prop_ro("k", [](const ResultX& r) { return stack_rows(r.k); }, "feedforward steps (N, n)")
+      .def_prop_ro(
+          "x", [](const ResultX& r) { return stack_rows(r.x); }, "states (N+1, 2n)")
+      .def_prop_ro(
+          "u", [](const ResultX& r) { return stack_rows(r.u); }, "controls [N m] (N, n)")
+      .def_prop_ro(
+          "K", [](const ResultX& r) { return stack_gains(r.K); }, nb::rv_policy::move, "feedback gains (N, n, 2n)")
+      .def_prop_ro(
+          "k", [](const ResultX& r) { return stack_rows(r.k); }, "feedforward steps (N, n)")
       .def_ro("cost_history", &ResultX::cost_history)
       .def_ro("trace", &ResultX::trace)
       .def_ro("status", &ResultX::status)
@@ -162,8 +167,10 @@ void bind_ilqr(nb::module_& m) {
             if (u_init) seq = controls_from(*u_init, sv.horizon(), sv.nu(), "Ilqr.solve");
             {
               nb::gil_scoped_release release;
-              if (seq) sv.solve(x0, *seq);
-              else sv.solve(x0);
+              if (seq)
+                sv.solve(x0, *seq);
+              else
+                sv.solve(x0);
             }
             return ResultX(sv.result());
           },
@@ -171,8 +178,8 @@ void bind_ilqr(nb::module_& m) {
           "Solves from x0 (2n,), from zero torque or warm-started from u_init (N, n). Returns an IlqrResult copy.")
       .def(
           "set_control_bounds",
-          [](PySolver& s, const VecX& lo, const VecX& hi) { s.solver->set_control_bounds(lo, hi); },
-          nb::arg("lower"), nb::arg("upper"), "Box bounds lower <= u_k <= upper [N m] (n,) each.")
+          [](PySolver& s, const VecX& lo, const VecX& hi) { s.solver->set_control_bounds(lo, hi); }, nb::arg("lower"),
+          nb::arg("upper"), "Box bounds lower <= u_k <= upper [N m] (n,) each.")
       .def("clear_control_bounds", [](PySolver& s) { s.solver->clear_control_bounds(); })
       .def_prop_rw(
           "settings", [](const PySolver& s) { return s.solver->settings(); },

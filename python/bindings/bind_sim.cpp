@@ -28,7 +28,7 @@ struct SimResult {
   double first_pull_time = NAN;
   double contact_time = NAN;
   double impact_impulse = NAN;
-  VecX t;                  // (K+1,)
+  VecX t;  // (K+1,)
   IntVec step, phase, controller;
   BoolVec pulling;
   RowMat theta, thetadot, tau, lambda, tip, tip_velocity, phi, phidot, force;
@@ -110,9 +110,7 @@ void bind_sim(nb::module_& m) {
   nb::enum_<Phase>(m, "Phase", "Mode of the hybrid system.")
       .value("Free", Phase::Free)
       .value("Contact", Phase::Contact);
-  nb::enum_<EventKind>(m, "EventKind")
-      .value("Touchdown", EventKind::Touchdown)
-      .value("Liftoff", EventKind::Liftoff);
+  nb::enum_<EventKind>(m, "EventKind").value("Touchdown", EventKind::Touchdown).value("Liftoff", EventKind::Liftoff);
   nb::enum_<SimStatus>(m, "SimStatus", "How a simulation ended (a failure is a status, not an exception).")
       .value("Ok", SimStatus::Ok)
       .value("NonFiniteTorque", SimStatus::NonFiniteTorque)

@@ -69,21 +69,24 @@ void bind_task(nb::module_& m) {
       .value("switch_to_end", ContactHorizon::SwitchToEnd, "t_switch .. t_final (default)")
       .value("paper_window", ContactHorizon::PaperWindow, "t_contact .. t_final, as the paper designs it");
 
-  nb::class_<TaskConfig>(m, "TaskConfig",
-                         "The tapping task of section IV as data (SI units; the *_deg properties in degrees).\n"
-                         "TaskConfig.paper() is docs/reference_problem.md's task with the force reference; paper_as_printed() has\n"
-                         "the printed eq. 54. Keys and defaults: finger_lq.task_schema().")
+  nb::class_<TaskConfig>(
+      m, "TaskConfig",
+      "The tapping task of section IV as data (SI units; the *_deg properties in degrees).\n"
+      "TaskConfig.paper() is docs/reference_problem.md's task with the force reference; paper_as_printed() has\n"
+      "the printed eq. 54. Keys and defaults: finger_lq.task_schema().")
       .def(nb::init<>())
       .def_static("paper", &TaskConfig::paper, "The reference problem with lambda_ref = 0.1 N (apps/paper.yaml).")
       .def_static("paper_as_printed", &TaskConfig::paper_as_printed, "The printed cost of eq. 54 (no force reference).")
       .def("validate", &TaskConfig::validate, "Raises ValueError naming the key of the first bad field.")
       .def("__copy__", [](const TaskConfig& c) { return TaskConfig(c); })
-      .def("__deepcopy__", [](const TaskConfig& c, nb::handle) { return TaskConfig(c); }, nb::arg("memo"))
+      .def(
+          "__deepcopy__", [](const TaskConfig& c, nb::handle) { return TaskConfig(c); }, nb::arg("memo"))
       .def("to_yaml", &io::write_task_yaml,
            "The config as a task file with every key (what the CLI writes as task.yaml); load_task_yaml reads it back.")
       // Pickling (process pools, Dask workers): the task file, plus the angles in radians as they are,
       // so that the copy is bit-identical (a round trip through degrees could move an ulp).
-      .def("__getstate__", [](const TaskConfig& c) {
+      .def("__getstate__",
+           [](const TaskConfig& c) {
              // An invalid config would pickle but not unpickle (its task file does not load): say so
              // here, where it is made, rather than in a worker process.
              try {
@@ -93,7 +96,8 @@ void bind_task(nb::module_& m) {
              }
              return nb::make_tuple(io::write_task_yaml(c), c.theta_start, c.thetadot_start, c.theta0);
            })
-      .def("__setstate__", [](TaskConfig& c, const std::tuple<std::string, VecX, VecX, VecX>& state) {
+      .def("__setstate__",
+           [](TaskConfig& c, const std::tuple<std::string, VecX, VecX, VecX>& state) {
              new (&c) TaskConfig(io::load_task_yaml(std::get<0>(state), "<pickled TaskConfig>"));
              c.theta_start = std::get<1>(state);
              c.thetadot_start = std::get<2>(state);
@@ -105,106 +109,135 @@ void bind_task(nb::module_& m) {
       .def_rw("surface_offset", &TaskConfig::surface_offset, "[m]")
       .def_rw("surface_shift", &TaskConfig::surface_shift,
               "[m] the real surface's shift along its normal from the modelled one (only the simulation sees it)")
-      .def_prop_rw("contact_model", [](const TaskConfig& c) { return c.contact_model; },
-                   strict_enum_setter<ContactModel>(&TaskConfig::contact_model, "contact_model"),
-                   "ContactModel.Bilateral (the paper) or Unilateral")
+      .def_prop_rw(
+          "contact_model", [](const TaskConfig& c) { return c.contact_model; },
+          strict_enum_setter<ContactModel>(&TaskConfig::contact_model, "contact_model"),
+          "ContactModel.Bilateral (the paper) or Unilateral")
       .def_rw("restitution", &TaskConfig::restitution, "impact restitution in [0, 1]")
-      .def_prop_rw("theta_start_deg", [](const TaskConfig& c) { return VecX(c.theta_start / kDeg); },
-                   [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::theta_start, v, "theta_start_deg"); },
-                   "start posture [deg] (n,)")
-      .def_prop_rw("thetadot_start_deg_s", [](const TaskConfig& c) { return VecX(c.thetadot_start / kDeg); },
-                   [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::thetadot_start, v, "thetadot_start_deg_s"); },
-                   "start joint velocities [deg/s] (n,)")
-      .def_prop_rw("theta0_deg", [](const TaskConfig& c) { return VecX(c.theta0 / kDeg); },
-                   [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::theta0, v, "theta0_deg"); },
-                   "constrained equilibrium posture [deg] (n,)")
+      .def_prop_rw(
+          "theta_start_deg", [](const TaskConfig& c) { return VecX(c.theta_start / kDeg); },
+          [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::theta_start, v, "theta_start_deg"); },
+          "start posture [deg] (n,)")
+      .def_prop_rw(
+          "thetadot_start_deg_s", [](const TaskConfig& c) { return VecX(c.thetadot_start / kDeg); },
+          [](TaskConfig& c, const VecX& v) {
+            set_checked_angles(c, &TaskConfig::thetadot_start, v, "thetadot_start_deg_s");
+          },
+          "start joint velocities [deg/s] (n,)")
+      .def_prop_rw(
+          "theta0_deg", [](const TaskConfig& c) { return VecX(c.theta0 / kDeg); },
+          [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::theta0, v, "theta0_deg"); },
+          "constrained equilibrium posture [deg] (n,)")
       .def_rw("dt", &TaskConfig::dt, "controller period [s]")
       .def_rw("t_contact", &TaskConfig::t_contact, "planned contact time: the free phase's horizon [s]")
       .def_rw("t_switch", &TaskConfig::t_switch, "switch to the constrained-LQ controller [s]")
       .def_rw("t_final", &TaskConfig::t_final, "end of the task [s]")
       .def_rw("substeps", &TaskConfig::substeps, "RK4 substeps per controller period")
-      .def_prop_rw("free_mode", [](const TaskConfig& c) { return c.free_mode; },
-                   strict_enum_setter<IlqrMode>(&TaskConfig::free_mode, "free_mode"), "IlqrMode of the free phase")
+      .def_prop_rw(
+          "free_mode", [](const TaskConfig& c) { return c.free_mode; },
+          strict_enum_setter<IlqrMode>(&TaskConfig::free_mode, "free_mode"), "IlqrMode of the free phase")
       .def_rw("free_r", &TaskConfig::free_r, "control weight r of eq. 53")
       .def_rw("free_qf", &TaskConfig::free_qf, "terminal weight of eq. 53")
       .def_rw("free_max_iterations", &TaskConfig::free_max_iterations, "iLQR iteration limit")
-      .def_prop_rw("clearance_weight", [](const TaskConfig& c) { return c.free_clearance.weight; },
-                   [](TaskConfig& c, double v) { c.free_clearance.weight = v; }, "surface-clearance weight [1/(s m^2)]; 0 = off")
-      .def_prop_rw("clearance_margin", [](const TaskConfig& c) { return c.free_clearance.margin; },
-                   [](TaskConfig& c, double v) { c.free_clearance.margin = v; }, "[m]")
-      .def_prop_rw("clearance_ramp", [](const TaskConfig& c) { return c.free_clearance.ramp; },
-                   [](TaskConfig& c, double v) { c.free_clearance.ramp = v; }, "[s]")
+      .def_prop_rw(
+          "clearance_weight", [](const TaskConfig& c) { return c.free_clearance.weight; },
+          [](TaskConfig& c, double v) { c.free_clearance.weight = v; }, "surface-clearance weight [1/(s m^2)]; 0 = off")
+      .def_prop_rw(
+          "clearance_margin", [](const TaskConfig& c) { return c.free_clearance.margin; },
+          [](TaskConfig& c, double v) { c.free_clearance.margin = v; }, "[m]")
+      .def_prop_rw(
+          "clearance_ramp", [](const TaskConfig& c) { return c.free_clearance.ramp; },
+          [](TaskConfig& c, double v) { c.free_clearance.ramp = v; }, "[s]")
       .def_rw("project_theta0", &TaskConfig::project_theta0, "project theta0 onto Phi = 0 before linearising")
       .def_rw("lambda0", &TaskConfig::lambda0, "equilibrium multiplier [N]")
       .def_rw("lambda_ref", &TaskConfig::lambda_ref, "force reference [N]; None = the printed eq. 54")
       .def_rw("contact_r1", &TaskConfig::contact_r1, "multiplier weight r1 of eq. 54")
       .def_rw("contact_r2", &TaskConfig::contact_r2, "torque weight r2 of eq. 54")
       .def_rw("contact_qf", &TaskConfig::contact_qf, "terminal weight of eq. 54")
-      .def_prop_rw("contact_horizon", [](const TaskConfig& c) { return c.contact_horizon; },
-                   strict_enum_setter<ContactHorizon>(&TaskConfig::contact_horizon, "contact_horizon"),
-                   "ContactHorizon of the Theorem 2 design")
+      .def_prop_rw(
+          "contact_horizon", [](const TaskConfig& c) { return c.contact_horizon; },
+          strict_enum_setter<ContactHorizon>(&TaskConfig::contact_horizon, "contact_horizon"),
+          "ContactHorizon of the Theorem 2 design")
       .def_rw("success_lambda_tolerance", &TaskConfig::success_lambda_tolerance,
               "the force is held when |lambda(t_final) - lambda target| is at most this [N]")
-      .def_prop_rw("success_posture_tolerance_deg", [](const TaskConfig& c) { return c.success_posture_tolerance / kDeg; },
-                   [](TaskConfig& c, Scalar v) { c.success_posture_tolerance = v * kDeg; },
-                   "the posture is held when every |theta_i(t_final) - theta0_i| is at most this [deg]");
+      .def_prop_rw(
+          "success_posture_tolerance_deg", [](const TaskConfig& c) { return c.success_posture_tolerance / kDeg; },
+          [](TaskConfig& c, Scalar v) { c.success_posture_tolerance = v * kDeg; },
+          "the posture is held when every |theta_i(t_final) - theta0_i| is at most this [deg]");
 
-  m.def("load_task", [](nb::handle path) { return io::load_task_file(path_arg(path, "load_task")); }, nb::arg("path"),
-        "Reads a task file (YAML) into a validated TaskConfig; ValueError with file:line:col and the key.");
+  m.def(
+      "load_task", [](nb::handle path) { return io::load_task_file(path_arg(path, "load_task")); }, nb::arg("path"),
+      "Reads a task file (YAML) into a validated TaskConfig; ValueError with file:line:col and the key.");
   m.def("load_task_yaml", &io::load_task_yaml, nb::arg("text"), nb::arg("source") = "<string>",
         "The same from YAML text.");
-  m.def("task_schema", [] {
-    std::ostringstream os;
-    io::write_task_schema(os);
-    return os.str();
-  }, "Every task-file key with its unit, default and meaning (a Markdown table, as `finger_lq --schema`).");
+  m.def(
+      "task_schema",
+      [] {
+        std::ostringstream os;
+        io::write_task_schema(os);
+        return os.str();
+      },
+      "Every task-file key with its unit, default and meaning (a Markdown table, as `finger_lq --schema`).");
 
   nb::class_<TaskResult>(m, "TaskResult", "What run_task produces: the time series, the iLQR trace, the summary.")
       .def_ro("config", &TaskResult::config)
       .def_ro("columns", &TaskResult::columns, "names of the series columns (SI units in the names)")
-      .def_prop_ro("series", [](const TaskResult& r) { return view(r.series); }, nb::rv_policy::reference_internal,
-                   "(rows, columns) float64, read-only, no copy: phase 0 free / 1 contact, controller 0 iLQR / 1 contact LQ")
-      .def("column", [](const TaskResult& r, const std::string& name) {
-             const Eigen::Index j = column_index(r, name);
-             return RoVector(r.series.col(j).data(), {static_cast<size_t>(r.series.rows())}, nb::handle());
-           }, nb::arg("name"), nb::rv_policy::reference_internal, "one series column by name (rows,), no copy")
+      .def_prop_ro(
+          "series", [](const TaskResult& r) { return view(r.series); }, nb::rv_policy::reference_internal,
+          "(rows, columns) float64, read-only, no copy: phase 0 free / 1 contact, controller 0 iLQR / 1 contact LQ")
+      .def(
+          "column",
+          [](const TaskResult& r, const std::string& name) {
+            const Eigen::Index j = column_index(r, name);
+            return RoVector(r.series.col(j).data(), {static_cast<size_t>(r.series.rows())}, nb::handle());
+          },
+          nb::arg("name"), nb::rv_policy::reference_internal, "one series column by name (rows,), no copy")
       .def_ro("trace_columns", &TaskResult::trace_columns)
-      .def_prop_ro("ilqr_trace", [](const TaskResult& r) { return view(r.ilqr_trace); }, nb::rv_policy::reference_internal,
-                   "(iterations, trace_columns) float64, read-only")
+      .def_prop_ro(
+          "ilqr_trace", [](const TaskResult& r) { return view(r.ilqr_trace); }, nb::rv_policy::reference_internal,
+          "(iterations, trace_columns) float64, read-only")
       .def_ro("ilqr_cost_history", &TaskResult::ilqr_cost_history)
       .def_prop_ro("ok", &TaskResult::ok, "the iLQR converged and the simulation ended normally")
-      .def_prop_ro("summary", [](const TaskResult& r) {
-             return nb::module_::import_("json").attr("loads")(io::summary_json(r));
-           }, "the summary as a dict: the same content as summary.json (NaN as None)")
+      .def_prop_ro(
+          "summary",
+          [](const TaskResult& r) { return nb::module_::import_("json").attr("loads")(io::summary_json(r)); },
+          "the summary as a dict: the same content as summary.json (NaN as None)")
       .def("series_csv", &io::series_csv, "series.csv as text (the CLI's bytes)")
       .def("trace_csv", &io::trace_csv, "ilqr_trace.csv as text")
       .def("summary_json", &io::summary_json, "summary.json as text")
       .def("timings_json", &io::timings_json, "timings.json as text: the run's wall-clock times")
-      .def_prop_ro("timings", [](const TaskResult& r) {
-             return nb::module_::import_("json").attr("loads")(io::timings_json(r));
-           }, "timings.json as a dict: the stage times and the iLQR's per-iteration times [s]")
-      .def("write", [](const TaskResult& r, nb::handle dir) { return io::write_task_outputs(r, path_arg(dir, "write")); },
-           nb::arg("dir"), "Writes series.csv, ilqr_trace.csv, summary.json, task.yaml and timings.json into dir as one set (whole or not at all); returns the paths.");
+      .def_prop_ro(
+          "timings",
+          [](const TaskResult& r) { return nb::module_::import_("json").attr("loads")(io::timings_json(r)); },
+          "timings.json as a dict: the stage times and the iLQR's per-iteration times [s]")
+      .def(
+          "write",
+          [](const TaskResult& r, nb::handle dir) { return io::write_task_outputs(r, path_arg(dir, "write")); },
+          nb::arg("dir"),
+          "Writes series.csv, ilqr_trace.csv, summary.json, task.yaml and timings.json into dir as one set (whole or "
+          "not at all); returns the paths.");
 
-  m.def("run_task", [](const TaskConfig& c, std::function<void(const std::string&, double)> progress) {
-          // The run works on its own copy, taken while the GIL is held: the caller's TaskConfig may be
-          // changed (from the progress callback, or another thread once the GIL is released) while the
-          // run goes on; it was validated and then read live, which crashed the interpreter.
-          const TaskConfig config = c;
-          // The run releases the GIL; a Python progress callback takes it back for each report.
-          // Each report also takes Ctrl-C (KeyboardInterrupt) at the stage it reaches: with the GIL
-          // released, Python would otherwise see the signal only after the whole run.
-          TaskProgress report = [&](const std::string& stage, double f) {
-            nb::gil_scoped_acquire acquire;
-            if (PyErr_CheckSignals() != 0) throw nb::python_error();
-            if (progress) progress(stage, f);
-          };
-          nb::gil_scoped_release release;
-          return run_task(config, report);
-        },
-        nb::arg("config"), nb::arg("progress") = nb::none(),
-        "Runs the task: contact design, free-phase iLQR, hybrid simulation, summary. ValueError on a bad config;\n"
-        "solver trouble is reported in result.summary (and result.ok), not raised.");
+  m.def(
+      "run_task",
+      [](const TaskConfig& c, std::function<void(const std::string&, double)> progress) {
+        // The run works on its own copy, taken while the GIL is held: the caller's TaskConfig may be
+        // changed (from the progress callback, or another thread once the GIL is released) while the
+        // run goes on; it was validated and then read live, which crashed the interpreter.
+        const TaskConfig config = c;
+        // The run releases the GIL; a Python progress callback takes it back for each report.
+        // Each report also takes Ctrl-C (KeyboardInterrupt) at the stage it reaches: with the GIL
+        // released, Python would otherwise see the signal only after the whole run.
+        TaskProgress report = [&](const std::string& stage, double f) {
+          nb::gil_scoped_acquire acquire;
+          if (PyErr_CheckSignals() != 0) throw nb::python_error();
+          if (progress) progress(stage, f);
+        };
+        nb::gil_scoped_release release;
+        return run_task(config, report);
+      },
+      nb::arg("config"), nb::arg("progress") = nb::none(),
+      "Runs the task: contact design, free-phase iLQR, hybrid simulation, summary. ValueError on a bad config;\n"
+      "solver trouble is reported in result.summary (and result.ok), not raised.");
 }
 
 }  // namespace finger_lq::python

@@ -53,7 +53,7 @@ def test_ctrl_c_stops_the_run_at_the_next_stage():
 
     def progress(stage, f):
         stages.append(stage)
-        if stage == "free-phase iLQR":  # from another thread, while the run has released the GIL
+        if stage == "free-phase iLQR" and not timers:  # from another thread, while the GIL is released
             timers.append(threading.Timer(0.001, os.kill, (os.getpid(), signal.SIGINT)))
             timers[-1].start()
 
@@ -71,6 +71,24 @@ def test_ctrl_c_stops_the_run_at_the_next_stage():
             pass
     assert interrupted
     assert "done" not in stages  # the run stopped before its end
+
+
+def test_ctrl_c_stops_a_long_stage_inside_it():
+    # The iLQR reports each iteration, so Ctrl-C stops it there rather than after the stage (a long
+    # solve, e.g. max_iterations 1e5, would otherwise run to its end first).
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals reach the main thread only")
+    stages = []
+
+    def progress(stage, f):
+        stages.append(stage)
+        if stages.count("free-phase iLQR") == 2:  # the solve's second iteration
+            os.kill(os.getpid(), signal.SIGINT)
+
+    with pytest.raises(KeyboardInterrupt):
+        fl.run_task(fl.TaskConfig.paper(), progress=progress)
+    assert stages.count("free-phase iLQR") == 2
+    assert "simulation" not in stages
 
 
 def test_the_plotter_clears_a_killed_plotters_temporaries(tmp_path):

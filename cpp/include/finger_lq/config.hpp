@@ -3,10 +3,10 @@
 //!
 //! The engine is header-first: every template works from the headers alone, for any size. The compiled
 //! library `finger_lq::finger_lq` also holds explicit instantiations of the engine for the paper's finger
-//! (n = 3) and for run-time sizes (Dynamic). Its CMake target defines FINGER_LQ_EXTERN_TEMPLATES=1 for
-//! everything that links it, so those sizes are declared `extern template` in the headers and compiled
-//! once, in the library, instead of in every file that includes them. Other sizes (n = 5, ...) are
-//! instantiated where they are used, as before.
+//! (n = 3; contact on a line, m = 1, and with the fingertip pinned, m = 2) and for run-time sizes
+//! (Dynamic). Its CMake target defines FINGER_LQ_EXTERN_TEMPLATES=1 for everything that links it, so those sizes are
+//! declared `extern template` in the headers and compiled once, in the library, instead of in every file that includes
+//! them. Other sizes (n = 5, ...) are instantiated where they are used, as before.
 //!
 //! Turn it off for one file with FINGER_LQ_HEADER_ONLY (the benchmarks do, so that they instantiate the
 //! engine with their own -march=native flags). The library's instantiation files turn it off with

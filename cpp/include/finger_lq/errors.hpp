@@ -54,7 +54,10 @@ void require_finite(const Derived& x, const char* where, const char* field) {
       if (!std::isfinite(x(i, j))) {
         std::ostringstream os;
         os << where << ": " << field << " must be finite, got " << x(i, j) << " at index ";
-        if (x.cols() == 1) os << i; else os << "(" << i << ", " << j << ")";
+        if (x.cols() == 1)
+          os << i;
+        else
+          os << "(" << i << ", " << j << ")";
         throw InvalidArgument(os.str());
       }
     }

@@ -7,10 +7,10 @@
 #include <optional>
 #include <string>
 
-#include "finger_lq/errors.hpp"
-#include "finger_lq/fwd.hpp"
 #include "finger_lq/control/ilqr_settings.hpp"
 #include "finger_lq/control/surface_clearance_settings.hpp"
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain_params.hpp"
 #include "finger_lq/sim/sim_settings.hpp"
 
@@ -24,7 +24,7 @@ enum class ContactHorizon {
 
 struct TaskConfig {
   // ---- model and surface
-  std::string model_preset = "paper";       //!< the preset `chain` started from (paper | uniform)
+  std::string model_preset = "paper";        //!< the preset `chain` started from (paper | uniform)
   ChainParams chain = ChainParams::paper();  //!< the finger
   Vec2 surface_normal = Vec2(1, 0);          //!< surface line normal (normalised); Phi = n.p - offset
   Scalar surface_offset = 0;                 //!< [m]
@@ -33,23 +33,23 @@ struct TaskConfig {
   //! modelled one. 0 (the paper): the model is right.
   Scalar surface_shift = 0;
   ContactModel contact_model = ContactModel::Bilateral;
-  Scalar restitution = 0;                    //!< impact restitution coefficient in [0, 1]; 0 = plastic
+  Scalar restitution = 0;  //!< impact restitution coefficient in [0, 1]; 0 = plastic
 
   // ---- start state
   VecX theta_start;     //!< [rad] (n); paper: (78.41, 28.04, 28.09) deg
   VecX thetadot_start;  //!< [rad/s] (n); paper: rest
 
   // ---- timing
-  Scalar dt = 1e-3;         //!< controller period and discretisation step [s]
-  Scalar t_contact = 0.5;   //!< planned contact time: the free phase's horizon [s]
-  Scalar t_switch = 0.35;   //!< switch from iLQR to the constrained-LQ controller [s]
-  Scalar t_final = 0.6;     //!< end of the task [s]
-  int substeps = 10;        //!< RK4 substeps per controller period in the simulation
+  Scalar dt = 1e-3;        //!< controller period and discretisation step [s]
+  Scalar t_contact = 0.5;  //!< planned contact time: the free phase's horizon [s]
+  Scalar t_switch = 0.35;  //!< switch from iLQR to the constrained-LQ controller [s]
+  Scalar t_final = 0.6;    //!< end of the task [s]
+  int substeps = 10;       //!< RK4 substeps per controller period in the simulation
 
   // ---- free phase (Theorem 1, eq. 53)
   IlqrMode free_mode = IlqrMode::Robust;  //!< iLQR algorithm (robust: the default)
-  Scalar free_r = 1e-4;        //!< control weight r (running cost 1/2 dt r u^T u)
-  Scalar free_qf = 1;          //!< terminal weight Qf = qf I
+  Scalar free_r = 1e-4;                   //!< control weight r (running cost 1/2 dt r u^T u)
+  Scalar free_qf = 1;                     //!< terminal weight Qf = qf I
   int free_max_iterations = 200;
   //! Keeps the planned swing on the free side of the surface (not in the paper; weight 0 = off,
   //! eq. 53 alone). The paper's task needs it: eq. 53's optimum passes ~2.3 mm through the
@@ -57,12 +57,12 @@ struct TaskConfig {
   SurfaceClearanceSettings free_clearance;
 
   // ---- contact phase (Theorem 2, eq. 54)
-  VecX theta0;                  //!< constrained equilibrium [rad] (n); paper: (60, 30, 36.8699) deg
-  bool project_theta0 = false;  //!< project theta0 onto Phi = 0 before linearising
-  Scalar lambda0 = 0.1;         //!< equilibrium multiplier [N]
-  Scalar contact_r1 = 1e-3;     //!< multiplier weight r1 (P = dt r1)
-  Scalar contact_r2 = 1e-4;     //!< torque weight r2 (R = dt r2)
-  Scalar contact_qf = 1;        //!< terminal weight Qf = qf I
+  VecX theta0;                             //!< constrained equilibrium [rad] (n); paper: (60, 30, 36.8699) deg
+  bool project_theta0 = false;             //!< project theta0 onto Phi = 0 before linearising
+  Scalar lambda0 = 0.1;                    //!< equilibrium multiplier [N]
+  Scalar contact_r1 = 1e-3;                //!< multiplier weight r1 (P = dt r1)
+  Scalar contact_r2 = 1e-4;                //!< torque weight r2 (R = dt r2)
+  Scalar contact_qf = 1;                   //!< terminal weight Qf = qf I
   std::optional<Scalar> lambda_ref = 0.1;  //!< force reference [N]; none = the printed cost of eq. 54
   ContactHorizon contact_horizon = ContactHorizon::SwitchToEnd;
 
@@ -85,10 +85,8 @@ struct TaskConfig {
   //! The paper's cost exactly as printed (eq. 54): no force reference.
   static TaskConfig paper_as_printed();
 
-
   //! Throws InvalidArgument naming the field (with the YAML key where there is one).
   void validate() const;
-
 };
 
 }  // namespace finger_lq

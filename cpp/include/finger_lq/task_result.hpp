@@ -41,31 +41,31 @@ struct TaskOutcome {
 struct TaskSummary {
   static constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   // free phase
-  std::string ilqr_status;           //!< converged | iteration limit | ...
+  std::string ilqr_status;  //!< converged | iteration limit | ...
   bool ilqr_converged = false;
   int ilqr_iterations = 0;
-  Scalar ilqr_cost = nan;            //!< final cost of eq. 53
+  Scalar ilqr_cost = nan;  //!< final cost of eq. 53
   Scalar ilqr_relative_gradient = nan;
-  Scalar plan_max_phi = nan;         //!< max Phi of the planned free swing before t_contact [m] (> 0: through the surface)
+  Scalar plan_max_phi = nan;  //!< max Phi of the planned free swing before t_contact [m] (> 0: through the surface)
   // contact design
-  VecX theta0_used;                  //!< equilibrium posture the controllers used [rad] (n)
-  std::string theta0_source;         //!< "as given" or "projected onto Phi = 0"
-  Scalar theta0_phi = nan;           //!< Phi at the theta0 used [m]
-  int reduced_dim = 0;               //!< size of the reduced state xbar (eq. 21)
-  int contact_horizon_steps = 0;     //!< N of Theorem 2
+  VecX theta0_used;               //!< equilibrium posture the controllers used [rad] (n)
+  std::string theta0_source;      //!< "as given" or "projected onto Phi = 0"
+  Scalar theta0_phi = nan;        //!< Phi at the theta0 used [m]
+  int reduced_dim = 0;            //!< size of the reduced state xbar (eq. 21)
+  int contact_horizon_steps = 0;  //!< N of Theorem 2
   // simulation
   std::string sim_status;
-  Scalar contact_time = nan;         //!< first touchdown [s]
-  Scalar impact_impulse = nan;       //!< its impulse [N s]
-  Scalar approach_velocity = nan;    //!< normal fingertip velocity just before it [m/s]
-  Scalar peak_lambda = nan;          //!< max lambda in contact [N]
-  Scalar final_lambda = nan;         //!< lambda at t_final [N]
+  Scalar contact_time = nan;             //!< first touchdown [s]
+  Scalar impact_impulse = nan;           //!< its impulse [N s]
+  Scalar approach_velocity = nan;        //!< normal fingertip velocity just before it [m/s]
+  Scalar peak_lambda = nan;              //!< max lambda in contact [N]
+  Scalar final_lambda = nan;             //!< lambda at t_final [N]
   Scalar final_posture_error_deg = nan;  //!< max_i |theta_i(t_final) - theta0_i| [deg]
   Scalar torque_jump_at_switch = nan;    //!< |tau(t_switch) - tau(t_switch - dt)|_2 [N m]
-  Scalar lambda_rise_time = nan;     //!< 10 % to 90 % of final_lambda after contact [s]
-  int pulling_samples = 0;           //!< samples in contact with lambda < 0
-  Scalar first_pull_time = nan;      //!< [s]
-  TaskOutcome outcome;               //!< the verdict on the tap (success tolerances of the config)
+  Scalar lambda_rise_time = nan;         //!< 10 % to 90 % of final_lambda after contact [s]
+  int pulling_samples = 0;               //!< samples in contact with lambda < 0
+  Scalar first_pull_time = nan;          //!< [s]
+  TaskOutcome outcome;                   //!< the verdict on the tap (success tolerances of the config)
   // cost of each stage [s]
   Scalar time_design_s = 0, time_ilqr_s = 0, time_simulation_s = 0, time_total_s = 0;
 };
@@ -76,10 +76,10 @@ struct TaskSummary {
 struct TaskResult {
   TaskConfig config;
   std::vector<std::string> columns;
-  MatX series;                              //!< (rows x columns)
+  MatX series;  //!< (rows x columns)
   std::vector<std::string> trace_columns;
-  MatX ilqr_trace;                          //!< per-iteration iLQR trace (iterations x trace_columns)
-  std::vector<Scalar> ilqr_cost_history;    //!< cost before the first and after every iteration
+  MatX ilqr_trace;                        //!< per-iteration iLQR trace (iterations x trace_columns)
+  std::vector<Scalar> ilqr_cost_history;  //!< cost before the first and after every iteration
   TaskSummary summary;
   //! The tap succeeded (TaskOutcome) and the solvers did their part.
   bool ok() const { return summary.ilqr_converged && summary.sim_status == "ok" && summary.outcome.succeeded(); }

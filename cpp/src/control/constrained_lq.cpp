@@ -26,9 +26,9 @@ void require_weight(const MatX& X, Eigen::Index n, bool definite, const char* wh
   const Eigen::SelfAdjointEigenSolver<MatX> es(X, Eigen::EigenvaluesOnly);
   const Scalar lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(n - 1);
   if (definite) {
-    detail::require(lmin > 1e-14 * std::abs(lmax) && lmin > 0,
-                    std::string(where) + ": " + field + " must be positive definite, got smallest eigenvalue " +
-                        detail::fmt(lmin));
+    detail::require(
+        lmin > 1e-14 * std::abs(lmax) && lmin > 0,
+        std::string(where) + ": " + field + " must be positive definite, got smallest eigenvalue " + detail::fmt(lmin));
   } else {
     // Positive semi-definite: negative eigenvalues only at the round-off level of the largest.
     detail::require(lmin >= -1e-12 * std::max(std::abs(lmax), Scalar(0)),
@@ -78,7 +78,7 @@ void ConstrainedLqSettings::validate(int n, int m) const {
 }
 
 ReducedCost reduce_cost(const DaeRealisation& re, const VecX& x0, const VecX& lambda0, const VecX& u0,
-                               const ConstrainedLqSettings& s) {
+                        const ConstrainedLqSettings& s) {
   const VecX x_star = s.x_star.size() ? s.x_star : x0;
   const VecX dx = s.x_ref.size() ? VecX(x0 - s.x_ref) : x0;
   const VecX dl = s.lambda_ref.size() ? VecX(lambda0 - s.lambda_ref) : lambda0;
@@ -96,18 +96,18 @@ ReducedCost reduce_cost(const DaeRealisation& re, const VecX& x0, const VecX& la
   c.Qbar_f = (0.5 * (c.Qbar_f + c.Qbar_f.transpose())).eval();
   c.v_N = re.W2.transpose() * s.Qf * (x0 - x_star);  // eq. 31 (see the header note on eqs. 23, 34)
   const Eigen::LLT<MatX> rllt(c.Rbar);
-  if (rllt.info() != Eigen::Success) throw NumericalError("reduce_cost: Rbar = R + Ebar^T P Ebar is not positive definite");
+  if (rllt.info() != Eigen::Success)
+    throw NumericalError("reduce_cost: Rbar = R + Ebar^T P Ebar is not positive definite");
   c.Rbar_inv_PbarT = rllt.solve(c.Pbar.transpose());
-  c.calA = re.Abar - re.Bbar * c.Rbar_inv_PbarT;                                  // eq. 30
-  c.calQ = c.Qbar - c.Pbar * c.Rbar_inv_PbarT;                                    // eq. 30
+  c.calA = re.Abar - re.Bbar * c.Rbar_inv_PbarT;  // eq. 30
+  c.calQ = c.Qbar - c.Pbar * c.Rbar_inv_PbarT;    // eq. 30
   c.calQ = (0.5 * (c.calQ + c.calQ.transpose())).eval();
   c.stage_constant = 0.5 * (dx.dot(s.Q * dx) + dl.dot(s.P * dl) + du.dot(s.R * du));
   c.terminal_constant = 0.5 * (x0 - x_star).dot(s.Qf * (x0 - x_star));
   return c;
 }
 
-RiccatiSequence solve_riccati(const MatX& Abar, const MatX& Bbar, const ReducedCost& c, int N,
-                                     bool use_eq28_form) {
+RiccatiSequence solve_riccati(const MatX& Abar, const MatX& Bbar, const ReducedCost& c, int N, bool use_eq28_form) {
   detail::require(N >= 1, "solve_riccati: N must be >= 1, got " + std::to_string(N));
   detail::require(Abar.rows() == c.calA.rows() && Bbar.rows() == Abar.rows() && Bbar.cols() == c.Rbar.rows(),
                   "solve_riccati: Abar (nr x nr), Bbar (nr x n) must match the reduced cost");
@@ -134,9 +134,9 @@ RiccatiSequence solve_riccati(const MatX& Abar, const MatX& Bbar, const ReducedC
     if (llt.info() != Eigen::Success)
       throw NumericalError("solve_riccati: Bbar^T S_{k+1} Bbar + Rbar is not positive definite at k = " +
                            std::to_string(k));
-    r.Ku[i] = llt.solve(MatX::Identity(Hk.rows(), Hk.cols()));                      // eq. 27
-    r.Kv[i] = llt.solve(Bbar.transpose());                                          // eq. 26
-    r.K[i] = llt.solve(SB.transpose() * c.calA);                                    // eq. 25
+    r.Ku[i] = llt.solve(MatX::Identity(Hk.rows(), Hk.cols()));  // eq. 27
+    r.Kv[i] = llt.solve(Bbar.transpose());                      // eq. 26
+    r.K[i] = llt.solve(SB.transpose() * c.calA);                // eq. 25
     r.Kx[i] = r.K[i] + c.Rbar_inv_PbarT;
     const MatX Acl = c.calA - Bbar * r.K[i];
     // Eq. 28, S_k = calA^T S_{k+1} (calA - Bbar K) + calQ, evaluated in its equal "Joseph" form
@@ -145,7 +145,7 @@ RiccatiSequence solve_riccati(const MatX& Abar, const MatX& Bbar, const ReducedC
     const MatX Sk = use_eq28_form ? MatX(c.calA.transpose() * Sn * Acl + c.calQ)
                                   : MatX(Acl.transpose() * Sn * Acl + r.K[i].transpose() * c.Rbar * r.K[i] + c.calQ);
     r.S[i] = 0.5 * (Sk + Sk.transpose());
-    r.v[i] = Acl.transpose() * vn - r.Kx[i].transpose() * c.ubar0 + c.xbar0;         // eq. 29
+    r.v[i] = Acl.transpose() * vn - r.Kx[i].transpose() * c.ubar0 + c.xbar0;  // eq. 29
     r.feedforward[i] = r.Kv[i] * vn + r.Ku[i] * c.ubar0;
     const VecX qu = c.ubar0 + Bbar.transpose() * vn;
     r.c[i] = r.c[i + 1] + c.stage_constant - 0.5 * qu.dot(llt.solve(qu));
@@ -154,7 +154,7 @@ RiccatiSequence solve_riccati(const MatX& Abar, const MatX& Bbar, const ReducedC
 }
 
 SteadyStateLq solve_steady_state(const MatX& Abar, const MatX& Bbar, const ReducedCost& c, int max_iterations,
-                                        Scalar tolerance) {
+                                 Scalar tolerance) {
   SteadyStateLq ss;
   const Eigen::Index nr = Abar.rows();
   const MatX I = MatX::Identity(nr, nr);
@@ -166,8 +166,8 @@ SteadyStateLq solve_steady_state(const MatX& Abar, const MatX& Bbar, const Reduc
   bool converged = false;
   for (int it = 0; it < max_iterations; ++it) {
     const Eigen::PartialPivLU<MatX> lu(I + Gk * Hk);
-    const MatX WA = lu.solve(Ak);   // (I + G H)^-1 A
-    const MatX WG = lu.solve(Gk);   // (I + G H)^-1 G
+    const MatX WA = lu.solve(Ak);  // (I + G H)^-1 A
+    const MatX WG = lu.solve(Gk);  // (I + G H)^-1 G
     const MatX Hn = Hk + Ak.transpose() * Hk * WA;
     const MatX Gn = Gk + Ak * WG * Ak.transpose();
     Ak = (Ak * WA).eval();
@@ -199,7 +199,8 @@ SteadyStateLq solve_steady_state(const MatX& Abar, const MatX& Bbar, const Reduc
     MatX kron(nr * nr, nr * nr);  // vec(Acl^T S Acl) = (Acl^T kron Acl^T) vec(S) (column-major vec)
     for (Eigen::Index i = 0; i < nr; ++i)
       for (Eigen::Index j = 0; j < nr; ++j) kron.block(i * nr, j * nr, nr, nr) = Acl(j, i) * Acl.transpose();
-    const VecX vecS = (MatX::Identity(nr * nr, nr * nr) - kron).partialPivLu().solve(Eigen::Map<const VecX>(rhs.data(), nr * nr));
+    const VecX vecS =
+        (MatX::Identity(nr * nr, nr * nr) - kron).partialPivLu().solve(Eigen::Map<const VecX>(rhs.data(), nr * nr));
     const MatX Snew = Eigen::Map<const MatX>(vecS.data(), nr, nr);
     if (!Snew.allFinite()) break;
     ss.S = 0.5 * (Snew + Snew.transpose());

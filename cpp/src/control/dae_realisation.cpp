@@ -17,7 +17,7 @@ void RealisationSettings::validate() const {
 }
 
 DaeRealisation realise_dae(const MatX& A, const MatX& B, const MatX& C, const MatX& D,
-                                  const RealisationSettings& settings) {
+                           const RealisationSettings& settings) {
   settings.validate();
   const char* w = "realise_dae";
   DaeRealisation out;
@@ -80,8 +80,10 @@ DaeRealisation realise_dae(const MatX& A, const MatX& B, const MatX& C, const Ma
   const Scalar hmax = thsvd.singularValues()(0), hmin = thsvd.singularValues()(s - 1);
   out.T_equilibrated_condition = hmin > 0 ? hmax / hmin : std::numeric_limits<Scalar>::infinity();
   if (!(out.T_equilibrated_condition < 1e14))
-    throw NumericalError(std::string(w) + ": T is singular to working precision (condition number of the "
-                         "row-equilibrated T " + detail::fmt(out.T_equilibrated_condition) + ")");
+    throw NumericalError(std::string(w) +
+                         ": T is singular to working precision (condition number of the "
+                         "row-equilibrated T " +
+                         detail::fmt(out.T_equilibrated_condition) + ")");
   const Eigen::FullPivLU<MatX> tlu(That);
   out.Tinv = tlu.inverse() * row_norms.cwiseInverse().asDiagonal();
   out.W1 = out.Tinv.leftCols(q);

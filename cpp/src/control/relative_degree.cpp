@@ -20,8 +20,7 @@ int relative_degree_row(const MatX& A, const MatX& X, const MatX& Di, Scalar zer
 }
 }  // namespace detail
 
-RelativeDegrees relative_degrees(const MatX& A, const MatX& B, const MatX& C, const MatX& D,
-                                        Scalar zero_tolerance) {
+RelativeDegrees relative_degrees(const MatX& A, const MatX& B, const MatX& C, const MatX& D, Scalar zero_tolerance) {
   const char* w = "relative_degrees";
   const Eigen::Index s = A.rows(), m = D.rows();
   detail::require(s >= 1, std::string(w) + ": A must be square and non-empty, got 0 rows");
@@ -48,9 +47,9 @@ RelativeDegrees relative_degrees(const MatX& A, const MatX& B, const MatX& C, co
                             " has no finite constraint relative degree (D_i A^j C = 0 for all j < " +
                             std::to_string(s) + "): the multiplier cannot be determined");
     if (sigma > r)
-      throw InvalidArgument(std::string(w) + ": constraint " + std::to_string(i) + " must have sigma_i <= r_i, got sigma_" +
-                            std::to_string(i) + " = " + std::to_string(sigma) + " > r_" + std::to_string(i) + " = " +
-                            std::to_string(r));
+      throw InvalidArgument(std::string(w) + ": constraint " + std::to_string(i) +
+                            " must have sigma_i <= r_i, got sigma_" + std::to_string(i) + " = " +
+                            std::to_string(sigma) + " > r_" + std::to_string(i) + " = " + std::to_string(r));
     out.r.push_back(r);
     out.sigma.push_back(sigma);
   }

@@ -63,7 +63,8 @@ void check_replaceable(const fs::path& target) {
       const std::size_t k = std::strlen(tail);
       return name.size() > k && name.compare(name.size() - k, k, tail) == 0;
     };
-    const bool writers_temporary = name[0] == '.' && (ends_with(".tmp") || ends_with(".tmp.png") || ends_with(".tmp.gif"));
+    const bool writers_temporary =
+        name[0] == '.' && (ends_with(".tmp") || ends_with(".tmp.png") || ends_with(".tmp.gif"));
     if (!is_output_name(name) && !writers_temporary)
       fail(target, "holds files a run does not write (e.g. '" + entry.path().filename().string() +
                        "'); a run replaces its output folder as a whole: choose a new or empty folder");
@@ -83,7 +84,8 @@ void fsync_dir(const fs::path& dir) {
 //! second run writing the same folder finds it held). Returns the locked descriptor.
 int open_staging(const fs::path& target, const fs::path& staging) {
   // The umask's permissions: the staging folder becomes the output folder.
-  if (::mkdir(staging.c_str(), 0777) != 0 && errno != EEXIST) fail(target, std::string("is not writable: ") + std::strerror(errno));
+  if (::mkdir(staging.c_str(), 0777) != 0 && errno != EEXIST)
+    fail(target, std::string("is not writable: ") + std::strerror(errno));
   const int fd = ::open(staging.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
   if (fd < 0) fail(target, "cannot be staged at '" + staging.string() + "': " + std::strerror(errno));
   struct stat st {};
@@ -105,7 +107,8 @@ int open_staging(const fs::path& target, const fs::path& staging) {
 }  // namespace
 
 bool is_output_name(const std::string& name) {
-  static const char* const names[] = {"series.csv", "ilqr_trace.csv", "summary.json", "task.yaml", "timings.json", "tap.gif"};
+  static const char* const names[] = {"series.csv", "ilqr_trace.csv", "summary.json",
+                                      "task.yaml",  "timings.json",   "tap.gif"};
   for (const char* n : names)
     if (name == n) return true;
   return name.size() > 4 && name.compare(name.size() - 4, 4, ".png") == 0;  // the figures of --plot
@@ -144,7 +147,8 @@ std::vector<std::string> write_folder_atomic(const std::string& dir,
     const fs::path parent = parent_of(target);
     std::error_code ec;
     if (!fs::exists(fs::symlink_status(target, ec))) {
-      if (std::rename(staging.c_str(), target.c_str()) != 0) fail(target, std::string("cannot be created: ") + std::strerror(errno));
+      if (std::rename(staging.c_str(), target.c_str()) != 0)
+        fail(target, std::string("cannot be created: ") + std::strerror(errno));
     } else if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0) {
       fs::remove_all(staging, ec);  // the old set, now under the staging name
     } else if (errno == EINVAL || errno == ENOSYS || errno == EOPNOTSUPP) {

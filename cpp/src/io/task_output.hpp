@@ -9,9 +9,9 @@
 
 namespace finger_lq::io {
 
-std::string series_csv(const TaskResult& result);   //!< header + one row per instant
-std::string trace_csv(const TaskResult& result);    //!< header + one row per iLQR iteration
-std::string summary_json(const TaskResult& result); //!< the summary, NaN written as null
+std::string series_csv(const TaskResult& result);    //!< header + one row per instant
+std::string trace_csv(const TaskResult& result);     //!< header + one row per iLQR iteration
+std::string summary_json(const TaskResult& result);  //!< the summary, NaN written as null
 //! The run's wall-clock times (stages, and the trace's per-iteration *_s columns): kept out of the
 //! other files, which are then the same bytes for the same config.
 std::string timings_json(const TaskResult& result);

@@ -13,15 +13,15 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cstring>
 #include <cmath>
-#include <fstream>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <functional>
 #include <optional>
-#include <stdexcept>
 #include <sstream>
+#include <stdexcept>
 #include <vector>
 
 namespace finger_lq::io {
@@ -68,8 +68,7 @@ std::string source_of(const std::string& where) {
   std::size_t end = where.size();
   for (int part = 0; part < 2; ++part) {
     const std::size_t colon = where.rfind(':', end - 1);
-    if (colon == std::string::npos || colon + 1 == end ||
-        where.find_first_not_of("0123456789", colon + 1) < end)
+    if (colon == std::string::npos || colon + 1 == end || where.find_first_not_of("0123456789", colon + 1) < end)
       return where;
     end = colon;
   }
@@ -113,7 +112,8 @@ std::string as_choice(const YAML::Node& node, const std::string& where, const st
 std::string fmt_vec(const VecX& v, Scalar scale = 1) {
   std::ostringstream os;
   os << "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) os << (i ? ", " : "") << detail::fmt(std::round(v[i] / scale * 1e4) / 1e4);
+  for (Eigen::Index i = 0; i < v.size(); ++i)
+    os << (i ? ", " : "") << detail::fmt(std::round(v[i] / scale * 1e4) / 1e4);
   os << "]";
   return os.str();
 }
@@ -125,16 +125,19 @@ const std::vector<Key>& schema() {
     const TaskConfig d = TaskConfig::paper();
     std::vector<Key> k;
     // model
-    k.push_back({"model", "preset", "-", "paper", "paper (docs/reference_problem.md: 3 links, point masses) or uniform (n equal links, 0.17 m, 0.13 kg in all)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.model_preset = as_choice(n, w, "model.preset", {"paper", "uniform"});
-                   c.chain = c.model_preset == "paper" ? ChainParams::paper() : ChainParams::uniform(3);
-                 }});
+    k.push_back(
+        {"model", "preset", "-", "paper",
+         "paper (docs/reference_problem.md: 3 links, point masses) or uniform (n equal links, 0.17 m, 0.13 kg in all)",
+         [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+           c.model_preset = as_choice(n, w, "model.preset", {"paper", "uniform"});
+           c.chain = c.model_preset == "paper" ? ChainParams::paper() : ChainParams::uniform(3);
+         }});
     k.push_back({"model", "n", "-", "3", "number of links (with preset: uniform)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
                    if (c.model_preset != "uniform") fail(w, "model.n", "is only for model.preset: uniform");
                    const int links = as_int(n, w, "model.n");
-                   if (links < 1 || links > 64) fail(w, "model.n", "expected 1 to 64 links, got " + std::to_string(links));
+                   if (links < 1 || links > 64)
+                     fail(w, "model.n", "expected 1 to 64 links, got " + std::to_string(links));
                    c.chain = ChainParams::uniform(links);
                  }});
     k.push_back({"model", "lengths", "m", fmt_vec(d.chain.lengths), "link lengths (n), > 0",
@@ -143,90 +146,173 @@ const std::vector<Key>& schema() {
                    c.chain.com_offsets = c.chain.lengths;  // point masses unless com_offsets is given
                  }});
     k.push_back({"model", "masses", "kg", fmt_vec(d.chain.masses), "link masses (n), > 0",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.chain.masses = as_vector(n, w, "model.masses"); }});
-    k.push_back({"model", "com_offsets", "m", "= lengths", "centre of mass of each link from its proximal joint (n), in [0, length]",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.chain.com_offsets = as_vector(n, w, "model.com_offsets"); }});
-    k.push_back({"model", "inertias", "kg m^2", "[0, 0, 0]", "rotational inertia of each link about its centre of mass (n), >= 0",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.chain.inertias = as_vector(n, w, "model.inertias"); }});
-    k.push_back({"model", "gravity", "m/s^2", "[0, 0]", "gravity in the plane of motion (the paper: horizontal plane, zero)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.chain.gravity = as_vec2(n, w, "model.gravity"); }});
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.chain.masses = as_vector(n, w, "model.masses");
+                 }});
+    k.push_back({"model", "com_offsets", "m", "= lengths",
+                 "centre of mass of each link from its proximal joint (n), in [0, length]",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.chain.com_offsets = as_vector(n, w, "model.com_offsets");
+                 }});
+    k.push_back({"model", "inertias", "kg m^2", "[0, 0, 0]",
+                 "rotational inertia of each link about its centre of mass (n), >= 0",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.chain.inertias = as_vector(n, w, "model.inertias");
+                 }});
+    k.push_back({"model", "gravity", "m/s^2", "[0, 0]",
+                 "gravity in the plane of motion (the paper: horizontal plane, zero)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.chain.gravity = as_vec2(n, w, "model.gravity");
+                 }});
     // surface
-    k.push_back({"surface", "normal", "-", "[1, 0]", "surface line normal, pointing out of the free side (normalised); Phi = normal . p - offset",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.surface_normal = as_vec2(n, w, "surface.normal"); }});
+    k.push_back({"surface", "normal", "-", "[1, 0]",
+                 "surface line normal, pointing out of the free side (normalised); Phi = normal . p - offset",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.surface_normal = as_vec2(n, w, "surface.normal");
+                 }});
     k.push_back({"surface", "offset", "m", "0", "surface line offset (the paper's surface is x = 0)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.surface_offset = as_number(n, w, "surface.offset"); }});
-    k.push_back({"surface", "shift", "m", "0", "surface uncertainty: the real surface lies this far along the normal from the modelled one (only the simulation sees it)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.surface_shift = as_number(n, w, "surface.shift"); }});
-    k.push_back({"surface", "contact", "-", "bilateral", "bilateral (the paper) or unilateral (pulling, lambda < 0, lifts the fingertip off)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.surface_offset = as_number(n, w, "surface.offset");
+                 }});
+    k.push_back({"surface", "shift", "m", "0",
+                 "surface uncertainty: the real surface lies this far along the normal from the modelled one (only the "
+                 "simulation sees it)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.surface_shift = as_number(n, w, "surface.shift");
+                 }});
+    k.push_back({"surface", "contact", "-", "bilateral",
+                 "bilateral (the paper) or unilateral (pulling, lambda < 0, lifts the fingertip off)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
                    c.contact_model = as_choice(n, w, "surface.contact", {"bilateral", "unilateral"}) == "bilateral"
-                                         ? ContactModel::Bilateral : ContactModel::Unilateral;
+                                         ? ContactModel::Bilateral
+                                         : ContactModel::Unilateral;
                  }});
     k.push_back({"surface", "restitution", "-", "0", "impact restitution coefficient in [0, 1] (0: plastic)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.restitution = as_number(n, w, "surface.restitution"); }});
-    // start
-    k.push_back({"start", "theta_deg", "deg", fmt_vec(d.theta_start, kDeg), "start posture (n), at rest unless thetadot_deg_s is given; must be on the free side",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.theta_start = as_vector(n, w, "start.theta_deg") * kDeg; }});
-    k.push_back({"start", "thetadot_deg_s", "deg/s", "[0, 0, 0]", "start joint velocities (n); not given: at rest, for any n",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.thetadot_start = as_vector(n, w, "start.thetadot_deg_s") * kDeg; }});
-    // timing
-    k.push_back({"timing", "dt", "s", "0.001", "controller period and discretisation step (eqs. 8, 19)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.dt = as_number(n, w, "timing.dt"); }});
-    k.push_back({"timing", "t_contact", "s", "0.5", "planned contact time: the free phase's horizon (eq. 53)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.t_contact = as_number(n, w, "timing.t_contact"); }});
-    k.push_back({"timing", "t_switch", "s", "0.35", "switch from the iLQR to the constrained-LQ controller, in [0, t_contact]",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.t_switch = as_number(n, w, "timing.t_switch"); }});
-    k.push_back({"timing", "t_final", "s", "0.6", "end of the task",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.t_final = as_number(n, w, "timing.t_final"); }});
-    k.push_back({"timing", "substeps", "-", "10", "RK4 substeps per controller period in the simulation",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.substeps = as_int(n, w, "timing.substeps"); }});
-    // free phase
-    k.push_back({"free_phase", "mode", "-", "robust", "iLQR algorithm: robust (line search, regularisation), paper (Theorem 1 as printed) or ddp (second order)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   const std::string m = as_choice(n, w, "free_phase.mode", {"robust", "paper", "ddp"});
-                   c.free_mode = m == "robust" ? IlqrMode::Robust : m == "paper" ? IlqrMode::Paper : IlqrMode::Ddp;
+                   c.restitution = as_number(n, w, "surface.restitution");
                  }});
-    k.push_back({"free_phase", "r", "1/(N m)^2", "1e-4", "control weight r of eq. 53: running cost 1/2 dt r tau^T tau",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_r = as_number(n, w, "free_phase.r"); }});
-    k.push_back({"free_phase", "qf", "-", "1", "terminal weight: Qf = qf I (eq. 53)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_qf = as_number(n, w, "free_phase.qf"); }});
-    k.push_back({"free_phase", "max_iterations", "-", "200", "iLQR iteration limit",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_max_iterations = as_int(n, w, "free_phase.max_iterations"); }});
-    k.push_back({"free_phase", "clearance_weight", "1/(s m^2)", "1e3", "not in the paper: running penalty 1/2 dt w max(0, Phi + margin)^2 that keeps the planned swing off the surface (0 = off: eq. 53 alone, whose optimum passes through it)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_clearance.weight = as_number(n, w, "free_phase.clearance_weight"); }});
-    k.push_back({"free_phase", "clearance_margin", "m", "0.0005", "distance the clearance penalty keeps from the surface",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_clearance.margin = as_number(n, w, "free_phase.clearance_margin"); }});
-    k.push_back({"free_phase", "clearance_ramp", "s", "0.15", "the margin shrinks linearly to 0 over this last part of the free phase, so the target on the surface stays reachable",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_clearance.ramp = as_number(n, w, "free_phase.clearance_ramp"); }});
-    // contact phase
-    k.push_back({"contact_phase", "theta0_deg", "deg", "[60, 30, 36.8699]", "constrained equilibrium posture (n); the paper prints 37 for the last",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.theta0 = as_vector(n, w, "contact_phase.theta0_deg") * kDeg; }});
-    k.push_back({"contact_phase", "project_theta0", "-", "false", "project theta0 onto the surface (Phi = 0) before linearising",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.project_theta0 = as_bool(n, w, "contact_phase.project_theta0"); }});
-    k.push_back({"contact_phase", "lambda0", "N", "0.1", "equilibrium multiplier: the force the controller is linearised about",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.lambda0 = as_number(n, w, "contact_phase.lambda0"); }});
-    k.push_back({"contact_phase", "lambda_ref", "N", "0.1", "force reference in the cost 1/2 dt r1 (lambda - lambda_ref)^2; null = the printed eq. 54",
+    // start
+    k.push_back({"start", "theta_deg", "deg", fmt_vec(d.theta_start, kDeg),
+                 "start posture (n), at rest unless thetadot_deg_s is given; must be on the free side",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   if (n.IsNull()) c.lambda_ref.reset();
-                   else c.lambda_ref = as_number(n, w, "contact_phase.lambda_ref");
+                   c.theta_start = as_vector(n, w, "start.theta_deg") * kDeg;
+                 }});
+    k.push_back({"start", "thetadot_deg_s", "deg/s", "[0, 0, 0]",
+                 "start joint velocities (n); not given: at rest, for any n",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.thetadot_start = as_vector(n, w, "start.thetadot_deg_s") * kDeg;
+                 }});
+    // timing
+    k.push_back(
+        {"timing", "dt", "s", "0.001", "controller period and discretisation step (eqs. 8, 19)",
+         [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.dt = as_number(n, w, "timing.dt"); }});
+    k.push_back({"timing", "t_contact", "s", "0.5", "planned contact time: the free phase's horizon (eq. 53)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.t_contact = as_number(n, w, "timing.t_contact");
+                 }});
+    k.push_back({"timing", "t_switch", "s", "0.35",
+                 "switch from the iLQR to the constrained-LQ controller, in [0, t_contact]",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.t_switch = as_number(n, w, "timing.t_switch");
+                 }});
+    k.push_back({"timing", "t_final", "s", "0.6", "end of the task",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.t_final = as_number(n, w, "timing.t_final");
+                 }});
+    k.push_back({"timing", "substeps", "-", "10", "RK4 substeps per controller period in the simulation",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.substeps = as_int(n, w, "timing.substeps");
+                 }});
+    // free phase
+    k.push_back(
+        {"free_phase", "mode", "-", "robust",
+         "iLQR algorithm: robust (line search, regularisation), paper (Theorem 1 as printed) or ddp (second order)",
+         [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+           std::vector<std::string> names;
+           for (IlqrMode mode : kIlqrModes) names.push_back(to_string(mode));
+           const std::string name = as_choice(n, w, "free_phase.mode", names);
+           for (IlqrMode mode : kIlqrModes)
+             if (name == to_string(mode)) c.free_mode = mode;
+         }});
+    k.push_back(
+        {"free_phase", "r", "1/(N m)^2", "1e-4", "control weight r of eq. 53: running cost 1/2 dt r tau^T tau",
+         [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_r = as_number(n, w, "free_phase.r"); }});
+    k.push_back({"free_phase", "qf", "-", "1", "terminal weight: Qf = qf I (eq. 53)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.free_qf = as_number(n, w, "free_phase.qf");
+                 }});
+    k.push_back({"free_phase", "max_iterations", "-", "200", "iLQR iteration limit",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.free_max_iterations = as_int(n, w, "free_phase.max_iterations");
+                 }});
+    k.push_back({"free_phase", "clearance_weight", "1/(s m^2)", "1e3",
+                 "not in the paper: running penalty 1/2 dt w max(0, Phi + margin)^2 that keeps the planned swing off "
+                 "the surface (0 = off: eq. 53 alone, whose optimum passes through it)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.free_clearance.weight = as_number(n, w, "free_phase.clearance_weight");
+                 }});
+    k.push_back({"free_phase", "clearance_margin", "m", "0.0005",
+                 "distance the clearance penalty keeps from the surface",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.free_clearance.margin = as_number(n, w, "free_phase.clearance_margin");
+                 }});
+    k.push_back({"free_phase", "clearance_ramp", "s", "0.15",
+                 "the margin shrinks linearly to 0 over this last part of the free phase, so the target on the surface "
+                 "stays reachable",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.free_clearance.ramp = as_number(n, w, "free_phase.clearance_ramp");
+                 }});
+    // contact phase
+    k.push_back({"contact_phase", "theta0_deg", "deg", "[60, 30, 36.8699]",
+                 "constrained equilibrium posture (n); the paper prints 37 for the last",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.theta0 = as_vector(n, w, "contact_phase.theta0_deg") * kDeg;
+                 }});
+    k.push_back({"contact_phase", "project_theta0", "-", "false",
+                 "project theta0 onto the surface (Phi = 0) before linearising",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.project_theta0 = as_bool(n, w, "contact_phase.project_theta0");
+                 }});
+    k.push_back({"contact_phase", "lambda0", "N", "0.1",
+                 "equilibrium multiplier: the force the controller is linearised about",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.lambda0 = as_number(n, w, "contact_phase.lambda0");
+                 }});
+    k.push_back({"contact_phase", "lambda_ref", "N", "0.1",
+                 "force reference in the cost 1/2 dt r1 (lambda - lambda_ref)^2; null = the printed eq. 54",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   if (n.IsNull())
+                     c.lambda_ref.reset();
+                   else
+                     c.lambda_ref = as_number(n, w, "contact_phase.lambda_ref");
                  }});
     k.push_back({"contact_phase", "r1", "1/N^2", "1e-3", "multiplier weight r1 of eq. 54",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.contact_r1 = as_number(n, w, "contact_phase.r1"); }});
-    k.push_back({"contact_phase", "r2", "1/(N m)^2", "1e-4", "torque weight r2 of eq. 54",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.contact_r2 = as_number(n, w, "contact_phase.r2"); }});
-    k.push_back({"contact_phase", "qf", "-", "1", "terminal weight: Qf = qf I (eq. 54)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.contact_qf = as_number(n, w, "contact_phase.qf"); }});
-    k.push_back({"contact_phase", "horizon", "-", "switch_to_end", "design window of Theorem 2: switch_to_end (t_switch..t_final) or paper_window (t_contact..t_final)",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.contact_horizon = as_choice(n, w, "contact_phase.horizon", {"switch_to_end", "paper_window"}) == "switch_to_end"
-                                           ? ContactHorizon::SwitchToEnd : ContactHorizon::PaperWindow;
+                   c.contact_r1 = as_number(n, w, "contact_phase.r1");
+                 }});
+    k.push_back({"contact_phase", "r2", "1/(N m)^2", "1e-4", "torque weight r2 of eq. 54",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.contact_r2 = as_number(n, w, "contact_phase.r2");
+                 }});
+    k.push_back({"contact_phase", "qf", "-", "1", "terminal weight: Qf = qf I (eq. 54)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.contact_qf = as_number(n, w, "contact_phase.qf");
+                 }});
+    k.push_back({"contact_phase", "horizon", "-", "switch_to_end",
+                 "design window of Theorem 2: switch_to_end (t_switch..t_final) or paper_window (t_contact..t_final)",
+                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+                   c.contact_horizon =
+                       as_choice(n, w, "contact_phase.horizon", {"switch_to_end", "paper_window"}) == "switch_to_end"
+                           ? ContactHorizon::SwitchToEnd
+                           : ContactHorizon::PaperWindow;
                  }});
     // success: the verdict on the tap (summary.json "outcome", the CLI's exit status 3)
-    k.push_back({"success", "lambda_tolerance", "N", shortest(d.success_lambda_tolerance),
-                 "the force is held when lambda at t_final is within this of lambda_ref (of lambda0 without a lambda_ref)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.success_lambda_tolerance = as_number(n, w, "success.lambda_tolerance");
-                 }});
+    k.push_back(
+        {"success", "lambda_tolerance", "N", shortest(d.success_lambda_tolerance),
+         "the force is held when lambda at t_final is within this of lambda_ref (of lambda0 without a lambda_ref)",
+         [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
+           c.success_lambda_tolerance = as_number(n, w, "success.lambda_tolerance");
+         }});
     k.push_back({"success", "posture_tolerance_deg", "deg", shortest(d.success_posture_tolerance, kDeg),
                  "the posture is held when every joint ends within this of theta0",
                  [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
@@ -236,7 +322,6 @@ const std::vector<Key>& schema() {
   }();
   return keys;
 }
-
 
 //! The shortest decimal that reads back as exactly `v` (at most 17 significant digits), or, with a
 //! scale (degrees), the shortest whose value times the scale is exactly v: 60 deg, not 59.999999999999993.
@@ -270,7 +355,8 @@ using Emit = std::function<std::optional<std::string>(const TaskConfig&)>;
 const std::vector<std::pair<std::string, Emit>>& emitters() {
   static const std::vector<std::pair<std::string, Emit>> e = {
       {"model.preset", [](const TaskConfig& c) { return c.model_preset; }},
-      {"model.n", [](const TaskConfig& c) -> std::optional<std::string> {
+      {"model.n",
+       [](const TaskConfig& c) -> std::optional<std::string> {
          if (c.model_preset != "uniform") return std::nullopt;
          return std::to_string(c.chain.lengths.size());
        }},
@@ -282,7 +368,8 @@ const std::vector<std::pair<std::string, Emit>>& emitters() {
       {"surface.normal", [](const TaskConfig& c) { return list17(c.surface_normal); }},
       {"surface.offset", [](const TaskConfig& c) { return num17(c.surface_offset); }},
       {"surface.shift", [](const TaskConfig& c) { return num17(c.surface_shift); }},
-      {"surface.contact", [](const TaskConfig& c) {
+      {"surface.contact",
+       [](const TaskConfig& c) {
          return std::string(c.contact_model == ContactModel::Bilateral ? "bilateral" : "unilateral");
        }},
       {"surface.restitution", [](const TaskConfig& c) { return num17(c.restitution); }},
@@ -293,9 +380,7 @@ const std::vector<std::pair<std::string, Emit>>& emitters() {
       {"timing.t_switch", [](const TaskConfig& c) { return num17(c.t_switch); }},
       {"timing.t_final", [](const TaskConfig& c) { return num17(c.t_final); }},
       {"timing.substeps", [](const TaskConfig& c) { return std::to_string(c.substeps); }},
-      {"free_phase.mode", [](const TaskConfig& c) {
-         return std::string(c.free_mode == IlqrMode::Robust ? "robust" : c.free_mode == IlqrMode::Paper ? "paper" : "ddp");
-       }},
+      {"free_phase.mode", [](const TaskConfig& c) { return std::string(to_string(c.free_mode)); }},
       {"free_phase.r", [](const TaskConfig& c) { return num17(c.free_r); }},
       {"free_phase.qf", [](const TaskConfig& c) { return num17(c.free_qf); }},
       {"free_phase.max_iterations", [](const TaskConfig& c) { return std::to_string(c.free_max_iterations); }},
@@ -303,19 +388,21 @@ const std::vector<std::pair<std::string, Emit>>& emitters() {
       {"free_phase.clearance_margin", [](const TaskConfig& c) { return num17(c.free_clearance.margin); }},
       {"free_phase.clearance_ramp", [](const TaskConfig& c) { return num17(c.free_clearance.ramp); }},
       {"contact_phase.theta0_deg", [](const TaskConfig& c) { return list17(c.theta0, kDeg); }},
-      {"contact_phase.project_theta0", [](const TaskConfig& c) { return std::string(c.project_theta0 ? "true" : "false"); }},
+      {"contact_phase.project_theta0",
+       [](const TaskConfig& c) { return std::string(c.project_theta0 ? "true" : "false"); }},
       {"contact_phase.lambda0", [](const TaskConfig& c) { return num17(c.lambda0); }},
-      {"contact_phase.lambda_ref", [](const TaskConfig& c) {
-         return c.lambda_ref ? num17(*c.lambda_ref) : std::string("null");
-       }},
+      {"contact_phase.lambda_ref",
+       [](const TaskConfig& c) { return c.lambda_ref ? num17(*c.lambda_ref) : std::string("null"); }},
       {"contact_phase.r1", [](const TaskConfig& c) { return num17(c.contact_r1); }},
       {"contact_phase.r2", [](const TaskConfig& c) { return num17(c.contact_r2); }},
       {"contact_phase.qf", [](const TaskConfig& c) { return num17(c.contact_qf); }},
-      {"contact_phase.horizon", [](const TaskConfig& c) {
+      {"contact_phase.horizon",
+       [](const TaskConfig& c) {
          return std::string(c.contact_horizon == ContactHorizon::SwitchToEnd ? "switch_to_end" : "paper_window");
        }},
       {"success.lambda_tolerance", [](const TaskConfig& c) { return num17(c.success_lambda_tolerance); }},
-      {"success.posture_tolerance_deg", [](const TaskConfig& c) { return shortest(c.success_posture_tolerance, kDeg); }},
+      {"success.posture_tolerance_deg",
+       [](const TaskConfig& c) { return shortest(c.success_posture_tolerance, kDeg); }},
   };
   return e;
 }
@@ -368,7 +455,8 @@ struct DocumentCounter : YAML::EventHandler {
 void reject_tags_and_duplicates(const YAML::Node& node, const std::string& source, long& budget,
                                 const std::string& path = "task", int depth = 0) {
   if (--budget < 0)
-    fail(where_of(source, node), path, "the document expands to more than 100000 nodes (aliases?); a task file has a few hundred");
+    fail(where_of(source, node), path,
+         "the document expands to more than 100000 nodes (aliases?); a task file has a few hundred");
   if (depth > 32) fail(where_of(source, node), path, "nested deeper than 32 levels; a task file has three");
   const std::string& tag = node.Tag();
   if (!tag.empty() && tag != "?" && tag != "!")
@@ -397,7 +485,8 @@ TaskConfig parse(const YAML::Node& root, const std::string& source) {
     cfg.validate();
     return cfg;
   }
-  if (!root.IsMap()) fail(where_of(source, root), "task", "expected a mapping of sections (model, surface, start, ...)");
+  if (!root.IsMap())
+    fail(where_of(source, root), "task", "expected a mapping of sections (model, surface, start, ...)");
   const auto& keys = schema();
   std::vector<std::string> sections;
   for (const auto& k : keys)
@@ -492,8 +581,8 @@ TaskConfig load_task_yaml_unclean(const std::string& text, const std::string& so
       int docs = 0;
       while (docs < 2 && parser.HandleNextDocument(counter)) ++docs;
       if (docs > 1)
-        fail(source + ":" + std::to_string(counter.last.line + 1) + ":" + std::to_string(counter.last.column + 1), "task",
-             "expected one YAML document, got more (a second '---' starts another)");
+        fail(source + ":" + std::to_string(counter.last.line + 1) + ":" + std::to_string(counter.last.column + 1),
+             "task", "expected one YAML document, got more (a second '---' starts another)");
     }
     root = YAML::Load(text);
     long budget = 100000;
@@ -548,11 +637,14 @@ TaskConfig load_task_file(const std::string& path) {
   if (::fstat(fd, &st) != 0) throw InvalidArgument("config: cannot stat " + shown + ": " + std::strerror(errno));
   if (!S_ISREG(st.st_mode))
     throw InvalidArgument("config: " + shown + " is not a regular file (" +
-                          (S_ISDIR(st.st_mode) ? "a directory" : S_ISFIFO(st.st_mode) ? "a FIFO"
-                           : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device" : "not a file") + ")");
+                          (S_ISDIR(st.st_mode)                          ? "a directory"
+                           : S_ISFIFO(st.st_mode)                       ? "a FIFO"
+                           : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                                                                        : "not a file") +
+                          ")");
   if (st.st_size > kMaxTaskFileBytes)
-    throw InvalidArgument("config: " + shown + " is " + std::to_string(st.st_size) + " bytes; a task file may have at most " +
-                          std::to_string(kMaxTaskFileBytes));
+    throw InvalidArgument("config: " + shown + " is " + std::to_string(st.st_size) +
+                          " bytes; a task file may have at most " + std::to_string(kMaxTaskFileBytes));
   std::string text;
   char buf[8192];
   for (;;) {
@@ -591,7 +683,8 @@ std::string write_task_yaml(const TaskConfig& config) {
 void write_task_schema(std::ostream& os) {
   os << "| key | unit | default | meaning |\n|---|---|---|---|\n";
   for (const auto& k : schema())
-    os << "| `" << k.section << "." << k.name << "` | " << k.unit << " | " << k.default_text << " | " << k.doc << " |\n";
+    os << "| `" << k.section << "." << k.name << "` | " << k.unit << " | " << k.default_text << " | " << k.doc
+       << " |\n";
 }
 
 }  // namespace finger_lq::io

@@ -11,10 +11,12 @@ namespace {
 //! The verdict on the tap from the summary's figures and the config's success tolerances.
 TaskOutcome judge(const TaskConfig& c, const TaskSummary& s) {
   TaskOutcome o;
-  o.touched_down = std::isfinite(s.contact_time) && std::isfinite(s.final_lambda);  // final_lambda: in contact at the end
-  o.force_held = std::isfinite(s.final_lambda) && std::abs(s.final_lambda - c.lambda_target()) <= c.success_lambda_tolerance;
-  o.posture_held = std::isfinite(s.final_posture_error_deg) &&
-                   s.final_posture_error_deg <= c.success_posture_tolerance * 180 / M_PI;
+  o.touched_down =
+      std::isfinite(s.contact_time) && std::isfinite(s.final_lambda);  // final_lambda: in contact at the end
+  o.force_held =
+      std::isfinite(s.final_lambda) && std::abs(s.final_lambda - c.lambda_target()) <= c.success_lambda_tolerance;
+  o.posture_held =
+      std::isfinite(s.final_posture_error_deg) && s.final_posture_error_deg <= c.success_posture_tolerance * 180 / M_PI;
   o.never_pulled = s.pulling_samples == 0;
   return o;
 }

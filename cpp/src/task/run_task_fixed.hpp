@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <limits>
 #include <string>
 #include <vector>
@@ -32,20 +33,24 @@ inline std::vector<std::string> series_columns(int n) {
       std::snprintf(buf, sizeof buf, name, i);
       c.push_back(buf);
     }
-  for (const char* name : {"lambda_N", "tip_x_m", "tip_y_m", "phi_m", "phidot_m_s", "force_x_N", "force_y_N", "pulling"})
+  for (const char* name :
+       {"lambda_N", "tip_x_m", "tip_y_m", "phi_m", "phidot_m_s", "force_x_N", "force_y_N", "pulling"})
     c.push_back(name);
   return c;
 }
 
 inline std::vector<std::string> trace_columns() {
-  return {"iteration", "cost", "cost_change", "expected_change", "step", "regularisation", "gradient_norm",
-          "relative_gradient", "derivatives_s", "backward_s", "forward_s"};
+  return {"iteration",     "cost",           "cost_change",   "expected_change",
+          "step",          "regularisation", "gradient_norm", "relative_gradient",
+          "derivatives_s", "backward_s",     "forward_s"};
 }
 
 template <int N>
 TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   using clock = std::chrono::steady_clock;
-  const auto seconds_since = [](clock::time_point t0) { return std::chrono::duration<double>(clock::now() - t0).count(); };
+  const auto seconds_since = [](clock::time_point t0) {
+    return std::chrono::duration<double>(clock::now() - t0).count();
+  };
   const auto t_start = clock::now();
   const auto report = [&](const char* stage, double f) {
     if (progress) progress(stage, f);
@@ -106,6 +111,17 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   IlqrSolver<Model> solver(model, cost, cfg.dt, k_contact, is);
   const SurfaceClearance<N, 1> clearance(chain, surface, cfg.free_clearance, cfg.dt, k_contact);
   if (cfg.free_clearance.enabled()) solver.set_running_penalty(&clearance);
+  // Each iteration reports progress, so that a caller can stop a long solve there (Python's Ctrl-C):
+  // what the report throws leaves run_task unchanged, not wrapped as a bad-input error below.
+  std::exception_ptr stopped_by_report;
+  solver.set_iteration_observer([&](int iteration, Scalar) {
+    try {
+      report("free-phase iLQR", 0.05 + 0.5 * iteration / std::max(1, cfg.free_max_iterations));
+    } catch (...) {
+      stopped_by_report = std::current_exception();
+      throw;
+    }
+  });
   Vec<state_dim(N)> x_start(2 * n);
   x_start << cfg.theta_start, cfg.thetadot_start;
   const auto& plan = [&]() -> const IlqrResult<state_dim(N), N>& {
@@ -114,8 +130,10 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
     } catch (const std::bad_alloc&) {
       throw;
     } catch (const std::exception& e) {
+      if (stopped_by_report) std::rethrow_exception(stopped_by_report);
       throw InvalidArgument(std::string("task: no free-phase plan (Theorem 1) for this finger (model.*), start "
-                                        "(start.*) and weights (free_phase.*): ") + e.what());
+                                        "(start.*) and weights (free_phase.*): ") +
+                            e.what());
     }
   }();
   sum.ilqr_status = to_string(plan.status);
@@ -128,11 +146,13 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
     sum.plan_max_phi = std::max(sum.plan_max_phi, surface.value(chain.fingertip(plan.x[k].head(n)))[0]);
   res.ilqr_cost_history = plan.cost_history;
   res.trace_columns = trace_columns();
-  res.ilqr_trace.resize(static_cast<Eigen::Index>(plan.trace.size()), static_cast<Eigen::Index>(res.trace_columns.size()));
+  res.ilqr_trace.resize(static_cast<Eigen::Index>(plan.trace.size()),
+                        static_cast<Eigen::Index>(res.trace_columns.size()));
   for (std::size_t i = 0; i < plan.trace.size(); ++i) {
     const auto& it = plan.trace[i];
-    res.ilqr_trace.row(static_cast<Eigen::Index>(i)) << it.iteration, it.cost, it.cost_change, it.expected_change, it.step,
-        it.regularization, it.gradient_norm, it.relative_gradient, it.derivatives_s, it.backward_s, it.forward_s;
+    res.ilqr_trace.row(static_cast<Eigen::Index>(i)) << it.iteration, it.cost, it.cost_change, it.expected_change,
+        it.step, it.regularization, it.gradient_norm, it.relative_gradient, it.derivatives_s, it.backward_s,
+        it.forward_s;
   }
   const FeedbackPolicy<state_dim(N), N> free_policy(plan);
   sum.time_ilqr_s = seconds_since(t0);
@@ -147,9 +167,17 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   ss.restitution = cfg.restitution;
   ss.contact_model = cfg.contact_model;
   const HybridSimulator<N, 1> sim(chain, real_surface, ss);
+  // A long simulation reports every kStepsPerReport steps too (a caller may stop it there).
+  constexpr int kStepsPerReport = 1000;
   auto policy = make_switched<N>(
-      [&](const Vec<state_dim(N)>& x, Scalar, int k) { return free_policy.feedback(x, k); },
-      [&](const Vec<state_dim(N)>& x, Scalar, int k) { return contact_controller.compute(x, k - k_design_start); },
+      [&](const Vec<state_dim(N)>& x, Scalar, int k) {
+        if (k > 0 && k % kStepsPerReport == 0) report("simulation", 0.6 + 0.35 * k / K);
+        return free_policy.feedback(x, k);
+      },
+      [&](const Vec<state_dim(N)>& x, Scalar, int k) {
+        if (k % kStepsPerReport == 0) report("simulation", 0.6 + 0.35 * k / K);
+        return contact_controller.compute(x, k - k_design_start);
+      },
       k_switch, static_cast<int>(ControllerId::FreeIlqr), static_cast<int>(ControllerId::ContactLq));
   Trajectory<N, 1> traj;
   sim.prepare(traj);
@@ -196,8 +224,9 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
       if (s.phase == Phase::Contact) peak = std::max(peak, s.lambda[0]);
     if (std::isfinite(peak)) sum.peak_lambda = peak;
     if (k_switch >= 1 && k_switch <= K)
-      sum.torque_jump_at_switch =
-          (traj.samples[static_cast<std::size_t>(k_switch)].tau - traj.samples[static_cast<std::size_t>(k_switch - 1)].tau).norm();
+      sum.torque_jump_at_switch = (traj.samples[static_cast<std::size_t>(k_switch)].tau -
+                                   traj.samples[static_cast<std::size_t>(k_switch - 1)].tau)
+                                      .norm();
     // Rise time: first grid time after contact at which lambda reaches 10 % and 90 % of its final value.
     if (std::isfinite(sum.final_lambda) && sum.final_lambda > 0) {
       Scalar t10 = TaskSummary::nan, t90 = TaskSummary::nan;

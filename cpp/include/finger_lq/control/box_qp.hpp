@@ -47,7 +47,8 @@ struct BoxQp {
       factor(H);
       if (llt.info() != Eigen::Success) return false;
       if (!free.any()) break;
-      for (Eigen::Index i = 0; i < n; ++i) if (!free[i]) grad[i] = 0;
+      for (Eigen::Index i = 0; i < n; ++i)
+        if (!free[i]) grad[i] = 0;
       dir = -llt.solve(grad);  // Newton step on the free set, zero on the clamped set
       const Scalar sdotg = dir.dot(grad);
       if (!(sdotg < 0)) break;  // stationary on this face

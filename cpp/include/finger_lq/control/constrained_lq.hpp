@@ -74,47 +74,51 @@ struct ConstrainedLqSettings {
 
 //! The cost in reduced coordinates (eq. 23) and the quantities of eq. 30.
 struct ReducedCost {
-  VecX ubar0;               //!< R (u0 - u_ref) + Ebar^T P (lambda0 - lambda_ref) (n)
-  VecX xbar0;               //!< W2^T Q (x0 - x_ref) + Dbar^T P (lambda0 - lambda_ref) (nr)
-  MatX Qbar;                //!< W2^T Q W2 + Dbar^T P Dbar (nr x nr)
-  MatX Pbar;                //!< Dbar^T P Ebar (nr x n)
-  MatX Rbar;                //!< R + Ebar^T P Ebar (n x n)
-  MatX Qbar_f;              //!< W2^T Qf W2 = S_N (nr x nr) (eq. 31)
-  VecX v_N;                 //!< W2^T Qf (x0 - x*) (nr) (eq. 31)
-  MatX calA;                //!< Abar - Bbar Rbar^-1 Pbar^T (nr x nr) (eq. 30)
-  MatX calQ;                //!< Qbar - Pbar Rbar^-1 Pbar^T (nr x nr) (eq. 30)
-  MatX Rbar_inv_PbarT;      //!< Rbar^-1 Pbar^T (n x nr)
-  Scalar stage_constant = 0;     //!< 1/2 [(x0-x_ref)^T Q (x0-x_ref) + (lambda0-lambda_ref)^T P (..) + (u0-u_ref)^T R (..)]
+  VecX ubar0;                 //!< R (u0 - u_ref) + Ebar^T P (lambda0 - lambda_ref) (n)
+  VecX xbar0;                 //!< W2^T Q (x0 - x_ref) + Dbar^T P (lambda0 - lambda_ref) (nr)
+  MatX Qbar;                  //!< W2^T Q W2 + Dbar^T P Dbar (nr x nr)
+  MatX Pbar;                  //!< Dbar^T P Ebar (nr x n)
+  MatX Rbar;                  //!< R + Ebar^T P Ebar (n x n)
+  MatX Qbar_f;                //!< W2^T Qf W2 = S_N (nr x nr) (eq. 31)
+  VecX v_N;                   //!< W2^T Qf (x0 - x*) (nr) (eq. 31)
+  MatX calA;                  //!< Abar - Bbar Rbar^-1 Pbar^T (nr x nr) (eq. 30)
+  MatX calQ;                  //!< Qbar - Pbar Rbar^-1 Pbar^T (nr x nr) (eq. 30)
+  MatX Rbar_inv_PbarT;        //!< Rbar^-1 Pbar^T (n x nr)
+  Scalar stage_constant = 0;  //!< 1/2 [(x0-x_ref)^T Q (x0-x_ref) + (lambda0-lambda_ref)^T P (..) + (u0-u_ref)^T R (..)]
   Scalar terminal_constant = 0;  //!< 1/2 (x0 - x*)^T Qf (x0 - x*)
-  VecX x_star;              //!< the terminal target used (2n)
+  VecX x_star;                   //!< the terminal target used (2n)
 };
 
 //! The backward sweep of Theorem 2 (eqs. 25-29), indexed by k.
 struct RiccatiSequence {
-  std::vector<MatX> S;   //!< S_k, k = 0..N (nr x nr); S_N = W2^T Qf W2
-  std::vector<VecX> v;   //!< v_k, k = 0..N (nr); v_N = W2^T Qf (x0 - x*)
-  std::vector<Scalar> c; //!< value constants c_k, k = 0..N
-  std::vector<MatX> K;   //!< K_k (eq. 25), k = 0..N-1 (n x nr), uses S_{k+1}
-  std::vector<MatX> Kv;  //!< K_v (eq. 26), k = 0..N-1 (n x nr)
-  std::vector<MatX> Ku;  //!< K_u (eq. 27), k = 0..N-1 (n x n)
-  std::vector<MatX> Kx;  //!< K_k + Rbar^-1 Pbar^T: the feedback gain on xbar_k (n x nr)
+  std::vector<MatX> S;            //!< S_k, k = 0..N (nr x nr); S_N = W2^T Qf W2
+  std::vector<VecX> v;            //!< v_k, k = 0..N (nr); v_N = W2^T Qf (x0 - x*)
+  std::vector<Scalar> c;          //!< value constants c_k, k = 0..N
+  std::vector<MatX> K;            //!< K_k (eq. 25), k = 0..N-1 (n x nr), uses S_{k+1}
+  std::vector<MatX> Kv;           //!< K_v (eq. 26), k = 0..N-1 (n x nr)
+  std::vector<MatX> Ku;           //!< K_u (eq. 27), k = 0..N-1 (n x n)
+  std::vector<MatX> Kx;           //!< K_k + Rbar^-1 Pbar^T: the feedback gain on xbar_k (n x nr)
   std::vector<VecX> feedforward;  //!< K_v v_{k+1} + K_u ubar0 (n): delta u_k = -Kx_k xbar_k - feedforward_k
 };
 
 //! Outcome of the reduced DARE.
 enum class SteadyStateStatus {
-  NotComputed,     //!< settings.steady_state was false
-  Converged,       //!< doubling converged and the closed loop is stable: gain and feed-forward valid
-  NotConverged,    //!< doubling hit dare_max_iterations
-  NotStabilising   //!< converged, but the closed loop has a spectral radius >= 1 (e.g. Q = 0 leaves modes free)
+  NotComputed,    //!< settings.steady_state was false
+  Converged,      //!< doubling converged and the closed loop is stable: gain and feed-forward valid
+  NotConverged,   //!< doubling hit dare_max_iterations
+  NotStabilising  //!< converged, but the closed loop has a spectral radius >= 1 (e.g. Q = 0 leaves modes free)
 };
 
 inline const char* to_string(SteadyStateStatus s) {
   switch (s) {
-    case SteadyStateStatus::NotComputed: return "not_computed";
-    case SteadyStateStatus::Converged: return "converged";
-    case SteadyStateStatus::NotConverged: return "not_converged";
-    case SteadyStateStatus::NotStabilising: return "not_stabilising";
+    case SteadyStateStatus::NotComputed:
+      return "not_computed";
+    case SteadyStateStatus::Converged:
+      return "converged";
+    case SteadyStateStatus::NotConverged:
+      return "not_converged";
+    case SteadyStateStatus::NotStabilising:
+      return "not_stabilising";
   }
   return "unknown";
 }
@@ -122,38 +126,38 @@ inline const char* to_string(SteadyStateStatus s) {
 //! The steady-state regulator of the reduced system.
 struct SteadyStateLq {
   SteadyStateStatus status = SteadyStateStatus::NotComputed;
-  int iterations = 0;               //!< doubling steps taken (then up to two Newton-Hewer refinements)
-  MatX S;                           //!< DARE solution (nr x nr)
-  MatX K;                           //!< (Bbar^T S Bbar + Rbar)^-1 Bbar^T S calA (n x nr)
-  MatX Kx;                          //!< K + Rbar^-1 Pbar^T (n x nr)
-  VecX v;                           //!< fixed point of the v recursion (nr), valid when Converged
-  VecX feedforward;                 //!< K_v v + K_u ubar0 (n), valid when Converged
-  Scalar spectral_radius = 0;       //!< of Abar - Bbar Kx
+  int iterations = 0;          //!< doubling steps taken (then up to two Newton-Hewer refinements)
+  MatX S;                      //!< DARE solution (nr x nr)
+  MatX K;                      //!< (Bbar^T S Bbar + Rbar)^-1 Bbar^T S calA (n x nr)
+  MatX Kx;                     //!< K + Rbar^-1 Pbar^T (n x nr)
+  VecX v;                      //!< fixed point of the v recursion (nr), valid when Converged
+  VecX feedforward;            //!< K_v v + K_u ubar0 (n), valid when Converged
+  Scalar spectral_radius = 0;  //!< of Abar - Bbar Kx
 };
 
 //! Reduced cost (eq. 23) from the realisation, the equilibrium (x0 (2n), lambda0 (m), u0 (n)) and the settings.
 ReducedCost reduce_cost(const DaeRealisation& re, const VecX& x0, const VecX& lambda0, const VecX& u0,
-                               const ConstrainedLqSettings& s);
+                        const ConstrainedLqSettings& s);
 
 //! The backward sweep of Theorem 2 (eqs. 25-31) over N steps for the reduced system (Abar, Bbar).
 //! `use_eq28_form` evaluates S_k literally as printed (for comparison); the default is the equal, PSD-preserving form.
 RiccatiSequence solve_riccati(const MatX& Abar, const MatX& Bbar, const ReducedCost& c, int N,
-                                     bool use_eq28_form = false);
+                              bool use_eq28_form = false);
 
 //! The reduced DARE by the structured doubling algorithm (A_k, G_k, H_k -> S), then the steady gain and,
 //! if the closed loop is stable, the fixed point of the v recursion.
 SteadyStateLq solve_steady_state(const MatX& Abar, const MatX& Bbar, const ReducedCost& c, int max_iterations,
-                                        Scalar tolerance);
+                                 Scalar tolerance);
 
 //! The whole design of Theorem 2: linearisation, realisation, reduced cost, backward sweep, steady state.
 template <int N, int M>
 struct ConstrainedLqDesign {
-  ConstrainedLqSettings settings;      //!< as given (validated)
+  ConstrainedLqSettings settings;        //!< as given (validated)
   DaeLinearisation<N, M> linearisation;  //!< eqs. 19-20 and the equilibrium used
-  DaeRealisation realisation;          //!< eqs. 21-22
-  ReducedCost cost;                    //!< eq. 23
-  RiccatiSequence riccati;             //!< eqs. 25-31
-  SteadyStateLq steady_state;          //!< reduced DARE (after the horizon)
+  DaeRealisation realisation;            //!< eqs. 21-22
+  ReducedCost cost;                      //!< eq. 23
+  RiccatiSequence riccati;               //!< eqs. 25-31
+  SteadyStateLq steady_state;            //!< reduced DARE (after the horizon)
 
   int horizon() const { return static_cast<int>(riccati.K.size()); }
   int reduced_dim() const { return realisation.reduced_dim; }
@@ -234,7 +238,9 @@ class ConstrainedLqController {
   Vec<M> predicted_lambda(const Vec<S>& x, const Vec<N>& u) const noexcept;
 
   //! Full-state feedback gain of step k (Kx_k V2^T, n x 2n); k >= N gives the law used after the horizon.
-  const StateGain& gain(int k) const noexcept { return k < horizon() ? gains_[static_cast<size_t>(k < 0 ? 0 : k)] : steady_gain_; }
+  const StateGain& gain(int k) const noexcept {
+    return k < horizon() ? gains_[static_cast<size_t>(k < 0 ? 0 : k)] : steady_gain_;
+  }
   //! Feed-forward K_v v_{k+1} + K_u ubar0 of step k [N m] (n).
   const Vec<N>& feedforward(int k) const noexcept {
     return k < horizon() ? feedforward_[static_cast<size_t>(k < 0 ? 0 : k)] : steady_feedforward_;
@@ -244,16 +250,16 @@ class ConstrainedLqController {
   const Vec<M>& lambda0() const noexcept { return lambda0_; }
 
  private:
-  Vec<S> x0_;          // equilibrium state (2n)
-  Vec<N> u0_;          // equilibrium torque [N m] (n)
-  Vec<M> lambda0_;     // equilibrium multiplier [N] (m)
-  std::vector<StateGain> gains_;      // Kx_k V2^T (n x 2n), k = 0..N-1
-  std::vector<Vec<N>> feedforward_;   // K_v v_{k+1} + K_u ubar0 (n), k = 0..N-1
-  StateGain steady_gain_;             // law after the horizon (n x 2n)
-  Vec<N> steady_feedforward_;         // (n)
+  Vec<S> x0_;                        // equilibrium state (2n)
+  Vec<N> u0_;                        // equilibrium torque [N m] (n)
+  Vec<M> lambda0_;                   // equilibrium multiplier [N] (m)
+  std::vector<StateGain> gains_;     // Kx_k V2^T (n x 2n), k = 0..N-1
+  std::vector<Vec<N>> feedforward_;  // K_v v_{k+1} + K_u ubar0 (n), k = 0..N-1
+  StateGain steady_gain_;            // law after the horizon (n x 2n)
+  Vec<N> steady_feedforward_;        // (n)
   bool uses_steady_state_ = false;
-  Mat<M, S> lambda_x_;                // Dbar V2^T (m x 2n)
-  Mat<M, N> lambda_u_;                // Ebar (m x n)
+  Mat<M, S> lambda_x_;  // Dbar V2^T (m x 2n)
+  Mat<M, N> lambda_u_;  // Ebar (m x n)
 };
 
 // ConstrainedLqController: member definitions, out of the class so that they are not inline: the extern
@@ -305,13 +311,14 @@ auto ConstrainedLqController<N, M>::predicted_lambda(const Vec<S>& x, const Vec<
 
 // Explicit instantiations for (n, m) = (3, 1), (Dynamic, 1) and (Dynamic, Dynamic), the last for the
 // Python bindings: declared extern here, defined once in the library (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(EXTERN, N, M) \
-  EXTERN template ConstrainedLqDesign<N, M> design_constrained_lq<N, M>(const Chain<N>&, const Constraint<M>&, \
-                                                                     const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
-                                                                     const ConstrainedLqSettings&); \
+#define FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(EXTERN, N, M)                                    \
+  EXTERN template ConstrainedLqDesign<N, M> design_constrained_lq<N, M>(                         \
+      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
+      const ConstrainedLqSettings&);                                                             \
   EXTERN template class ConstrainedLqController<N, M>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, 3, 1)
+FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, 3, 2)
 FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, Dynamic, 1)
 FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, Dynamic, Dynamic)
 #endif

@@ -8,7 +8,6 @@
 //! must satisfy Phi(H(theta0)) = 0, so `EquilibriumProjection::GaussNewton` moves a given theta0 onto the
 //! constraint first: theta <- theta - J_Phi^T (J_Phi J_Phi^T)^-1 Phi(H(theta)), the minimum-norm Gauss-Newton
 //! step, repeated until |Phi| <= projection_tolerance. The result records which theta0 was used.
-#include <Eigen/SVD>
 #include <string>
 
 #include "finger_lq/errors.hpp"
@@ -16,6 +15,7 @@
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/constraint.hpp"
 #include "finger_lq/model/dynamics.hpp"
+#include "finger_lq/model/singular_values.hpp"
 
 namespace finger_lq {
 
@@ -31,17 +31,18 @@ inline const char* to_string(EquilibriumProjection p) {
 
 //! Settings of the linearisation (eqs. 19-20).
 struct LinearisationSettings {
-  Scalar dt = 1e-3;                                             //!< time step Delta t [s], > 0
+  Scalar dt = 1e-3;                                                //!< time step Delta t [s], > 0
   EquilibriumProjection projection = EquilibriumProjection::None;  //!< what to do with theta0 first
-  Scalar projection_tolerance = 1e-13;                          //!< Gauss-Newton stops at max |Phi_i| <= this [m], > 0
-  int projection_max_iterations = 50;                           //!< Gauss-Newton iteration cap, >= 1
+  Scalar projection_tolerance = 1e-13;  //!< Gauss-Newton stops at max |Phi_i| <= this [m], > 0
+  int projection_max_iterations = 50;   //!< Gauss-Newton iteration cap, >= 1
   //! Singular values of J_Phi below rank_tolerance * ||dPhi/dp|| * sum(l_i) count as zero (rank test).
   Scalar rank_tolerance = 1e-9;
 
   //! Throws InvalidArgument naming the field.
   void validate() const {
     const char* w = "LinearisationSettings";
-    detail::require(std::isfinite(dt) && dt > 0, std::string(w) + ": dt must be finite and > 0, got " + detail::fmt(dt));
+    detail::require(std::isfinite(dt) && dt > 0,
+                    std::string(w) + ": dt must be finite and > 0, got " + detail::fmt(dt));
     detail::require(std::isfinite(projection_tolerance) && projection_tolerance > 0,
                     std::string(w) + ": projection_tolerance must be > 0, got " + detail::fmt(projection_tolerance));
     detail::require(projection_max_iterations >= 1, std::string(w) + ": projection_max_iterations must be >= 1, got " +
@@ -55,23 +56,23 @@ struct LinearisationSettings {
 template <int N, int M>
 struct DaeLinearisation {
   static constexpr int S = state_dim(N);
-  Vec<N> theta_given;        //!< theta0 as given [rad] (n)
-  Vec<M> phi_given;          //!< Phi(H(theta_given)) [m] (m)
+  Vec<N> theta_given;                                              //!< theta0 as given [rad] (n)
+  Vec<M> phi_given;                                                //!< Phi(H(theta_given)) [m] (m)
   EquilibriumProjection projection = EquilibriumProjection::None;  //!< what was done with theta_given
-  bool projected = false;    //!< true if theta0 differs from theta_given (Gauss-Newton was run)
+  bool projected = false;            //!< true if theta0 differs from theta_given (Gauss-Newton was run)
   bool projection_converged = true;  //!< Gauss-Newton reached projection_tolerance (true if not run)
   int projection_iterations = 0;     //!< Gauss-Newton steps taken
-  Vec<S> x0;                 //!< equilibrium state (theta0, 0) actually used [rad, rad/s] (2n)
-  Vec<M> phi;                //!< Phi(H(theta0)) at the theta0 used [m] (m)
-  Vec<M> lambda0;            //!< equilibrium multipliers [N] (m); > 0 presses
-  Vec<N> u0;                 //!< equilibrium torque C(theta0,0) + G(theta0) + J_Phi^T lambda0 [N m] (n)
-  Mat<M, N> J_Phi;           //!< dPhi/dp J at theta0 [m/rad] (m x n)
-  int jacobian_rank = 0;     //!< rank of J_Phi (= m, else NumericalError)
-  Scalar dt = 0;             //!< time step [s]
-  Mat<S, S> A;               //!< I + dt dF/dx (2n x 2n)
-  Mat<S, N> B;               //!< dt dF/du (2n x n)
-  Mat<S, M> C;               //!< dt dF/dlambda (2n x m)
-  Mat<M, S> D;               //!< dt [J_Phi, 0] (m x 2n)
+  Vec<S> x0;                         //!< equilibrium state (theta0, 0) actually used [rad, rad/s] (2n)
+  Vec<M> phi;                        //!< Phi(H(theta0)) at the theta0 used [m] (m)
+  Vec<M> lambda0;                    //!< equilibrium multipliers [N] (m); > 0 presses
+  Vec<N> u0;                         //!< equilibrium torque C(theta0,0) + G(theta0) + J_Phi^T lambda0 [N m] (n)
+  Mat<M, N> J_Phi;                   //!< dPhi/dp J at theta0 [m/rad] (m x n)
+  int jacobian_rank = 0;             //!< rank of J_Phi (= m, else NumericalError)
+  Scalar dt = 0;                     //!< time step [s]
+  Mat<S, S> A;                       //!< I + dt dF/dx (2n x 2n)
+  Mat<S, N> B;                       //!< dt dF/du (2n x n)
+  Mat<S, M> C;                       //!< dt dF/dlambda (2n x m)
+  Mat<M, S> D;                       //!< dt [J_Phi, 0] (m x 2n)
 };
 
 namespace detail {
@@ -80,19 +81,15 @@ template <int N, int M>
 int constraint_jacobian_rank(const Chain<N>& chain, const Constraint<M>& constraint, const Mat<M, N>& JPhi,
                              Scalar tol) {
   const Scalar scale = constraint.jacobian().norm() * chain.params().lengths.sum();
-  const Eigen::JacobiSVD<Mat<M, N>> svd(JPhi);
-  int rank = 0;
-  for (Eigen::Index i = 0; i < svd.singularValues().size(); ++i)
-    if (svd.singularValues()(i) > tol * scale) ++rank;
-  return rank;
+  return count_singular_values_above(JPhi, tol * scale);
 }
 }  // namespace detail
 
 //! Result of `project_onto_constraint`.
 template <int N>
 struct ProjectionResult {
-  Vec<N> theta;        //!< the projected posture [rad] (n)
-  int iterations = 0;  //!< Gauss-Newton steps taken
+  Vec<N> theta;            //!< the projected posture [rad] (n)
+  int iterations = 0;      //!< Gauss-Newton steps taken
   bool converged = false;  //!< max |Phi| <= tolerance reached
 };
 
@@ -182,12 +179,13 @@ DaeLinearisation<N, M> linearise_dae(const Chain<N>& chain, const Constraint<M>&
 
 // Explicit instantiations for (n, m) = (3, 1), (Dynamic, 1) and (Dynamic, Dynamic), the last for the
 // Python bindings: declared extern here, defined once in the library (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_LINEARISATION_INSTANTIATIONS(EXTERN, N, M) \
-  EXTERN template DaeLinearisation<N, M> linearise_dae<N, M>(const Chain<N>&, const Constraint<M>&, \
-                                                            const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
-                                                            const LinearisationSettings&);
+#define FINGER_LQ_LINEARISATION_INSTANTIATIONS(EXTERN, N, M)                                                     \
+  EXTERN template DaeLinearisation<N, M> linearise_dae<N, M>(const Chain<N>&, const Constraint<M>&,              \
+                                                             const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
+                                                             const LinearisationSettings&);
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, 3, 1)
+FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, 3, 2)
 FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, Dynamic, 1)
 FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, Dynamic, Dynamic)
 #endif

@@ -29,7 +29,6 @@ struct RealisationSettings {
   Scalar zero_tolerance = 1e-10;
 
   void validate() const;
-
 };
 
 //! Every matrix of the realisation (eqs. 21-22). Sizes: s = 2n states, n controls, m constraints,
@@ -48,19 +47,19 @@ struct DaeRealisation {
   MatX W2;                  //!< last nr columns of T^-1 (s x nr): delta x = W2 xbar on the manifold
   Scalar T_condition = 0;   //!< 2-norm condition number of T (large: D carries dt, and D, D A are nearly parallel)
   Scalar T_equilibrated_condition = 0;  //!< condition number of T with unit rows (what limits T^-1's accuracy)
-  MatX G;                   //!< [D_i A^(sigma_i-1) C] (m x m), invertible
-  MatX H;                   //!< [D_i A^(sigma_i)] (m x s)
-  MatX L;                   //!< [D_i A^(sigma_i-1) B] (m x n)
-  MatX Abar;                //!< V2^T A W2 (nr x nr)
-  MatX Bbar;                //!< V2^T B (nr x n)
-  MatX Dbar;                //!< -G^-1 H W2 (m x nr)
-  MatX Ebar;                //!< -G^-1 L (m x n)
+  MatX G;                               //!< [D_i A^(sigma_i-1) C] (m x m), invertible
+  MatX H;                               //!< [D_i A^(sigma_i)] (m x s)
+  MatX L;                               //!< [D_i A^(sigma_i-1) B] (m x n)
+  MatX Abar;                            //!< V2^T A W2 (nr x nr)
+  MatX Bbar;                            //!< V2^T B (nr x n)
+  MatX Dbar;                            //!< -G^-1 H W2 (m x nr)
+  MatX Ebar;                            //!< -G^-1 L (m x n)
 };
 
 //! Builds the realisation (21)-(22) of (A (s x s), B (s x n), C (s x m), D (m x s)).
 //! Throws InvalidArgument for bad sizes, sigma_i > r_i or bad settings; NumericalError (naming the rank)
 //! if Gamma does not have full row rank, T is singular or G is singular.
 DaeRealisation realise_dae(const MatX& A, const MatX& B, const MatX& C, const MatX& D,
-                                  const RealisationSettings& settings = {});
+                           const RealisationSettings& settings = {});
 
 }  // namespace finger_lq

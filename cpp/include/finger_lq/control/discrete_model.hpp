@@ -130,7 +130,8 @@ class SemiImplicitEulerChainModel {
 // template declarations below then keep other translation units from compiling them (config.hpp).
 
 template <int N>
-auto SemiImplicitEulerChainModel<N>::step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A, MatSU* B) const -> void {
+auto SemiImplicitEulerChainModel<N>::step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A,
+                                          MatSU* B) const -> void {
   const int n = chain_.dof();
   const VecS xdot = free_dynamics(chain_, x, u, A, B);
   x_next.resize(2 * n);
@@ -196,8 +197,7 @@ class LinearModel {
 
 // Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_DISCRETE_MODEL_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template class EulerChainModel<N>;
+#define FINGER_LQ_DISCRETE_MODEL_INSTANTIATIONS(EXTERN, N) EXTERN template class EulerChainModel<N>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_DISCRETE_MODEL_INSTANTIATIONS(extern, 3)
 FINGER_LQ_DISCRETE_MODEL_INSTANTIATIONS(extern, Dynamic)

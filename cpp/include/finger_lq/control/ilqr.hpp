@@ -37,6 +37,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -104,6 +105,12 @@ class IlqrSolver {
   //! Not owned: it must outlive every solve that uses it.
   void set_running_penalty(const RunningPenalty<NX>* penalty) { penalty_ = penalty; }
   const RunningPenalty<NX>* running_penalty() const { return penalty_; }
+
+  //! Called at the start of every iteration with its number and the nominal's cost: progress reports,
+  //! and a way to stop a long solve (an exception thrown from it leaves solve(); the next solve starts
+  //! afresh). Empty (the default) costs one test per iteration; setting it may allocate, calling not.
+  using IterationObserver = std::function<void(int iteration, Scalar cost)>;
+  void set_iteration_observer(IterationObserver observer) { observer_ = std::move(observer); }
 
   //! Box bounds lower <= u_k <= upper [N m] (nu each), lower <= upper; infinities allowed.
   void set_control_bounds(const VecU& lower, const VecU& upper);
@@ -234,27 +241,28 @@ class IlqrSolver {
   bool has_bounds_ = false;
   VecU lower_, upper_;  // control bounds [N m] (nu)
 
-  Result result_;                 // the nominal trajectory lives here
-  std::vector<VecS> x_new_;       // candidate states (N+1)
-  std::vector<VecU> u_new_;       // candidate controls (N)
-  std::vector<VecS> dx_;          // linearised deviations of paper mode (N+1)
-  std::vector<MatSS> A_;          // df/dx at the nominal (N, nx x nx)
-  std::vector<MatSU> B_;          // df/du at the nominal (N, nx x nu)
-  bool derivatives_current_ = false;  // A_, B_ belong to the nominal (else to the last candidate)
-  VecS Vx_, p_, Qx_, tmp_s_, pg_;  // (nx); pg_: dt * penalty gradient
-  MatSS pH_;                      // dt * penalty Hessian (nx x nx)
+  Result result_;                                // the nominal trajectory lives here
+  std::vector<VecS> x_new_;                      // candidate states (N+1)
+  std::vector<VecU> u_new_;                      // candidate controls (N)
+  std::vector<VecS> dx_;                         // linearised deviations of paper mode (N+1)
+  std::vector<MatSS> A_;                         // df/dx at the nominal (N, nx x nx)
+  std::vector<MatSU> B_;                         // df/du at the nominal (N, nx x nu)
+  bool derivatives_current_ = false;             // A_, B_ belong to the nominal (else to the last candidate)
+  VecS Vx_, p_, Qx_, tmp_s_, pg_;                // (nx); pg_: dt * penalty gradient
+  MatSS pH_;                                     // dt * penalty Hessian (nx x nx)
   const RunningPenalty<NX>* penalty_ = nullptr;  // optional extra running cost (not owned)
-  MatSS Vxx_, Qxx_, Hxx_, SA_;    // (nx x nx)
-  MatSU SB_;                      // (nx x nu)
-  MatUS Qux_, Hux_;               // (nu x nx)
-  MatSU Qxu_;                     // Q_ux^T of backward_ilqr (nx x nu)
-  MatUU Quu_, Quu_reg_;           // (nu x nu)
-  MatSS dtQ_;                     // dt Q, eq. 9's per-step state weight (nx x nx)
-  MatUU dtR_;                     // dt R, eq. 9's per-step control weight (nu x nu)
-  bool q_zero_ = false;           // Q == 0 (the paper's free phase): its terms are skipped
-  VecU Qu_, du_, tmp_u_;          // (nu)
-  BoxQp<NU> box_;                 // control-limited backward pass
-  SpdFactor<NU> chol_;            // factor of Q_uu (+ mu s I): K and k by substitution
+  IterationObserver observer_;                   // optional, called once per iteration
+  MatSS Vxx_, Qxx_, Hxx_, SA_;                   // (nx x nx)
+  MatSU SB_;                                     // (nx x nu)
+  MatUS Qux_, Hux_;                              // (nu x nx)
+  MatSU Qxu_;                                    // Q_ux^T of backward_ilqr (nx x nu)
+  MatUU Quu_, Quu_reg_;                          // (nu x nu)
+  MatSS dtQ_;                                    // dt Q, eq. 9's per-step state weight (nx x nx)
+  MatUU dtR_;                                    // dt R, eq. 9's per-step control weight (nu x nu)
+  bool q_zero_ = false;                          // Q == 0 (the paper's free phase): its terms are skipped
+  VecU Qu_, du_, tmp_u_;                         // (nu)
+  BoxQp<NU> box_;                                // control-limited backward pass
+  SpdFactor<NU> chol_;                           // factor of Q_uu (+ mu s I): K and k by substitution
   Scalar dV1_ = 0, dV2_ = 0, expected_ = 0;
   Scalar gradient_norm_ = 0, relative_gradient_ = 0;
   VecS gs_;                       // costate pass scratch (nx)
@@ -266,10 +274,12 @@ class IlqrSolver {
 // template declarations below then keep other translation units from compiling them (config.hpp).
 
 template <class Model>
-IlqrSolver<Model>::IlqrSolver(const Model& model, const Cost& cost, Scalar dt, int horizon, const IlqrSettings& settings)
+IlqrSolver<Model>::IlqrSolver(const Model& model, const Cost& cost, Scalar dt, int horizon,
+                              const IlqrSettings& settings)
     : model_(model), cost_(cost), dt_(dt), N_(horizon), settings_(settings) {
   if (!(horizon >= 1)) throw InvalidArgument("IlqrSolver: horizon N must be >= 1, got " + std::to_string(horizon));
-  if (!(dt > 0) || !std::isfinite(dt)) throw InvalidArgument("IlqrSolver: dt must be > 0 and finite, got " + detail::fmt(dt));
+  if (!(dt > 0) || !std::isfinite(dt))
+    throw InvalidArgument("IlqrSolver: dt must be > 0 and finite, got " + detail::fmt(dt));
   nx_ = model_.nx();
   nu_ = model_.nu();
   cost_.validate(nx_, nu_, "IlqrSolver");
@@ -312,7 +322,8 @@ auto IlqrSolver<Model>::solve(const VecS& x0, const ControlSequence& u_init) -> 
 template <class Model>
 auto IlqrSolver<Model>::running(const VecS& x, const VecU& u, int k) const -> Scalar {
   // Q == 0 (the paper's free phase): skip its nx x nx product (adds exact zeros otherwise).
-  Scalar c = q_zero_ ? Scalar(0.5) * dt_ * (u - cost_.u_ref).dot(cost_.R * (u - cost_.u_ref)) : cost_.running(x, u, dt_);
+  Scalar c =
+      q_zero_ ? Scalar(0.5) * dt_ * (u - cost_.u_ref).dot(cost_.R * (u - cost_.u_ref)) : cost_.running(x, u, dt_);
   if (penalty_) c += dt_ * penalty_->value(x, k);
   return c;
 }
@@ -402,7 +413,7 @@ auto IlqrSolver<Model>::costate_node(int k, const MatSS& A, const MatSU& B, bool
 
 template <class Model>
 auto IlqrSolver<Model>::backward_paper() -> bool {
-  Vxx_ = cost_.Qf;                                          // S_N (eq. 16)
+  Vxx_ = cost_.Qf;                                              // S_N (eq. 16)
   Vx_.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);  // v_N (eq. 16)
   begin_costate();
   for (int k = N_ - 1; k >= 0; --k) {
@@ -412,17 +423,17 @@ auto IlqrSolver<Model>::backward_paper() -> bool {
     costate_node(k, A, B, penalty);
     SB_.noalias() = Vxx_ * B;
     Quu_.noalias() = B.transpose() * SB_;
-    Quu_ += dt_ * cost_.R;                                  // B^T S_{k+1} B + R (eqs. 11-13)
+    Quu_ += dt_ * cost_.R;  // B^T S_{k+1} B + R (eqs. 11-13)
     if (!chol_.compute(Quu_)) return false;
     SA_.noalias() = Vxx_ * A;
-    Qux_.noalias() = B.transpose() * SA_;                   // B^T S_{k+1} A
+    Qux_.noalias() = B.transpose() * SA_;  // B^T S_{k+1} A
     result_.K[k] = Qux_;
-    chol_.solve_in_place(result_.K[k]);                     // K (eq. 11)
+    chol_.solve_in_place(result_.K[k]);                              // K (eq. 11)
     du_.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));  // R u_k
-    tmp_u_.noalias() = B.transpose() * Vx_;                 // B^T v_{k+1}
+    tmp_u_.noalias() = B.transpose() * Vx_;                          // B^T v_{k+1}
     tmp_u_ += du_;
     result_.k[k] = -tmp_u_;
-    chol_.solve_in_place(result_.k[k]);                     // -K_v v_{k+1} - K_u u_k (eqs. 10, 12, 13)
+    chol_.solve_in_place(result_.k[k]);  // -K_v v_{k+1} - K_u u_k (eqs. 10, 12, 13)
     // v_k = (A - B K)^T v_{k+1} - K^T R u_k + Q x_k (eq. 15)
     tmp_s_.noalias() = A.transpose() * Vx_;
     tmp_s_.noalias() -= result_.K[k].transpose() * (B.transpose() * Vx_);
@@ -496,7 +507,8 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
       }
       if (!box_.solve(Quu_reg_, Qu_, lo, hi, kff)) return false;
       K = box_.llt.solve(Qxu_.transpose());
-      for (int i = 0; i < nu_; ++i) if (!box_.free[i]) K.row(i).setZero();
+      for (int i = 0; i < nu_; ++i)
+        if (!box_.free[i]) K.row(i).setZero();
     } else {
       if (!chol_.compute(Quu_reg_)) return false;
       kff = -Qu_;
@@ -520,7 +532,7 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     Vx_.noalias() -= K.transpose() * tmp_u_;
     Vx_.noalias() -= K.transpose() * Qu_;
     Vx_.noalias() += Qxu_ * kff;
-    SB_.noalias() = K.transpose() * Quu_;                    // reuse (nx x nu)
+    SB_.noalias() = K.transpose() * Quu_;  // reuse (nx x nu)
     Qxx_.noalias() += SB_ * K;
     Qxx_.noalias() -= K.transpose() * Qxu_.transpose();
     Qxx_.noalias() -= Qxu_ * K;
@@ -605,6 +617,7 @@ auto IlqrSolver<Model>::run(const VecS& x0) -> const Result& {
   Scalar mu = st.reg_init, dmu = 1;
   bool small_step = false;  // the last accepted full step changed J by <= cost_tolerance * J
   for (int iter = 0;; ++iter) {
+    if (observer_) observer_(iter, J);
     IlqrIteration info;
     info.iteration = iter;
     auto t0 = clock::now();
@@ -652,8 +665,7 @@ auto IlqrSolver<Model>::run(const VecS& x0) -> const Result& {
     // sqrt(N + 1) eps J cannot be told from noise by comparing costs, so it counts as converged
     // (without this floor the line search shrinks alpha on noise; seen with cost_tolerance 1e-15).
     const Scalar noise = std::numeric_limits<Scalar>::epsilon() * std::sqrt(Scalar(N_ + 1)) * std::abs(J);
-    const bool tiny_model_step =
-        st.mode != IlqrMode::Paper && expected_full <= std::max(st.cost_tolerance * J, noise);
+    const bool tiny_model_step = st.mode != IlqrMode::Paper && expected_full <= std::max(st.cost_tolerance * J, noise);
     if (relative_gradient_ <= st.gradient_tolerance || small_step || tiny_model_step) {
       result_.trace.push_back(info);
       return finish(IlqrStatus::Converged);
@@ -736,8 +748,7 @@ using Ilqr = IlqrSolver<EulerChainModel<N>>;
 
 // Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_ILQR_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template class IlqrSolver<EulerChainModel<N>>;
+#define FINGER_LQ_ILQR_INSTANTIATIONS(EXTERN, N) EXTERN template class IlqrSolver<EulerChainModel<N>>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_ILQR_INSTANTIATIONS(extern, 3)
 FINGER_LQ_ILQR_INSTANTIATIONS(extern, Dynamic)

@@ -102,8 +102,7 @@ using IlqrPolicy = FeedbackPolicy<state_dim(N), N>;
 
 // Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_POLICY_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template class FeedbackPolicy<state_dim(N), N>;
+#define FINGER_LQ_POLICY_INSTANTIATIONS(EXTERN, N) EXTERN template class FeedbackPolicy<state_dim(N), N>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_POLICY_INSTANTIATIONS(extern, 3)
 FINGER_LQ_POLICY_INSTANTIATIONS(extern, Dynamic)

@@ -11,21 +11,21 @@ namespace finger_lq {
 
 //! One iteration of the trace.
 struct IlqrIteration {
-  int iteration = 0;                 //!< 0-based
-  Scalar cost = 0;                   //!< J after this iteration
-  Scalar cost_change = 0;            //!< J_before - J_after (>= 0 in robust and ddp modes)
-  Scalar expected_change = 0;        //!< reduction predicted by the quadratic model for the step taken
-  Scalar step = 0;                   //!< line-search alpha taken (0: no step)
-  Scalar regularization = 0;         //!< mu of the backward pass
-  Scalar gradient_norm = 0;          //!< max_k |dJ/du_k|_inf at the nominal before the step
-  Scalar relative_gradient = 0;      //!< gradient_norm over its scale (see header)
-  int line_search_trials = 0;        //!< rollouts tried
-  bool second_order = false;         //!< ddp mode: this iteration used the f_xx terms (else Gauss-Newton)
-  Scalar derivatives_s = 0;          //!< time of a separate pass computing A_k, B_k [s]: only when the
-                                     //!< last rollout's were not the nominal's (first iteration, a
-                                     //!< rejected step); else the rollout computed them (in forward_s)
-  Scalar backward_s = 0;             //!< time of the backward pass(es) [s]
-  Scalar forward_s = 0;              //!< time of the forward pass / line search [s]
+  int iteration = 0;             //!< 0-based
+  Scalar cost = 0;               //!< J after this iteration
+  Scalar cost_change = 0;        //!< J_before - J_after (>= 0 in robust and ddp modes)
+  Scalar expected_change = 0;    //!< reduction predicted by the quadratic model for the step taken
+  Scalar step = 0;               //!< line-search alpha taken (0: no step)
+  Scalar regularization = 0;     //!< mu of the backward pass
+  Scalar gradient_norm = 0;      //!< max_k |dJ/du_k|_inf at the nominal before the step
+  Scalar relative_gradient = 0;  //!< gradient_norm over its scale (see header)
+  int line_search_trials = 0;    //!< rollouts tried
+  bool second_order = false;     //!< ddp mode: this iteration used the f_xx terms (else Gauss-Newton)
+  Scalar derivatives_s = 0;      //!< time of a separate pass computing A_k, B_k [s]: only when the
+                                 //!< last rollout's were not the nominal's (first iteration, a
+                                 //!< rejected step); else the rollout computed them (in forward_s)
+  Scalar backward_s = 0;         //!< time of the backward pass(es) [s]
+  Scalar forward_s = 0;          //!< time of the forward pass / line search [s]
 };
 
 //! The solution: trajectory, feedback law, history, status.
@@ -39,11 +39,11 @@ struct IlqrResult {
   std::vector<IlqrIteration> trace;  //!< one entry per iteration
   IlqrStatus status = IlqrStatus::IterationLimit;
   IlqrMode mode = IlqrMode::Robust;
-  int iterations = 0;                //!< iterations that took a step
-  Scalar cost = 0;                   //!< final J
-  Scalar gradient_norm = 0;          //!< final max_k |dJ/du_k|_inf
-  Scalar relative_gradient = 0;      //!< final relative gradient
-  Scalar dt = 0;                     //!< step [s]
+  int iterations = 0;            //!< iterations that took a step
+  Scalar cost = 0;               //!< final J
+  Scalar gradient_norm = 0;      //!< final max_k |dJ/du_k|_inf
+  Scalar relative_gradient = 0;  //!< final relative gradient
+  Scalar dt = 0;                 //!< step [s]
 
   int horizon() const { return static_cast<int>(u.size()); }
   bool converged() const { return status == IlqrStatus::Converged; }

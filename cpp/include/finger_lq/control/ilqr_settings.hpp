@@ -7,20 +7,31 @@ namespace finger_lq {
 enum class IlqrMode { Paper, Robust, Ddp };
 enum class IlqrStatus { Converged, IterationLimit, LineSearchFailed, NonFinite };
 
+//! Every mode, the default first (the order task files and their messages list them in). Their names
+//! are to_string's, written once: the task files, the CLI and Python's IlqrMode all use it.
+inline constexpr IlqrMode kIlqrModes[] = {IlqrMode::Robust, IlqrMode::Paper, IlqrMode::Ddp};
+
 inline const char* to_string(IlqrMode m) {
   switch (m) {
-    case IlqrMode::Paper: return "paper";
-    case IlqrMode::Robust: return "robust";
-    case IlqrMode::Ddp: return "ddp";
+    case IlqrMode::Paper:
+      return "paper";
+    case IlqrMode::Robust:
+      return "robust";
+    case IlqrMode::Ddp:
+      return "ddp";
   }
   return "?";
 }
 inline const char* to_string(IlqrStatus s) {
   switch (s) {
-    case IlqrStatus::Converged: return "converged";
-    case IlqrStatus::IterationLimit: return "iteration limit";
-    case IlqrStatus::LineSearchFailed: return "line search failed";
-    case IlqrStatus::NonFinite: return "non-finite values";
+    case IlqrStatus::Converged:
+      return "converged";
+    case IlqrStatus::IterationLimit:
+      return "iteration limit";
+    case IlqrStatus::LineSearchFailed:
+      return "line search failed";
+    case IlqrStatus::NonFinite:
+      return "non-finite values";
   }
   return "?";
 }
@@ -29,17 +40,18 @@ inline const char* to_string(IlqrStatus s) {
 struct IlqrSettings {
   //! The largest max_iterations accepted: the trace is reserved up front for that many.
   static constexpr int kMaxIterations = 100000;
-  IlqrMode mode = IlqrMode::Robust;   //!< paper, robust (default) or ddp
-  int max_iterations = 1000;          //!< iteration limit, at most kMaxIterations (each: derivatives, backward pass, forward pass)
-  Scalar gradient_tolerance = 1e-9;   //!< relative gradient bound (see the header comment)
-  Scalar cost_tolerance = 1e-15;      //!< relative cost change / expected reduction bound
-  int max_line_search = 30;           //!< backtracking steps alpha = 1, f, f^2, ... (robust, ddp)
-  Scalar line_search_factor = 0.5;    //!< f in (0, 1)
-  Scalar armijo = 1e-4;               //!< accept when actual >= armijo * expected reduction, in [0, 1)
-  Scalar reg_init = 0;                //!< initial mu (dimensionless: Q_uu + mu s I, s = max diag(dt R))
-  Scalar reg_min = 1e-6;              //!< Tassa's lambdaMin: below it mu snaps to 0
-  Scalar reg_max = 1e10;              //!< Tassa's lambdaMax: above it the solve stops (LineSearchFailed)
-  Scalar reg_factor = 1.6;            //!< Tassa's lambdaFactor, > 1
+  IlqrMode mode = IlqrMode::Robust;  //!< paper, robust (default) or ddp
+  int max_iterations =
+      1000;  //!< iteration limit, at most kMaxIterations (each: derivatives, backward pass, forward pass)
+  Scalar gradient_tolerance = 1e-9;  //!< relative gradient bound (see the header comment)
+  Scalar cost_tolerance = 1e-15;     //!< relative cost change / expected reduction bound
+  int max_line_search = 30;          //!< backtracking steps alpha = 1, f, f^2, ... (robust, ddp)
+  Scalar line_search_factor = 0.5;   //!< f in (0, 1)
+  Scalar armijo = 1e-4;              //!< accept when actual >= armijo * expected reduction, in [0, 1)
+  Scalar reg_init = 0;               //!< initial mu (dimensionless: Q_uu + mu s I, s = max diag(dt R))
+  Scalar reg_min = 1e-6;             //!< Tassa's lambdaMin: below it mu snaps to 0
+  Scalar reg_max = 1e10;             //!< Tassa's lambdaMax: above it the solve stops (LineSearchFailed)
+  Scalar reg_factor = 1.6;           //!< Tassa's lambdaFactor, > 1
   //! Control bounds in the backward pass. false (default): the box QP holds at a bound only the
   //! components whose nominal u_k is already there (an active set taken from the nominal), and
   //! the feedback rollout clamps into the box. true: Tassa's box on the whole feedforward,
@@ -50,7 +62,6 @@ struct IlqrSettings {
 
   //! Throws InvalidArgument naming the field if a value is out of range.
   void validate() const;
-
 };
 
 }  // namespace finger_lq

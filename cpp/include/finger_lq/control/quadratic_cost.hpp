@@ -28,12 +28,12 @@ struct QuadraticCost {
   using MatSS = Mat<NX, NX>;
   using MatUU = Mat<NU, NU>;
 
-  MatSS Q;         //!< running state weight [per s] (nx x nx), symmetric positive semi-definite (eq. 7)
-  MatUU R;         //!< running control weight [per s] (nu x nu), symmetric positive definite (eq. 7)
-  MatSS Qf;        //!< terminal weight (nx x nx), symmetric positive semi-definite (eq. 7)
-  VecS x_target;   //!< x*, the terminal target (nx)
-  VecS x_ref;      //!< running state reference (nx); zero in eq. 7
-  VecU u_ref;      //!< running control reference (nu); zero in eq. 7
+  MatSS Q;        //!< running state weight [per s] (nx x nx), symmetric positive semi-definite (eq. 7)
+  MatUU R;        //!< running control weight [per s] (nu x nu), symmetric positive definite (eq. 7)
+  MatSS Qf;       //!< terminal weight (nx x nx), symmetric positive semi-definite (eq. 7)
+  VecS x_target;  //!< x*, the terminal target (nx)
+  VecS x_ref;     //!< running state reference (nx); zero in eq. 7
+  VecU u_ref;     //!< running control reference (nu); zero in eq. 7
 
   //! Q = 0, R = r I, Qf = qf I, target x*, zero references: eq. 53 with r = 1e-4, qf = 1.
   static QuadraticCost terminal_and_effort(const VecS& target, Scalar r, Scalar qf = 1) {

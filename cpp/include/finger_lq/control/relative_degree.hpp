@@ -41,6 +41,6 @@ int relative_degree_row(const MatX& A, const MatX& X, const MatX& Di, Scalar zer
 //! relative degree (C never reaches constraint i), or sigma_i > r_i (the realisation (21)-(22) needs
 //! sigma_i <= r_i, section III.B).
 RelativeDegrees relative_degrees(const MatX& A, const MatX& B, const MatX& C, const MatX& D,
-                                        Scalar zero_tolerance = 1e-10);
+                                 Scalar zero_tolerance = 1e-10);
 
 }  // namespace finger_lq

@@ -39,7 +39,12 @@ class SurfaceClearance final : public RunningPenalty<state_dim(N)> {
   //! `horizon` N steps of `dt` (the penalty's clock: t_k = k dt, t_N = N dt).
   SurfaceClearance(const Chain<N>& chain, const Constraint<MC>& surface, const SurfaceClearanceSettings& settings,
                    Scalar dt, int horizon)
-      : chain_(chain), surface_(surface), settings_(settings), dt_(dt), horizon_(horizon), jphi_(Vec<N>::Zero(chain.dof())) {
+      : chain_(chain),
+        surface_(surface),
+        settings_(settings),
+        dt_(dt),
+        horizon_(horizon),
+        jphi_(Vec<N>::Zero(chain.dof())) {
     settings_.validate("SurfaceClearance");
     detail::require(dt > 0 && std::isfinite(dt), "SurfaceClearance: dt must be > 0, got " + detail::fmt(dt));
     detail::require(horizon >= 1, "SurfaceClearance: horizon must be >= 1, got " + std::to_string(horizon));
@@ -97,8 +102,7 @@ auto SurfaceClearance<N, MC>::accumulate(const VecS& x, int k, Scalar scale, Vec
 
 // Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_CLEARANCE_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template class SurfaceClearance<N, 1>;
+#define FINGER_LQ_CLEARANCE_INSTANTIATIONS(EXTERN, N) EXTERN template class SurfaceClearance<N, 1>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_CLEARANCE_INSTANTIATIONS(extern, 3)
 FINGER_LQ_CLEARANCE_INSTANTIATIONS(extern, Dynamic)

@@ -10,19 +10,22 @@ namespace finger_lq {
 
 //! Settings of the clearance penalty; weight 0 turns it off (the paper's cost).
 struct SurfaceClearanceSettings {
-  Scalar weight = 0;      //!< w [1/(s m^2)]: 0 = off
-  Scalar margin = 1e-3;   //!< m: distance kept from the surface away from the end of the horizon
-  Scalar ramp = 0.15;     //!< s: the margin shrinks to 0 over the last `ramp` of the horizon
+  Scalar weight = 0;     //!< w [1/(s m^2)]: 0 = off
+  Scalar margin = 1e-3;  //!< m: distance kept from the surface away from the end of the horizon
+  Scalar ramp = 0.15;    //!< s: the margin shrinks to 0 over the last `ramp` of the horizon
 
   bool enabled() const { return weight > 0; }
   //! InvalidArgument names the field.
   void validate(const char* where = "SurfaceClearanceSettings") const {
-    detail::require(std::isfinite(weight) && weight >= 0,
-                    std::string(where) + ": free_phase.clearance_weight must be >= 0 and finite, got " + detail::fmt(weight));
-    detail::require(std::isfinite(margin) && margin >= 0,
-                    std::string(where) + ": free_phase.clearance_margin must be >= 0 and finite, got " + detail::fmt(margin));
-    detail::require(std::isfinite(ramp) && ramp > 0,
-                    std::string(where) + ": free_phase.clearance_ramp must be > 0 and finite, got " + detail::fmt(ramp));
+    detail::require(
+        std::isfinite(weight) && weight >= 0,
+        std::string(where) + ": free_phase.clearance_weight must be >= 0 and finite, got " + detail::fmt(weight));
+    detail::require(
+        std::isfinite(margin) && margin >= 0,
+        std::string(where) + ": free_phase.clearance_margin must be >= 0 and finite, got " + detail::fmt(margin));
+    detail::require(
+        std::isfinite(ramp) && ramp > 0,
+        std::string(where) + ": free_phase.clearance_ramp must be > 0 and finite, got " + detail::fmt(ramp));
   }
 };
 

@@ -187,17 +187,16 @@ class Chain {
   }
 
   ChainParams params_;
-  VecN lengths_;     // l_i [m] (n)
-  MatN h_;           // mass-weighted lever products h_jk [kg m^2] (n x n), inertias on the diagonal
-  VecN lever_sum_;   // sum_{i >= j} m_i a_ij [kg m] (n), for gravity
+  VecN lengths_;    // l_i [m] (n)
+  MatN h_;          // mass-weighted lever products h_jk [kg m^2] (n x n), inertias on the diagonal
+  VecN lever_sum_;  // sum_{i >= j} m_i a_ij [kg m] (n), for gravity
 };
 
 // Chain: member definitions, out of the class so that they are not inline: the extern
 // template declarations below then keep other translation units from compiling them (config.hpp).
 
 template <int N>
-Chain<N>::Chain(const ChainParams& params)
-    : params_(params) {
+Chain<N>::Chain(const ChainParams& params) : params_(params) {
   params_.validate();
   if (N != Dynamic) detail::require_size(params_.dof(), N, "Chain", "params.lengths");
   const int n = params_.dof();
@@ -244,8 +243,7 @@ auto Chain<N>::joint_positions(const VecN& theta) const -> Positions {
   const VecN phi = absolute_angles(theta);
   Positions P(2, dof() + 1);
   P.col(0).setZero();
-  for (int i = 0; i < dof(); ++i)
-    P.col(i + 1) = P.col(i) + lengths_[i] * Vec2(std::cos(phi[i]), std::sin(phi[i]));
+  for (int i = 0; i < dof(); ++i) P.col(i + 1) = P.col(i) + lengths_[i] * Vec2(std::cos(phi[i]), std::sin(phi[i]));
   return P;
 }
 
@@ -290,7 +288,8 @@ auto Chain<N>::coriolis(const LinkTrig& t, const VecN& thetadot) const -> VecN {
   detail::cumulative_sum(thetadot, w);
   for (int j = 0; j < dof(); ++j) {
     Scalar acc = 0;
-    for (int k = 0; k < dof(); ++k) acc += h_(j, k) * (sn[j] * cs[k] - cs[j] * sn[k]) * w[k] * w[k];  // sin(phi_j - phi_k)
+    for (int k = 0; k < dof(); ++k)
+      acc += h_(j, k) * (sn[j] * cs[k] - cs[j] * sn[k]) * w[k] * w[k];  // sin(phi_j - phi_k)
     out[j] = acc;
   }
   detail::reverse_cumulative_sum(out, out);
@@ -321,7 +320,9 @@ auto Chain<N>::gravity(const LinkTrig& t) const -> VecN {
 }
 
 template <int N>
-auto Chain<N>::inverse_dynamics_derivatives(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const -> void {
+auto Chain<N>::inverse_dynamics_derivatives(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot,
+                                            const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const
+    -> void {
   check(thetadot, "thetadot");
   check(thetaddot, "thetaddot");
   const int n = dof();
@@ -375,7 +376,9 @@ auto Chain<N>::mass_matrix_product_derivative(const LinkTrig& t, const VecN& v, 
 }
 
 template <int N>
-auto Chain<N>::inverse_dynamics_hessian(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force, const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const -> void {
+auto Chain<N>::inverse_dynamics_hessian(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot,
+                                        const Vec2& tip_force, const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const
+    -> void {
   check(thetadot, "thetadot");
   check(thetaddot, "thetaddot");
   check(mu, "mu");
@@ -400,7 +403,7 @@ auto Chain<N>::inverse_dynamics_hessian(const LinkTrig& t, const VecN& thetadot,
       row += hab;
       // phi_a-omega_b: d/dphi_a of 2 omega_b sum_j h_jb mt_j sin(phi_j - phi_b).
       H_qv(a, b) = 2 * w[b] * h_(a, b) * mt[a] * cos_ab;
-      cos_sum += h_(b, a) * mt[b] * cos_ab;  // sum_j h_ja mt_j cos(phi_j - phi_a)
+      cos_sum += h_(b, a) * mt[b] * cos_ab;                              // sum_j h_ja mt_j cos(phi_j - phi_a)
       H_vv(a, a) += 2 * h_(b, a) * mt[b] * (s[b] * c[a] - c[b] * s[a]);  // omega_a-omega_a
     }
     H_qv(a, a) -= 2 * w[a] * cos_sum;
@@ -422,8 +425,7 @@ auto Chain<N>::potential_energy(const VecN& theta) const -> Scalar {
 
 // Explicit instantiations for n = 3 and Dynamic: declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_CHAIN_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template class Chain<N>;
+#define FINGER_LQ_CHAIN_INSTANTIATIONS(EXTERN, N) EXTERN template class Chain<N>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_CHAIN_INSTANTIATIONS(extern, 3)
 FINGER_LQ_CHAIN_INSTANTIATIONS(extern, Dynamic)

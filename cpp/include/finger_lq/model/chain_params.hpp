@@ -12,10 +12,11 @@ namespace finger_lq {
 //! relative to link i-1; the absolute angle is phi_i = theta_1 + ... + theta_i.
 //! All SI units. Sizes are run-time; `Chain<N>` checks them against N.
 struct ChainParams {
-  VecX lengths;       //!< link lengths l_i [m] (n), > 0
-  VecX masses;        //!< link masses m_i [kg] (n), > 0
-  VecX com_offsets;   //!< distance of link i's centre of mass from its proximal joint [m] (n), in [0, l_i]; the paper: l_i
-  VecX inertias;      //!< rotational inertia of link i about its centre of mass [kg m^2] (n), >= 0; the paper: 0
+  VecX lengths;  //!< link lengths l_i [m] (n), > 0
+  VecX masses;   //!< link masses m_i [kg] (n), > 0
+  VecX
+      com_offsets;  //!< distance of link i's centre of mass from its proximal joint [m] (n), in [0, l_i]; the paper: l_i
+  VecX inertias;    //!< rotational inertia of link i about its centre of mass [kg m^2] (n), >= 0; the paper: 0
   Vec2 gravity = Vec2::Zero();  //!< gravity acceleration in the plane [m/s^2]; the paper: zero (horizontal plane)
 
   int dof() const { return static_cast<int>(lengths.size()); }
@@ -60,10 +61,11 @@ struct ChainParams {
       const std::string idx = "[" + std::to_string(i) + "]";
       detail::require(lengths[i] > 0, "ChainParams: lengths" + idx + " must be > 0, got " + detail::fmt(lengths[i]));
       detail::require(masses[i] > 0, "ChainParams: masses" + idx + " must be > 0, got " + detail::fmt(masses[i]));
-      detail::require(com_offsets[i] >= 0 && com_offsets[i] <= lengths[i],
-                      "ChainParams: com_offsets" + idx + " must lie in [0, lengths" + idx + "], got " +
-                          detail::fmt(com_offsets[i]));
-      detail::require(inertias[i] >= 0, "ChainParams: inertias" + idx + " must be >= 0, got " + detail::fmt(inertias[i]));
+      detail::require(com_offsets[i] >= 0 && com_offsets[i] <= lengths[i], "ChainParams: com_offsets" + idx +
+                                                                               " must lie in [0, lengths" + idx +
+                                                                               "], got " + detail::fmt(com_offsets[i]));
+      detail::require(inertias[i] >= 0,
+                      "ChainParams: inertias" + idx + " must be >= 0, got " + detail::fmt(inertias[i]));
     }
   }
 };

@@ -6,7 +6,9 @@
 //! Phi the curvature term of the acceleration-level constraint, pdot^T (d^2 Phi/dp^2) pdot,
 //! is zero; `curvature()` is still part of the interface so that the dynamics code does
 //! not assume it.
-#include <Eigen/SVD>
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "finger_lq/errors.hpp"
@@ -32,10 +34,8 @@ class Constraint {
     detail::require_finite(offset_, "Constraint", "offset");
     for (Eigen::Index i = 0; i < normal_.rows(); ++i)
       detail::require(normal_.row(i).norm() > 0, "Constraint: normal row " + std::to_string(i) + " must be non-zero");
-    Eigen::JacobiSVD<Mat<M, 2>> svd(normal_);
-    const Scalar smax = svd.singularValues()(0);
-    const Scalar smin = svd.singularValues()(normal_.rows() - 1);
-    if (smin <= 1e-12 * smax)
+    // Two rows must be independent: smin <= 1e-12 smax of the 2 x 2 normal counts as rank 1.
+    if (normal_.rows() == 2 && !rows_independent(normal_))
       throw InvalidArgument("Constraint: normal rows must be linearly independent (rank " +
                             std::to_string(normal_.rows()) + "), got rank 1");
   }
@@ -77,6 +77,22 @@ class Constraint {
   const VecM& offset() const { return offset_; }
 
  private:
+  // smin > 1e-12 smax for a 2 x 2 matrix, its singular values in closed form after scaling by its
+  // largest entry (no overflow): f = ||a||_F^2, d = |det a|, smax^2 = (f + sqrt(f^2 - 4 d^2)) / 2,
+  // smin = d / smax. Not by an SVD: this runs once per constraint, and JacobiSVD cost every file that
+  // builds a constraint its compile (and GCC's -Wmaybe-uninitialized inside Eigen).
+  static bool rows_independent(const MatM2& m) {
+    if constexpr (M == 1) {
+      return true;  // one row: independent (it is non-zero, checked above)
+    } else {
+      const Scalar scale = m.cwiseAbs().maxCoeff();
+      if (!(scale > 0)) return false;
+      const MatM2 a = m / scale;
+      const Scalar f = a.squaredNorm(), d = std::abs(a(0, 0) * a(1, 1) - a(0, 1) * a(1, 0));
+      const Scalar smax = std::sqrt((f + std::sqrt(std::max<Scalar>(f * f - 4 * d * d, 0))) / 2);
+      return d / smax > 1e-12 * smax;
+    }
+  }
   MatM2 normal_;  // dPhi/dp (m x 2)
   VecM offset_;   // b [m] (m)
 };

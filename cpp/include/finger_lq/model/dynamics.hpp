@@ -4,7 +4,6 @@
 //! derivative xdot = (thetadot, thetaddot) and optionally its analytic Jacobians
 //! (outputs named F_<out wrt>: F_x = dF/dx, F_u = dF/du, F_lambda = dF/dlambda).
 #include <Eigen/Cholesky>
-#include <Eigen/SVD>
 #include <string>
 #include <type_traits>
 
@@ -12,6 +11,7 @@
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/constraint.hpp"
+#include "finger_lq/model/singular_values.hpp"
 #include "finger_lq/model/spd_factor.hpp"
 #include "finger_lq/model/spd_inverse.hpp"
 
@@ -68,12 +68,13 @@ void check_state(const Chain<N>& chain, Eigen::Index x_size, Eigen::Index u_size
 //! Free forward dynamics xdot = F(x, u) (eq. 6): thetaddot = M^-1 (u - C - G).
 //! x = (theta, thetadot) [rad, rad/s] (2n), u = tau [N m] (n).
 template <int N>
-Vec<state_dim(N)> free_dynamics(const Chain<N>& chain, const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u,
-                                Mat<state_dim(N), state_dim(N)>* F_x = nullptr, Mat<state_dim(N), N>* F_u = nullptr) {
+Vec<state_dim(N)> free_dynamics(const Chain<N>& chain, const no_deduce<Vec<state_dim(N)>>& x,
+                                const no_deduce<Vec<N>>& u, Mat<state_dim(N), state_dim(N)>* F_x = nullptr,
+                                Mat<state_dim(N), N>* F_u = nullptr) {
   detail::check_state(chain, x.size(), u.size(), "free_dynamics");
   const int n = chain.dof();
   const Vec<N> q = x.head(n), qd = x.tail(n);
-  const auto trig = chain.link_trig(q);  // once for M, C, G and the Jacobians
+  const auto trig = chain.link_trig(q);                   // once for M, C, G and the Jacobians
   const SmallSpdSolver<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
   const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
   detail::forward_dynamics_jacobians(chain, trig, qd, qdd, Vec2::Zero().eval(), chol, F_x, F_u);
@@ -127,17 +128,17 @@ void free_dynamics_second_order(const Chain<N>& chain, const no_deduce<Vec<state
 //! thetaddot = M^-1 (u - C - G - J_Phi^T lambda). lambda > 0 presses on the surface.
 template <int N, int M>
 Vec<state_dim(N)> constrained_dynamics(const Chain<N>& chain, const Constraint<M>& constraint,
-                                       const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u, const no_deduce<Vec<M>>& lambda,
-                                       Mat<state_dim(N), state_dim(N)>* F_x = nullptr,
-                                       Mat<state_dim(N), N>* F_u = nullptr,
-                                       Mat<state_dim(N), M>* F_lambda = nullptr) {
+                                       const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u,
+                                       const no_deduce<Vec<M>>& lambda, Mat<state_dim(N), state_dim(N)>* F_x = nullptr,
+                                       Mat<state_dim(N), N>* F_u = nullptr, Mat<state_dim(N), M>* F_lambda = nullptr) {
   detail::check_state(chain, x.size(), u.size(), "constrained_dynamics");
   if (M == Dynamic) detail::require_size(lambda.size(), constraint.count(), "constrained_dynamics", "lambda");
   const int n = chain.dof();
   const Vec<N> q = x.head(n), qd = x.tail(n);
   const Vec2 f = constraint.jacobian().transpose() * lambda;  // eq. 5
   const auto trig = chain.link_trig(q);
-  const Eigen::LLT<Mat<N, N>> chol(chain.mass_matrix(trig));  // Eigen's round-off kept for the contact design (see above)
+  const Eigen::LLT<Mat<N, N>> chol(
+      chain.mass_matrix(trig));  // Eigen's round-off kept for the contact design (see above)
   const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd) - chain.tip_force_torque(trig, f));
   detail::forward_dynamics_jacobians(chain, trig, qd, qdd, f, chol, F_x, F_u);
   if (F_lambda) {
@@ -186,13 +187,12 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
   const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
   const Scalar dmin = ldlt.vectorD().minCoeff();
   if (!(dmin > 1e-14 * dmax) || !(dmax > 0)) {
-    const Eigen::JacobiSVD<Mat<M, N>> svd(JPhi);
+    const VecX sv = detail::singular_values(JPhi);  // the error path only: allocates
     Eigen::Index rank = 0;
-    const Scalar s0 = svd.singularValues()(0);
-    for (Eigen::Index i = 0; i < svd.singularValues().size(); ++i)
-      if (svd.singularValues()(i) > 1e-7 * s0 && s0 > 0) ++rank;
-    throw NumericalError("contact_dynamics: the constraint Jacobian dPhi/dp J must have rank m = " +
-                         std::to_string(m) + ", got rank " + std::to_string(rank) + " at this posture");
+    for (Eigen::Index i = 0; i < sv.size(); ++i)
+      if (sv[i] > 1e-7 * sv[0] && sv[0] > 0) ++rank;
+    throw NumericalError("contact_dynamics: the constraint Jacobian dPhi/dp J must have rank m = " + std::to_string(m) +
+                         ", got rank " + std::to_string(rank) + " at this posture");
   }
   ContactSolution<N, M> out;
   out.lambda = ldlt.solve(JPhi * qdd_free + gamma - phi_ddot_target);
@@ -211,25 +211,27 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
 // Explicit instantiations for n = 3 and Dynamic (the contact functions for m = 1, and for m = Dynamic
 // with n = Dynamic, the Python bindings' sizes): declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_DYNAMICS_INSTANTIATIONS(EXTERN, N) \
-  EXTERN template Vec<state_dim(N)> free_dynamics<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&, \
-                                            Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*); \
-  EXTERN template void free_dynamics_second_order<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&, \
-                                                     const no_deduce<Vec<N>>&, const no_deduce<Vec<N>>&, \
+#define FINGER_LQ_DYNAMICS_INSTANTIATIONS(EXTERN, N)                                                             \
+  EXTERN template Vec<state_dim(N)> free_dynamics<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&,       \
+                                                     const no_deduce<Vec<N>>&, Mat<state_dim(N), state_dim(N)>*, \
+                                                     Mat<state_dim(N), N>*);                                     \
+  EXTERN template void free_dynamics_second_order<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&,       \
+                                                     const no_deduce<Vec<N>>&, const no_deduce<Vec<N>>&,         \
                                                      Mat<state_dim(N), state_dim(N)>&, Mat<N, state_dim(N)>&);
-#define FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(EXTERN, N, M) \
-  EXTERN template Vec<state_dim(N)> constrained_dynamics<N, M>(const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<state_dim(N)>>&, \
-                                                    const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
-                                                    Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*, Mat<state_dim(N), M>*); \
-  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(const Chain<N>&, const Constraint<M>&, \
-                                                             const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&, \
-                                                             const no_deduce<Vec<M>>&); \
-  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(const Chain<N>&, const Constraint<M>&, \
-                                                             const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&);
+#define FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(EXTERN, N, M)                                                     \
+  EXTERN template Vec<state_dim(N)> constrained_dynamics<N, M>(                                                     \
+      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&,         \
+      const no_deduce<Vec<M>>&, Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*, Mat<state_dim(N), M>*);    \
+  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(const Chain<N>&, const Constraint<M>&,               \
+                                                               const no_deduce<Vec<state_dim(N)>>&,                 \
+                                                               const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&); \
+  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(                                                     \
+      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&);
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_DYNAMICS_INSTANTIATIONS(extern, 3)
 FINGER_LQ_DYNAMICS_INSTANTIATIONS(extern, Dynamic)
 FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(extern, 3, 1)
+FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(extern, 3, 2)
 FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(extern, Dynamic, 1)
 FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(extern, Dynamic, Dynamic)
 #endif

@@ -34,7 +34,8 @@ template <int N>
 void free_dynamics_numdiff(const Chain<N>& chain, const Vec<state_dim(N)>& x, const Vec<N>& u, MatX* F_x, MatX* F_u,
                            Scalar eps = default_numdiff_step()) {
   const Eigen::Index nx = x.size();
-  if (F_x) *F_x = central_difference([&](const Vec<state_dim(N)>& xx) { return free_dynamics(chain, xx, u); }, x, nx, eps);
+  if (F_x)
+    *F_x = central_difference([&](const Vec<state_dim(N)>& xx) { return free_dynamics(chain, xx, u); }, x, nx, eps);
   if (F_u) *F_u = central_difference([&](const Vec<N>& uu) { return free_dynamics(chain, x, uu); }, u, nx, eps);
 }
 
@@ -52,8 +53,8 @@ void constrained_dynamics_numdiff(const Chain<N>& chain, const Constraint<M>& co
     *F_u = central_difference([&](const Vec<N>& uu) { return constrained_dynamics(chain, constraint, x, uu, lambda); },
                               u, nx, eps);
   if (F_lambda)
-    *F_lambda = central_difference(
-        [&](const Vec<M>& ll) { return constrained_dynamics(chain, constraint, x, u, ll); }, lambda, nx, eps);
+    *F_lambda = central_difference([&](const Vec<M>& ll) { return constrained_dynamics(chain, constraint, x, u, ll); },
+                                   lambda, nx, eps);
 }
 
 }  // namespace finger_lq

@@ -49,7 +49,7 @@ class SpdFactor {
       for (Eigen::Index i = j + 1; i < n; ++i) {
         Scalar s = A(i, j);
         for (Eigen::Index k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k);  // (L_ik D_k) L_jk
-        L_(i, j) = s;  // = L_ij D_j until row i is final
+        L_(i, j) = s;                                                   // = L_ij D_j until row i is final
       }
     }
     return ok_ = true;

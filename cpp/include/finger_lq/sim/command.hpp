@@ -40,7 +40,10 @@ template <int N, class First, class Second>
 class SwitchedPolicy {
  public:
   SwitchedPolicy(First first, Second second, int k_switch, int first_id = 0, int second_id = 1)
-      : first_(std::move(first)), second_(std::move(second)), k_switch_(k_switch), first_id_(first_id),
+      : first_(std::move(first)),
+        second_(std::move(second)),
+        k_switch_(k_switch),
+        first_id_(first_id),
         second_id_(second_id) {}
 
   template <class VecS>
@@ -61,8 +64,10 @@ class SwitchedPolicy {
  private:
   template <class R>
   static Vec<N> tau_of(R&& r) {
-    if constexpr (detail::is_command<std::decay_t<R>>::value) return std::forward<R>(r).tau;
-    else return Vec<N>(std::forward<R>(r));
+    if constexpr (detail::is_command<std::decay_t<R>>::value)
+      return std::forward<R>(r).tau;
+    else
+      return Vec<N>(std::forward<R>(r));
   }
 
   First first_;
@@ -73,9 +78,8 @@ class SwitchedPolicy {
 
 //! SwitchedPolicy with deduced policy types: make_switched<3>(ilqr, lq, switch_step(0.35, dt)).
 template <int N, class First, class Second>
-SwitchedPolicy<N, std::decay_t<First>, std::decay_t<Second>> make_switched(First&& first, Second&& second,
-                                                                           int k_switch, int first_id = 0,
-                                                                           int second_id = 1) {
+SwitchedPolicy<N, std::decay_t<First>, std::decay_t<Second>> make_switched(First&& first, Second&& second, int k_switch,
+                                                                           int first_id = 0, int second_id = 1) {
   return {std::forward<First>(first), std::forward<Second>(second), k_switch, first_id, second_id};
 }
 

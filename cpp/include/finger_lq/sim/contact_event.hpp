@@ -20,16 +20,16 @@ struct ContactEvent {
   static constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
 
   EventKind kind = EventKind::Touchdown;
-  Scalar t = nan;             //!< event time [s]
-  Scalar bracket = nan;       //!< width of the final bracket of the event time [s] (<= event_tolerance; 0 if exact)
-  int step = -1;              //!< control interval k containing the event
-  bool bounced = false;       //!< touchdown only: the impact was elastic enough to leave the surface (e > 0)
-  Vec<M> impulse;             //!< impulse P = integral of lambda over the impact [N s] (m); > 0 presses; 0 for a liftoff
-  Vec<M> phidot_before;       //!< J_Phi thetadot- [m/s] (m), normal velocity before the event
-  Vec<M> phidot_after;        //!< J_Phi thetadot+ [m/s] (m), after (= -e phidot_before for a touchdown)
-  Scalar energy_loss = nan;   //!< kinetic energy removed by the impact T- - T+ [J] (0 for a liftoff)
-  Sample<N, M> before;        //!< the instant just before the event (phase before)
-  Sample<N, M> after;         //!< the instant just after (post-impact velocity, phase after)
+  Scalar t = nan;            //!< event time [s]
+  Scalar bracket = nan;      //!< width of the final bracket of the event time [s] (<= event_tolerance; 0 if exact)
+  int step = -1;             //!< control interval k containing the event
+  bool bounced = false;      //!< touchdown only: the impact was elastic enough to leave the surface (e > 0)
+  Vec<M> impulse;            //!< impulse P = integral of lambda over the impact [N s] (m); > 0 presses; 0 for a liftoff
+  Vec<M> phidot_before;      //!< J_Phi thetadot- [m/s] (m), normal velocity before the event
+  Vec<M> phidot_after;       //!< J_Phi thetadot+ [m/s] (m), after (= -e phidot_before for a touchdown)
+  Scalar energy_loss = nan;  //!< kinetic energy removed by the impact T- - T+ [J] (0 for a liftoff)
+  Sample<N, M> before;       //!< the instant just before the event (phase before)
+  Sample<N, M> after;        //!< the instant just after (post-impact velocity, phase after)
 };
 
 }  // namespace finger_lq

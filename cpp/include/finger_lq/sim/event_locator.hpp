@@ -9,10 +9,10 @@ namespace finger_lq {
 
 //! Bracket of an event time: g(lo) < 0 <= g(hi) and hi - lo <= tolerance when converged.
 struct EventBracket {
-  Scalar lo;        //!< g(lo) < 0
-  Scalar hi;        //!< g(hi) >= 0: the reported event time (just past the crossing)
-  int iterations;   //!< evaluations of g
-  bool converged;   //!< hi - lo <= tolerance (or g(hi) == 0 exactly)
+  Scalar lo;       //!< g(lo) < 0
+  Scalar hi;       //!< g(hi) >= 0: the reported event time (just past the crossing)
+  int iterations;  //!< evaluations of g
+  bool converged;  //!< hi - lo <= tolerance (or g(hi) == 0 exactly)
 };
 
 //! Finds the first sign change of g on [a, b] given g(a) = ga < 0 <= g(b) = gb, to a bracket no
@@ -22,9 +22,9 @@ struct EventBracket {
 template <class G>
 EventBracket locate_event(G&& g, Scalar a, Scalar ga, Scalar b, Scalar gb, Scalar tolerance, int max_iterations) {
   EventBracket r{a, b, 0, false};
-  int side = 0;                    // end moved last time (-1: lo, +1: hi), for the Illinois halving
-  Scalar width_1 = INFINITY;       // bracket width one iteration ago
-  Scalar width_2 = INFINITY;       // ... and two iterations ago
+  int side = 0;               // end moved last time (-1: lo, +1: hi), for the Illinois halving
+  Scalar width_1 = INFINITY;  // bracket width one iteration ago
+  Scalar width_2 = INFINITY;  // ... and two iterations ago
   while (gb != 0 && r.hi - r.lo > tolerance && r.iterations < max_iterations) {
     const Scalar width = r.hi - r.lo;
     Scalar s = r.hi - gb * width / (gb - ga);  // regula falsi point

@@ -47,9 +47,9 @@ namespace finger_lq {
 //! The simulator's state at a control instant t = k dt.
 template <int N>
 struct SimState {
-  int k = 0;                   //!< control step: the state is at t = k dt
-  Vec<state_dim(N)> x;         //!< (theta, thetadot) [rad, rad/s] (2n)
-  Phase phase = Phase::Free;   //!< current mode
+  int k = 0;                  //!< control step: the state is at t = k dt
+  Vec<state_dim(N)> x;        //!< (theta, thetadot) [rad, rad/s] (2n)
+  Phase phase = Phase::Free;  //!< current mode
 };
 
 //! Hybrid free/contact simulator of Chain<N> on the surface Constraint<M> (m = 1: a line; a
@@ -161,9 +161,13 @@ class HybridSimulator {
   bool unilateral() const { return settings_.contact_model == ContactModel::Unilateral; }
   Scalar time_of(int k) const { return k * settings_.dt; }
   template <class X>
-  VecN theta_of(const X& x) const { return x.head(dof()); }
+  VecN theta_of(const X& x) const {
+    return x.head(dof());
+  }
   template <class X>
-  VecN thetadot_of(const X& x) const { return x.tail(dof()); }
+  VecN thetadot_of(const X& x) const {
+    return x.tail(dof());
+  }
   Scalar phi0(const VecS& x) const { return surface_.value(chain_.fingertip(theta_of(x)))[0]; }
 
   template <class Policy>
@@ -206,16 +210,19 @@ class HybridSimulator {
   }
 
   //! One free substep from t towards tb; on a touchdown stops at the event (t = event time).
-  SimStatus free_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept;
+  SimStatus free_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller,
+                         Events& events) const noexcept;
 
   //! One contact substep from t towards tb; on a unilateral liftoff stops at the event.
-  SimStatus contact_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept;
+  SimStatus contact_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller,
+                            Events& events) const noexcept;
 
   //! Records a liftoff at st (phase Contact -> Free).
   SimStatus liftoff(State& st, Event& ev, const VecN& tau, int controller, Events& events) const noexcept;
 
   //! Fills a sample; false if the contact system is singular (lambda NaN then).
-  bool fill_sample(Scalar t, int k, Phase phase, const VecS& x, const VecN& tau, int controller, SampleT& s) const noexcept;
+  bool fill_sample(Scalar t, int k, Phase phase, const VecS& x, const VecN& tau, int controller,
+                   SampleT& s) const noexcept;
 
   Chain<N> chain_;
   Constraint<M> surface_;
@@ -230,8 +237,9 @@ HybridSimulator<N, M>::HybridSimulator(const Chain<N>& chain, const Constraint<M
     : chain_(chain), surface_(surface), settings_(settings) {
   settings_.validate();
   if (settings_.contact_model == ContactModel::Unilateral)
-    detail::require(surface_.count() == 1, "HybridSimulator: unilateral contact needs a single constraint (m = 1), got m = " +
-                                               std::to_string(surface_.count()));
+    detail::require(surface_.count() == 1,
+                    "HybridSimulator: unilateral contact needs a single constraint (m = 1), got m = " +
+                        std::to_string(surface_.count()));
 }
 
 template <int N, int M>
@@ -259,13 +267,15 @@ auto HybridSimulator<N, M>::initial_state(const no_deduce<VecS>& x0) const -> St
     throw InvalidArgument("HybridSimulator: start_in_contact needs |Phi(x0)| <= start_contact_tolerance (" +
                           detail::fmt(settings_.start_contact_tolerance) + " m), got " + detail::fmt(err) + " m");
   if (!project_state(st.x))
-    throw InvalidArgument("HybridSimulator: x0 could not be projected onto the surface (singular J_Phi or no convergence)");
+    throw InvalidArgument(
+        "HybridSimulator: x0 could not be projected onto the surface (singular J_Phi or no convergence)");
   st.phase = Phase::Contact;
   return st;
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::begin_interval(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept -> SimStatus {
+auto HybridSimulator<N, M>::begin_interval(State& st, const no_deduce<VecN>& tau, int controller,
+                                           Events& events) const noexcept -> SimStatus {
   if (!tau.allFinite()) return SimStatus::NonFiniteTorque;
   if (st.phase == Phase::Contact && unilateral()) {
     VecM lambda;
@@ -283,7 +293,8 @@ auto HybridSimulator<N, M>::begin_interval(State& st, const no_deduce<VecN>& tau
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::integrate_interval(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept -> SimStatus {
+auto HybridSimulator<N, M>::integrate_interval(State& st, const no_deduce<VecN>& tau, int controller,
+                                               Events& events) const noexcept -> SimStatus {
   const Scalar h = settings_.substep();
   const Scalar t0 = time_of(st.k);
   for (int s = 0; s < settings_.substeps; ++s) {
@@ -302,7 +313,8 @@ auto HybridSimulator<N, M>::integrate_interval(State& st, const no_deduce<VecN>&
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::record(const State& st, const VecN& tau, int controller, TrajectoryT& out) const noexcept -> void {
+auto HybridSimulator<N, M>::record(const State& st, const VecN& tau, int controller, TrajectoryT& out) const noexcept
+    -> void {
   SampleT& s = out.samples[static_cast<std::size_t>(st.k)];
   fill_sample(time_of(st.k), st.k, st.phase, st.x, tau, controller, s);
   if (s.pulling) {
@@ -312,7 +324,8 @@ auto HybridSimulator<N, M>::record(const State& st, const VecN& tau, int control
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::contact_xdot(const VecS& x, const VecN& tau, VecM* lambda, VecS* xdot) const noexcept -> bool {
+auto HybridSimulator<N, M>::contact_xdot(const VecS& x, const VecN& tau, VecM* lambda, VecS* xdot) const noexcept
+    -> bool {
   const VecN q = theta_of(x), qd = thetadot_of(x);
   const Scalar a = settings_.baumgarte_alpha;
   const VecM phi = surface_.value(chain_.fingertip(q));
@@ -358,7 +371,8 @@ auto HybridSimulator<N, M>::project_state(VecS& x) const noexcept -> bool {
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::free_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept -> SimStatus {
+auto HybridSimulator<N, M>::free_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller,
+                                         Events& events) const noexcept -> SimStatus {
   const Scalar H = tb - t;
   const VecS x1 = rk4_free(st.x, tau, H);
   if (!x1.allFinite()) return SimStatus::NonFiniteState;
@@ -414,7 +428,8 @@ auto HybridSimulator<N, M>::free_substep(State& st, Scalar& t, Scalar tb, const 
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::contact_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller, Events& events) const noexcept -> SimStatus {
+auto HybridSimulator<N, M>::contact_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller,
+                                            Events& events) const noexcept -> SimStatus {
   const Scalar H = tb - t;
   VecS x1;
   if (!rk4_contact(st.x, tau, H, x1)) return SimStatus::SingularConstraint;
@@ -456,7 +471,8 @@ auto HybridSimulator<N, M>::contact_substep(State& st, Scalar& t, Scalar tb, con
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::liftoff(State& st, Event& ev, const VecN& tau, int controller, Events& events) const noexcept -> SimStatus {
+auto HybridSimulator<N, M>::liftoff(State& st, Event& ev, const VecN& tau, int controller,
+                                    Events& events) const noexcept -> SimStatus {
   if (!fill_sample(ev.t, st.k, Phase::Contact, st.x, tau, controller, ev.before)) return SimStatus::SingularConstraint;
   ev.impulse.setZero(surface_.count());
   ev.phidot_before = ev.before.phidot;
@@ -469,7 +485,8 @@ auto HybridSimulator<N, M>::liftoff(State& st, Event& ev, const VecN& tau, int c
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::fill_sample(Scalar t, int k, Phase phase, const VecS& x, const VecN& tau, int controller, SampleT& s) const noexcept -> bool {
+auto HybridSimulator<N, M>::fill_sample(Scalar t, int k, Phase phase, const VecS& x, const VecN& tau, int controller,
+                                        SampleT& s) const noexcept -> bool {
   const VecN q = theta_of(x), qd = thetadot_of(x);
   s.t = t;
   s.step = k;
@@ -487,8 +504,10 @@ auto HybridSimulator<N, M>::fill_sample(Scalar t, int k, Phase phase, const VecS
   if (phase == Phase::Contact) {
     VecM lambda;
     ok = contact_xdot(x, tau, &lambda, nullptr);
-    if (ok) s.lambda = lambda;
-    else s.lambda.setConstant(surface_.count(), std::numeric_limits<Scalar>::quiet_NaN());
+    if (ok)
+      s.lambda = lambda;
+    else
+      s.lambda.setConstant(surface_.count(), std::numeric_limits<Scalar>::quiet_NaN());
   } else {
     s.lambda.setZero(surface_.count());
   }
@@ -499,8 +518,7 @@ auto HybridSimulator<N, M>::fill_sample(Scalar t, int k, Phase phase, const VecS
 
 // Explicit instantiations for (n, m) = (3, 1), (Dynamic, 1) and (Dynamic, Dynamic), the last for the
 // Python bindings: declared extern here, defined once in the library (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_SIMULATOR_INSTANTIATIONS(EXTERN, N, M) \
-  EXTERN template class HybridSimulator<N, M>;
+#define FINGER_LQ_SIMULATOR_INSTANTIATIONS(EXTERN, N, M) EXTERN template class HybridSimulator<N, M>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_SIMULATOR_INSTANTIATIONS(extern, 3, 1)
 FINGER_LQ_SIMULATOR_INSTANTIATIONS(extern, Dynamic, 1)

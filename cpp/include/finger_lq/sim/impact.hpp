@@ -24,22 +24,21 @@ namespace finger_lq {
 //! The velocity jump of an impact.
 template <int N, int M = 1>
 struct ImpactResult {
-  Vec<N> thetadot;       //!< thetadot+ [rad/s] (n)
-  Vec<M> impulse;        //!< P [N s] (m); > 0 presses on the surface
-  Scalar energy_loss;    //!< T- - T+ = (1 - e^2)/2 (J_Phi thetadot-)^T S^-1 (J_Phi thetadot-) [J] >= 0
-  bool ok;               //!< false if S = J_Phi M^-1 J_Phi^T is singular (nothing changed then)
+  Vec<N> thetadot;     //!< thetadot+ [rad/s] (n)
+  Vec<M> impulse;      //!< P [N s] (m); > 0 presses on the surface
+  Scalar energy_loss;  //!< T- - T+ = (1 - e^2)/2 (J_Phi thetadot-)^T S^-1 (J_Phi thetadot-) [J] >= 0
+  bool ok;             //!< false if S = J_Phi M^-1 J_Phi^T is singular (nothing changed then)
 };
 
 //! Impact of the chain at posture theta with pre-impact velocity thetadot- on `constraint`,
 //! restitution e in [0, 1] (0: plastic). Allocation-free for fixed N, M.
 template <int N, int M>
-ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& constraint,
-                                const no_deduce<Vec<N>>& theta, const no_deduce<Vec<N>>& thetadot_minus,
-                                Scalar restitution = 0) {
+ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& constraint, const no_deduce<Vec<N>>& theta,
+                                const no_deduce<Vec<N>>& thetadot_minus, Scalar restitution = 0) {
   const Mat<M, N> JPhi = constraint_jacobian(chain, constraint, theta);
   const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(theta));
   const Mat<N, M> Y = llt.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
-  const Mat<M, M> S = JPhi * Y;                      // (m x m), SPD iff rank m
+  const Mat<M, M> S = JPhi * Y;                     // (m x m), SPD iff rank m
   const Eigen::LDLT<Mat<M, M>> ldlt(S);
   ImpactResult<N, M> r;
   const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
@@ -60,10 +59,10 @@ ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& cons
 //! Result of the position projection onto Phi(H(theta)) = 0.
 template <int N>
 struct SurfaceProjection {
-  Vec<N> theta;       //!< projected joint angles [rad] (n)
-  Scalar residual;    //!< max |Phi_i| after the projection [m]
-  int iterations;     //!< Gauss-Newton iterations used
-  bool converged;     //!< residual <= tolerance
+  Vec<N> theta;     //!< projected joint angles [rad] (n)
+  Scalar residual;  //!< max |Phi_i| after the projection [m]
+  int iterations;   //!< Gauss-Newton iterations used
+  bool converged;   //!< residual <= tolerance
 };
 
 //! Gauss-Newton projection of theta onto the surface: theta <- theta - M^-1 J_Phi^T S^-1 Phi,
@@ -71,7 +70,7 @@ struct SurfaceProjection {
 //! Allocation-free for fixed N, M.
 template <int N, int M>
 SurfaceProjection<N> project_onto_surface(const Chain<N>& chain, const Constraint<M>& constraint,
-                                         const no_deduce<Vec<N>>& theta, Scalar tolerance, int max_iterations) {
+                                          const no_deduce<Vec<N>>& theta, Scalar tolerance, int max_iterations) {
   SurfaceProjection<N> r;
   r.theta = theta;
   r.iterations = 0;

@@ -86,8 +86,8 @@ struct SimSettings {
     const double ratio = t_final / dt;
     require(ratio < 1e9, "SimSettings: t_final / dt must be < 1e9 steps, got " + fmt(ratio));
     require(std::llround(ratio) >= 1 && std::abs(ratio - std::llround(ratio)) <= 1e-6,
-            "SimSettings: t_final (" + fmt(t_final) + " s) must be a whole number of control periods dt (" +
-                fmt(dt) + " s), got t_final / dt = " + fmt(ratio));
+            "SimSettings: t_final (" + fmt(t_final) + " s) must be a whole number of control periods dt (" + fmt(dt) +
+                " s), got t_final / dt = " + fmt(ratio));
     finite_positive(event_tolerance, "event_tolerance [s]");
     require(std::isfinite(restitution) && restitution >= 0 && restitution <= 1,
             "SimSettings: restitution must be in [0, 1], got " + fmt(restitution));
@@ -100,7 +100,8 @@ struct SimSettings {
             "SimSettings: baumgarte_alpha [1/s] must be finite and >= 0, got " + fmt(baumgarte_alpha));
     require(baumgarte_alpha * substep() <= 1,
             "SimSettings: baumgarte_alpha * (dt / substeps) must be <= 1 (RK4 stability of the drift "
-            "dynamics), got " + fmt(baumgarte_alpha * substep()) + " (alpha = " + fmt(baumgarte_alpha) +
+            "dynamics), got " +
+                fmt(baumgarte_alpha * substep()) + " (alpha = " + fmt(baumgarte_alpha) +
                 " 1/s, substep = " + fmt(substep()) + " s)");
     finite_positive(projection_tolerance, "projection_tolerance [m]");
     require(projection_max_iterations >= 1,

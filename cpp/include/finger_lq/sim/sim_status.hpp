@@ -15,12 +15,18 @@ enum class SimStatus {
 
 inline const char* to_string(SimStatus s) {
   switch (s) {
-    case SimStatus::Ok: return "ok";
-    case SimStatus::NonFiniteTorque: return "non-finite torque from the policy";
-    case SimStatus::NonFiniteState: return "non-finite state";
-    case SimStatus::SingularConstraint: return "singular constraint Jacobian";
-    case SimStatus::TooManyEvents: return "too many contact events";
-    case SimStatus::ProjectionFailed: return "projection onto the surface failed";
+    case SimStatus::Ok:
+      return "ok";
+    case SimStatus::NonFiniteTorque:
+      return "non-finite torque from the policy";
+    case SimStatus::NonFiniteState:
+      return "non-finite state";
+    case SimStatus::SingularConstraint:
+      return "singular constraint Jacobian";
+    case SimStatus::TooManyEvents:
+      return "too many contact events";
+    case SimStatus::ProjectionFailed:
+      return "projection onto the surface failed";
   }
   return "unknown";
 }

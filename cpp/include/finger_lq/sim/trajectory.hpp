@@ -22,8 +22,8 @@ struct Trajectory {
   std::vector<Sample<N, M>> samples;
   //! Touchdowns and liftoffs in time order (capacity SimSettings::max_events).
   std::vector<ContactEvent<N, M>> events;
-  int steps_completed = 0;   //!< control intervals integrated (K when status is Ok)
-  int pulling_samples = 0;   //!< grid samples in contact with lambda < 0 (the finger pulls)
+  int steps_completed = 0;  //!< control intervals integrated (K when status is Ok)
+  int pulling_samples = 0;  //!< grid samples in contact with lambda < 0 (the finger pulls)
   Scalar first_pull_time = std::numeric_limits<Scalar>::quiet_NaN();  //!< t of the first pulling sample [s]
 
   //! Sizes the storage for `steps` control steps, n joints, m constraints and up to
@@ -90,10 +90,11 @@ struct Trajectory {
     for (const auto& e : events) {
       os << "\n  " << to_string(e.kind) << " at t = " << e.t << " s";
       if (e.kind == EventKind::Touchdown)
-        os << ", impulse " << e.impulse.transpose() << " N s, normal velocity " << e.phidot_before.transpose()
-           << " -> " << e.phidot_after.transpose() << " m/s" << (e.bounced ? " (bounce)" : "");
+        os << ", impulse " << e.impulse.transpose() << " N s, normal velocity " << e.phidot_before.transpose() << " -> "
+           << e.phidot_after.transpose() << " m/s" << (e.bounced ? " (bounce)" : "");
     }
-    if (pulling_samples > 0) os << "\n  pulling (lambda < 0) in " << pulling_samples << " samples from t = " << first_pull_time << " s";
+    if (pulling_samples > 0)
+      os << "\n  pulling (lambda < 0) in " << pulling_samples << " samples from t = " << first_pull_time << " s";
     return os.str();
   }
 };
