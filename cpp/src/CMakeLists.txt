@@ -11,10 +11,10 @@ option(FINGER_LQ_INSTANTIATE
   ON)
 add_library(finger_lq_base STATIC
   task_config.cpp
-  control/ilqr_settings.cpp
-  model/singular_values.cpp)
+  control/ilqr_settings.cpp)
 # finger_lq (finger_lq::finger_lq): the whole engine and run_task. What a C++ controller links.
 add_library(finger_lq STATIC
+  model/singular_values.cpp
   control/constrained_lq.cpp
   control/dae_realisation.cpp
   control/relative_degree.cpp

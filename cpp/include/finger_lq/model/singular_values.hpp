@@ -1,5 +1,6 @@
 #pragma once
-//! The singular values of a small matrix, compiled once (finger_lq_base).
+//! The singular values of a small matrix, compiled once (finger_lq: the loader's fuzz build, which links
+//! finger_lq_base alone, does not compile it).
 //!
 //! For rank decisions made at setup or on an error path (a constraint Jacobian's rank): not for a
 //! real-time loop (it allocates). One compiled function instead of a JacobiSVD of every size in every
