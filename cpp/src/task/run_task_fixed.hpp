@@ -167,15 +167,17 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   ss.restitution = cfg.restitution;
   ss.contact_model = cfg.contact_model;
   const HybridSimulator<N, 1> sim(chain, real_surface, ss);
-  // A long simulation reports every kStepsPerReport steps too (a caller may stop it there).
-  constexpr int kStepsPerReport = 1000;
+  // A long simulation reports every 1000 steps too (a caller may stop it there), whichever law runs.
+  const auto report_step = [&](int k) {
+    if (k > 0 && k % 1000 == 0) report("simulation", 0.6 + 0.35 * k / K);
+  };
   auto policy = make_switched<N>(
       [&](const Vec<state_dim(N)>& x, Scalar, int k) {
-        if (k > 0 && k % kStepsPerReport == 0) report("simulation", 0.6 + 0.35 * k / K);
+        report_step(k);
         return free_policy.feedback(x, k);
       },
       [&](const Vec<state_dim(N)>& x, Scalar, int k) {
-        if (k % kStepsPerReport == 0) report("simulation", 0.6 + 0.35 * k / K);
+        report_step(k);
         return contact_controller.compute(x, k - k_design_start);
       },
       k_switch, static_cast<int>(ControllerId::FreeIlqr), static_cast<int>(ControllerId::ContactLq));
