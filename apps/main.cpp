@@ -35,13 +35,13 @@ int fail(int code, const std::string& message) {
 
 void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
   const auto& s = r.summary;
-  std::printf("free phase (iLQR): %s after %d iterations, cost %.6g\n", s.ilqr_status.c_str(), s.ilqr_iterations,
+  std::printf("free phase (iLQR): %s after %d iterations, cost %.6g\n", to_string(s.ilqr_status), s.ilqr_iterations,
               s.ilqr_cost);
   std::printf("contact design: theta0 = (%.4f, %.4f, %.4f%s) deg %s, reduced state %d, horizon %d steps\n",
               s.theta0_used[0] * 180 / M_PI, s.theta0_used.size() > 1 ? s.theta0_used[1] * 180 / M_PI : 0.0,
               s.theta0_used.size() > 2 ? s.theta0_used[2] * 180 / M_PI : 0.0, s.theta0_used.size() > 3 ? ", ..." : "",
-              s.theta0_source.c_str(), s.reduced_dim, s.contact_horizon_steps);
-  std::printf("simulation: %s; contact at %.6f s, impulse %.4g N s\n", s.sim_status.c_str(), s.contact_time,
+              to_string(s.theta0_source), s.reduced_dim, s.contact_horizon_steps);
+  std::printf("simulation: %s; contact at %.6f s, impulse %.4g N s\n", to_string(s.sim_status), s.contact_time,
               s.impact_impulse);
   std::printf("final: lambda %.6f N (peak %.6f N), posture error %.4g deg, torque jump at switch %.4g N m\n",
               s.final_lambda, s.peak_lambda, s.final_posture_error_deg, s.torque_jump_at_switch);
@@ -134,10 +134,12 @@ int main(int argc, char** argv) {
     // The results are written; the exit status says what the user cares about, and a summary that did
     // not reach standard output (a full disk, a closed pipe) is not a success.
     const bool printed = quiet || stdout_ok();
-    if (!result.summary.ilqr_converged)
-      return fail(3, "the free-phase iLQR did not converge (" + result.summary.ilqr_status + "); results written");
-    if (result.summary.sim_status != "ok")
-      return fail(3, "the simulation stopped early (" + result.summary.sim_status + "); results written");
+    if (!result.summary.ilqr_converged())
+      return fail(3, "the free-phase iLQR did not converge (" + std::string(to_string(result.summary.ilqr_status)) +
+                         "); results written");
+    if (result.summary.sim_status != finger_lq::SimStatus::Ok)
+      return fail(3, "the simulation stopped early (" + std::string(to_string(result.summary.sim_status)) +
+                         "); results written");
     if (!result.summary.outcome.succeeded())
       return fail(3, "the tap did not succeed: " + result.summary.outcome.failure() +
                          " (summary.json \"outcome\"); results written");

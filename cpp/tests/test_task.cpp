@@ -6,6 +6,9 @@
 #include <utility>
 #include <vector>
 
+#include "finger_lq/model/chain.hpp"
+#include "finger_lq/model/constraint.hpp"
+#include "finger_lq/sim/sample.hpp"
 #include "finger_lq/task.hpp"
 #include "test_utils.hpp"
 
@@ -31,8 +34,8 @@ const TaskResult& paper_result() {
 TEST_CASE("PaperTaskReachesThePostureAndTheForce") {
   const TaskResult& r = paper_result();
   const TaskSummary& s = r.summary;
-  INFO("ilqr " << s.ilqr_status << " in " << s.ilqr_iterations << ", contact " << s.contact_time << " s, final lambda "
-               << s.final_lambda << " N, posture error " << s.final_posture_error_deg << " deg");
+  INFO("ilqr " << to_string(s.ilqr_status) << " in " << s.ilqr_iterations << ", contact " << s.contact_time
+               << " s, final lambda " << s.final_lambda << " N, posture error " << s.final_posture_error_deg << " deg");
   REQUIRE(r.ok());
   // README tolerances. Posture: the regulator's terminal cost (Qf = I against dt r2 = 1e-7 on torque) leaves
   // ~1e-3 deg at 600 ms; 0.01 deg is 10x that and 100x below the printed figures' resolution.
@@ -66,12 +69,52 @@ TEST_CASE("PaperTaskReachesThePostureAndTheForce") {
   CHECK(s.impact_impulse > 0);
 }
 
+TEST_CASE("EverySeriesColumnHoldsWhatItsNameSays") {
+  // One table names the columns and fills them (cpp/src/task/series_table.hpp); this recomputes each derived
+  // column from the state columns of the same row, so a column filled from the wrong field fails here.
+  const TaskResult& r = paper_result();
+  const std::vector<std::string> expected = {
+      "t_s",        "step",       "phase",           "controller",      "theta1_rad",
+      "theta2_rad", "theta3_rad", "thetadot1_rad_s", "thetadot2_rad_s", "thetadot3_rad_s",
+      "tau1_Nm",    "tau2_Nm",    "tau3_Nm",         "lambda_N",        "tip_x_m",
+      "tip_y_m",    "phi_m",      "phidot_m_s",      "force_x_N",       "force_y_N",
+      "pulling"};
+  REQUIRE(r.columns == expected);
+  REQUIRE(r.series.cols() == static_cast<Eigen::Index>(expected.size()));
+  const Chain<3> chain(r.config.chain);
+  const auto surface = Constraint<1>::line(r.config.surface_normal, r.config.surface_offset);
+  const Vec2 normal = surface.jacobian().row(0).transpose();
+  for (Eigen::Index i = 0; i < r.series.rows(); ++i) {
+    const auto row = r.series.row(i);
+    const Vec<3> theta = row.segment<3>(column(r, "theta1_rad")).transpose();
+    const Vec<3> thetadot = row.segment<3>(column(r, "thetadot1_rad_s")).transpose();
+    const Vec2 tip = chain.fingertip(theta);
+    const Scalar lambda = row(column(r, "lambda_N"));
+    // The simulator computes these with the same functions from the same doubles: only the compiler's order of
+    // operations may differ, a few ulps of the 0.1 m, 0.1 m/s and 0.1 N scales, so 1e-14 is far above round-off
+    // and far below any mix-up of two columns (different quantities differ by > 1e-6 here).
+    CHECK(std::abs(row(column(r, "tip_x_m")) - tip.x()) < 1e-14);
+    CHECK(std::abs(row(column(r, "tip_y_m")) - tip.y()) < 1e-14);
+    CHECK(std::abs(row(column(r, "phi_m")) - surface.value(tip)[0]) < 1e-14);
+    CHECK(std::abs(row(column(r, "phidot_m_s")) - normal.dot(chain.jacobian(theta) * thetadot)) < 1e-14);
+    CHECK(std::abs(row(column(r, "force_x_N")) - normal.x() * lambda) < 1e-14);  // eq. 5
+    CHECK(std::abs(row(column(r, "force_y_N")) - normal.y() * lambda) < 1e-14);
+    const bool in_contact = row(column(r, "phase")) == static_cast<int>(Phase::Contact);
+    CHECK(row(column(r, "pulling")) == (in_contact && lambda < 0 ? 1 : 0));
+    if (!in_contact) CHECK(lambda == 0);  // free motion: eq. 1, no multiplier
+    // Step k covers [k dt, (k+1) dt] (sample.hpp); 1e-9 steps absorb the round-off of t = k dt.
+    const Scalar k = row(column(r, "step")), t_steps = row(column(r, "t_s")) / r.config.dt;
+    CHECK(k <= t_steps + 1e-9);
+    CHECK(t_steps <= k + 1 + 1e-9);
+  }
+}
+
 TEST_CASE("PrintedCostLetsTheForceDecay") {
   // docs/reference_problem.md: with eq. 54 as printed nothing holds lambda at 0.1; the regulator removes the force.
   const TaskResult r = run_task(TaskConfig::paper_as_printed());
   // The solvers do their part, but the tap does not hold the force: not a success (TaskOutcome).
-  REQUIRE(r.summary.ilqr_converged);
-  REQUIRE(r.summary.sim_status == "ok");
+  REQUIRE(r.summary.ilqr_converged());
+  REQUIRE(r.summary.sim_status == SimStatus::Ok);
   CHECK(!r.ok());
   CHECK(r.summary.outcome.touched_down);
   CHECK(!r.summary.outcome.force_held);
@@ -131,7 +174,7 @@ TEST_CASE("TheVerdictIsTheTapNotTheSolversStatuses") {
     TaskConfig c = TaskConfig::paper();
     c.surface_shift = 0.5;  // the real surface 50 cm beyond the modelled one: beyond the 17 cm finger
     const TaskResult r = run_task(c);
-    CHECK(r.summary.sim_status == "ok");
+    CHECK(r.summary.sim_status == SimStatus::Ok);
     CHECK(!r.summary.outcome.touched_down);
     CHECK(!r.ok());
     CHECK(r.summary.outcome.failure().find("no contact") != std::string::npos);
@@ -143,8 +186,8 @@ TEST_CASE("TheVerdictIsTheTapNotTheSolversStatuses") {
     c.chain.lengths *= 0.1;
     c.chain.com_offsets *= 0.1;
     const TaskResult r = run_task(c);
-    CHECK(r.summary.ilqr_converged);
-    CHECK(r.summary.sim_status == "ok");
+    CHECK(r.summary.ilqr_converged());
+    CHECK(r.summary.sim_status == SimStatus::Ok);
     CHECK(r.summary.pulling_samples > 0);
     CHECK(r.summary.outcome.touched_down);
     CHECK(!r.summary.outcome.never_pulled);

@@ -6,13 +6,25 @@
 #include <string>
 #include <vector>
 
+#include "finger_lq/control/ilqr_settings.hpp"
 #include "finger_lq/fwd.hpp"
+#include "finger_lq/sim/sim_status.hpp"
 #include "finger_lq/task_config.hpp"
 
 namespace finger_lq {
 
 //! Controller ids in the time series.
 enum class ControllerId : int { FreeIlqr = 0, ContactLq = 1 };
+
+//! Where the equilibrium posture the controllers used came from.
+enum class Theta0Source {
+  AsGiven,    //!< contact_phase.theta0_deg itself (it lies on the surface)
+  Projected,  //!< projected onto Phi = 0 (contact_phase.project_theta0)
+};
+
+inline const char* to_string(Theta0Source s) {
+  return s == Theta0Source::Projected ? "projected onto Phi = 0" : "as given";
+}
 
 //! Whether the run did what the task is for, whatever the solvers' statuses say: it touched down
 //! and was in contact at t_final, held the force and the posture there within the config's
@@ -38,34 +50,36 @@ struct TaskOutcome {
 };
 
 //! The figures a user looks at first. NaN where a quantity does not exist (no contact, ...).
+//! Statuses are enums (to_string gives the text the files and Python show); run_task sets every
+//! field, and a default-constructed summary is not a success.
 struct TaskSummary {
   static constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   // free phase
-  std::string ilqr_status;  //!< converged | iteration limit | ...
-  bool ilqr_converged = false;
+  IlqrStatus ilqr_status = IlqrStatus::NonFinite;  //!< why the free-phase iLQR stopped
+  bool ilqr_converged() const { return ilqr_status == IlqrStatus::Converged; }
   int ilqr_iterations = 0;
   Scalar ilqr_cost = nan;  //!< final cost of eq. 53
   Scalar ilqr_relative_gradient = nan;
   Scalar plan_max_phi = nan;  //!< max Phi of the planned free swing before t_contact [m] (> 0: through the surface)
   // contact design
-  VecX theta0_used;               //!< equilibrium posture the controllers used [rad] (n)
-  std::string theta0_source;      //!< "as given" or "projected onto Phi = 0"
+  VecX theta0_used;  //!< equilibrium posture the controllers used [rad] (n)
+  Theta0Source theta0_source = Theta0Source::AsGiven;
   Scalar theta0_phi = nan;        //!< Phi at the theta0 used [m]
   int reduced_dim = 0;            //!< size of the reduced state xbar (eq. 21)
   int contact_horizon_steps = 0;  //!< N of Theorem 2
   // simulation
-  std::string sim_status;
-  Scalar contact_time = nan;             //!< first touchdown [s]
-  Scalar impact_impulse = nan;           //!< its impulse [N s]
-  Scalar approach_velocity = nan;        //!< normal fingertip velocity just before it [m/s]
-  Scalar peak_lambda = nan;              //!< max lambda in contact [N]
-  Scalar final_lambda = nan;             //!< lambda at t_final [N]
-  Scalar final_posture_error_deg = nan;  //!< max_i |theta_i(t_final) - theta0_i| [deg]
-  Scalar torque_jump_at_switch = nan;    //!< |tau(t_switch) - tau(t_switch - dt)|_2 [N m]
-  Scalar lambda_rise_time = nan;         //!< 10 % to 90 % of final_lambda after contact [s]
-  int pulling_samples = 0;               //!< samples in contact with lambda < 0
-  Scalar first_pull_time = nan;          //!< [s]
-  TaskOutcome outcome;                   //!< the verdict on the tap (success tolerances of the config)
+  SimStatus sim_status = SimStatus::NonFiniteState;  //!< how the simulation ended (Ok: at t_final)
+  Scalar contact_time = nan;                         //!< first touchdown [s]
+  Scalar impact_impulse = nan;                       //!< its impulse [N s]
+  Scalar approach_velocity = nan;                    //!< normal fingertip velocity just before it [m/s]
+  Scalar peak_lambda = nan;                          //!< max lambda in contact [N]
+  Scalar final_lambda = nan;                         //!< lambda at t_final [N]
+  Scalar final_posture_error_deg = nan;              //!< max_i |theta_i(t_final) - theta0_i| [deg]
+  Scalar torque_jump_at_switch = nan;                //!< |tau(t_switch) - tau(t_switch - dt)|_2 [N m]
+  Scalar lambda_rise_time = nan;                     //!< 10 % to 90 % of final_lambda after contact [s]
+  int pulling_samples = 0;                           //!< samples in contact with lambda < 0
+  Scalar first_pull_time = nan;                      //!< [s]
+  TaskOutcome outcome;                               //!< the verdict on the tap (success tolerances of the config)
   // cost of each stage [s]
   Scalar time_design_s = 0, time_ilqr_s = 0, time_simulation_s = 0, time_total_s = 0;
 };
@@ -82,7 +96,9 @@ struct TaskResult {
   std::vector<Scalar> ilqr_cost_history;  //!< cost before the first and after every iteration
   TaskSummary summary;
   //! The tap succeeded (TaskOutcome) and the solvers did their part.
-  bool ok() const { return summary.ilqr_converged && summary.sim_status == "ok" && summary.outcome.succeeded(); }
+  bool ok() const {
+    return summary.ilqr_converged() && summary.sim_status == SimStatus::Ok && summary.outcome.succeeded();
+  }
 };
 
 //! Progress callback: a stage name and a fraction in [0, 1].

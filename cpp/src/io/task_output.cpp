@@ -107,17 +107,18 @@ std::string summary_json(const TaskResult& r) {
   o << "{\n";
   o << "  \"finger_lq_version\": " << json_str(version) << ",\n";
   o << "  \"ok\": " << (r.ok() ? "true" : "false") << ",\n";
-  o << "  \"free_phase\": {\"status\": " << json_str(s.ilqr_status)
-    << ", \"converged\": " << (s.ilqr_converged ? "true" : "false") << ", \"iterations\": " << s.ilqr_iterations
+  o << "  \"free_phase\": {\"status\": " << json_str(to_string(s.ilqr_status))
+    << ", \"converged\": " << (s.ilqr_converged() ? "true" : "false") << ", \"iterations\": " << s.ilqr_iterations
     << ", \"cost\": " << json_num(s.ilqr_cost) << ", \"relative_gradient\": " << json_num(s.ilqr_relative_gradient)
     << ", \"plan_max_phi_m\": " << json_num(s.plan_max_phi) << "},\n";
   o << "  \"contact_design\": {\"theta0_deg\": [";
   for (Eigen::Index i = 0; i < s.theta0_used.size(); ++i)
     o << (i ? ", " : "") << json_num(s.theta0_used[i] * 180 / M_PI);
-  o << "], \"theta0_source\": " << json_str(s.theta0_source) << ", \"theta0_phi_m\": " << json_num(s.theta0_phi)
-    << ", \"reduced_state_size\": " << s.reduced_dim << ", \"horizon_steps\": " << s.contact_horizon_steps
+  o << "], \"theta0_source\": " << json_str(to_string(s.theta0_source))
+    << ", \"theta0_phi_m\": " << json_num(s.theta0_phi) << ", \"reduced_state_size\": " << s.reduced_dim
+    << ", \"horizon_steps\": " << s.contact_horizon_steps
     << ", \"lambda_ref_N\": " << (r.config.lambda_ref ? json_num(*r.config.lambda_ref) : "null") << "},\n";
-  o << "  \"simulation\": {\"status\": " << json_str(s.sim_status)
+  o << "  \"simulation\": {\"status\": " << json_str(to_string(s.sim_status))
     << ", \"contact_time_s\": " << json_num(s.contact_time) << ", \"impact_impulse_Ns\": " << json_num(s.impact_impulse)
     << ", \"approach_velocity_m_s\": " << json_num(s.approach_velocity)
     << ", \"peak_lambda_N\": " << json_num(s.peak_lambda) << ", \"final_lambda_N\": " << json_num(s.final_lambda)
@@ -143,7 +144,7 @@ std::vector<std::string> write_task_outputs(const TaskResult& r, const std::stri
   Eigen::Index rows = r.series.rows();
   for (Eigen::Index i = 0; i < r.series.rows(); ++i)
     if (!r.series.row(i).allFinite()) {
-      if (r.summary.sim_status == "ok")
+      if (r.summary.sim_status == SimStatus::Ok)
         throw std::runtime_error("internal error: non-finite value in row " + std::to_string(i) +
                                  " of the time series");
       rows = i;

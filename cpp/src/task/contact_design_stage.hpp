@@ -1,0 +1,42 @@
+#pragma once
+// run_task's first stage: the contact controller of Theorem 2 at the equilibrium (theta0, lambda0).
+#include "finger_lq/control/constrained_lq.hpp"
+#include "task_setting.hpp"
+
+namespace finger_lq::detail {
+
+template <int N>
+struct ContactStage {
+  ConstrainedLqDesign<N, 1> design;
+  ConstrainedLqController<N, 1> controller;
+  int k_start;  //!< the task step at which the design's horizon starts (its k = 0)
+};
+
+//! Designs the contact controller over the window the config names and fills the summary's design fields.
+template <int N>
+ContactStage<N> design_contact(const TaskSetting<N>& s, StageReporter& report, TaskSummary& sum) {
+  report("contact design", 0);
+  const TaskConfig& cfg = s.cfg;
+  const int k_start = cfg.contact_horizon == ContactHorizon::SwitchToEnd ? s.k_switch : s.k_contact;
+  ConstrainedLqSettings lq = ConstrainedLqSettings::paper(s.n, 1, cfg.dt, s.steps - k_start);
+  lq.linearisation.projection = cfg.project_theta0 ? EquilibriumProjection::GaussNewton : EquilibriumProjection::None;
+  // Eq. 54 in the terms of eq. 18 (docs/reference_problem.md): P = dt r1, R = dt r2, Qf = qf I.
+  lq.P = cfg.dt * cfg.contact_r1 * MatX::Identity(1, 1);
+  lq.R = cfg.dt * cfg.contact_r2 * MatX::Identity(s.n, s.n);
+  lq.Qf = cfg.contact_qf * MatX::Identity(2 * s.n, 2 * s.n);
+  if (cfg.lambda_ref) lq.lambda_ref = VecX::Constant(1, *cfg.lambda_ref);
+  const Vec<N> theta0 = cfg.theta0;
+  auto design = report.as_input_error(
+      "task: no contact controller (Theorem 2) for this finger (model.*), posture (contact_phase.theta0_deg) and "
+      "weights (contact_phase.r1, r2, qf): ",
+      [&] { return design_constrained_lq(s.chain, s.surface, theta0, Vec<1>(cfg.lambda0), lq); });
+  sum.theta0_used = design.linearisation.x0.head(s.n);
+  sum.theta0_source = design.linearisation.projected ? Theta0Source::Projected : Theta0Source::AsGiven;
+  sum.theta0_phi = design.linearisation.phi[0];
+  sum.reduced_dim = design.reduced_dim();
+  sum.contact_horizon_steps = design.horizon();
+  ConstrainedLqController<N, 1> controller(design);
+  return {std::move(design), std::move(controller), k_start};
+}
+
+}  // namespace finger_lq::detail

@@ -1,0 +1,58 @@
+#pragma once
+// run_task's second stage: the free-phase plan of Theorem 1 (eq. 53) towards the contact equilibrium.
+#include <algorithm>
+#include <limits>
+
+#include "finger_lq/control/discrete_model.hpp"
+#include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/ilqr_policy.hpp"
+#include "finger_lq/control/quadratic_cost.hpp"
+#include "finger_lq/control/surface_clearance.hpp"
+#include "series_table.hpp"
+#include "task_setting.hpp"
+
+namespace finger_lq::detail {
+
+//! Plans t_contact / dt explicit-Euler steps from the start to x_target (the contact design's equilibrium
+//! state), with the surface-clearance penalty if the config enables it. Fills the summary's free-phase
+//! fields, the iLQR trace and its cost history; returns the plan's feedback law u_k - K_k (x - x_k).
+template <int N>
+FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const Vec<state_dim(N)>& x_target,
+                                                StageReporter& report, TaskResult& res) {
+  report("free-phase iLQR", 0.05);
+  const TaskConfig& cfg = s.cfg;
+  using Model = EulerChainModel<N>;
+  const auto cost = QuadraticCost<state_dim(N), N>::terminal_and_effort(x_target, cfg.free_r, cfg.free_qf);
+  IlqrSettings settings;
+  settings.mode = cfg.free_mode;
+  settings.max_iterations = cfg.free_max_iterations;
+  IlqrSolver<Model> solver(Model(s.chain), cost, cfg.dt, s.k_contact, settings);
+  const SurfaceClearance<N, 1> clearance(s.chain, s.surface, cfg.free_clearance, cfg.dt, s.k_contact);
+  if (cfg.free_clearance.enabled()) solver.set_running_penalty(&clearance);
+  // Each iteration reports progress, so that a caller can stop a long solve there (Python's Ctrl-C).
+  solver.set_iteration_observer([&](int iteration, Scalar) {
+    report("free-phase iLQR", 0.05 + 0.5 * iteration / std::max(1, cfg.free_max_iterations));
+  });
+  const auto& plan = report.as_input_error(
+      "task: no free-phase plan (Theorem 1) for this finger (model.*), start (start.*) and weights (free_phase.*): ",
+      [&]() -> const IlqrResult<state_dim(N), N>& { return solver.solve(s.x_start()); });
+
+  TaskSummary& sum = res.summary;
+  sum.ilqr_status = plan.status;
+  sum.ilqr_iterations = plan.iterations;
+  sum.ilqr_cost = plan.cost;
+  sum.ilqr_relative_gradient = plan.relative_gradient;
+  sum.plan_max_phi = -std::numeric_limits<Scalar>::infinity();
+  for (int k = 0; k < s.k_contact; ++k)
+    sum.plan_max_phi = std::max(sum.plan_max_phi, s.surface.value(s.chain.fingertip(plan.x[k].head(s.n)))[0]);
+  res.ilqr_cost_history = plan.cost_history;
+  res.trace_columns = trace_columns();
+  res.ilqr_trace.resize(static_cast<Eigen::Index>(plan.trace.size()),
+                        static_cast<Eigen::Index>(std::size(kTraceTable)));
+  for (std::size_t i = 0; i < plan.trace.size(); ++i)
+    for (std::size_t c = 0; c < std::size(kTraceTable); ++c)
+      res.ilqr_trace(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = kTraceTable[c].value(plan.trace[i]);
+  return FeedbackPolicy<state_dim(N), N>(plan);
+}
+
+}  // namespace finger_lq::detail

@@ -1,0 +1,44 @@
+#pragma once
+// run_task's third stage: the hybrid simulation, the iLQR law until t_switch and the contact law after it.
+#include "contact_design_stage.hpp"
+#include "finger_lq/control/ilqr_policy.hpp"
+#include "finger_lq/sim/command.hpp"
+#include "finger_lq/sim/hybrid_simulator.hpp"
+#include "task_setting.hpp"
+
+namespace finger_lq::detail {
+
+//! Simulates the tap on the real surface (the modelled one shifted by surface_shift) from the start state.
+template <int N>
+Trajectory<N, 1> simulate_tap(const TaskSetting<N>& s, const FeedbackPolicy<state_dim(N), N>& free_policy,
+                              const ContactStage<N>& contact, StageReporter& report) {
+  report("simulation", 0.6);
+  const TaskConfig& cfg = s.cfg;
+  SimSettings ss;
+  ss.dt = cfg.dt;
+  ss.substeps = cfg.substeps;
+  ss.t_final = cfg.t_final;
+  ss.restitution = cfg.restitution;
+  ss.contact_model = cfg.contact_model;
+  const HybridSimulator<N, 1> sim(s.chain, s.real_surface, ss);
+  // A long simulation reports every 1000 steps too (a caller may stop it there), whichever law runs.
+  const auto report_step = [&](int k) {
+    if (k > 0 && k % 1000 == 0) report("simulation", 0.6 + 0.35 * k / s.steps);
+  };
+  auto policy = make_switched<N>(
+      [&](const Vec<state_dim(N)>& x, Scalar, int k) {
+        report_step(k);
+        return free_policy.feedback(x, k);
+      },
+      [&](const Vec<state_dim(N)>& x, Scalar, int k) {
+        report_step(k);
+        return contact.controller.compute(x, k - contact.k_start);
+      },
+      s.k_switch, static_cast<int>(ControllerId::FreeIlqr), static_cast<int>(ControllerId::ContactLq));
+  Trajectory<N, 1> traj;
+  sim.prepare(traj);
+  sim.run(s.x_start(), policy, traj);
+  return traj;
+}
+
+}  // namespace finger_lq::detail
