@@ -8,8 +8,11 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "io/atomic_file.hpp"
 #include "io/output_folder.hpp"
@@ -171,6 +174,261 @@ TEST_CASE("WrittenTaskReadsBackTheSame") {
   CHECK(!d.lambda_ref.has_value());
   CHECK(d.free_mode == IlqrMode::Ddp);
   CHECK(d.contact_horizon == ContactHorizon::PaperWindow);
+}
+
+// ---- The one key table: reader, writer, schema and the enums' names cannot drift apart.
+
+namespace {
+//! One row of `finger_lq --schema` (write_task_schema's Markdown table).
+struct SchemaRow {
+  std::string key, unit, default_text, doc;
+};
+std::vector<SchemaRow> schema_rows() {
+  std::ostringstream os;
+  io::write_task_schema(os);
+  std::istringstream in(os.str());
+  std::vector<SchemaRow> rows;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("| `", 0) != 0) continue;
+    // "| `key` | unit | default | meaning |": only the meaning may hold " | ", so split the first three off.
+    SchemaRow r;
+    std::size_t at = 3, end = line.find("` | ", at);
+    r.key = line.substr(at, end - at);
+    at = end + 4, end = line.find(" | ", at);
+    r.unit = line.substr(at, end - at);
+    at = end + 3, end = line.find(" | ", at);
+    r.default_text = line.substr(at, end - at);
+    at = end + 3;
+    r.doc = line.substr(at, line.size() - 2 - at);
+    rows.push_back(r);
+  }
+  return rows;
+}
+//! The keys of a written task file, "section.name" -> value text, in the order written.
+std::vector<std::pair<std::string, std::string>> written_keys(const std::string& yaml) {
+  std::istringstream in(yaml);
+  std::vector<std::pair<std::string, std::string>> out;
+  std::string section;
+  for (std::string line; std::getline(in, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    if (line[0] != ' ') {
+      section = line.substr(0, line.size() - 1);  // "model:"
+      continue;
+    }
+    const std::size_t colon = line.find(": ");
+    out.emplace_back(section + "." + line.substr(2, colon - 2), line.substr(colon + 2));
+  }
+  return out;
+}
+std::vector<std::string> keys_of(const std::vector<std::pair<std::string, std::string>>& written) {
+  std::vector<std::string> keys;
+  for (const auto& kv : written) keys.push_back(kv.first);
+  return keys;
+}
+std::vector<std::string> keys_of(const std::vector<SchemaRow>& rows) {
+  std::vector<std::string> keys;
+  for (const auto& r : rows) keys.push_back(r.key);
+  return keys;
+}
+//! The schema's defaults that are not write_task_yaml(TaskConfig::paper())'s text, each for its reason
+//! (task_yaml.cpp says it beside the key): model.n is left out of the paper task and is 3 for a uniform
+//! preset without it; model.com_offsets follows model.lengths unless given.
+const std::vector<std::pair<std::string, std::string>> kDefaultsNotWritten = {{"model.n", "3"},
+                                                                              {"model.com_offsets", "= lengths"}};
+//! Every key away from TaskConfig::paper(), each number different from every other one of its kind, in the
+//! writer's own text (the shortest decimal that reads back exactly), so that it is also what write gives.
+const char* const kEveryKeyChanged =
+    "model:\n"
+    "  preset: uniform\n"
+    "  n: 4\n"
+    "  lengths: [0.05, 0.045, 0.04, 0.035]\n"
+    "  masses: [0.04, 0.035, 0.03, 0.025]\n"
+    "  com_offsets: [0.025, 0.02, 0.018, 0.015]\n"
+    "  inertias: [1e-05, 2e-05, 3e-05, 4e-05]\n"
+    "  gravity: [0.5, -9.81]\n"
+    "surface:\n"
+    "  normal: [1, 0.25]\n"
+    "  offset: -0.003\n"
+    "  shift: 0.0007\n"
+    "  contact: unilateral\n"
+    "  restitution: 0.2\n"
+    "start:\n"
+    "  theta_deg: [100, 5, 6, 7]\n"
+    "  thetadot_deg_s: [1, 2, 3, 4]\n"
+    "timing:\n"
+    "  dt: 0.002\n"
+    "  t_contact: 0.4\n"
+    "  t_switch: 0.3\n"
+    "  t_final: 0.5\n"
+    "  substeps: 3\n"
+    "free_phase:\n"
+    "  mode: ddp\n"
+    "  r: 3.3e-05\n"
+    "  qf: 2\n"
+    "  max_iterations: 50\n"
+    "  clearance_weight: 500\n"
+    "  clearance_margin: 0.0004\n"
+    "  clearance_ramp: 0.1\n"
+    "contact_phase:\n"
+    "  theta0_deg: [85, 1, 2, 3]\n"
+    "  project_theta0: true\n"
+    "  lambda0: 0.2\n"
+    "  lambda_ref: 0.15\n"
+    "  r1: 0.002\n"
+    "  r2: 0.0003\n"
+    "  qf: 3\n"
+    "  horizon: paper_window\n"
+    "success:\n"
+    "  lambda_tolerance: 0.02\n"
+    "  posture_tolerance_deg: 0.25\n";
+}  // namespace
+
+// Every schema key is written and every written key is in the schema, in the schema's order. Exact (a list
+// compare): write_task_yaml walks the same table the schema is printed from, and a key the writer skipped
+// or one it invented would show as a difference. The paper task leaves model.n out (its only optional key).
+TEST_CASE("TheWriterWritesEverySchemaKeyAndNoOther") {
+  const std::vector<std::string> schema = keys_of(schema_rows());
+  REQUIRE(!schema.empty());
+  CHECK(keys_of(written_keys(io::write_task_yaml(io::load_task_yaml(kEveryKeyChanged)))) == schema);
+  std::vector<std::string> paper = schema;
+  paper.erase(std::find(paper.begin(), paper.end(), "model.n"));
+  CHECK(keys_of(written_keys(io::write_task_yaml(TaskConfig::paper()))) == paper);
+}
+
+// The schema's default column is the writer's text for TaskConfig::paper(), key for key. Exact (string
+// equality): the schema computes it with that writer, so only a default typed by hand could differ; the
+// two that are (kDefaultsNotWritten) are checked to say what the loader does without them.
+TEST_CASE("TheSchemaDefaultsAreTheWrittenPaperTask") {
+  const auto written = written_keys(io::write_task_yaml(TaskConfig::paper()));
+  std::string defaults_yaml, section;
+  for (const SchemaRow& row : schema_rows()) {
+    const auto exception = std::find_if(kDefaultsNotWritten.begin(), kDefaultsNotWritten.end(),
+                                        [&](const auto& kv) { return kv.first == row.key; });
+    if (exception != kDefaultsNotWritten.end()) {
+      CHECK_MESSAGE(row.default_text == exception->second, row.key);
+      continue;
+    }
+    const auto it = std::find_if(written.begin(), written.end(), [&](const auto& kv) { return kv.first == row.key; });
+    REQUIRE_MESSAGE(it != written.end(), row.key);
+    CHECK_MESSAGE(row.default_text == it->second, row.key);
+    const std::string sec = row.key.substr(0, row.key.find('.'));
+    if (sec != section) defaults_yaml += (section = sec) + ":\n";
+    defaults_yaml += "  " + row.key.substr(sec.size() + 1) + ": " + row.default_text + "\n";
+  }
+  // The defaults as a task file are the paper task (equal text: equal values, each number exact).
+  CHECK(io::write_task_yaml(io::load_task_yaml(defaults_yaml)) == io::write_task_yaml(TaskConfig::paper()));
+  // What the two exceptions say: a uniform preset without n has 3 links; offsets follow the lengths.
+  CHECK(io::load_task_yaml("model: {preset: uniform}\n").dof() == 3);
+  const TaskConfig longer = io::load_task_yaml("model: {lengths: [0.07, 0.06, 0.05]}\n");
+  CHECK(longer.chain.com_offsets == longer.chain.lengths);
+}
+
+// Write then read a config that differs from the paper task in every key gives it back, field for field.
+// Exact (==, not Approx): each number is written as the shortest decimal that reads back as the same
+// double, and the degrees here are short decimals, which come back as the same radians. The input is in
+// the writer's own text, so writing it back gives the same bytes; distinct values in every key let a
+// reader and a writer that disagree on the field show.
+TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
+  const TaskConfig c = io::load_task_yaml(kEveryKeyChanged);
+  const std::string text = io::write_task_yaml(c);
+  CHECK(text.substr(text.find('\n') + 1) == kEveryKeyChanged);  // after the "# finger_lq <version>" line
+  // Every key is away from its default, so this test reads and writes each one (a new key must be added).
+  const auto paper = written_keys(io::write_task_yaml(TaskConfig::paper()));
+  for (const auto& kv : written_keys(text)) {
+    const auto it = std::find_if(paper.begin(), paper.end(), [&](const auto& p) { return p.first == kv.first; });
+    CHECK_MESSAGE((it == paper.end() || it->second != kv.second), kv.first << " is at its default " << kv.second);
+  }
+  const TaskConfig d = io::load_task_yaml(text);
+  CHECK(d.model_preset == c.model_preset);
+  CHECK(d.chain.lengths == c.chain.lengths);
+  CHECK(d.chain.masses == c.chain.masses);
+  CHECK(d.chain.com_offsets == c.chain.com_offsets);
+  CHECK(d.chain.inertias == c.chain.inertias);
+  CHECK(d.chain.gravity == c.chain.gravity);
+  CHECK(d.surface_normal == c.surface_normal);
+  CHECK(d.surface_offset == c.surface_offset);
+  CHECK(d.surface_shift == c.surface_shift);
+  CHECK(d.contact_model == c.contact_model);
+  CHECK(d.restitution == c.restitution);
+  CHECK(d.theta_start == c.theta_start);
+  CHECK(d.thetadot_start == c.thetadot_start);
+  CHECK(d.dt == c.dt);
+  CHECK(d.t_contact == c.t_contact);
+  CHECK(d.t_switch == c.t_switch);
+  CHECK(d.t_final == c.t_final);
+  CHECK(d.substeps == c.substeps);
+  CHECK(d.free_mode == c.free_mode);
+  CHECK(d.free_r == c.free_r);
+  CHECK(d.free_qf == c.free_qf);
+  CHECK(d.free_max_iterations == c.free_max_iterations);
+  CHECK(d.free_clearance.weight == c.free_clearance.weight);
+  CHECK(d.free_clearance.margin == c.free_clearance.margin);
+  CHECK(d.free_clearance.ramp == c.free_clearance.ramp);
+  CHECK(d.theta0 == c.theta0);
+  CHECK(d.project_theta0 == c.project_theta0);
+  CHECK(d.lambda0 == c.lambda0);
+  CHECK(d.lambda_ref == c.lambda_ref);
+  CHECK(d.contact_r1 == c.contact_r1);
+  CHECK(d.contact_r2 == c.contact_r2);
+  CHECK(d.contact_qf == c.contact_qf);
+  CHECK(d.contact_horizon == c.contact_horizon);
+  CHECK(d.success_lambda_tolerance == c.success_lambda_tolerance);
+  CHECK(d.success_posture_tolerance == c.success_posture_tolerance);
+  // And the values are the ones given (the reader put each key in its field).
+  CHECK(c.dof() == 4);
+  CHECK(c.contact_model == ContactModel::Unilateral);
+  CHECK(c.free_mode == IlqrMode::Ddp);
+  CHECK(c.contact_horizon == ContactHorizon::PaperWindow);
+  CHECK(c.surface_shift == 0.0007);
+  CHECK(c.free_clearance.margin == 0.0004);
+  CHECK(c.success_posture_tolerance == 0.25 * M_PI / 180);
+}
+
+// Each enum key takes exactly its table's names (kContactModels, kContactHorizons, kIlqrModes,
+// kModelPresets: to_string's), reads each name as that value and writes it back as that name, lists them in
+// the table's order when refused, and its schema meaning names every one. Exact: the reader, the writer and
+// the message all take the names from the table, so a name spelt twice could not pass.
+TEST_CASE("EnumKeysUseTheirNamesTables") {
+  const auto doc_of = [](const std::string& key) {
+    for (const SchemaRow& r : schema_rows())
+      if (r.key == key) return r.doc;
+    return std::string("no such key");
+  };
+  const auto check_enum = [&](const std::string& section, const std::string& name,
+                              const std::vector<std::string>& names, const auto& value_of, const auto& values) {
+    std::string list;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      const TaskConfig c = io::load_task_yaml(section + ": {" + name + ": " + names[i] + "}\n");
+      CHECK(value_of(c) == values[i]);
+      CHECK(has(io::write_task_yaml(c), "\n  " + name + ": " + names[i] + "\n"));
+      CHECK(has(doc_of(section + "." + name), names[i]));
+      list += (i ? ", " : "") + names[i];
+    }
+    CHECK(has(error_of(section + ": {" + name + ": nope}\n"),
+              section + "." + name + ": expected one of " + list + ", got 'nope'"));
+  };
+  const auto names_of = [](const auto& all) {
+    std::vector<std::string> names;
+    for (const auto& v : all) names.push_back(to_string(v));
+    return names;
+  };
+  check_enum(
+      "surface", "contact", names_of(kContactModels), [](const TaskConfig& c) { return c.contact_model; },
+      std::vector<ContactModel>(std::begin(kContactModels), std::end(kContactModels)));
+  check_enum(
+      "contact_phase", "horizon", names_of(kContactHorizons), [](const TaskConfig& c) { return c.contact_horizon; },
+      std::vector<ContactHorizon>(std::begin(kContactHorizons), std::end(kContactHorizons)));
+  check_enum(
+      "free_phase", "mode", names_of(kIlqrModes), [](const TaskConfig& c) { return c.free_mode; },
+      std::vector<IlqrMode>(std::begin(kIlqrModes), std::end(kIlqrModes)));
+  const std::vector<std::string> presets(std::begin(kModelPresets), std::end(kModelPresets));
+  check_enum(
+      "model", "preset", presets, [](const TaskConfig& c) { return c.model_preset; }, presets);
+  // The defaults are each table's first entry.
+  CHECK(TaskConfig::paper().contact_model == kContactModels[0]);
+  CHECK(TaskConfig::paper().contact_horizon == kContactHorizons[0]);
+  CHECK(TaskConfig::paper().free_mode == kIlqrModes[0]);
+  CHECK(TaskConfig::paper().model_preset == kModelPresets[0]);
 }
 
 // The two write paths of write_file_atomic. CI's test_a_killed_run_leaves_no_partial_file (pytest) found

@@ -65,9 +65,11 @@ auto strict_enum_setter(Field TaskConfig::*field, const char* name) {
 }  // namespace
 
 void bind_task(nb::module_& m) {
-  nb::enum_<ContactHorizon>(m, "ContactHorizon", "Design window of Theorem 2 in the task.")
-      .value("switch_to_end", ContactHorizon::SwitchToEnd, "t_switch .. t_final (default)")
-      .value("paper_window", ContactHorizon::PaperWindow, "t_contact .. t_final, as the paper designs it");
+  nb::enum_<ContactHorizon> horizon(m, "ContactHorizon", "Design window of Theorem 2 in the task.");
+  for (ContactHorizon value : kContactHorizons)  // the names: to_string's, as in task files
+    horizon.value(to_string(value), value,
+                  value == ContactHorizon::SwitchToEnd ? "t_switch .. t_final (default)"
+                                                       : "t_contact .. t_final, as the paper designs it");
 
   nb::class_<TaskConfig>(
       m, "TaskConfig",

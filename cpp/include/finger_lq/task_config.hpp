@@ -22,12 +22,31 @@ enum class ContactHorizon {
   PaperWindow,  //!< the paper's 500-600 ms: from t_contact to t_final
 };
 
+//! Every horizon, the default first (the order task files and their messages list them in). Their names
+//! are to_string's, written once: the task files (contact_phase.horizon) and Python's ContactHorizon use it.
+inline constexpr ContactHorizon kContactHorizons[] = {ContactHorizon::SwitchToEnd, ContactHorizon::PaperWindow};
+
+inline const char* to_string(ContactHorizon h) {
+  switch (h) {
+    case ContactHorizon::SwitchToEnd:
+      return "switch_to_end";
+    case ContactHorizon::PaperWindow:
+      return "paper_window";
+  }
+  return "?";
+}
+
+//! The presets TaskConfig::model_preset names (model.preset in task files), written once; the default first.
+inline constexpr const char* kModelPresetPaper = "paper";      //!< ChainParams::paper()
+inline constexpr const char* kModelPresetUniform = "uniform";  //!< ChainParams::uniform(n)
+inline constexpr const char* kModelPresets[] = {kModelPresetPaper, kModelPresetUniform};
+
 struct TaskConfig {
   // ---- model and surface
-  std::string model_preset = "paper";        //!< the preset `chain` started from (paper | uniform)
-  ChainParams chain = ChainParams::paper();  //!< the finger
-  Vec2 surface_normal = Vec2(1, 0);          //!< surface line normal (normalised); Phi = n.p - offset
-  Scalar surface_offset = 0;                 //!< [m]
+  std::string model_preset = kModelPresetPaper;  //!< the preset `chain` started from (kModelPresets)
+  ChainParams chain = ChainParams::paper();      //!< the finger
+  Vec2 surface_normal = Vec2(1, 0);              //!< surface line normal (normalised); Phi = n.p - offset
+  Scalar surface_offset = 0;                     //!< [m]
   //! [m] where the real surface lies along its normal relative to the modelled one (surface
   //! uncertainty): the simulation sees the shifted surface, the controllers are designed for the
   //! modelled one. 0 (the paper): the model is right.

@@ -1,5 +1,5 @@
-// Task-file loader: a table of known keys drives parsing, the unknown-key check (with a
-// did-you-mean) and the schema printed by `finger_lq --schema`, so the three cannot drift apart.
+// Task-file loader and writer: one table of known keys drives parsing, the unknown-key check (with a
+// did-you-mean), write_task_yaml and the schema printed by `finger_lq --schema`, so they cannot drift apart.
 #include "io/task_yaml.hpp"
 
 #include <yaml-cpp/eventhandler.h>
@@ -19,21 +19,17 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace finger_lq::io {
 namespace {
 
 constexpr Scalar kDeg = M_PI / 180;
-
-//! One key of the schema. `apply` reads the node into the config; `doc` says unit and meaning.
-struct Key {
-  std::string section, name, unit, default_text, doc;
-  std::function<void(const YAML::Node&, const std::string& where, TaskConfig&)> apply;
-};
 
 std::string where_of(const std::string& source, const YAML::Node& node) {
   const YAML::Mark m = node.Mark();
@@ -109,223 +105,20 @@ std::string as_choice(const YAML::Node& node, const std::string& where, const st
   return s;
 }
 
-std::string fmt_vec(const VecX& v, Scalar scale = 1) {
-  std::ostringstream os;
-  os << "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i)
-    os << (i ? ", " : "") << detail::fmt(std::round(v[i] / scale * 1e4) / 1e4);
-  os << "]";
-  return os.str();
-}
-
-std::string shortest(Scalar v, Scalar scale = 1);
-
-const std::vector<Key>& schema() {
-  static const std::vector<Key> keys = [] {
-    const TaskConfig d = TaskConfig::paper();
-    std::vector<Key> k;
-    // model
-    k.push_back(
-        {"model", "preset", "-", "paper",
-         "paper (docs/reference_problem.md: 3 links, point masses) or uniform (n equal links, 0.17 m, 0.13 kg in all)",
-         [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-           c.model_preset = as_choice(n, w, "model.preset", {"paper", "uniform"});
-           c.chain = c.model_preset == "paper" ? ChainParams::paper() : ChainParams::uniform(3);
-         }});
-    k.push_back({"model", "n", "-", "3", "number of links (with preset: uniform)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   if (c.model_preset != "uniform") fail(w, "model.n", "is only for model.preset: uniform");
-                   const int links = as_int(n, w, "model.n");
-                   if (links < 1 || links > 64)
-                     fail(w, "model.n", "expected 1 to 64 links, got " + std::to_string(links));
-                   c.chain = ChainParams::uniform(links);
-                 }});
-    k.push_back({"model", "lengths", "m", fmt_vec(d.chain.lengths), "link lengths (n), > 0",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.chain.lengths = as_vector(n, w, "model.lengths");
-                   c.chain.com_offsets = c.chain.lengths;  // point masses unless com_offsets is given
-                 }});
-    k.push_back({"model", "masses", "kg", fmt_vec(d.chain.masses), "link masses (n), > 0",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.chain.masses = as_vector(n, w, "model.masses");
-                 }});
-    k.push_back({"model", "com_offsets", "m", "= lengths",
-                 "centre of mass of each link from its proximal joint (n), in [0, length]",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.chain.com_offsets = as_vector(n, w, "model.com_offsets");
-                 }});
-    k.push_back({"model", "inertias", "kg m^2", "[0, 0, 0]",
-                 "rotational inertia of each link about its centre of mass (n), >= 0",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.chain.inertias = as_vector(n, w, "model.inertias");
-                 }});
-    k.push_back({"model", "gravity", "m/s^2", "[0, 0]",
-                 "gravity in the plane of motion (the paper: horizontal plane, zero)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.chain.gravity = as_vec2(n, w, "model.gravity");
-                 }});
-    // surface
-    k.push_back({"surface", "normal", "-", "[1, 0]",
-                 "surface line normal, pointing out of the free side (normalised); Phi = normal . p - offset",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.surface_normal = as_vec2(n, w, "surface.normal");
-                 }});
-    k.push_back({"surface", "offset", "m", "0", "surface line offset (the paper's surface is x = 0)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.surface_offset = as_number(n, w, "surface.offset");
-                 }});
-    k.push_back({"surface", "shift", "m", "0",
-                 "surface uncertainty: the real surface lies this far along the normal from the modelled one (only the "
-                 "simulation sees it)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.surface_shift = as_number(n, w, "surface.shift");
-                 }});
-    k.push_back({"surface", "contact", "-", "bilateral",
-                 "bilateral (the paper) or unilateral (pulling, lambda < 0, lifts the fingertip off)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.contact_model = as_choice(n, w, "surface.contact", {"bilateral", "unilateral"}) == "bilateral"
-                                         ? ContactModel::Bilateral
-                                         : ContactModel::Unilateral;
-                 }});
-    k.push_back({"surface", "restitution", "-", "0", "impact restitution coefficient in [0, 1] (0: plastic)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.restitution = as_number(n, w, "surface.restitution");
-                 }});
-    // start
-    k.push_back({"start", "theta_deg", "deg", fmt_vec(d.theta_start, kDeg),
-                 "start posture (n), at rest unless thetadot_deg_s is given; must be on the free side",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.theta_start = as_vector(n, w, "start.theta_deg") * kDeg;
-                 }});
-    k.push_back({"start", "thetadot_deg_s", "deg/s", "[0, 0, 0]",
-                 "start joint velocities (n); not given: at rest, for any n",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.thetadot_start = as_vector(n, w, "start.thetadot_deg_s") * kDeg;
-                 }});
-    // timing
-    k.push_back(
-        {"timing", "dt", "s", "0.001", "controller period and discretisation step (eqs. 8, 19)",
-         [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.dt = as_number(n, w, "timing.dt"); }});
-    k.push_back({"timing", "t_contact", "s", "0.5", "planned contact time: the free phase's horizon (eq. 53)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.t_contact = as_number(n, w, "timing.t_contact");
-                 }});
-    k.push_back({"timing", "t_switch", "s", "0.35",
-                 "switch from the iLQR to the constrained-LQ controller, in [0, t_contact]",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.t_switch = as_number(n, w, "timing.t_switch");
-                 }});
-    k.push_back({"timing", "t_final", "s", "0.6", "end of the task",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.t_final = as_number(n, w, "timing.t_final");
-                 }});
-    k.push_back({"timing", "substeps", "-", "10", "RK4 substeps per controller period in the simulation",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.substeps = as_int(n, w, "timing.substeps");
-                 }});
-    // free phase
-    k.push_back(
-        {"free_phase", "mode", "-", "robust",
-         "iLQR algorithm: robust (line search, regularisation), paper (Theorem 1 as printed) or ddp (second order)",
-         [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-           std::vector<std::string> names;
-           for (IlqrMode mode : kIlqrModes) names.push_back(to_string(mode));
-           const std::string name = as_choice(n, w, "free_phase.mode", names);
-           for (IlqrMode mode : kIlqrModes)
-             if (name == to_string(mode)) c.free_mode = mode;
-         }});
-    k.push_back(
-        {"free_phase", "r", "1/(N m)^2", "1e-4", "control weight r of eq. 53: running cost 1/2 dt r tau^T tau",
-         [](const YAML::Node& n, const std::string& w, TaskConfig& c) { c.free_r = as_number(n, w, "free_phase.r"); }});
-    k.push_back({"free_phase", "qf", "-", "1", "terminal weight: Qf = qf I (eq. 53)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.free_qf = as_number(n, w, "free_phase.qf");
-                 }});
-    k.push_back({"free_phase", "max_iterations", "-", "200", "iLQR iteration limit",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.free_max_iterations = as_int(n, w, "free_phase.max_iterations");
-                 }});
-    k.push_back({"free_phase", "clearance_weight", "1/(s m^2)", "1e3",
-                 "not in the paper: running penalty 1/2 dt w max(0, Phi + margin)^2 that keeps the planned swing off "
-                 "the surface (0 = off: eq. 53 alone, whose optimum passes through it)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.free_clearance.weight = as_number(n, w, "free_phase.clearance_weight");
-                 }});
-    k.push_back({"free_phase", "clearance_margin", "m", "0.0005",
-                 "distance the clearance penalty keeps from the surface",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.free_clearance.margin = as_number(n, w, "free_phase.clearance_margin");
-                 }});
-    k.push_back({"free_phase", "clearance_ramp", "s", "0.15",
-                 "the margin shrinks linearly to 0 over this last part of the free phase, so the target on the surface "
-                 "stays reachable",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.free_clearance.ramp = as_number(n, w, "free_phase.clearance_ramp");
-                 }});
-    // contact phase
-    k.push_back({"contact_phase", "theta0_deg", "deg", "[60, 30, 36.8699]",
-                 "constrained equilibrium posture (n); the paper prints 37 for the last",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.theta0 = as_vector(n, w, "contact_phase.theta0_deg") * kDeg;
-                 }});
-    k.push_back({"contact_phase", "project_theta0", "-", "false",
-                 "project theta0 onto the surface (Phi = 0) before linearising",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.project_theta0 = as_bool(n, w, "contact_phase.project_theta0");
-                 }});
-    k.push_back({"contact_phase", "lambda0", "N", "0.1",
-                 "equilibrium multiplier: the force the controller is linearised about",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.lambda0 = as_number(n, w, "contact_phase.lambda0");
-                 }});
-    k.push_back({"contact_phase", "lambda_ref", "N", "0.1",
-                 "force reference in the cost 1/2 dt r1 (lambda - lambda_ref)^2; null = the printed eq. 54",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   if (n.IsNull())
-                     c.lambda_ref.reset();
-                   else
-                     c.lambda_ref = as_number(n, w, "contact_phase.lambda_ref");
-                 }});
-    k.push_back({"contact_phase", "r1", "1/N^2", "1e-3", "multiplier weight r1 of eq. 54",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.contact_r1 = as_number(n, w, "contact_phase.r1");
-                 }});
-    k.push_back({"contact_phase", "r2", "1/(N m)^2", "1e-4", "torque weight r2 of eq. 54",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.contact_r2 = as_number(n, w, "contact_phase.r2");
-                 }});
-    k.push_back({"contact_phase", "qf", "-", "1", "terminal weight: Qf = qf I (eq. 54)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.contact_qf = as_number(n, w, "contact_phase.qf");
-                 }});
-    k.push_back({"contact_phase", "horizon", "-", "switch_to_end",
-                 "design window of Theorem 2: switch_to_end (t_switch..t_final) or paper_window (t_contact..t_final)",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.contact_horizon =
-                       as_choice(n, w, "contact_phase.horizon", {"switch_to_end", "paper_window"}) == "switch_to_end"
-                           ? ContactHorizon::SwitchToEnd
-                           : ContactHorizon::PaperWindow;
-                 }});
-    // success: the verdict on the tap (summary.json "outcome", the CLI's exit status 3)
-    k.push_back(
-        {"success", "lambda_tolerance", "N", shortest(d.success_lambda_tolerance),
-         "the force is held when lambda at t_final is within this of lambda_ref (of lambda0 without a lambda_ref)",
-         [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-           c.success_lambda_tolerance = as_number(n, w, "success.lambda_tolerance");
-         }});
-    k.push_back({"success", "posture_tolerance_deg", "deg", shortest(d.success_posture_tolerance, kDeg),
-                 "the posture is held when every joint ends within this of theta0",
-                 [](const YAML::Node& n, const std::string& w, TaskConfig& c) {
-                   c.success_posture_tolerance = as_number(n, w, "success.posture_tolerance_deg") * kDeg;
-                 }});
-    return k;
-  }();
-  return keys;
+//! The value of an enum key: one of `all`'s names (to_string's, in the table's order, the default first).
+template <class E, std::size_t N>
+E as_enum(const YAML::Node& node, const std::string& where, const std::string& key, const E (&all)[N]) {
+  std::vector<std::string> names;
+  for (E e : all) names.push_back(to_string(e));
+  const std::string name = as_choice(node, where, key, names);
+  for (E e : all)
+    if (name == to_string(e)) return e;
+  return all[0];  // not reached: as_choice took one of the names
 }
 
 //! The shortest decimal that reads back as exactly `v` (at most 17 significant digits), or, with a
 //! scale (degrees), the shortest whose value times the scale is exactly v: 60 deg, not 59.999999999999993.
-std::string shortest(Scalar v, Scalar scale) {
+std::string shortest(Scalar v, Scalar scale = 1) {
   char buf[64];
   const Scalar x = v / scale;
   const Scalar mag = std::abs(x);
@@ -350,61 +143,270 @@ std::string list17(const VecX& v, Scalar scale = 1) {
   return out + "]";
 }
 
-//! How each schema key is written back (nullopt: the key is left out, e.g. model.n for the paper preset).
-using Emit = std::function<std::optional<std::string>(const TaskConfig&)>;
-const std::vector<std::pair<std::string, Emit>>& emitters() {
-  static const std::vector<std::pair<std::string, Emit>> e = {
-      {"model.preset", [](const TaskConfig& c) { return c.model_preset; }},
-      {"model.n",
-       [](const TaskConfig& c) -> std::optional<std::string> {
-         if (c.model_preset != "uniform") return std::nullopt;
-         return std::to_string(c.chain.lengths.size());
-       }},
-      {"model.lengths", [](const TaskConfig& c) { return list17(c.chain.lengths); }},
-      {"model.masses", [](const TaskConfig& c) { return list17(c.chain.masses); }},
-      {"model.com_offsets", [](const TaskConfig& c) { return list17(c.chain.com_offsets); }},
-      {"model.inertias", [](const TaskConfig& c) { return list17(c.chain.inertias); }},
-      {"model.gravity", [](const TaskConfig& c) { return list17(c.chain.gravity); }},
-      {"surface.normal", [](const TaskConfig& c) { return list17(c.surface_normal); }},
-      {"surface.offset", [](const TaskConfig& c) { return num17(c.surface_offset); }},
-      {"surface.shift", [](const TaskConfig& c) { return num17(c.surface_shift); }},
-      {"surface.contact",
-       [](const TaskConfig& c) {
-         return std::string(c.contact_model == ContactModel::Bilateral ? "bilateral" : "unilateral");
-       }},
-      {"surface.restitution", [](const TaskConfig& c) { return num17(c.restitution); }},
-      {"start.theta_deg", [](const TaskConfig& c) { return list17(c.theta_start, kDeg); }},
-      {"start.thetadot_deg_s", [](const TaskConfig& c) { return list17(c.thetadot_start, kDeg); }},
-      {"timing.dt", [](const TaskConfig& c) { return num17(c.dt); }},
-      {"timing.t_contact", [](const TaskConfig& c) { return num17(c.t_contact); }},
-      {"timing.t_switch", [](const TaskConfig& c) { return num17(c.t_switch); }},
-      {"timing.t_final", [](const TaskConfig& c) { return num17(c.t_final); }},
-      {"timing.substeps", [](const TaskConfig& c) { return std::to_string(c.substeps); }},
-      {"free_phase.mode", [](const TaskConfig& c) { return std::string(to_string(c.free_mode)); }},
-      {"free_phase.r", [](const TaskConfig& c) { return num17(c.free_r); }},
-      {"free_phase.qf", [](const TaskConfig& c) { return num17(c.free_qf); }},
-      {"free_phase.max_iterations", [](const TaskConfig& c) { return std::to_string(c.free_max_iterations); }},
-      {"free_phase.clearance_weight", [](const TaskConfig& c) { return num17(c.free_clearance.weight); }},
-      {"free_phase.clearance_margin", [](const TaskConfig& c) { return num17(c.free_clearance.margin); }},
-      {"free_phase.clearance_ramp", [](const TaskConfig& c) { return num17(c.free_clearance.ramp); }},
-      {"contact_phase.theta0_deg", [](const TaskConfig& c) { return list17(c.theta0, kDeg); }},
-      {"contact_phase.project_theta0",
-       [](const TaskConfig& c) { return std::string(c.project_theta0 ? "true" : "false"); }},
-      {"contact_phase.lambda0", [](const TaskConfig& c) { return num17(c.lambda0); }},
-      {"contact_phase.lambda_ref",
-       [](const TaskConfig& c) { return c.lambda_ref ? num17(*c.lambda_ref) : std::string("null"); }},
-      {"contact_phase.r1", [](const TaskConfig& c) { return num17(c.contact_r1); }},
-      {"contact_phase.r2", [](const TaskConfig& c) { return num17(c.contact_r2); }},
-      {"contact_phase.qf", [](const TaskConfig& c) { return num17(c.contact_qf); }},
-      {"contact_phase.horizon",
-       [](const TaskConfig& c) {
-         return std::string(c.contact_horizon == ContactHorizon::SwitchToEnd ? "switch_to_end" : "paper_window");
-       }},
-      {"success.lambda_tolerance", [](const TaskConfig& c) { return num17(c.success_lambda_tolerance); }},
-      {"success.posture_tolerance_deg",
-       [](const TaskConfig& c) { return shortest(c.success_posture_tolerance, kDeg); }},
-  };
-  return e;
+//! Reads the node into the config; `key` is "section.name", for the messages.
+using Read = std::function<void(const YAML::Node&, const std::string& where, const std::string& key, TaskConfig&)>;
+//! The key's value as task-file text; nullopt: the key is left out (model.n for the paper preset).
+using Write = std::function<std::optional<std::string>(const TaskConfig&)>;
+
+//! One key of the task file: where it lives, its unit and meaning, how it is read and how it is
+//! written. `default_text` (the schema's default column) is `write(TaskConfig::paper())` unless the
+//! entry gives one, which it does only where the paper task's written value is not the default a user
+//! sees (a key the paper task leaves out, or one that follows another key).
+struct Key {
+  std::string section, name, unit, doc;
+  Read read;
+  Write write;
+  std::string default_text;  //!< given only for the exceptions; empty: filled in from the writer below
+  Key(std::string section_, std::string name_, std::string unit_, std::string doc_, Read read_, Write write_,
+      std::string default_text_ = "")
+      : section(std::move(section_)),
+        name(std::move(name_)),
+        unit(std::move(unit_)),
+        doc(std::move(doc_)),
+        read(std::move(read_)),
+        write(std::move(write_)),
+        default_text(std::move(default_text_)) {}
+};
+
+const std::vector<Key>& schema() {
+  static const std::vector<Key> keys = [] {
+    std::vector<Key> k;
+    // model
+    k.push_back(
+        {"model", "preset", "-",
+         "paper (docs/reference_problem.md: 3 links, point masses) or uniform (n equal links, 0.17 m, 0.13 kg in all)",
+         [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+           c.model_preset =
+               as_choice(n, w, key, std::vector<std::string>(std::begin(kModelPresets), std::end(kModelPresets)));
+           c.chain = c.model_preset == kModelPresetPaper ? ChainParams::paper() : ChainParams::uniform(3);
+         },
+         [](const TaskConfig& c) { return c.model_preset; }});
+    // Not write(paper()): the paper preset leaves model.n out (its links are given one by one); 3 is
+    // the number of links model.preset: uniform takes without it (ChainParams::uniform(3) above).
+    k.push_back({"model", "n", "-", "number of links (with preset: uniform)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   if (c.model_preset != kModelPresetUniform)
+                     fail(w, key, std::string("is only for model.preset: ") + kModelPresetUniform);
+                   const int links = as_int(n, w, key);
+                   if (links < 1 || links > 64) fail(w, key, "expected 1 to 64 links, got " + std::to_string(links));
+                   c.chain = ChainParams::uniform(links);
+                 },
+                 [](const TaskConfig& c) -> std::optional<std::string> {
+                   if (c.model_preset != kModelPresetUniform) return std::nullopt;
+                   return std::to_string(c.chain.lengths.size());
+                 },
+                 "3"});
+    k.push_back({"model", "lengths", "m", "link lengths (n), > 0",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.chain.lengths = as_vector(n, w, key);
+                   c.chain.com_offsets = c.chain.lengths;  // point masses unless com_offsets is given
+                 },
+                 [](const TaskConfig& c) { return list17(c.chain.lengths); }});
+    k.push_back({"model", "masses", "kg", "link masses (n), > 0",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.chain.masses = as_vector(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return list17(c.chain.masses); }});
+    // Not write(paper()) (which is the paper's lengths): without the key the offsets follow whatever
+    // model.lengths is, as its reader does.
+    k.push_back({"model", "com_offsets", "m", "centre of mass of each link from its proximal joint (n), in [0, length]",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.chain.com_offsets = as_vector(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return list17(c.chain.com_offsets); }, "= lengths"});
+    k.push_back({"model", "inertias", "kg m^2", "rotational inertia of each link about its centre of mass (n), >= 0",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.chain.inertias = as_vector(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return list17(c.chain.inertias); }});
+    k.push_back({"model", "gravity", "m/s^2", "gravity in the plane of motion (the paper: horizontal plane, zero)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.chain.gravity = as_vec2(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return list17(c.chain.gravity); }});
+    // surface
+    k.push_back({"surface", "normal", "-",
+                 "surface line normal, pointing out of the free side (normalised); Phi = normal . p - offset",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.surface_normal = as_vec2(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return list17(c.surface_normal); }});
+    k.push_back({"surface", "offset", "m", "surface line offset (the paper's surface is x = 0)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.surface_offset = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.surface_offset); }});
+    k.push_back({"surface", "shift", "m",
+                 "surface uncertainty: the real surface lies this far along the normal from the modelled one (only the "
+                 "simulation sees it)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.surface_shift = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.surface_shift); }});
+    k.push_back({"surface", "contact", "-",
+                 "bilateral (the paper) or unilateral (pulling, lambda < 0, lifts the fingertip off)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.contact_model = as_enum(n, w, key, kContactModels);
+                 },
+                 [](const TaskConfig& c) { return std::string(to_string(c.contact_model)); }});
+    k.push_back({"surface", "restitution", "-", "impact restitution coefficient in [0, 1] (0: plastic)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.restitution = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.restitution); }});
+    // start
+    k.push_back({"start", "theta_deg", "deg",
+                 "start posture (n), at rest unless thetadot_deg_s is given; must be on the free side",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.theta_start = as_vector(n, w, key) * kDeg;
+                 },
+                 [](const TaskConfig& c) { return list17(c.theta_start, kDeg); }});
+    k.push_back({"start", "thetadot_deg_s", "deg/s", "start joint velocities (n); not given: at rest, for any n",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.thetadot_start = as_vector(n, w, key) * kDeg;
+                 },
+                 [](const TaskConfig& c) { return list17(c.thetadot_start, kDeg); }});
+    // timing
+    k.push_back({"timing", "dt", "s", "controller period and discretisation step (eqs. 8, 19)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.dt = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.dt); }});
+    k.push_back({"timing", "t_contact", "s", "planned contact time: the free phase's horizon (eq. 53)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.t_contact = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.t_contact); }});
+    k.push_back({"timing", "t_switch", "s", "switch from the iLQR to the constrained-LQ controller, in [0, t_contact]",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.t_switch = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.t_switch); }});
+    k.push_back({"timing", "t_final", "s", "end of the task",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.t_final = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.t_final); }});
+    k.push_back({"timing", "substeps", "-", "RK4 substeps per controller period in the simulation",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.substeps = as_int(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return std::to_string(c.substeps); }});
+    // free phase
+    k.push_back(
+        {"free_phase", "mode", "-",
+         "iLQR algorithm: robust (line search, regularisation), paper (Theorem 1 as printed) or ddp (second order)",
+         [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+           c.free_mode = as_enum(n, w, key, kIlqrModes);
+         },
+         [](const TaskConfig& c) { return std::string(to_string(c.free_mode)); }});
+    k.push_back({"free_phase", "r", "1/(N m)^2", "control weight r of eq. 53: running cost 1/2 dt r tau^T tau",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_r = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.free_r); }});
+    k.push_back({"free_phase", "qf", "-", "terminal weight: Qf = qf I (eq. 53)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_qf = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.free_qf); }});
+    k.push_back({"free_phase", "max_iterations", "-", "iLQR iteration limit",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_max_iterations = as_int(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return std::to_string(c.free_max_iterations); }});
+    k.push_back({"free_phase", "clearance_weight", "1/(s m^2)",
+                 "not in the paper: running penalty 1/2 dt w max(0, Phi + margin)^2 that keeps the planned swing off "
+                 "the surface (0 = off: eq. 53 alone, whose optimum passes through it)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_clearance.weight = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.free_clearance.weight); }});
+    k.push_back({"free_phase", "clearance_margin", "m", "distance the clearance penalty keeps from the surface",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_clearance.margin = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.free_clearance.margin); }});
+    k.push_back({"free_phase", "clearance_ramp", "s",
+                 "the margin shrinks linearly to 0 over this last part of the free phase, so the target on the surface "
+                 "stays reachable",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_clearance.ramp = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.free_clearance.ramp); }});
+    // contact phase
+    k.push_back({"contact_phase", "theta0_deg", "deg",
+                 "constrained equilibrium posture (n); the paper prints 37 for the last",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.theta0 = as_vector(n, w, key) * kDeg;
+                 },
+                 [](const TaskConfig& c) { return list17(c.theta0, kDeg); }});
+    k.push_back({"contact_phase", "project_theta0", "-", "project theta0 onto the surface (Phi = 0) before linearising",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.project_theta0 = as_bool(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return std::string(c.project_theta0 ? "true" : "false"); }});
+    k.push_back({"contact_phase", "lambda0", "N",
+                 "equilibrium multiplier: the force the controller is linearised about",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.lambda0 = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.lambda0); }});
+    k.push_back({"contact_phase", "lambda_ref", "N",
+                 "force reference in the cost 1/2 dt r1 (lambda - lambda_ref)^2; null = the printed eq. 54",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   if (n.IsNull())
+                     c.lambda_ref.reset();
+                   else
+                     c.lambda_ref = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return c.lambda_ref ? num17(*c.lambda_ref) : std::string("null"); }});
+    k.push_back({"contact_phase", "r1", "1/N^2", "multiplier weight r1 of eq. 54",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.contact_r1 = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.contact_r1); }});
+    k.push_back({"contact_phase", "r2", "1/(N m)^2", "torque weight r2 of eq. 54",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.contact_r2 = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.contact_r2); }});
+    k.push_back({"contact_phase", "qf", "-", "terminal weight: Qf = qf I (eq. 54)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.contact_qf = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.contact_qf); }});
+    k.push_back({"contact_phase", "horizon", "-",
+                 "design window of Theorem 2: switch_to_end (t_switch..t_final) or paper_window (t_contact..t_final)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.contact_horizon = as_enum(n, w, key, kContactHorizons);
+                 },
+                 [](const TaskConfig& c) { return std::string(to_string(c.contact_horizon)); }});
+    // success: the verdict on the tap (summary.json "outcome", the CLI's exit status 3)
+    k.push_back(
+        {"success", "lambda_tolerance", "N",
+         "the force is held when lambda at t_final is within this of lambda_ref (of lambda0 without a lambda_ref)",
+         [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+           c.success_lambda_tolerance = as_number(n, w, key);
+         },
+         [](const TaskConfig& c) { return num17(c.success_lambda_tolerance); }});
+    k.push_back({"success", "posture_tolerance_deg", "deg",
+                 "the posture is held when every joint ends within this of theta0",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.success_posture_tolerance = as_number(n, w, key) * kDeg;
+                 },
+                 [](const TaskConfig& c) { return shortest(c.success_posture_tolerance, kDeg); }});
+    // The default column: what the writer gives for the paper task, unless the entry says otherwise.
+    const TaskConfig paper = TaskConfig::paper();
+    for (Key& key : k) {
+      if (!key.default_text.empty()) continue;
+      const std::optional<std::string> text = key.write(paper);
+      if (!text) throw std::logic_error("task schema: " + key.section + "." + key.name + " has no default text");
+      key.default_text = *text;
+    }
+    return k;
+  }();
+  return keys;
 }
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
@@ -519,7 +521,7 @@ TaskConfig parse(const YAML::Node& root, const std::string& source) {
     const YAML::Node node = sec[k.name];
     if (!node) continue;
     try {
-      k.apply(node, where_of(source, node), cfg);
+      k.read(node, where_of(source, node), k.section + "." + k.name, cfg);
     } catch (const InvalidArgument&) {
       throw;
     } catch (const std::exception& e) {
@@ -666,10 +668,7 @@ std::string write_task_yaml(const TaskConfig& config) {
   std::string out = "# finger_lq " + std::string(version) + " task file: every key of the schema, as run\n";
   std::string section;
   for (const auto& k : schema()) {
-    const std::string full = k.section + "." + k.name;
-    const auto it = std::find_if(emitters().begin(), emitters().end(), [&](const auto& e) { return e.first == full; });
-    if (it == emitters().end()) throw std::logic_error("write_task_yaml: no writer for schema key " + full);
-    const std::optional<std::string> value = it->second(config);
+    const std::optional<std::string> value = k.write(config);
     if (!value) continue;
     if (k.section != section) {
       section = k.section;

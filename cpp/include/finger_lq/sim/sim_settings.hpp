@@ -19,6 +19,11 @@ enum class ContactModel {
   Unilateral = 1,
 };
 
+//! Every contact model, the default first (the order task files and their messages list them in).
+//! Their names are to_string's, written once: the task files (surface.contact) use them. Python's
+//! ContactModel has its own, capitalised member names (Bilateral, Unilateral).
+inline constexpr ContactModel kContactModels[] = {ContactModel::Bilateral, ContactModel::Unilateral};
+
 inline const char* to_string(ContactModel m) { return m == ContactModel::Bilateral ? "bilateral" : "unilateral"; }
 
 //! Settings of HybridSimulator. Times in [s], SI units throughout.
