@@ -18,7 +18,7 @@ struct IlqrIteration {
   Scalar step = 0;               //!< line-search alpha taken (0: no step)
   Scalar regularization = 0;     //!< mu of the backward pass
   Scalar gradient_norm = 0;      //!< max_k |dJ/du_k|_inf at the nominal before the step
-  Scalar relative_gradient = 0;  //!< gradient_norm over its scale (see header)
+  Scalar relative_gradient = 0;  //!< gradient_norm over its scale (IlqrSolver::stopping_criteria)
   int line_search_trials = 0;    //!< rollouts tried
   bool second_order = false;     //!< ddp mode: this iteration used the f_xx terms (else Gauss-Newton)
   Scalar derivatives_s = 0;      //!< time of a separate pass computing A_k, B_k [s]: only when the

@@ -43,7 +43,7 @@ struct IlqrSettings {
   IlqrMode mode = IlqrMode::Robust;  //!< paper, robust (default) or ddp
   int max_iterations =
       1000;  //!< iteration limit, at most kMaxIterations (each: derivatives, backward pass, forward pass)
-  Scalar gradient_tolerance = 1e-9;  //!< relative gradient bound (see the header comment)
+  Scalar gradient_tolerance = 1e-9;  //!< relative gradient bound (IlqrSolver::stopping_criteria)
   Scalar cost_tolerance = 1e-15;     //!< relative cost change / expected reduction bound
   int max_line_search = 30;          //!< backtracking steps alpha = 1, f, f^2, ... (robust, ddp)
   Scalar line_search_factor = 0.5;   //!< f in (0, 1)

@@ -1,0 +1,189 @@
+#pragma once
+//! The iLQR's backward passes over the horizon (IlqrSolver members; ilqr.hpp includes this file, and
+//! declares them): the costate pass that gives the gradient dJ/du_k of the stopping test, Theorem 1's
+//! recursion (eqs. 11-16, paper mode) and the regularised Gauss-Newton / DDP pass (Tassa 2012; robust
+//! and ddp modes). Each writes the gains K_k, k_k into the result and its scratch into the workspace.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "finger_lq/control/ilqr.hpp"
+
+namespace finger_lq {
+
+template <class Model>
+auto IlqrSolver<Model>::adjoint_gradient() -> void {
+  begin_costate();
+  for (int k = N_ - 1; k >= 0; --k) costate_node(k, ws_.A[k], ws_.B[k], penalty_derivatives(result_.x[k], k));
+  end_costate();
+}
+
+template <class Model>
+auto IlqrSolver<Model>::begin_costate() -> void {
+  ws_.p.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
+  ws_.gmax = ws_.gscale = 0;
+}
+
+template <class Model>
+auto IlqrSolver<Model>::costate_node(int k, const MatSS& A, const MatSU& B, bool penalty) -> void {
+  Workspace& w = ws_;
+  w.gu.noalias() = B.transpose() * w.p;
+  w.gr.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));
+  w.gscale = std::max({w.gscale, w.gu.template lpNorm<Eigen::Infinity>(), w.gr.template lpNorm<Eigen::Infinity>()});
+  w.gu += w.gr;
+  if (has_bounds_) {
+    // Projected gradient: a component held at a bound and pushing outward is stationary (KKT).
+    for (int i = 0; i < nu_; ++i)
+      if ((result_.u[k][i] <= lower_[i] && w.gu[i] > 0) || (result_.u[k][i] >= upper_[i] && w.gu[i] < 0)) w.gu[i] = 0;
+  }
+  w.gmax = std::max(w.gmax, w.gu.template lpNorm<Eigen::Infinity>());
+  w.gs.noalias() = A.transpose() * w.p;
+  w.p = w.gs;
+  if (!q_zero_) w.p.noalias() += w.dtQ * (result_.x[k] - cost_.x_ref);
+  if (penalty) w.p += w.pg;
+}
+
+template <class Model>
+auto IlqrSolver<Model>::end_costate() -> void {
+  Workspace& w = ws_;
+  w.gradient_norm = w.gmax;
+  w.relative_gradient = w.gmax == 0 ? 0 : (w.gscale > 0 ? w.gmax / w.gscale : std::numeric_limits<Scalar>::infinity());
+}
+
+template <class Model>
+auto IlqrSolver<Model>::backward_paper() -> bool {
+  Workspace& w = ws_;
+  w.Vxx = cost_.Qf;                                              // S_N (eq. 16)
+  w.Vx.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);  // v_N (eq. 16)
+  begin_costate();
+  for (int k = N_ - 1; k >= 0; --k) {
+    const MatSS& A = w.A[k];
+    const MatSU& B = w.B[k];
+    const bool penalty = penalty_derivatives(result_.x[k], k);
+    costate_node(k, A, B, penalty);
+    w.SB.noalias() = w.Vxx * B;
+    w.Quu.noalias() = B.transpose() * w.SB;
+    w.Quu += dt_ * cost_.R;  // B^T S_{k+1} B + R (eqs. 11-13)
+    if (!w.chol.compute(w.Quu)) return false;
+    w.SA.noalias() = w.Vxx * A;
+    w.Qux.noalias() = B.transpose() * w.SA;  // B^T S_{k+1} A
+    result_.K[k] = w.Qux;
+    w.chol.solve_in_place(result_.K[k]);                              // K (eq. 11)
+    w.du.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));  // R u_k
+    w.tmp_u.noalias() = B.transpose() * w.Vx;                         // B^T v_{k+1}
+    w.tmp_u += w.du;
+    result_.k[k] = -w.tmp_u;
+    w.chol.solve_in_place(result_.k[k]);  // -K_v v_{k+1} - K_u u_k (eqs. 10, 12, 13)
+    // v_k = (A - B K)^T v_{k+1} - K^T R u_k + Q x_k (eq. 15)
+    w.tmp_s.noalias() = A.transpose() * w.Vx;
+    w.tmp_s.noalias() -= result_.K[k].transpose() * (B.transpose() * w.Vx);
+    w.tmp_s.noalias() -= result_.K[k].transpose() * w.du;
+    w.Vx.noalias() = w.tmp_s + dt_ * (cost_.Q * (result_.x[k] - cost_.x_ref));
+    // S_k = A^T S_{k+1} (A - B K) + Q (eq. 14), symmetrised against round-off
+    w.Qxx.noalias() = A.transpose() * w.SA;
+    w.Qxx.noalias() -= (A.transpose() * w.SB) * result_.K[k];
+    w.Vxx = Scalar(0.5) * (w.Qxx + w.Qxx.transpose()) + dt_ * cost_.Q;
+    if (penalty) {  // the penalty's share of Q x_k and Q (eqs. 14-15)
+      w.Vx += w.pg;
+      w.Vxx += w.pH;
+    }
+  }
+  end_costate();
+  return true;
+}
+
+template <class Model>
+auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
+  Workspace& w = ws_;
+  const Scalar s = w.dtR.diagonal().maxCoeff();
+  // Unregularised and unbounded, K = Q_uu^-1 Q_ux exactly, so K^T Q_uu = Q_ux^T and the value
+  // update simplifies (Vx = Qx - K^T Qu, Vxx = Qxx - Qux^T K): two products fewer per node.
+  const bool exact = mu == 0 && !has_bounds_;
+  w.Vxx = cost_.Qf;
+  w.Vx.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
+  w.dV1 = w.dV2 = 0;
+  begin_costate();
+  for (int k = N_ - 1; k >= 0; --k) {
+    const MatSS& A = w.A[k];
+    const MatSU& B = w.B[k];
+    const bool penalty = penalty_derivatives(result_.x[k], k);
+    costate_node(k, A, B, penalty);
+    // Q-function derivatives (Tassa 2012, eq. 5; Gauss-Newton drops the f_xx terms)
+    w.Qx.noalias() = A.transpose() * w.Vx;
+    if (!q_zero_) w.Qx.noalias() += w.dtQ * (result_.x[k] - cost_.x_ref);
+    w.Qu.noalias() = B.transpose() * w.Vx;
+    w.du = result_.u[k] - cost_.u_ref;
+    w.Qu.noalias() += w.dtR * w.du;
+    w.SA.noalias() = w.Vxx * A;
+    w.SB.noalias() = w.Vxx * B;
+    w.Qxx.noalias() = A.transpose() * w.SA;
+    if (!q_zero_) w.Qxx += w.dtQ;
+    if (penalty) {
+      w.Qx += w.pg;
+      w.Qxx += w.pH;
+    }
+    // Q_ux held transposed (nx x nu): the value update's rank-nu products then read whole
+    // columns (Eigen vectorises those), not rows of a transpose.
+    w.Qxu.noalias() = w.SA.transpose() * B;
+    w.Quu.noalias() = B.transpose() * w.SB;
+    w.Quu += w.dtR;
+    if (ddp) {
+      model_.second_order(result_.x[k], result_.u[k], dt_, w.Vx, w.Hxx, w.Hux);
+      w.Qxx += w.Hxx;
+      w.Qxu += w.Hux.transpose();
+    }
+    w.Quu_reg = w.Quu;
+    w.Quu_reg.diagonal().array() += mu * s;
+    MatUS& K = result_.K[k];
+    VecU& kff = result_.k[k];
+    if (has_bounds_) {
+      // Control-limited DDP (Tassa, Mansard, Todorov, ICRA 2014): box QP on the step, warm
+      // started from the previous feedforward; clamped rows get no feedback. See `full_box`.
+      VecU& lo = w.box_lo;
+      VecU& hi = w.box_hi;
+      lo = lower_ - result_.u[k];
+      hi = upper_ - result_.u[k];
+      if (!settings_.full_box) {
+        for (int i = 0; i < nu_; ++i) {
+          lo[i] = lo[i] >= 0 ? Scalar(0) : -std::numeric_limits<Scalar>::infinity();
+          hi[i] = hi[i] <= 0 ? Scalar(0) : std::numeric_limits<Scalar>::infinity();
+        }
+      }
+      if (!w.box.solve(w.Quu_reg, w.Qu, lo, hi, kff)) return false;
+      K = w.box.llt.solve(w.Qxu.transpose());
+      for (int i = 0; i < nu_; ++i)
+        if (!w.box.free[i]) K.row(i).setZero();
+    } else {
+      if (!w.chol.compute(w.Quu_reg)) return false;
+      kff = -w.Qu;
+      w.chol.solve_in_place(kff);
+      K = w.Qxu.transpose();
+      w.chol.solve_in_place(K);  // paper sign: u = u_k + k - K (x - x_k)
+    }
+    if (!kff.allFinite() || !K.allFinite()) return false;
+    w.dV1 += kff.dot(w.Qu);
+    w.dV2 += Scalar(0.5) * kff.dot(w.Quu * kff);
+    if (exact) {
+      w.Vx = w.Qx;
+      w.Vx.noalias() -= K.transpose() * w.Qu;
+      w.Qxx.noalias() -= w.Qxu * K;
+      w.Vxx = Scalar(0.5) * (w.Qxx + w.Qxx.transpose());
+      continue;
+    }
+    // Value function (Tassa 2012, eq. 11) with Kt = -K.
+    w.tmp_u.noalias() = w.Quu * kff;
+    w.Vx = w.Qx;
+    w.Vx.noalias() -= K.transpose() * w.tmp_u;
+    w.Vx.noalias() -= K.transpose() * w.Qu;
+    w.Vx.noalias() += w.Qxu * kff;
+    w.SB.noalias() = K.transpose() * w.Quu;  // reuse (nx x nu)
+    w.Qxx.noalias() += w.SB * K;
+    w.Qxx.noalias() -= K.transpose() * w.Qxu.transpose();
+    w.Qxx.noalias() -= w.Qxu * K;
+    w.Vxx = Scalar(0.5) * (w.Qxx + w.Qxx.transpose());
+  }
+  end_costate();
+  return true;
+}
+
+}  // namespace finger_lq
