@@ -29,6 +29,15 @@ foreach(lib finger_lq_base finger_lq)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(${lib} PUBLIC Eigen3::Eigen)
   target_compile_features(${lib} PUBLIC cxx_std_17)
+  # One Eigen memory layout for the library and everything that links it. Eigen derives its alignment
+  # from the target flags (16 bytes by default, 32 with -mavx or -march=native), and a controller
+  # compiled with -mavx then assumed 32-byte alignment of the library's data and freed the library's
+  # MatX buffers (glibc's malloc) through its own "handmade" aligned free: a crash when the first
+  # TaskConfig or TaskResult was destroyed (the -march=native benchmarks and an -mavx build of the
+  # package test showed it). With these two, every side aligns to 16 and allocates with malloc, which
+  # is what the library gets on x86-64 glibc without such flags anyway; AVX code then uses unaligned
+  # 32-byte loads, which cost the same on current CPUs.
+  target_compile_definitions(${lib} PUBLIC EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endforeach()
 if(FINGER_LQ_INSTANTIATE)
   target_sources(finger_lq_base PRIVATE instantiate/chain.cpp)
