@@ -230,6 +230,8 @@ class IlqrSolver {
   //! instead of two); this standalone pass is for when none of them completed.
   void adjoint_gradient();
   void begin_costate();
+  //! Both backward passes' start at k = N: S_N = Qf, v_N = p_N (eq. 16), the costate pass begun.
+  void begin_backward();
   //! Node k of the costate pass; `penalty`: ws_.pg holds dt times the penalty gradient at x_k.
   void costate_node(int k, const MatSS& A, const MatSU& B, bool penalty);
   void end_costate();

@@ -25,6 +25,13 @@ auto IlqrSolver<Model>::begin_costate() -> void {
 }
 
 template <class Model>
+auto IlqrSolver<Model>::begin_backward() -> void {
+  ws_.Vxx = cost_.Qf;  // S_N (eq. 16)
+  begin_costate();
+  ws_.Vx = ws_.p;  // v_N = Qf (x_N - x*) (eq. 16): the costate's p_N, computed once for both
+}
+
+template <class Model>
 auto IlqrSolver<Model>::costate_node(int k, const MatSS& A, const MatSU& B, bool penalty) -> void {
   Workspace& w = ws_;
   w.gu.noalias() = B.transpose() * w.p;
@@ -53,9 +60,7 @@ auto IlqrSolver<Model>::end_costate() -> void {
 template <class Model>
 auto IlqrSolver<Model>::backward_paper() -> bool {
   Workspace& w = ws_;
-  w.Vxx = cost_.Qf;                                              // S_N (eq. 16)
-  w.Vx.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);  // v_N (eq. 16)
-  begin_costate();
+  begin_backward();
   for (int k = N_ - 1; k >= 0; --k) {
     const MatSS& A = w.A[k];
     const MatSU& B = w.B[k];
@@ -99,10 +104,8 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
   // Unregularised and unbounded, K = Q_uu^-1 Q_ux exactly, so K^T Q_uu = Q_ux^T and the value
   // update simplifies (Vx = Qx - K^T Qu, Vxx = Qxx - Qux^T K): two products fewer per node.
   const bool exact = mu == 0 && !has_bounds_;
-  w.Vxx = cost_.Qf;
-  w.Vx.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
+  begin_backward();
   w.dV1 = w.dV2 = 0;
-  begin_costate();
   for (int k = N_ - 1; k >= 0; --k) {
     const MatSS& A = w.A[k];
     const MatSU& B = w.B[k];
