@@ -18,9 +18,7 @@ add_library(finger_lq STATIC
   control/constrained_lq.cpp
   control/dae_realisation.cpp
   control/relative_degree.cpp
-  task/run_task.cpp
-  task/run_task_3.cpp
-  task/run_task_dynamic.cpp)
+  task/run_task.cpp)
 add_library(finger_lq::finger_lq ALIAS finger_lq)
 foreach(lib finger_lq_base finger_lq)
   target_include_directories(${lib} PUBLIC
@@ -53,11 +51,34 @@ if(FINGER_LQ_INSTANTIATE)
     instantiate/contact_3_2.cpp
     instantiate/contact_dynamic_dynamic.cpp
     instantiate/simulator_dynamic_dynamic.cpp)
+  # Compiled as three translation units, one per size, rather than one per file (CMake's unity build,
+  # in groups): an instantiation file compiles the model and the Eigen code it inlines again, so the
+  # files of one size repeated most of each other's work. A group compiles it once: GCC 12 took 112 s
+  # of one core for the n = 3 group against 174 s file by file, 85 s against 201 s for Dynamic and
+  # 94 s against 143 s for the decompositions (BENCHMARKS.md, "Build"). Each file stays its own
+  # concept; a group's first file defines FINGER_LQ_INSTANTIATING before config.hpp is read, and the
+  # run_task files come after the instantiation files (below) so that no group starts with one.
+  set_target_properties(finger_lq PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  set_source_files_properties(
+    instantiate/dynamics_3.cpp instantiate/ilqr_3.cpp instantiate/constrained_lq_3.cpp
+    instantiate/simulator_3.cpp instantiate/contact_3_2.cpp task/run_task_3.cpp
+    PROPERTIES UNITY_GROUP engine_3)
+  set_source_files_properties(
+    instantiate/dynamics_dynamic.cpp instantiate/ilqr_dynamic.cpp instantiate/constrained_lq_dynamic.cpp
+    instantiate/simulator_dynamic.cpp instantiate/contact_dynamic_dynamic.cpp
+    instantiate/simulator_dynamic_dynamic.cpp task/run_task_dynamic.cpp
+    PROPERTIES UNITY_GROUP engine_dynamic)
+  set_source_files_properties(
+    model/singular_values.cpp control/constrained_lq.cpp control/dae_realisation.cpp
+    control/relative_degree.cpp task/run_task.cpp
+    PROPERTIES UNITY_GROUP decompositions)
   # Everything that links the library uses its instantiations (config.hpp).
   foreach(lib finger_lq_base finger_lq)
     target_compile_definitions(${lib} PUBLIC FINGER_LQ_EXTERN_TEMPLATES=1)
   endforeach()
 endif()
+# After the instantiation files, so that no unity group starts with a run_task file (see above).
+target_sources(finger_lq PRIVATE task/run_task_3.cpp task/run_task_dynamic.cpp)
 target_link_libraries(finger_lq PUBLIC finger_lq_base)
 
 # finger_lq_io: the front ends' shared, non-template code (YAML task files in, CSV/summary out).
