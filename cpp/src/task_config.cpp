@@ -40,7 +40,7 @@ void TaskConfig::validate() const {
     if (m.find("must have size") != std::string::npos)
       m += " (model.lengths has " + std::to_string(chain.lengths.size()) +
            " entries, one per link: model.masses, model.com_offsets and model.inertias need as many)";
-    throw InvalidArgument(m);
+    throw InvalidArgument(m, e.field().empty() ? std::string() : "model." + e.field());
   }
   const long n = chain.dof();
   const char* w = "task";
@@ -49,17 +49,19 @@ void TaskConfig::validate() const {
                   "task: model: the contact task needs at least 2 links (one is held still by the surface), got " +
                       std::to_string(n));
   detail::require_finite(surface_normal, w, "surface.normal");
-  detail::require(surface_normal.norm() > 0, "task: surface.normal must be non-zero, got (0, 0)");
+  detail::require(surface_normal.norm() > 0, "task: surface.normal must be non-zero, got (0, 0)", "surface.normal");
   // Its length is taken as sqrt(x^2 + y^2): components beyond ~1e154 overflow it (and were then
   // reported as a start "through the surface").
   detail::require(
       std::isfinite(surface_normal.norm()),
       "task: surface.normal must be a direction of moderate length (its components' squares overflow), got (" +
-          detail::fmt(surface_normal.x()) + ", " + detail::fmt(surface_normal.y()) + ")");
-  detail::require(std::isfinite(surface_offset), "task: surface.offset must be finite");
-  detail::require(std::isfinite(surface_shift), "task: surface.shift must be finite");
+          detail::fmt(surface_normal.x()) + ", " + detail::fmt(surface_normal.y()) + ")",
+      "surface.normal");
+  detail::require(std::isfinite(surface_offset), "task: surface.offset must be finite", "surface.offset");
+  detail::require(std::isfinite(surface_shift), "task: surface.shift must be finite", "surface.shift");
   detail::require(restitution >= 0 && restitution <= 1,
-                  "task: surface.restitution must lie in [0, 1], got " + detail::fmt(restitution));
+                  "task: surface.restitution must lie in [0, 1], got " + detail::fmt(restitution),
+                  "surface.restitution");
   detail::require_size(theta_start.size(), n, w, "start.theta_deg");
   detail::require_size(thetadot_start.size(), n, w, "start.thetadot_deg_s");
   detail::require_size(theta0.size(), n, w, "contact_phase.theta0_deg");
@@ -67,7 +69,8 @@ void TaskConfig::validate() const {
   detail::require_finite(thetadot_start, w, "start.thetadot_deg_s");
   detail::require_finite(theta0, w, "contact_phase.theta0_deg");
   auto positive = [](Scalar v, const char* key) {
-    detail::require(std::isfinite(v) && v > 0, std::string("task: ") + key + " must be > 0, got " + detail::fmt(v));
+    detail::require(std::isfinite(v) && v > 0, std::string("task: ") + key + " must be > 0, got " + detail::fmt(v),
+                    key);
   };
   positive(dt, "timing.dt");
   positive(t_contact, "timing.t_contact");
@@ -75,45 +78,53 @@ void TaskConfig::validate() const {
   positive(free_r, "free_phase.r");
   positive(contact_r2, "contact_phase.r2");
   detail::require(std::isfinite(free_qf) && free_qf >= 0,
-                  "task: free_phase.qf must be >= 0, got " + detail::fmt(free_qf));
+                  "task: free_phase.qf must be >= 0, got " + detail::fmt(free_qf), "free_phase.qf");
   detail::require(std::isfinite(contact_qf) && contact_qf >= 0,
-                  "task: contact_phase.qf must be >= 0, got " + detail::fmt(contact_qf));
+                  "task: contact_phase.qf must be >= 0, got " + detail::fmt(contact_qf), "contact_phase.qf");
   detail::require(std::isfinite(contact_r1) && contact_r1 >= 0,
-                  "task: contact_phase.r1 must be >= 0, got " + detail::fmt(contact_r1));
+                  "task: contact_phase.r1 must be >= 0, got " + detail::fmt(contact_r1), "contact_phase.r1");
   // Weights far from one another leave the Riccati recursions no digits (qf 1e300 overflowed, r2
   // 1e-300 lost positive definiteness): each positive weight within 1e-12 .. 1e12.
   const auto weight = [](Scalar v, const char* key) {
     detail::require(v == 0 || (v >= 1e-12 && v <= 1e12),
-                    std::string("task: ") + key + " must be 0 or lie in [1e-12, 1e12], got " + detail::fmt(v));
+                    std::string("task: ") + key + " must be 0 or lie in [1e-12, 1e12], got " + detail::fmt(v), key);
   };
   weight(free_r, "free_phase.r");
   weight(free_qf, "free_phase.qf");
   weight(contact_r1, "contact_phase.r1");
   weight(contact_r2, "contact_phase.r2");
   weight(contact_qf, "contact_phase.qf");
-  detail::require(std::isfinite(lambda0), "task: contact_phase.lambda0 must be finite");
-  if (lambda_ref) detail::require(std::isfinite(*lambda_ref), "task: contact_phase.lambda_ref must be finite");
-  detail::require(
-      std::isfinite(success_lambda_tolerance) && success_lambda_tolerance > 0,
-      "task: success.lambda_tolerance must be > 0 and finite, got " + detail::fmt(success_lambda_tolerance));
+  detail::require(std::isfinite(lambda0), "task: contact_phase.lambda0 must be finite", "contact_phase.lambda0");
+  if (lambda_ref)
+    detail::require(std::isfinite(*lambda_ref), "task: contact_phase.lambda_ref must be finite",
+                    "contact_phase.lambda_ref");
+  detail::require(std::isfinite(success_lambda_tolerance) && success_lambda_tolerance > 0,
+                  "task: success.lambda_tolerance must be > 0 and finite, got " + detail::fmt(success_lambda_tolerance),
+                  "success.lambda_tolerance");
   detail::require(std::isfinite(success_posture_tolerance) && success_posture_tolerance > 0,
                   "task: success.posture_tolerance_deg must be > 0 and finite, got " +
-                      detail::fmt(success_posture_tolerance * 180 / M_PI));
+                      detail::fmt(success_posture_tolerance * 180 / M_PI),
+                  "success.posture_tolerance_deg");
   detail::require(substeps >= 1 && substeps <= 10000,
-                  "task: timing.substeps must lie in [1, 10000], got " + std::to_string(substeps));
+                  "task: timing.substeps must lie in [1, 10000], got " + std::to_string(substeps), "timing.substeps");
   free_clearance.validate("task");
   detail::require(free_max_iterations >= 1 && free_max_iterations <= IlqrSettings::kMaxIterations,
                   "task: free_phase.max_iterations must lie in [1, 100000] (its trace is reserved up front), got " +
-                      std::to_string(free_max_iterations));
-  detail::require(t_contact < t_final, "task: timing.t_contact (" + detail::fmt(t_contact) +
-                                           " s) must be before timing.t_final (" + detail::fmt(t_final) + " s)");
-  detail::require(t_switch >= 0 && t_switch <= t_contact, "task: timing.t_switch must lie in [0, t_contact] = [0, " +
-                                                              detail::fmt(t_contact) + "] s, got " +
-                                                              detail::fmt(t_switch));
+                      std::to_string(free_max_iterations),
+                  "free_phase.max_iterations");
+  detail::require(t_contact < t_final,
+                  "task: timing.t_contact (" + detail::fmt(t_contact) + " s) must be before timing.t_final (" +
+                      detail::fmt(t_final) + " s)",
+                  "timing.t_contact");
+  detail::require(t_switch >= 0 && t_switch <= t_contact,
+                  "task: timing.t_switch must lie in [0, t_contact] = [0, " + detail::fmt(t_contact) + "] s, got " +
+                      detail::fmt(t_switch),
+                  "timing.t_switch");
   // On the ratio, before any integer conversion: lround of a ratio beyond long's range is
   // unspecified (it gave a step count of 0 for t_final / dt = 1e300, which then passed).
   detail::require(t_final / dt <= 1e7,
-                  "task: timing.t_final / timing.dt must be at most 1e7 steps, got " + detail::fmt(t_final / dt));
+                  "task: timing.t_final / timing.dt must be at most 1e7 steps, got " + detail::fmt(t_final / dt),
+                  "timing.t_final");
   // The memory the run needs, bounded before it starts (1e7 steps asked for ~17 GB and ended in
   // std::bad_alloc): per step, the free phase keeps ~6 matrices of (2n)^2 (linearisation, gains, value
   // Hessians) and the simulation and the series ~200 numbers; 8 bytes each.
@@ -123,39 +134,48 @@ void TaskConfig::validate() const {
   detail::require(need_bytes <= kMaxTaskBytes,
                   "task: timing.t_final / timing.dt = " + detail::fmt(t_final / dt) + " steps for n = " +
                       std::to_string(n) + " joints would need about " + detail::fmt(need_bytes / 1e9) +
-                      " GB; at most 2 GB (a larger timing.dt or a shorter timing.t_final)");
+                      " GB; at most 2 GB (a larger timing.dt or a shorter timing.t_final)",
+                  "timing.t_final");
   const auto on_grid = [&](Scalar t, const char* key) {
     detail::require(std::abs(t / dt - std::round(t / dt)) < 1e-6,
                     std::string("task: ") + key + " must be a whole number of timing.dt steps, got " + detail::fmt(t) +
-                        " s with dt = " + detail::fmt(dt) + " s");
+                        " s with dt = " + detail::fmt(dt) + " s",
+                    key);
   };
   on_grid(t_contact, "timing.t_contact");
   on_grid(t_switch, "timing.t_switch");
   on_grid(t_final, "timing.t_final");
   // "On the grid" is relative to dt, so times far below one step passed it as step 0 (the fuzzer
   // found t_contact = 1e-9 s with dt = 1 s): each phase needs at least one controller step.
-  detail::require(step_of(t_contact) >= 1, "task: timing.t_contact must be at least one timing.dt step, got " +
-                                               detail::fmt(t_contact) + " s with dt = " + detail::fmt(dt) + " s");
+  detail::require(step_of(t_contact) >= 1,
+                  "task: timing.t_contact must be at least one timing.dt step, got " + detail::fmt(t_contact) +
+                      " s with dt = " + detail::fmt(dt) + " s",
+                  "timing.t_contact");
   detail::require(steps_total() > step_of(t_contact),
                   "task: timing.t_final must be at least one timing.dt step after timing.t_contact, got " +
                       detail::fmt(t_final) + " s and " + detail::fmt(t_contact) + " s with dt = " + detail::fmt(dt) +
-                      " s");
+                      " s",
+                  "timing.t_final");
   const Chain<Dynamic> finger(chain);
   // The inertia matrix must be positive definite: a link whose centre of mass sits on its joint
   // (com_offsets 0, allowed) with no inertia of its own moves no mass when that joint turns.
   {
     const Eigen::SelfAdjointEigenSolver<MatX> eig(finger.mass_matrix(theta_start), Eigen::EigenvaluesOnly);
     const Scalar lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
-    detail::require(lo > 1e-12 * hi, "task: model: the inertia matrix is singular at start.theta_deg (eigenvalues " +
-                                         detail::fmt(lo) + " .. " + detail::fmt(hi) +
-                                         " kg m^2): a link whose centre of mass is on its joint "
-                                         "(model.com_offsets = 0) needs an inertia (model.inertias > 0)");
+    detail::require(lo > 1e-12 * hi,
+                    "task: model: the inertia matrix is singular at start.theta_deg (eigenvalues " + detail::fmt(lo) +
+                        " .. " + detail::fmt(hi) +
+                        " kg m^2): a link whose centre of mass is on its joint "
+                        "(model.com_offsets = 0) needs an inertia (model.inertias > 0)",
+                    "model.inertias");
   }
   const Scalar phi_start =
       (surface_normal.normalized().dot(finger.fingertip(theta_start)) - surface_offset / surface_normal.norm()) -
       surface_shift;  // against the real surface, which the simulation uses
-  detail::require(phi_start < 0, "task: start.theta_deg puts the fingertip on or through the surface (Phi = " +
-                                     detail::fmt(phi_start) + " m; the free side is Phi < 0)");
+  detail::require(phi_start < 0,
+                  "task: start.theta_deg puts the fingertip on or through the surface (Phi = " +
+                      detail::fmt(phi_start) + " m; the free side is Phi < 0)",
+                  "start.theta_deg");
 }
 
 }  // namespace finger_lq

@@ -92,3 +92,37 @@ TEST_CASE("RankDeficientConstraintJacobianIsANumericalErrorNamingTheRank") {
   CHECK(contains(msg, "NumericalError: contact_dynamics"));
   CHECK(contains(msg, "rank m = 2, got rank 1"));
 }
+
+TEST_CASE("ExceptionsCarryTheFieldAndTheRank") {
+  // What the Python bindings hand on as finger_lq.InvalidArgument.field and NumericalError.rank.
+  ChainParams p = ChainParams::paper();
+  p.masses[2] = -0.1;
+  try {
+    p.validate();
+    FAIL("no exception");
+  } catch (const InvalidArgument& e) {
+    CHECK(e.field() == "masses");
+  }
+  const Chain<Dynamic> chain(ChainParams::paper());
+  try {
+    free_dynamics(chain, VecX::Zero(5), VecX::Zero(3));
+    FAIL("no exception");
+  } catch (const InvalidArgument& e) {
+    CHECK(e.field() == "x");
+  }
+  try {
+    Constraint<1>::line(Vec2::Zero(), 0);
+    FAIL("no exception");
+  } catch (const InvalidArgument& e) {
+    CHECK(e.field().empty());  // a message without a field
+  }
+  const Chain<3> c3(ChainParams::paper());
+  try {
+    contact_dynamics(c3, Constraint<2>::pinned(Vec2(0.17, 0)), Vec<6>::Zero().eval(), Vec<3>::Zero().eval());
+    FAIL("no exception");
+  } catch (const NumericalError& e) {
+    CHECK(e.quantity() == "J_Phi");
+    CHECK(e.rank() == 1);
+    CHECK(e.expected_rank() == 2);
+  }
+}

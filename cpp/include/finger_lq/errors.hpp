@@ -1,11 +1,14 @@
 #pragma once
-//! The two exception types the library throws. Both derive from the standard ones, so
-//! nanobind maps them to ValueError (InvalidArgument) and RuntimeError (NumericalError)
-//! without extra code. The library never prints, aborts or exits.
+//! The two exception types the library throws. Both derive from the standard ones (a caller may
+//! catch std::invalid_argument / std::runtime_error), and each can say more than its message where
+//! the thrower knows it: the field of a bad input, the rank of a rank loss. The Python bindings raise
+//! them as finger_lq.InvalidArgument (a ValueError) and finger_lq.NumericalError (a RuntimeError)
+//! with these as attributes. The library never prints, aborts or exits.
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace finger_lq {
 
@@ -14,6 +17,15 @@ namespace finger_lq {
 class InvalidArgument : public std::invalid_argument {
  public:
   using std::invalid_argument::invalid_argument;
+  //! `field`: the offending field, argument or task-file key as the message names it ("masses", "x",
+  //! "timing.dt").
+  InvalidArgument(const std::string& message, std::string field)
+      : std::invalid_argument(message), field_(std::move(field)) {}
+  //! The offending field; empty where the thrower named none.
+  const std::string& field() const noexcept { return field_; }
+
+ private:
+  std::string field_;
 };
 
 //! A numerical failure on valid-looking input: a singular constraint Jacobian, a KKT
@@ -21,6 +33,21 @@ class InvalidArgument : public std::invalid_argument {
 class NumericalError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+  //! `quantity`: what failed ("J_Phi", "Gamma", "Rbar", ...); for a rank loss, the rank found and the
+  //! rank needed.
+  NumericalError(const std::string& message, std::string quantity, int rank = -1, int expected_rank = -1)
+      : std::runtime_error(message), quantity_(std::move(quantity)), rank_(rank), expected_rank_(expected_rank) {}
+  //! What failed; empty where the thrower named nothing.
+  const std::string& quantity() const noexcept { return quantity_; }
+  //! The rank found, for a rank loss; -1 otherwise.
+  int rank() const noexcept { return rank_; }
+  //! The rank needed, for a rank loss; -1 otherwise.
+  int expected_rank() const noexcept { return expected_rank_; }
+
+ private:
+  std::string quantity_;
+  int rank_ = -1;
+  int expected_rank_ = -1;
 };
 
 namespace detail {
@@ -37,12 +64,17 @@ inline void require(bool ok, const std::string& message) {
   if (!ok) throw InvalidArgument(message);
 }
 
+//! The same, naming the offending field (InvalidArgument::field()).
+inline void require(bool ok, const std::string& message, const std::string& field) {
+  if (!ok) throw InvalidArgument(message, field);
+}
+
 //! Throws InvalidArgument "<where>: <field> must have size <expected>, got <actual>".
 inline void require_size(long actual, long expected, const char* where, const char* field) {
   if (actual != expected) {
     std::ostringstream os;
     os << where << ": " << field << " must have size " << expected << ", got " << actual;
-    throw InvalidArgument(os.str());
+    throw InvalidArgument(os.str(), field);
   }
 }
 
@@ -58,7 +90,7 @@ void require_finite(const Derived& x, const char* where, const char* field) {
           os << i;
         else
           os << "(" << i << ", " << j << ")";
-        throw InvalidArgument(os.str());
+        throw InvalidArgument(os.str(), field);
       }
     }
   }

@@ -14,26 +14,29 @@ namespace finger_lq {
 
 namespace detail {
 void require_weight(const MatX& X, Eigen::Index n, bool definite, const char* where, const char* field) {
-  detail::require(X.rows() == n && X.cols() == n, std::string(where) + ": " + field + " must be " + std::to_string(n) +
-                                                      " x " + std::to_string(n) + ", got " + std::to_string(X.rows()) +
-                                                      " x " + std::to_string(X.cols()));
+  detail::require(X.rows() == n && X.cols() == n,
+                  std::string(where) + ": " + field + " must be " + std::to_string(n) + " x " + std::to_string(n) +
+                      ", got " + std::to_string(X.rows()) + " x " + std::to_string(X.cols()),
+                  field);
   detail::require_finite(X, where, field);
   const Scalar scale = X.cwiseAbs().maxCoeff();
   // Symmetric to round-off of a matrix assembled in double precision.
   detail::require((X - X.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale,
-                  std::string(where) + ": " + field + " must be symmetric");
+                  std::string(where) + ": " + field + " must be symmetric", field);
   if (n == 0) return;
   const Eigen::SelfAdjointEigenSolver<MatX> es(X, Eigen::EigenvaluesOnly);
   const Scalar lmin = es.eigenvalues()(0), lmax = es.eigenvalues()(n - 1);
   if (definite) {
     detail::require(
         lmin > 1e-14 * std::abs(lmax) && lmin > 0,
-        std::string(where) + ": " + field + " must be positive definite, got smallest eigenvalue " + detail::fmt(lmin));
+        std::string(where) + ": " + field + " must be positive definite, got smallest eigenvalue " + detail::fmt(lmin),
+        field);
   } else {
     // Positive semi-definite: negative eigenvalues only at the round-off level of the largest.
     detail::require(lmin >= -1e-12 * std::max(std::abs(lmax), Scalar(0)),
                     std::string(where) + ": " + field + " must be positive semi-definite, got smallest eigenvalue " +
-                        detail::fmt(lmin));
+                        detail::fmt(lmin),
+                    field);
   }
 }
 
@@ -41,7 +44,8 @@ void require_optional_vector(const VecX& v, Eigen::Index n, const char* where, c
   if (v.size() == 0) return;
   if (v.size() != n)
     throw InvalidArgument(std::string(where) + ": " + field + " must be empty (the default) or have size " +
-                          std::to_string(n) + ", got " + std::to_string(v.size()));
+                              std::to_string(n) + ", got " + std::to_string(v.size()),
+                          field);
   detail::require_finite(v, where, field);
 }
 }  // namespace detail
@@ -62,7 +66,7 @@ void ConstrainedLqSettings::validate(int n, int m) const {
   const char* w = "ConstrainedLqSettings";
   linearisation.validate();
   realisation.validate();
-  detail::require(horizon >= 1, std::string(w) + ": horizon must be >= 1, got " + std::to_string(horizon));
+  detail::require(horizon >= 1, std::string(w) + ": horizon must be >= 1, got " + std::to_string(horizon), "horizon");
   detail::require_weight(Q, 2 * n, false, w, "Q");
   detail::require_weight(Qf, 2 * n, false, w, "Qf");
   detail::require_weight(P, m, false, w, "P");
@@ -72,9 +76,11 @@ void ConstrainedLqSettings::validate(int n, int m) const {
   detail::require_optional_vector(lambda_ref, m, w, "lambda_ref");
   detail::require_optional_vector(u_ref, n, w, "u_ref");
   detail::require(dare_max_iterations >= 1,
-                  std::string(w) + ": dare_max_iterations must be >= 1, got " + std::to_string(dare_max_iterations));
+                  std::string(w) + ": dare_max_iterations must be >= 1, got " + std::to_string(dare_max_iterations),
+                  "dare_max_iterations");
   detail::require(std::isfinite(dare_tolerance) && dare_tolerance > 0,
-                  std::string(w) + ": dare_tolerance must be > 0, got " + detail::fmt(dare_tolerance));
+                  std::string(w) + ": dare_tolerance must be > 0, got " + detail::fmt(dare_tolerance),
+                  "dare_tolerance");
 }
 
 ReducedCost reduce_cost(const DaeRealisation& re, const VecX& x0, const VecX& lambda0, const VecX& u0,
@@ -97,7 +103,7 @@ ReducedCost reduce_cost(const DaeRealisation& re, const VecX& x0, const VecX& la
   c.v_N = re.W2.transpose() * s.Qf * (x0 - x_star);  // eq. 31 (see the header note on eqs. 23, 34)
   const Eigen::LLT<MatX> rllt(c.Rbar);
   if (rllt.info() != Eigen::Success)
-    throw NumericalError("reduce_cost: Rbar = R + Ebar^T P Ebar is not positive definite");
+    throw NumericalError("reduce_cost: Rbar = R + Ebar^T P Ebar is not positive definite", "Rbar");
   c.Rbar_inv_PbarT = rllt.solve(c.Pbar.transpose());
   c.calA = re.Abar - re.Bbar * c.Rbar_inv_PbarT;  // eq. 30
   c.calQ = c.Qbar - c.Pbar * c.Rbar_inv_PbarT;    // eq. 30
@@ -132,8 +138,9 @@ RiccatiSequence solve_riccati(const MatX& Abar, const MatX& Bbar, const ReducedC
     const MatX Hk = (Bbar.transpose() * SB + c.Rbar).eval();
     const Eigen::LLT<MatX> llt(0.5 * (Hk + Hk.transpose()));
     if (llt.info() != Eigen::Success)
-      throw NumericalError("solve_riccati: Bbar^T S_{k+1} Bbar + Rbar is not positive definite at k = " +
-                           std::to_string(k));
+      throw NumericalError(
+          "solve_riccati: Bbar^T S_{k+1} Bbar + Rbar is not positive definite at k = " + std::to_string(k),
+          "Bbar^T S_{k+1} Bbar + Rbar");
     r.Ku[i] = llt.solve(MatX::Identity(Hk.rows(), Hk.cols()));  // eq. 27
     r.Kv[i] = llt.solve(Bbar.transpose());                      // eq. 26
     r.K[i] = llt.solve(SB.transpose() * c.calA);                // eq. 25

@@ -11,9 +11,11 @@ namespace finger_lq {
 
 void RealisationSettings::validate() const {
   detail::require(std::isfinite(rank_tolerance) && rank_tolerance > 0 && rank_tolerance < 1,
-                  "RealisationSettings: rank_tolerance must lie in (0, 1), got " + detail::fmt(rank_tolerance));
+                  "RealisationSettings: rank_tolerance must lie in (0, 1), got " + detail::fmt(rank_tolerance),
+                  "rank_tolerance");
   detail::require(std::isfinite(zero_tolerance) && zero_tolerance > 0 && zero_tolerance < 1,
-                  "RealisationSettings: zero_tolerance must lie in (0, 1), got " + detail::fmt(zero_tolerance));
+                  "RealisationSettings: zero_tolerance must lie in (0, 1), got " + detail::fmt(zero_tolerance),
+                  "zero_tolerance");
 }
 
 DaeRealisation realise_dae(const MatX& A, const MatX& B, const MatX& C, const MatX& D,
@@ -60,8 +62,9 @@ DaeRealisation realise_dae(const MatX& A, const MatX& B, const MatX& C, const Ma
     if (out.singular_values[i] > settings.rank_tolerance * out.singular_values[0]) ++rank;
   if (rank < q)
     throw NumericalError(std::string(w) + ": Gamma must have full row rank sum(sigma_i) = " + std::to_string(q) +
-                         ", got rank " + std::to_string(rank) + " (rank_tolerance " +
-                         detail::fmt(settings.rank_tolerance) + ")");
+                             ", got rank " + std::to_string(rank) + " (rank_tolerance " +
+                             detail::fmt(settings.rank_tolerance) + ")",
+                         "Gamma", rank, static_cast<int>(q));
   out.V1 = svd.matrixV().leftCols(q);
   out.V2 = svd.matrixV().rightCols(out.reduced_dim);
   out.T.bottomRows(out.reduced_dim) = out.V2.transpose();
@@ -71,7 +74,7 @@ DaeRealisation realise_dae(const MatX& A, const MatX& B, const MatX& C, const Ma
   // for the paper's finger); W2 = T^-1 [0; I] does not depend on the scaling of the first q rows at all.
   const VecX row_norms = out.T.rowwise().norm();
   if (!(row_norms.minCoeff() > 0))
-    throw NumericalError(std::string(w) + ": T has a zero row (a constraint row D_i A^j vanishes)");
+    throw NumericalError(std::string(w) + ": T has a zero row (a constraint row D_i A^j vanishes)", "T");
   const MatX That = row_norms.cwiseInverse().asDiagonal() * out.T;
   const Eigen::JacobiSVD<MatX> tsvd(out.T);
   const Scalar tmax = tsvd.singularValues()(0), tmin = tsvd.singularValues()(s - 1);
@@ -81,9 +84,10 @@ DaeRealisation realise_dae(const MatX& A, const MatX& B, const MatX& C, const Ma
   out.T_equilibrated_condition = hmin > 0 ? hmax / hmin : std::numeric_limits<Scalar>::infinity();
   if (!(out.T_equilibrated_condition < 1e14))
     throw NumericalError(std::string(w) +
-                         ": T is singular to working precision (condition number of the "
-                         "row-equilibrated T " +
-                         detail::fmt(out.T_equilibrated_condition) + ")");
+                             ": T is singular to working precision (condition number of the "
+                             "row-equilibrated T " +
+                             detail::fmt(out.T_equilibrated_condition) + ")",
+                         "T");
   const Eigen::FullPivLU<MatX> tlu(That);
   out.Tinv = tlu.inverse() * row_norms.cwiseInverse().asDiagonal();
   out.W1 = out.Tinv.leftCols(q);
@@ -92,7 +96,8 @@ DaeRealisation realise_dae(const MatX& A, const MatX& B, const MatX& C, const Ma
   const Eigen::FullPivLU<MatX> glu(out.G);
   if (glu.rank() < m)
     throw NumericalError(std::string(w) + ": G = [D_i A^(sigma_i-1) C] must have rank m = " + std::to_string(m) +
-                         ", got rank " + std::to_string(glu.rank()));
+                             ", got rank " + std::to_string(glu.rank()),
+                         "G", static_cast<int>(glu.rank()), static_cast<int>(m));
   out.Abar = out.V2.transpose() * A * out.W2;
   out.Bbar = out.V2.transpose() * B;
   out.Dbar = -glu.solve(out.H * out.W2);

@@ -12,7 +12,8 @@ void IlqrSettings::validate() const {
   const char* w = "IlqrSettings";
   auto req = [w](bool ok, const char* field, const char* expected, Scalar got) {
     if (!ok)
-      throw InvalidArgument(std::string(w) + ": " + field + " must be " + expected + ", got " + detail::fmt(got));
+      throw InvalidArgument(std::string(w) + ": " + field + " must be " + expected + ", got " + detail::fmt(got),
+                            field);
   };
   // At most kMaxIterations: the cost history and the trace are reserved up front (so that a re-solve
   // allocates nothing), and 1e8 asked for gigabytes before the first iteration.

@@ -38,7 +38,7 @@ std::string where_of(const std::string& source, const YAML::Node& node) {
 }
 
 [[noreturn]] void fail(const std::string& where, const std::string& key, const std::string& what) {
-  throw InvalidArgument("config " + where + ": " + key + ": " + what);
+  throw InvalidArgument("config " + where + ": " + key + ": " + what, key);
 }
 
 Scalar as_number(const YAML::Node& node, const std::string& where, const std::string& key) {
@@ -535,7 +535,7 @@ TaskConfig parse(const YAML::Node& root, const std::string& source) {
   try {
     cfg.validate();
   } catch (const InvalidArgument& e) {
-    throw InvalidArgument("config " + source + ": " + e.what());
+    throw InvalidArgument("config " + source + ": " + e.what(), e.field());
   }
   return cfg;
 }
@@ -619,7 +619,7 @@ TaskConfig load_task_yaml(const std::string& text, const std::string& source) {
   try {
     return load_task_yaml_unclean(text, source);
   } catch (const InvalidArgument& e) {
-    throw InvalidArgument(bounded(one_clean_line(e.what())));
+    throw InvalidArgument(bounded(one_clean_line(e.what())), bounded(one_clean_line(e.field())));
   }
 }
 

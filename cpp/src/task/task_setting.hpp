@@ -62,6 +62,9 @@ class StageReporter {
       return stage();
     } catch (const std::bad_alloc&) {
       throw;
+    } catch (const InvalidArgument& e) {
+      if (stopped_) std::rethrow_exception(stopped_);
+      throw InvalidArgument(std::string(context) + e.what(), e.field());
     } catch (const std::exception& e) {
       if (stopped_) std::rethrow_exception(stopped_);
       throw InvalidArgument(std::string(context) + e.what());

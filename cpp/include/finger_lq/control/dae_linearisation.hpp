@@ -41,14 +41,18 @@ struct LinearisationSettings {
   //! Throws InvalidArgument naming the field.
   void validate() const {
     const char* w = "LinearisationSettings";
-    detail::require(std::isfinite(dt) && dt > 0,
-                    std::string(w) + ": dt must be finite and > 0, got " + detail::fmt(dt));
+    detail::require(std::isfinite(dt) && dt > 0, std::string(w) + ": dt must be finite and > 0, got " + detail::fmt(dt),
+                    "dt");
     detail::require(std::isfinite(projection_tolerance) && projection_tolerance > 0,
-                    std::string(w) + ": projection_tolerance must be > 0, got " + detail::fmt(projection_tolerance));
-    detail::require(projection_max_iterations >= 1, std::string(w) + ": projection_max_iterations must be >= 1, got " +
-                                                        std::to_string(projection_max_iterations));
+                    std::string(w) + ": projection_tolerance must be > 0, got " + detail::fmt(projection_tolerance),
+                    "projection_tolerance");
+    detail::require(
+        projection_max_iterations >= 1,
+        std::string(w) + ": projection_max_iterations must be >= 1, got " + std::to_string(projection_max_iterations),
+        "projection_max_iterations");
     detail::require(std::isfinite(rank_tolerance) && rank_tolerance > 0 && rank_tolerance < 1,
-                    std::string(w) + ": rank_tolerance must lie in (0, 1), got " + detail::fmt(rank_tolerance));
+                    std::string(w) + ": rank_tolerance must lie in (0, 1), got " + detail::fmt(rank_tolerance),
+                    "rank_tolerance");
   }
 };
 
@@ -115,7 +119,8 @@ ProjectionResult<N> project_onto_constraint(const Chain<N>& chain, const Constra
     const int rank = detail::constraint_jacobian_rank(chain, constraint, JPhi, rank_tolerance);
     if (rank < constraint.count())
       throw NumericalError("project_onto_constraint: the constraint Jacobian dPhi/dp J must have rank m = " +
-                           std::to_string(constraint.count()) + ", got rank " + std::to_string(rank));
+                               std::to_string(constraint.count()) + ", got rank " + std::to_string(rank),
+                           "J_Phi", rank, constraint.count());
     const Mat<M, M> S = JPhi * JPhi.transpose();
     out.theta -= JPhi.transpose() * S.ldlt().solve(phi);
     out.iterations = it + 1;
@@ -155,7 +160,8 @@ DaeLinearisation<N, M> linearise_dae(const Chain<N>& chain, const Constraint<M>&
   lin.jacobian_rank = detail::constraint_jacobian_rank(chain, constraint, lin.J_Phi, settings.rank_tolerance);
   if (lin.jacobian_rank < m)
     throw NumericalError(std::string(w) + ": the constraint Jacobian dPhi/dp J must have rank m = " +
-                         std::to_string(m) + " at the equilibrium, got rank " + std::to_string(lin.jacobian_rank));
+                             std::to_string(m) + " at the equilibrium, got rank " + std::to_string(lin.jacobian_rank),
+                         "J_Phi", lin.jacobian_rank, m);
   lin.phi = constraint.value(chain.fingertip(theta));
   lin.lambda0 = lambda0;
   lin.dt = settings.dt;

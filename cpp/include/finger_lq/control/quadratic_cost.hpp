@@ -86,14 +86,16 @@ struct QuadraticCost {
   static void check_square(const M& m, Eigen::Index n, const char* where, const char* field) {
     if (m.rows() != n || m.cols() != n)
       throw InvalidArgument(std::string(where) + ": " + field + " must be " + std::to_string(n) + " x " +
-                            std::to_string(n) + ", got " + std::to_string(m.rows()) + " x " + std::to_string(m.cols()));
+                                std::to_string(n) + ", got " + std::to_string(m.rows()) + " x " +
+                                std::to_string(m.cols()),
+                            field);
     detail::require_finite(m, where, field);
   }
   template <class M>
   static void check_definite(const M& m, bool strict, const char* where, const char* field) {
     const Scalar scale = std::max<Scalar>(m.cwiseAbs().maxCoeff(), 0);
     if (!((m - m.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale))
-      throw InvalidArgument(std::string(where) + ": " + field + " must be symmetric");
+      throw InvalidArgument(std::string(where) + ": " + field + " must be symmetric", field);
     if (m.rows() == 0) return;
     const Eigen::SelfAdjointEigenSolver<M> es(m, Eigen::EigenvaluesOnly);
     const Scalar lo = es.eigenvalues().minCoeff();
@@ -101,7 +103,9 @@ struct QuadraticCost {
     const Scalar floor = 1e-13 * std::max<Scalar>(es.eigenvalues().cwiseAbs().maxCoeff(), 0);
     if (strict ? !(lo > floor) : !(lo >= -floor))
       throw InvalidArgument(std::string(where) + ": " + field + " must be symmetric positive " +
-                            (strict ? "definite" : "semi-definite") + ", got smallest eigenvalue " + detail::fmt(lo));
+                                (strict ? "definite" : "semi-definite") + ", got smallest eigenvalue " +
+                                detail::fmt(lo),
+                            field);
   }
 };
 

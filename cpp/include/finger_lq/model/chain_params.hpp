@@ -48,7 +48,7 @@ struct ChainParams {
   void validate() const {
     const char* where = "ChainParams";
     const long n = lengths.size();
-    detail::require(n >= 1, "ChainParams: lengths must have at least one entry, got 0");
+    detail::require(n >= 1, "ChainParams: lengths must have at least one entry, got 0", "lengths");
     detail::require_size(masses.size(), n, where, "masses");
     detail::require_size(com_offsets.size(), n, where, "com_offsets");
     detail::require_size(inertias.size(), n, where, "inertias");
@@ -59,13 +59,16 @@ struct ChainParams {
     detail::require_finite(gravity, where, "gravity");
     for (long i = 0; i < n; ++i) {
       const std::string idx = "[" + std::to_string(i) + "]";
-      detail::require(lengths[i] > 0, "ChainParams: lengths" + idx + " must be > 0, got " + detail::fmt(lengths[i]));
-      detail::require(masses[i] > 0, "ChainParams: masses" + idx + " must be > 0, got " + detail::fmt(masses[i]));
-      detail::require(com_offsets[i] >= 0 && com_offsets[i] <= lengths[i], "ChainParams: com_offsets" + idx +
-                                                                               " must lie in [0, lengths" + idx +
-                                                                               "], got " + detail::fmt(com_offsets[i]));
+      detail::require(lengths[i] > 0, "ChainParams: lengths" + idx + " must be > 0, got " + detail::fmt(lengths[i]),
+                      "lengths");
+      detail::require(masses[i] > 0, "ChainParams: masses" + idx + " must be > 0, got " + detail::fmt(masses[i]),
+                      "masses");
+      detail::require(
+          com_offsets[i] >= 0 && com_offsets[i] <= lengths[i],
+          "ChainParams: com_offsets" + idx + " must lie in [0, lengths" + idx + "], got " + detail::fmt(com_offsets[i]),
+          "com_offsets");
       detail::require(inertias[i] >= 0,
-                      "ChainParams: inertias" + idx + " must be >= 0, got " + detail::fmt(inertias[i]));
+                      "ChainParams: inertias" + idx + " must be >= 0, got " + detail::fmt(inertias[i]), "inertias");
     }
   }
 };

@@ -192,7 +192,8 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
     for (Eigen::Index i = 0; i < sv.size(); ++i)
       if (sv[i] > 1e-7 * sv[0] && sv[0] > 0) ++rank;
     throw NumericalError("contact_dynamics: the constraint Jacobian dPhi/dp J must have rank m = " + std::to_string(m) +
-                         ", got rank " + std::to_string(rank) + " at this posture");
+                             ", got rank " + std::to_string(rank) + " at this posture",
+                         "J_Phi", static_cast<int>(rank), m);
   }
   ContactSolution<N, M> out;
   out.lambda = ldlt.solve(JPhi * qdd_free + gamma - phi_ddot_target);
