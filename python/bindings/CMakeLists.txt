@@ -6,6 +6,7 @@ find_package(nanobind CONFIG REQUIRED)
 
 nanobind_add_module(_core NB_STATIC
   module.cpp
+  bind_errors.cpp
   bind_model.cpp
   bind_sim.cpp
   bind_ilqr.cpp

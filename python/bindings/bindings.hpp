@@ -1,6 +1,6 @@
 #pragma once
 // Shared helpers for the binding files: input checks that turn bad numpy input into
-// ValueError with a message naming the argument (InvalidArgument maps to ValueError).
+// finger_lq.InvalidArgument (a ValueError) with a message naming the argument (bind_errors.cpp).
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 
@@ -11,6 +11,7 @@ namespace finger_lq::python {
 
 namespace nb = nanobind;
 
+void bind_errors(nb::module_& m);
 void bind_model(nb::module_& m);
 void bind_sim(nb::module_& m);
 void bind_ilqr(nb::module_& m);

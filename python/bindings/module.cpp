@@ -8,6 +8,7 @@ namespace nb = nanobind;
 NB_MODULE(_core, m) {
   m.doc() = "finger_lq engine (C++/Eigen), bound with nanobind. Use the finger_lq package.";
   m.attr("__version__") = FINGER_LQ_VERSION_INFO;
+  finger_lq::python::bind_errors(m);
   finger_lq::python::bind_model(m);
   finger_lq::python::bind_sim(m);
   finger_lq::python::bind_ilqr(m);

@@ -4,7 +4,13 @@ An implementation of Li & Valero-Cuevas, "Linear Quadratic Optimal Control of Co
 Transition with Fingertip": the n-link planar finger, free-motion iLQR (Theorem 1), the
 contact-constrained LQ regulator (Theorem 2) and the tapping task. The numerics live in the
 C++ engine (``finger_lq._core``); this package re-exports it.
+
+Errors: the engine raises ``finger_lq.InvalidArgument`` (a ValueError; ``.field`` names the bad field or
+task key) for bad input and ``finger_lq.NumericalError`` (a RuntimeError; ``.quantity``, ``.rank``,
+``.expected_rank``) when the numerics fail; ``finger_lq.Error`` is the base of both (``finger_lq.errors``).
 """
+from . import errors  # noqa: F401  (first: the engine raises its classes)
+from .errors import Error, InvalidArgument, NumericalError  # noqa: F401
 from ._core import (  # noqa: F401
     Chain,
     ChainParams,

@@ -141,7 +141,9 @@ def test_load_task_yaml_text(text):
     try:
         fl.load_task_yaml(text)
     except ValueError as e:
-        assert type(e) is ValueError  # not UnicodeDecodeError, a ValueError subclass (a bug this test found)
+        # The engine's own ValueError, not UnicodeDecodeError (another ValueError subclass: a bug this test
+        # found); it was `type(e) is ValueError` before the engine's errors became finger_lq.InvalidArgument.
+        assert type(e) is fl.InvalidArgument
         assert str(e).startswith("config ") and "\n" not in str(e)
 
 
