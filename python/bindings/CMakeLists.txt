@@ -8,6 +8,7 @@ nanobind_add_module(_core NB_STATIC
   module.cpp
   bind_errors.cpp
   bind_model.cpp
+  bind_batch.cpp
   bind_sim.cpp
   bind_ilqr.cpp
   bind_constrained_lq.cpp

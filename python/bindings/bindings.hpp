@@ -13,6 +13,7 @@ namespace nb = nanobind;
 
 void bind_errors(nb::module_& m);
 void bind_model(nb::module_& m);
+void bind_batch(nb::module_& m);
 void bind_sim(nb::module_& m);
 void bind_ilqr(nb::module_& m);
 void bind_constrained_lq(nb::module_& m);

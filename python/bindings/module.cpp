@@ -10,6 +10,7 @@ NB_MODULE(_core, m) {
   m.attr("__version__") = FINGER_LQ_VERSION_INFO;
   finger_lq::python::bind_errors(m);
   finger_lq::python::bind_model(m);
+  finger_lq::python::bind_batch(m);
   finger_lq::python::bind_sim(m);
   finger_lq::python::bind_ilqr(m);
   finger_lq::python::bind_constrained_lq(m);

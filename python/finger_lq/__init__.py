@@ -20,6 +20,7 @@ from ._core import (  # noqa: F401
     constraint_jacobian,
     contact_dynamics,
     free_dynamics,
+    free_dynamics_batch,
     free_dynamics_numdiff,
 )
 # The hybrid simulator (sim/): a Python callable as the policy, numpy arrays out.
