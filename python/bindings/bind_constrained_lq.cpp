@@ -8,6 +8,7 @@
 
 #include "bindings.hpp"
 #include "finger_lq/control/constrained_lq.hpp"
+#include "repr.hpp"
 
 namespace finger_lq::python {
 
@@ -37,14 +38,23 @@ void bind_constrained_lq(nb::module_& m) {
               "Gauss-Newton stops at max |Phi| <= this [m]")
       .def_rw("projection_max_iterations", &LinearisationSettings::projection_max_iterations)
       .def_rw("rank_tolerance", &LinearisationSettings::rank_tolerance, "relative rank test of J_Phi")
-      .def("validate", &LinearisationSettings::validate);
+      .def("validate", &LinearisationSettings::validate)
+      .def("__repr__", [](const LinearisationSettings& s) {
+        return Repr("LinearisationSettings")("dt", s.dt)("projection", to_string(s.projection))("rank_tolerance",
+                                                                                                s.rank_tolerance)
+            .str();
+      });
 
   nb::class_<RealisationSettings>(m, "RealisationSettings", "Rank and zero tolerances of the realisation (eqs. 21-22).")
       .def(nb::init<>())
       .def_rw("rank_tolerance", &RealisationSettings::rank_tolerance,
               "singular values of Gamma below this * s_max are zero")
       .def_rw("zero_tolerance", &RealisationSettings::zero_tolerance, "relative zero test of Definitions 1-2")
-      .def("validate", &RealisationSettings::validate);
+      .def("validate", &RealisationSettings::validate)
+      .def("__repr__", [](const RealisationSettings& s) {
+        return Repr("RealisationSettings")("rank_tolerance", s.rank_tolerance)("zero_tolerance", s.zero_tolerance)
+            .str();
+      });
 
   nb::class_<ConstrainedLqSettings>(
       m, "ConstrainedLqSettings",
@@ -67,7 +77,15 @@ void bind_constrained_lq(nb::module_& m) {
       .def_rw("dare_tolerance", &ConstrainedLqSettings::dare_tolerance)
       .def_static("paper", &ConstrainedLqSettings::paper, nb::arg("n") = 3, nb::arg("m") = 1, nb::arg("dt") = 1e-3,
                   nb::arg("horizon") = 100, "The paper's weights (eq. 54): Q = 0, Qf = I, P = dt 1e-3, R = dt 1e-4.")
-      .def("validate", &ConstrainedLqSettings::validate, nb::arg("n"), nb::arg("m"));
+      .def("validate", &ConstrainedLqSettings::validate, nb::arg("n"), nb::arg("m"))
+      .def("__repr__", [](const ConstrainedLqSettings& s) {
+        return Repr("ConstrainedLqSettings")("horizon", s.horizon)("dt", s.linearisation.dt)
+            .shape("Q", s.Q)
+            .shape("Qf", s.Qf)
+            .shape("P", s.P)
+            .shape("R", s.R)("steady_state", s.steady_state)
+            .str();
+      });
 
   nb::class_<LinX>(m, "DaeLinearisation", "The linearised DAE (eqs. 19-20) and the equilibrium it was taken at.")
       .def_ro("theta_given", &LinX::theta_given, "theta0 as given [rad] (n,)")
@@ -86,7 +104,12 @@ void bind_constrained_lq(nb::module_& m) {
       .def_ro("A", &LinX::A, "I + dt dF/dx (2n, 2n)")
       .def_ro("B", &LinX::B, "dt dF/du (2n, n)")
       .def_ro("C", &LinX::C, "dt dF/dlambda (2n, m)")
-      .def_ro("D", &LinX::D, "dt [J_Phi, 0] (m, 2n)");
+      .def_ro("D", &LinX::D, "dt [J_Phi, 0] (m, 2n)")
+      .def("__repr__", [](const LinX& l) {
+        return Repr("DaeLinearisation")("x0", l.x0)("lambda0", l.lambda0)("u0", l.u0)("jacobian_rank", l.jacobian_rank)(
+                   "projected", l.projected)("dt", l.dt)
+            .str();
+      });
 
   m.def(
       "linearise_dae",
@@ -113,10 +136,13 @@ void bind_constrained_lq(nb::module_& m) {
   nb::class_<RelativeDegrees>(m, "RelativeDegrees", "r_i and sigma_i (Definitions 1-2).")
       .def_ro("r", &RelativeDegrees::r)
       .def_ro("sigma", &RelativeDegrees::sigma)
-      .def("sigma_sum", &RelativeDegrees::sigma_sum);
+      .def("sigma_sum", &RelativeDegrees::sigma_sum)
+      .def("__repr__",
+           [](const RelativeDegrees& d) { return Repr("RelativeDegrees")("r", d.r)("sigma", d.sigma).str(); });
   m.attr("INFINITE_RELATIVE_DEGREE") = kInfiniteRelativeDegree;
   m.def("relative_degrees", &relative_degrees, nb::arg("A"), nb::arg("B"), nb::arg("C"), nb::arg("D"),
-        nb::arg("zero_tolerance") = 1e-10, "Relative degrees of the linearised DAE; ValueError if sigma_i > r_i.");
+        nb::arg("zero_tolerance") = 1e-10,
+        "Relative degrees of the linearised DAE; finger_lq.InvalidArgument (a ValueError) if sigma_i > r_i.");
 
   nb::class_<DaeRealisation>(m, "DaeRealisation", "Every matrix of the realisation (eqs. 21-22).")
       .def_ro("degrees", &DaeRealisation::degrees)
@@ -138,7 +164,12 @@ void bind_constrained_lq(nb::module_& m) {
       .def_ro("Abar", &DaeRealisation::Abar)
       .def_ro("Bbar", &DaeRealisation::Bbar)
       .def_ro("Dbar", &DaeRealisation::Dbar)
-      .def_ro("Ebar", &DaeRealisation::Ebar);
+      .def_ro("Ebar", &DaeRealisation::Ebar)
+      .def("__repr__", [](const DaeRealisation& r) {
+        return Repr("DaeRealisation")("sigma", r.degrees.sigma)("reduced_dim", r.reduced_dim)(
+                   "T_equilibrated_condition", r.T_equilibrated_condition)
+            .str();
+      });
   m.def("realise_dae", &realise_dae, nb::arg("A"), nb::arg("B"), nb::arg("C"), nb::arg("D"),
         nb::arg("settings") = RealisationSettings(), "The realisation (eqs. 21-22) of (A, B, C, D).");
 
@@ -155,7 +186,14 @@ void bind_constrained_lq(nb::module_& m) {
       .def_ro("Rbar_inv_PbarT", &ReducedCost::Rbar_inv_PbarT)
       .def_ro("stage_constant", &ReducedCost::stage_constant)
       .def_ro("terminal_constant", &ReducedCost::terminal_constant)
-      .def_ro("x_star", &ReducedCost::x_star);
+      .def_ro("x_star", &ReducedCost::x_star)
+      .def("__repr__", [](const ReducedCost& c) {
+        return Repr("ReducedCost")
+            .shape("Qbar", c.Qbar)
+            .shape("Pbar", c.Pbar)
+            .shape("Rbar", c.Rbar)("terminal_constant", c.terminal_constant)
+            .str();
+      });
 
   nb::class_<RiccatiSequence>(m, "RiccatiSequence", "The backward sweep of Theorem 2 (eqs. 25-31); lists indexed by k.")
       .def_prop_ro("S", [](const RiccatiSequence& r) { return copy_vector(r.S); })
@@ -165,7 +203,13 @@ void bind_constrained_lq(nb::module_& m) {
       .def_prop_ro("Kv", [](const RiccatiSequence& r) { return copy_vector(r.Kv); })
       .def_prop_ro("Ku", [](const RiccatiSequence& r) { return copy_vector(r.Ku); })
       .def_prop_ro("Kx", [](const RiccatiSequence& r) { return copy_vector(r.Kx); })
-      .def_prop_ro("feedforward", [](const RiccatiSequence& r) { return copy_vector(r.feedforward); });
+      .def_prop_ro("feedforward", [](const RiccatiSequence& r) { return copy_vector(r.feedforward); })
+      .def("__repr__", [](const RiccatiSequence& r) {
+        Repr out("RiccatiSequence");
+        out("horizon", r.K.size());
+        if (!r.S.empty()) out.shape("S_0", r.S.front());
+        return out.str();
+      });
 
   nb::enum_<SteadyStateStatus>(m, "SteadyStateStatus")
       .value("NOT_COMPUTED", SteadyStateStatus::NotComputed)
@@ -181,7 +225,12 @@ void bind_constrained_lq(nb::module_& m) {
       .def_ro("Kx", &SteadyStateLq::Kx)
       .def_ro("v", &SteadyStateLq::v)
       .def_ro("feedforward", &SteadyStateLq::feedforward)
-      .def_ro("spectral_radius", &SteadyStateLq::spectral_radius);
+      .def_ro("spectral_radius", &SteadyStateLq::spectral_radius)
+      .def("__repr__", [](const SteadyStateLq& s) {
+        return Repr("SteadyStateLq")("status", to_string(s.status))("iterations", s.iterations)("spectral_radius",
+                                                                                                s.spectral_radius)
+            .str();
+      });
 
   nb::class_<DesignX>(m, "ConstrainedLqDesign", "The whole design of Theorem 2.")
       .def_ro("settings", &DesignX::settings)
@@ -196,7 +245,13 @@ void bind_constrained_lq(nb::module_& m) {
       .def("control", &DesignX::control, nb::arg("x"), nb::arg("k"), "u0 + delta u_k (eq. 24)")
       .def("predicted_lambda", &DesignX::predicted_lambda, nb::arg("x"), nb::arg("u"), "eq. 22")
       .def("predicted_cost", &DesignX::predicted_cost, nb::arg("x"), "optimal cost from x at k = 0")
-      .def("full_state_gain", &DesignX::full_state_gain, nb::arg("k"), "Kx_k V2^T (n, 2n)");
+      .def("full_state_gain", &DesignX::full_state_gain, nb::arg("k"), "Kx_k V2^T (n, 2n)")
+      .def("__repr__", [](const DesignX& d) {
+        return Repr("ConstrainedLqDesign")("horizon", d.horizon())("reduced_dim", d.reduced_dim())(
+                   "x0", d.linearisation.x0)("lambda0", d.linearisation.lambda0)("steady_state",
+                                                                                 to_string(d.steady_state.status))
+            .str();
+      });
 
   m.def(
       "design_constrained_lq",
@@ -216,6 +271,12 @@ void bind_constrained_lq(nb::module_& m) {
       .def(nb::init<const DesignX&>(), nb::arg("design"))
       .def_prop_ro("horizon", &ControllerX::horizon)
       .def_prop_ro("uses_steady_state", &ControllerX::uses_steady_state)
+      .def("__repr__",
+           [](const ControllerX& c) {
+             return Repr("ConstrainedLqController")("horizon", c.horizon())("uses_steady_state", c.uses_steady_state())(
+                        "x0", VecX(c.x0()))
+                 .str();
+           })
       .def_prop_ro("x0", [](const ControllerX& c) { return VecX(c.x0()); })
       .def_prop_ro("u0", [](const ControllerX& c) { return VecX(c.u0()); })
       .def_prop_ro("lambda0", [](const ControllerX& c) { return VecX(c.lambda0()); })

@@ -13,6 +13,7 @@
 #include "bindings.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
+#include "repr.hpp"
 
 namespace finger_lq::python {
 
@@ -88,7 +89,14 @@ void bind_ilqr(nb::module_& m) {
       .def_rw("reg_max", &IlqrSettings::reg_max)
       .def_rw("reg_factor", &IlqrSettings::reg_factor)
       .def_rw("full_box", &IlqrSettings::full_box)
-      .def("validate", &IlqrSettings::validate, "Raises ValueError naming the field if a value is out of range.");
+      .def("validate", &IlqrSettings::validate,
+           "Raises finger_lq.InvalidArgument (a ValueError) naming the field if a value is out of range.")
+      .def("__repr__", [](const IlqrSettings& s) {
+        return Repr("IlqrSettings")("mode", to_string(s.mode))("max_iterations", s.max_iterations)(
+                   "gradient_tolerance", s.gradient_tolerance)("cost_tolerance", s.cost_tolerance)("reg_init",
+                                                                                                   s.reg_init)
+            .str();
+      });
 
   nb::class_<CostX>(m, "QuadraticCost",
                     "J = 1/2 (x_N - x*)' Qf (x_N - x*) + 1/2 sum_k dt [(x_k - x_ref)' Q (x_k - x_ref) + "
@@ -115,7 +123,10 @@ void bind_ilqr(nb::module_& m) {
       .def_rw("Qf", &CostX::Qf, "terminal weight (2n, 2n)")
       .def_rw("x_target", &CostX::x_target, "x* (2n,)")
       .def_rw("x_ref", &CostX::x_ref, "running state reference (2n,)")
-      .def_rw("u_ref", &CostX::u_ref, "running control reference (n,)");
+      .def_rw("u_ref", &CostX::u_ref, "running control reference (n,)")
+      .def("__repr__", [](const CostX& c) {
+        return Repr("QuadraticCost").shape("Q", c.Q).shape("R", c.R).shape("Qf", c.Qf)("x_target", c.x_target).str();
+      });
 
   nb::class_<IlqrIteration>(m, "IlqrIteration", "One iteration of the trace (times in seconds).")
       .def_ro("iteration", &IlqrIteration::iteration)
@@ -130,7 +141,12 @@ void bind_ilqr(nb::module_& m) {
       .def_ro("second_order", &IlqrIteration::second_order)
       .def_ro("derivatives_s", &IlqrIteration::derivatives_s)
       .def_ro("backward_s", &IlqrIteration::backward_s)
-      .def_ro("forward_s", &IlqrIteration::forward_s);
+      .def_ro("forward_s", &IlqrIteration::forward_s)
+      .def("__repr__", [](const IlqrIteration& it) {
+        return Repr("IlqrIteration")("iteration", it.iteration)("cost", it.cost)("step", it.step)(
+                   "regularization", it.regularization)("relative_gradient", it.relative_gradient)
+            .str();
+      });
 
   nb::class_<ResultX>(m, "IlqrResult", "Trajectory, feedback law u = u_k - K_k (x - x_k), history and status.")
       .def_prop_ro(
@@ -153,7 +169,11 @@ void bind_ilqr(nb::module_& m) {
       .def_prop_ro("converged", &ResultX::converged)
       .def_prop_ro("horizon", &ResultX::horizon)
       .def("brief_report", &ResultX::brief_report)
-      .def("__repr__", &ResultX::brief_report);
+      .def("__repr__", [](const ResultX& r) {
+        return Repr("IlqrResult")("status", to_string(r.status))("mode", to_string(r.mode))("iterations", r.iterations)(
+                   "cost", r.cost)("relative_gradient", r.relative_gradient)("horizon", r.horizon())("dt", r.dt)
+            .str();
+      });
 
   nb::class_<PySolver>(m, "Ilqr", "Free-motion iLQR on the chain with explicit Euler (eq. 8), Theorem 1.")
       .def(nb::init<const ChainX&, const CostX&, double, int, const IlqrSettings&>(), nb::arg("chain"), nb::arg("cost"),
@@ -185,6 +205,12 @@ void bind_ilqr(nb::module_& m) {
           "settings", [](const PySolver& s) { return s.solver->settings(); },
           [](PySolver& s, const IlqrSettings& st) { s.solver->set_settings(st); })
       .def_prop_ro("horizon", [](const PySolver& s) { return s.solver->horizon(); })
+      .def("__repr__",
+           [](const PySolver& s) {
+             return Repr("Ilqr")("n", s.solver->nu())("horizon", s.solver->horizon())("dt", s.solver->dt())(
+                        "mode", to_string(s.solver->settings().mode))
+                 .str();
+           })
       .def_prop_ro("dt", [](const PySolver& s) { return s.solver->dt(); })
       .def(
           "total_cost",
@@ -218,7 +244,10 @@ void bind_ilqr(nb::module_& m) {
       .def("index_at", &PolicyX::index_at, nb::arg("t"))
       .def("set_control_bounds", &PolicyX::set_control_bounds, nb::arg("lower"), nb::arg("upper"))
       .def_prop_ro("horizon", &PolicyX::horizon)
-      .def_prop_ro("dt", &PolicyX::dt);
+      .def_prop_ro("dt", &PolicyX::dt)
+      .def("__repr__", [](const PolicyX& p) {
+        return Repr("IlqrPolicy")("n", p.nu())("horizon", p.horizon())("dt", p.dt()).str();
+      });
 }
 
 }  // namespace finger_lq::python

@@ -10,6 +10,7 @@
 #include "finger_lq/model/constraint.hpp"
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/model/numdiff.hpp"
+#include "repr.hpp"
 
 namespace finger_lq::python {
 
@@ -20,6 +21,17 @@ namespace {
 void check_state(const ChainX& c, const VecX& x, const VecX& u, const char* where) {
   check_vector(x, 2 * c.dof(), where, "x");
   check_vector(u, c.dof(), where, "u");
+}
+
+//! lengths and masses; com_offsets and inertias where they are not the point masses', gravity where not 0.
+std::string repr(const ChainParams& p) {
+  Repr r("ChainParams");
+  r("lengths", p.lengths)("masses", p.masses);
+  const bool point = p.com_offsets.size() == p.lengths.size() && p.com_offsets == p.lengths &&
+                     p.inertias.size() == p.lengths.size() && p.inertias.isZero(0);
+  if (!point) r("com_offsets", p.com_offsets)("inertias", p.inertias);
+  if (!p.gravity.isZero(0)) r("gravity", p.gravity);
+  return r.str();
 }
 }  // namespace
 
@@ -41,13 +53,16 @@ void bind_model(nb::module_& m) {
                   nb::arg("total_mass") = 0.13, "A uniform n-link chain of point masses.")
       .def_static("point_masses", &ChainParams::point_masses, nb::arg("lengths"), nb::arg("masses"),
                   nb::arg("gravity") = Vec2::Zero().eval(), "Point masses at the distal ends (the paper's model).")
-      .def("validate", &ChainParams::validate, "Raises ValueError naming the field if a size, sign or value is wrong.")
-      .def("__repr__", [](const ChainParams& p) { return "ChainParams(n=" + std::to_string(p.dof()) + ")"; });
+      .def("validate", &ChainParams::validate,
+           "Raises finger_lq.InvalidArgument (a ValueError) naming the field (its .field) if a size, sign or value is "
+           "wrong.")
+      .def("__repr__", [](const ChainParams& p) { return repr(p); });
 
   nb::class_<ChainX>(m, "Chain", "A planar serial chain of revolute joints: kinematics and dynamics (eqs. 1-2, 40-51).")
       .def(nb::init<const ChainParams&>(), nb::arg("params") = ChainParams::paper())
       .def_prop_ro("dof", &ChainX::dof, "number of joints n")
       .def_prop_ro("params", &ChainX::params)
+      .def("__repr__", [](const ChainX& c) { return "Chain(" + repr(c.params()) + ")"; })
       .def(
           "fingertip",
           [](const ChainX& c, const VecX& q) {
@@ -130,6 +145,14 @@ void bind_model(nb::module_& m) {
       .def_static("pinned", &ConstraintX::pinned, nb::arg("point"), "The fingertip pinned at a point (m = 2).")
       .def_static("paper_surface", &ConstraintX::paper_surface, "The paper's surface x = 0 (eq. 52).")
       .def_prop_ro("count", &ConstraintX::count, "number of constraints m")
+      .def("__repr__",
+           [](const ConstraintX& c) {
+             Repr r("Constraint");
+             r("m", c.count());
+             for (int i = 0; i < c.count(); ++i)
+               r(c.count() == 1 ? "normal" : ("normal" + std::to_string(i)).c_str(), Vec2(c.jacobian().row(i)));
+             return r("offset", VecX(c.offset())).str();
+           })
       .def(
           "value",
           [](const ConstraintX& c, const Vec2& p) {

@@ -8,6 +8,7 @@
 
 #include "bindings.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
+#include "repr.hpp"
 
 namespace finger_lq::python {
 
@@ -140,7 +141,15 @@ void bind_sim(nb::module_& m) {
       .def_rw("start_contact_tolerance", &SimSettings::start_contact_tolerance,
               "largest |Phi(x0)| [m] accepted with start_in_contact")
       .def_prop_ro("steps", &SimSettings::steps, "number of control steps K = t_final / dt")
-      .def("validate", &SimSettings::validate, "Raises ValueError naming the field if a setting is wrong.");
+      .def("__repr__",
+           [](const SimSettings& s) {
+             return Repr("SimSettings")("dt", s.dt)("substeps", s.substeps)("t_final", s.t_final)(
+                        "contact_model", to_string(s.contact_model))("restitution", s.restitution)("start_in_contact",
+                                                                                                   s.start_in_contact)
+                 .str();
+           })
+      .def("validate", &SimSettings::validate,
+           "Raises finger_lq.InvalidArgument (a ValueError) naming the field (its .field) if a setting is wrong.");
 
   nb::class_<SampleX>(m, "Sample", "One instant of a simulation (an event's before/after).")
       .def_ro("t", &SampleX::t, "time [s]")
@@ -156,7 +165,12 @@ void bind_sim(nb::module_& m) {
       .def_ro("tip_velocity", &SampleX::tip_velocity, "[m/s] (2,)")
       .def_ro("phi", &SampleX::phi, "Phi [m] (m,)")
       .def_ro("phidot", &SampleX::phidot, "J_Phi thetadot [m/s] (m,)")
-      .def_ro("force", &SampleX::force, "f = (dPhi/dp)^T lambda [N] (2,)");
+      .def_ro("force", &SampleX::force, "f = (dPhi/dp)^T lambda [N] (2,)")
+      .def("__repr__", [](const SampleX& s) {
+        return Repr("Sample")("t", s.t)("step", s.step)("phase", to_string(s.phase))("controller", s.controller)(
+                   "theta", s.theta)
+            .str();
+      });
 
   nb::class_<EventX>(m, "ContactEvent", "A touchdown (with its impact) or a liftoff, located inside its substep.")
       .def_ro("kind", &EventX::kind)
@@ -198,7 +212,13 @@ void bind_sim(nb::module_& m) {
       .def_ro("phidot", &SimResult::phidot, "[m/s] (K+1, m)")
       .def_ro("force", &SimResult::force, "contact force f [N] (K+1, 2)")
       .def_ro("events", &SimResult::events)
-      .def("brief_report", [](const SimResult& r) { return r.report; });
+      .def("brief_report", [](const SimResult& r) { return r.report; })
+      .def("__repr__", [](const SimResult& r) {
+        return Repr("SimResult")("status", to_string(r.status))("steps_completed", r.steps_completed)(
+                   "samples", r.t.size())("contact_time", r.contact_time)("events", r.events.size())("pulling_samples",
+                                                                                                     r.pulling_samples)
+            .str();
+      });
 
   m.def(
       "simulate",

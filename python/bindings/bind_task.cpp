@@ -15,6 +15,7 @@
 #include "finger_lq/task.hpp"
 #include "io/task_output.hpp"
 #include "io/task_yaml.hpp"
+#include "repr.hpp"
 
 namespace finger_lq::python {
 
@@ -49,6 +50,25 @@ std::string path_arg(const nb::handle& path, const char* what) {
   return nb::cast<std::string>(p);
 }
 
+std::string repr(const TaskConfig& c) {
+  Repr r("TaskConfig");
+  r("n", c.dof())("dt", c.dt)("t_contact", c.t_contact)("t_switch", c.t_switch)("t_final", c.t_final)(
+      "free_mode", to_string(c.free_mode))("contact_model", to_string(c.contact_model));
+  if (c.lambda_ref)
+    r("lambda_ref", *c.lambda_ref);
+  else
+    r("lambda_ref", "None");
+  return r("contact_horizon", to_string(c.contact_horizon)).str();
+}
+
+std::string repr(const TaskResult& r) {
+  const TaskSummary& s = r.summary;
+  return Repr("TaskResult")("ok", r.ok())("rows", r.series.rows())("ilqr_status", to_string(s.ilqr_status))(
+             "ilqr_iterations", s.ilqr_iterations)("sim_status", to_string(s.sim_status))(
+             "contact_time", s.contact_time)("final_lambda", s.final_lambda)
+      .str();
+}
+
 //! A setter for an enum field that takes only that enum: nanobind's conversion also took True and 1.
 template <class E, class Field>
 auto strict_enum_setter(Field TaskConfig::*field, const char* name) {
@@ -79,7 +99,9 @@ void bind_task(nb::module_& m) {
       .def(nb::init<>())
       .def_static("paper", &TaskConfig::paper, "The reference problem with lambda_ref = 0.1 N (apps/paper.yaml).")
       .def_static("paper_as_printed", &TaskConfig::paper_as_printed, "The printed cost of eq. 54 (no force reference).")
-      .def("validate", &TaskConfig::validate, "Raises ValueError naming the key of the first bad field.")
+      .def("validate", &TaskConfig::validate,
+           "Raises finger_lq.InvalidArgument (a ValueError) naming the key of the first bad field (its .field).")
+      .def("__repr__", [](const TaskConfig& c) { return repr(c); })
       .def("__copy__", [](const TaskConfig& c) { return TaskConfig(c); })
       .def(
           "__deepcopy__", [](const TaskConfig& c, nb::handle) { return TaskConfig(c); }, nb::arg("memo"))
@@ -94,7 +116,7 @@ void bind_task(nb::module_& m) {
              try {
                c.validate();
              } catch (const InvalidArgument& e) {
-               throw InvalidArgument(std::string("cannot pickle an invalid TaskConfig: ") + e.what());
+               throw InvalidArgument(std::string("cannot pickle an invalid TaskConfig: ") + e.what(), e.field());
              }
              return nb::make_tuple(io::write_task_yaml(c), c.theta_start, c.thetadot_start, c.theta0);
            })
@@ -169,7 +191,8 @@ void bind_task(nb::module_& m) {
 
   m.def(
       "load_task", [](nb::handle path) { return io::load_task_file(path_arg(path, "load_task")); }, nb::arg("path"),
-      "Reads a task file (YAML) into a validated TaskConfig; ValueError with file:line:col and the key.");
+      "Reads a task file (YAML; path: str or os.PathLike such as pathlib.Path) into a validated TaskConfig;\n"
+      "finger_lq.InvalidArgument (a ValueError) with file:line:col and the key (its .field).");
   m.def("load_task_yaml", &io::load_task_yaml, nb::arg("text"), nb::arg("source") = "<string>",
         "The same from YAML text.");
   m.def(
@@ -204,6 +227,7 @@ void bind_task(nb::module_& m) {
           "summary",
           [](const TaskResult& r) { return nb::module_::import_("json").attr("loads")(io::summary_json(r)); },
           "the summary as a dict: the same content as summary.json (NaN as None)")
+      .def("__repr__", [](const TaskResult& r) { return repr(r); })
       .def("series_csv", &io::series_csv, "series.csv as text (the CLI's bytes)")
       .def("trace_csv", &io::trace_csv, "ilqr_trace.csv as text")
       .def("summary_json", &io::summary_json, "summary.json as text")
@@ -216,8 +240,8 @@ void bind_task(nb::module_& m) {
           "write",
           [](const TaskResult& r, nb::handle dir) { return io::write_task_outputs(r, path_arg(dir, "write")); },
           nb::arg("dir"),
-          "Writes series.csv, ilqr_trace.csv, summary.json, task.yaml and timings.json into dir as one set (whole or "
-          "not at all); returns the paths.");
+          "Writes series.csv, ilqr_trace.csv, summary.json, task.yaml and timings.json into dir (str or os.PathLike)\n"
+          "as one set (whole or not at all); returns the paths.");
 
   m.def(
       "run_task",
@@ -238,7 +262,8 @@ void bind_task(nb::module_& m) {
         return run_task(config, report);
       },
       nb::arg("config"), nb::arg("progress") = nb::none(),
-      "Runs the task: contact design, free-phase iLQR, hybrid simulation, summary. ValueError on a bad config;\n"
+      "Runs the task: contact design, free-phase iLQR, hybrid simulation, summary. finger_lq.InvalidArgument\n"
+      "(a ValueError) on a bad config;\n"
       "solver trouble is reported in result.summary (and result.ok), not raised.");
 }
 
