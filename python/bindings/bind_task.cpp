@@ -69,6 +69,29 @@ std::string repr(const TaskResult& r) {
       .str();
 }
 
+//! The series as a pandas DataFrame (a copy): float64 columns, the codes step, phase and controller as int64,
+//! pulling as bool. ImportError saying how to install pandas where it is not.
+nb::object to_pandas(const TaskResult& r) {
+  nb::object pd;
+  try {
+    pd = nb::module_::import_("pandas");
+  } catch (nb::python_error& e) {
+    if (!e.matches(PyExc_ImportError)) throw;
+    throw nb::import_error(
+        "TaskResult.to_pandas needs pandas, which is not installed: pip install 'finger_lq[pandas]' "
+        "(or pip install pandas)");
+  }
+  nb::dict data;
+  for (std::size_t j = 0; j < r.columns.size(); ++j) {
+    const std::string& name = r.columns[j];
+    nb::object col = nb::cast(VecX(r.series.col(static_cast<Eigen::Index>(j))));
+    if (name == "step" || name == "phase" || name == "controller") col = col.attr("astype")("int64");
+    if (name == "pulling") col = col.attr("astype")("bool");
+    data[name.c_str()] = col;
+  }
+  return pd.attr("DataFrame")(data);
+}
+
 //! A setter for an enum field that takes only that enum: nanobind's conversion also took True and 1.
 template <class E, class Field>
 auto strict_enum_setter(Field TaskConfig::*field, const char* name) {
@@ -228,6 +251,10 @@ void bind_task(nb::module_& m) {
           [](const TaskResult& r) { return nb::module_::import_("json").attr("loads")(io::summary_json(r)); },
           "the summary as a dict: the same content as summary.json (NaN as None)")
       .def("__repr__", [](const TaskResult& r) { return repr(r); })
+      .def("to_pandas", &to_pandas,
+           "The series as a pandas DataFrame (a copy), one column per name in columns: float64, with the codes\n"
+           "step, phase and controller as int64 and pulling as bool. Needs pandas (pip install "
+           "'finger_lq[pandas]'):\nImportError saying so where it is not installed.")
       .def("series_csv", &io::series_csv, "series.csv as text (the CLI's bytes)")
       .def("trace_csv", &io::trace_csv, "ilqr_trace.csv as text")
       .def("summary_json", &io::summary_json, "summary.json as text")
