@@ -44,12 +44,16 @@ def rich_params(n):
     return p
 
 
+# Makers, not ChainParams: once a hypothesis test has run, hypothesis' lru_cache of module constants
+# (constants_from_module) holds this module, hence this function's parametrize mark and what is in it, past
+# nanobind's check at exit, which reported four ChainParams instances as leaked.
 @pytest.mark.parametrize(
-    "params",
-    [fl.ChainParams.paper(), fl.ChainParams.uniform(6), rich_params(3), rich_params(6)],
+    "make_params",
+    [fl.ChainParams.paper, lambda: fl.ChainParams.uniform(6), lambda: rich_params(3), lambda: rich_params(6)],
     ids=["paper-n3", "uniform-n6", "rich-n3", "rich-n6"],
 )
-def test_mass_matrix_and_nonlinear_effects_match_pinocchio(params):
+def test_mass_matrix_and_nonlinear_effects_match_pinocchio(make_params):
+    params = make_params()
     chain = fl.Chain(params)
     model = pinocchio_chain(params)
     data = model.createData()
