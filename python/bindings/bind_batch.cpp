@@ -126,7 +126,8 @@ Array posture_batch(const ChainX& c, nb::handle x, const char* where, Eigen::Ind
   return out.release();
 }
 
-constexpr const char* kStatesDoc = "x: (K, 2n) states (theta, thetadot) [rad, rad/s], or (K, n) postures theta [rad]; ";
+constexpr const char* kStatesDoc =
+    "x: (K, 2n) states (theta, thetadot) [rad, rad/s] or (K, n) postures theta [rad], any array-like.";
 
 }  // namespace
 
@@ -140,8 +141,7 @@ void bind_batch(nb::module_& m) {
                                  [&](const VecX& q) { return MatX(c.mass_matrix(q)); });
           },
           nb::arg("x"),
-          (std::string("M(theta) for each row [kg m^2] (K, n, n), as Chain.mass_matrix row by row. ") + kStatesDoc +
-           "list-likes and any memory order are accepted.")
+          (std::string("M(theta) for each row [kg m^2] (K, n, n), as Chain.mass_matrix row by row. ") + kStatesDoc)
               .c_str())
       .def(
           "jacobian_batch",
