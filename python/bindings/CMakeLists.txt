@@ -14,6 +14,11 @@ nanobind_add_module(_core NB_STATIC
   bind_constrained_lq.cpp
   bind_task.cpp)
 target_link_libraries(_core PRIVATE finger_lq::finger_lq finger_lq_io)
+# One translation unit for the bind files (CMake's unity build): each of them parsed nanobind, Eigen
+# and the engine's headers and instantiated nanobind's Eigen casters again. GCC 12: 62 CPU-s for the
+# six files of the time against 111 s file by file (BENCHMARKS.md, "Build"). Their helpers live in
+# anonymous namespaces, so two files must not give one the same name.
+set_target_properties(_core PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 target_compile_definitions(_core PRIVATE FINGER_LQ_VERSION_INFO="${PROJECT_VERSION}")
 
 if(SKBUILD)
