@@ -16,6 +16,7 @@ add_library(finger_lq_base STATIC
 add_library(finger_lq STATIC
   model/singular_values.cpp
   control/constrained_lq.cpp
+  control/zoh.cpp
   control/dae_realisation.cpp
   control/relative_degree.cpp
   task/run_task.cpp

@@ -49,6 +49,8 @@ finger_lq_add_test(test_ilqr)
 finger_lq_add_test(test_surface_clearance)
 # The tapping task end to end (run_task).
 finger_lq_add_test(test_task)
+# The discretisations (Euler, exact ZOH) and the contact design's reduced continuous model.
+finger_lq_add_test(test_zoh)
 
 # An outside C++ project finds the installed package and links finger_lq::finger_lq.
 add_test(NAME test_install_consumer

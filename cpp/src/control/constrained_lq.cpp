@@ -46,6 +46,34 @@ void require_optional_vector(const VecX& v, Eigen::Index n, const char* where, c
 }
 }  // namespace detail
 
+ReducedContinuousModel reduce_continuous(const DaeRealisation& re, const MatX& F_x, const MatX& F_u, Scalar dt) {
+  for (std::size_t i = 0; i < re.degrees.sigma.size(); ++i)
+    if (re.degrees.sigma[i] != 2)
+      throw NumericalError("reduce_continuous: the reduced continuous model needs constraint relative degree 2 "
+                           "(a constraint on positions), got sigma_" +
+                           std::to_string(i) + " = " + std::to_string(re.degrees.sigma[i]));
+  ReducedContinuousModel m;
+  m.F = re.V2.transpose() * F_x * re.W2;
+  m.G = re.V2.transpose() * F_u;
+  m.exact = discretise(m.F, m.G, dt, Discretisation::ZeroOrderHold);
+  return m;
+}
+
+namespace {
+Scalar spectral_radius(const MatX& A) {
+  if (A.rows() == 0) return 0;
+  const Eigen::EigenSolver<MatX> es(A, false);
+  return es.eigenvalues().cwiseAbs().maxCoeff();
+}
+}  // namespace
+
+LoopCheck check_loop(const MatX& Kx, const MatX& A, const MatX& B, const DiscreteLinearModel& exact) {
+  LoopCheck c;
+  c.spectral_radius = spectral_radius(exact.A - exact.B * Kx);
+  c.design_model_spectral_radius = spectral_radius(A - B * Kx);
+  return c;
+}
+
 ConstrainedLqSettings ConstrainedLqSettings::paper(int n, int m, Scalar dt, int horizon) {
   detail::require(n >= 1 && m >= 1, "ConstrainedLqSettings::paper: n and m must be >= 1");
   ConstrainedLqSettings s;
@@ -71,6 +99,8 @@ void ConstrainedLqSettings::validate(int n, int m) const {
   detail::require_optional_vector(x_ref, 2 * n, w, "x_ref");
   detail::require_optional_vector(lambda_ref, m, w, "lambda_ref");
   detail::require_optional_vector(u_ref, n, w, "u_ref");
+  detail::require(!(u_ref_at_equilibrium && u_ref.size()),
+                  std::string(w) + ": u_ref must be empty with u_ref_at_equilibrium (the design sets it to u0)");
   detail::require(dare_max_iterations >= 1,
                   std::string(w) + ": dare_max_iterations must be >= 1, got " + std::to_string(dare_max_iterations));
   detail::require(std::isfinite(dare_tolerance) && dare_tolerance > 0,

@@ -35,6 +35,7 @@
 
 #include "finger_lq/control/dae_linearisation.hpp"
 #include "finger_lq/control/dae_realisation.hpp"
+#include "finger_lq/control/zoh.hpp"
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
 
@@ -60,9 +61,17 @@ struct ConstrainedLqSettings {
   VecX x_ref;                           //!< stage state reference (2n); empty: 0 (the paper's eq. 18)
   VecX lambda_ref;                      //!< multiplier reference [N] (m); empty: 0 (the paper's eq. 18)
   VecX u_ref;                           //!< control reference [N m] (n); empty: 0 (the paper's eq. 18)
+  //! Weight the torque's deviation from the equilibrium torque u0 instead (u_ref = u0, computed in the design;
+  //! u_ref must then be empty). Not the paper: eq. 54 weights tau itself, so its regulator sheds the part of u0
+  //! that does not load the contact and lets the posture drift until the terminal weight pulls it back.
+  bool u_ref_at_equilibrium = false;
   bool steady_state = true;             //!< also solve the reduced DARE (used after the horizon)
   int dare_max_iterations = 100;        //!< doubling steps for the DARE (each doubles the horizon), >= 1
   Scalar dare_tolerance = 1e-13;        //!< relative change of S at which doubling stops, > 0
+  //! The reduced model (Abar, Bbar) of eq. 21: explicit Euler, V2^T (I + dt F_x) W2 and dt V2^T F_u (the paper), or
+  //! the exact zero-order hold of the reduced continuous dynamics (ReducedContinuousModel). Dbar and Ebar
+  //! (eq. 22) are the same for both.
+  Discretisation discretisation = Discretisation::ExplicitEuler;
 
   //! The paper's weights (eq. 54): Q = 0, Qf = I, P = dt r1 I, R = dt r2 I with r1 = 1e-3, r2 = 1e-4;
   //! no references (lambda_ref = 0). Set lambda_ref = 0.1 to hold the paper's contact force (docs/reference_problem.md).
@@ -135,6 +144,41 @@ struct SteadyStateLq {
   Scalar spectral_radius = 0;  //!< of Abar - Bbar Kx
 };
 
+//! The linearised DAE in continuous time on its constraint manifold, in the realisation's coordinates
+//! xbar = V2^T delta x, delta x = W2 xbar:  xbar' = F xbar + G delta u,  F = V2^T F_x W2, G = V2^T F_u.
+//!
+//! Why this is the continuous model of eqs. 21-22: with sigma_i = 2 (a constraint on positions, D = dt [J_Phi, 0]),
+//! T's rows D, D A span D_c = [J_Phi, 0] and D_c F_x, so W2 spans the manifold D_c dx = 0, D_c F_x dx = 0 (position
+//! and rate on the surface). The multiplier that keeps D_c F_x dx = 0 in continuous time,
+//! dlambda = -(D_c F_x F_lambda)^-1 (D_c F_x^2 dx + D_c F_x F_u du), is eq. 22's Dbar xbar + Ebar du exactly (G, H, L
+//! of the realisation carry dt^3 times these products), and with it the manifold is invariant, so the constrained
+//! flow in xbar is F xbar + G du (V2^T F_lambda = 0 removes the multiplier's term). Explicit Euler of this flow is
+//! the paper's Abar = I + dt F, Bbar = dt G; `exact` is its zero-order hold, e^{F dt} and int_0^dt e^{F s} ds G.
+struct ReducedContinuousModel {
+  MatX F;                     //!< V2^T F_x W2 (nr x nr) [1/s]
+  MatX G;                     //!< V2^T F_u (nr x n)
+  DiscreteLinearModel exact;  //!< the zero-order hold of (F, G) over dt
+};
+
+//! The designed loop on the linear model (the stability check at design time). The regulator's law is
+//! delta u_k = -Kx_k xbar_k - f_k, so a deviation evolves as xbar_{k+1} = (Abar - Bbar Kx_k) xbar_k. The check
+//! measures the spectral radius of that closed loop with the gain at the design's first step, Kx_0 (the law far
+//! from the horizon's end, where the terminal weight alone is left and the gain fades), on two models: the
+//! design's own (Abar, Bbar) and the exact ZOH one (`exact` of ReducedContinuousModel), which is what the finger
+//! does between control instants whichever model the design used.
+struct LoopCheck {
+  Scalar spectral_radius = 0;               //!< rho(A_zoh - B_zoh Kx_0): < 1 stable
+  Scalar design_model_spectral_radius = 0;  //!< rho(Abar - Bbar Kx_0) on the design's own model
+  bool stable() const { return spectral_radius < 1; }
+};
+
+//! The reduced continuous model (F, G) and its ZOH over dt, from the realisation and the continuous Jacobians
+//! F_x (2n x 2n), F_u (2n x n). Throws NumericalError unless every sigma_i = 2 (the derivation above needs it).
+ReducedContinuousModel reduce_continuous(const DaeRealisation& re, const MatX& F_x, const MatX& F_u, Scalar dt);
+
+//! The loop check for the gain Kx (n x nr) on the design's model (A, B) and the exact one.
+LoopCheck check_loop(const MatX& Kx, const MatX& A, const MatX& B, const DiscreteLinearModel& exact);
+
 //! Reduced cost (eq. 23) from the realisation, the equilibrium (x0 (2n), lambda0 (m), u0 (n)) and the settings.
 ReducedCost reduce_cost(const DaeRealisation& re, const VecX& x0, const VecX& lambda0, const VecX& u0,
                         const ConstrainedLqSettings& s);
@@ -158,6 +202,8 @@ struct ConstrainedLqDesign {
   ReducedCost cost;                      //!< eq. 23
   RiccatiSequence riccati;               //!< eqs. 25-31
   SteadyStateLq steady_state;            //!< reduced DARE (after the horizon)
+  ReducedContinuousModel continuous;     //!< the reduced dynamics in continuous time and its exact ZOH
+  LoopCheck loop;                        //!< the designed loop's spectral radius (design-time stability check)
 
   int horizon() const { return static_cast<int>(riccati.K.size()); }
   int reduced_dim() const { return realisation.reduced_dim; }
@@ -205,11 +251,23 @@ ConstrainedLqDesign<N, M> design_constrained_lq(const Chain<N>& chain, const Con
   d.linearisation = linearise_dae(chain, constraint, theta0, lambda0, settings.linearisation);
   const auto& lin = d.linearisation;
   d.realisation = realise_dae(lin.A, lin.B, lin.C, lin.D, settings.realisation);
-  d.cost = reduce_cost(d.realisation, lin.x0, lin.lambda0, lin.u0, settings);
+  d.continuous = reduce_continuous(d.realisation, lin.F_x, lin.F_u, lin.dt);
+  if (settings.discretisation == Discretisation::ZeroOrderHold) {  // eq. 21 with the exact reduced model
+    d.realisation.Abar = d.continuous.exact.A;
+    d.realisation.Bbar = d.continuous.exact.B;
+  }
+  if (settings.u_ref_at_equilibrium) {
+    ConstrainedLqSettings at_u0 = settings;
+    at_u0.u_ref = lin.u0;
+    d.cost = reduce_cost(d.realisation, lin.x0, lin.lambda0, lin.u0, at_u0);
+  } else {
+    d.cost = reduce_cost(d.realisation, lin.x0, lin.lambda0, lin.u0, settings);
+  }
   d.riccati = solve_riccati(d.realisation.Abar, d.realisation.Bbar, d.cost, settings.horizon);
   if (settings.steady_state)
     d.steady_state = solve_steady_state(d.realisation.Abar, d.realisation.Bbar, d.cost, settings.dare_max_iterations,
                                         settings.dare_tolerance);
+  d.loop = check_loop(d.riccati.Kx.front(), d.realisation.Abar, d.realisation.Bbar, d.continuous.exact);
   return d;
 }
 

@@ -69,6 +69,9 @@ struct DaeLinearisation {
   Mat<M, N> J_Phi;                   //!< dPhi/dp J at theta0 [m/rad] (m x n)
   int jacobian_rank = 0;             //!< rank of J_Phi (= m, else NumericalError)
   Scalar dt = 0;                     //!< time step [s]
+  Mat<S, S> F_x;                     //!< dF/dx of the continuous DAE (eq. 17) at the equilibrium (2n x 2n)
+  Mat<S, N> F_u;                     //!< dF/du (2n x n)
+  Mat<S, M> F_lambda;                //!< dF/dlambda (2n x m)
   Mat<S, S> A;                       //!< I + dt dF/dx (2n x 2n)
   Mat<S, N> B;                       //!< dt dF/du (2n x n)
   Mat<S, M> C;                       //!< dt dF/dlambda (2n x m)
@@ -164,14 +167,12 @@ DaeLinearisation<N, M> linearise_dae(const Chain<N>& chain, const Constraint<M>&
   const Vec<N> zero_n = Vec<N>::Zero(n);
   lin.u0 = chain.nonlinear_effects(theta, zero_n) + lin.J_Phi.transpose() * lambda0;  // equilibrium torque
 
-  Mat<state_dim(N), state_dim(N)> Fx;
-  Mat<state_dim(N), N> Fu;
-  Mat<state_dim(N), M> Fl;
-  constrained_dynamics(chain, constraint, lin.x0, lin.u0, lambda0, &Fx, &Fu, &Fl);  // eq. 17 at (x0, u0, lambda0)
+  constrained_dynamics(chain, constraint, lin.x0, lin.u0, lambda0, &lin.F_x, &lin.F_u,
+                       &lin.F_lambda);  // eq. 17 at (x0, u0, lambda0)
   const Scalar dt = settings.dt;
-  lin.A = Mat<state_dim(N), state_dim(N)>::Identity(2 * n, 2 * n) + dt * Fx;
-  lin.B = dt * Fu;
-  lin.C = dt * Fl;
+  lin.A = Mat<state_dim(N), state_dim(N)>::Identity(2 * n, 2 * n) + dt * lin.F_x;
+  lin.B = dt * lin.F_u;
+  lin.C = dt * lin.F_lambda;
   lin.D.setZero(m, 2 * n);
   lin.D.leftCols(n) = dt * lin.J_Phi;
   return lin;
