@@ -41,6 +41,12 @@ void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
               s.theta0_used[0] * 180 / M_PI, s.theta0_used.size() > 1 ? s.theta0_used[1] * 180 / M_PI : 0.0,
               s.theta0_used.size() > 2 ? s.theta0_used[2] * 180 / M_PI : 0.0, s.theta0_used.size() > 3 ? ", ..." : "",
               to_string(s.theta0_source), s.reduced_dim, s.contact_horizon_steps);
+  std::printf("contact loop: spectral radius %.6f on the exact linear model (%s design)\n", s.loop_spectral_radius,
+              to_string(r.config.contact_discretisation));
+  if (!s.loop_stable())
+    std::printf(
+        "WARNING: the contact design's closed loop is unstable on the linear model (spectral radius %.6f >= 1)\n",
+        s.loop_spectral_radius);
   std::printf("simulation: %s; contact at %.6f s, impulse %.4g N s\n", to_string(s.sim_status), s.contact_time,
               s.impact_impulse);
   std::printf("final: lambda %.6f N (peak %.6f N), posture error %.4g deg, torque jump at switch %.4g N m\n",

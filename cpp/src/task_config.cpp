@@ -22,6 +22,56 @@ TaskConfig TaskConfig::paper() {
   return c;
 }
 
+namespace {
+//! The straight finger's inertia about its first joint [kg m^2]: sum_i I_i + m_i r_i^2, r_i the distance of link
+//! i's centre of mass from the first joint when every theta_j = 0. Independent of the posture; m L^2 for a finger.
+Scalar straight_inertia(const ChainParams& p) {
+  Scalar inertia = 0, base = 0;
+  for (int i = 0; i < p.dof(); ++i) {
+    const Scalar r = base + p.com_offsets[i];
+    inertia += p.inertias[i] + p.masses[i] * r * r;
+    base += p.lengths[i];
+  }
+  return inertia;
+}
+}  // namespace
+
+FingerScales TaskConfig::finger_scales() const {
+  // The reference: the paper's finger and timing. Each ratio is computed as x / x_paper with the same
+  // arithmetic, so that it is exactly 1 for the paper's finger and the paper's weights stay bit for bit.
+  const ChainParams paper_finger = ChainParams::paper();
+  const Scalar paper_time = 0.5;  // t_contact of eq. 53's horizon (docs/reference_problem.md §4)
+  FingerScales f;
+  f.inertia = straight_inertia(chain);
+  f.length = chain.lengths.sum();
+  f.time = t_contact;
+  f.inertia_ratio = f.inertia / straight_inertia(paper_finger);
+  f.length_ratio = f.length / paper_finger.lengths.sum();
+  f.time_ratio = f.time / paper_time;
+  return f;
+}
+
+DesignWeights TaskConfig::design_weights() const {
+  DesignWeights w;
+  w.free_r = free_r;
+  w.free_qf_angle = w.free_qf_rate = free_qf;
+  w.contact_r1 = contact_r1;
+  w.contact_r2 = contact_r2;
+  w.contact_qf_angle = w.contact_qf_rate = contact_qf;
+  if (weight_scaling == WeightScaling::Absolute) return w;
+  const FingerScales f = finger_scales();
+  const Scalar rI = f.inertia_ratio, rL = f.length_ratio, rT = f.time_ratio;
+  const Scalar torque = rT * rT * rT / (rI * rI);  // 1 / (torque scale^2 x time scale), over the paper's
+  w.free_r *= torque;
+  w.contact_r2 *= torque;
+  // The force error is measured in the geometric mean of the task's force (lambda_ref, the same for every finger)
+  // and the finger's inertial force I/(L T^2): r1 x 1/(force scale^2 x time scale) = rL rT / rI.
+  w.contact_r1 *= rL * rT / rI;
+  w.free_qf_rate *= rT * rT;         // a joint rate's scale is 1/T
+  w.contact_qf_rate *= rT * rT;
+  return w;
+}
+
 TaskConfig TaskConfig::paper_as_printed() {
   TaskConfig c = paper();
   c.lambda_ref.reset();
@@ -140,6 +190,23 @@ void TaskConfig::validate() const {
                   "task: timing.t_final must be at least one timing.dt step after timing.t_contact, got " +
                       detail::fmt(t_final) + " s and " + detail::fmt(t_contact) + " s with dt = " + detail::fmt(dt) +
                       " s");
+  // The weights the designs use, after the finger scaling (design.weights): the same range, named by key (after
+  // the timing checks: the time scale is t_contact).
+  if (weight_scaling == WeightScaling::FingerScaled) {
+    const DesignWeights dw = design_weights();
+    const auto scaled = [](Scalar v, const char* key) {
+      detail::require(v == 0 || (v >= 1e-12 && v <= 1e12),
+                      std::string("task: ") + key +
+                          " scaled to this finger (design.weights: finger_scaled) must be 0 or lie in [1e-12, 1e12], "
+                          "got " +
+                          detail::fmt(v) + " (design.weights: absolute uses the value as given)");
+    };
+    scaled(dw.free_r, "free_phase.r");
+    scaled(dw.free_qf_rate, "free_phase.qf");
+    scaled(dw.contact_r1, "contact_phase.r1");
+    scaled(dw.contact_r2, "contact_phase.r2");
+    scaled(dw.contact_qf_rate, "contact_phase.qf");
+  }
   const Chain<Dynamic> finger(chain);
   // The inertia matrix must be positive definite: a link whose centre of mass sits on its joint
   // (com_offsets 0, allowed) with no inertia of its own moves no mass when that joint turns.

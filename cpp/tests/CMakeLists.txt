@@ -51,6 +51,8 @@ finger_lq_add_test(test_surface_clearance)
 finger_lq_add_test(test_task)
 # The discretisations (Euler, exact ZOH) and the contact design's reduced continuous model.
 finger_lq_add_test(test_zoh)
+# Designs for any finger: the finger-scaled weights, fingers of other sizes on the paper's task.
+finger_lq_add_test(test_fingers)
 
 # An outside C++ project finds the installed package and links finger_lq::finger_lq.
 add_test(NAME test_install_consumer

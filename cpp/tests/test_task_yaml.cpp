@@ -114,8 +114,12 @@ TEST_CASE("SubStepTimesAreRejectedNotRunAsZeroSteps") {
             "timing.t_contact must be at least one timing.dt step, got 1e-09 s with dt = 1 s"));
   CHECK(has(error_of("timing: {dt: 0.001, t_contact: 0.5, t_switch: 0.35, t_final: 0.5000000001}\n"),
             "timing.t_final must be at least one timing.dt step after timing.t_contact"));
-  CHECK(error_of("timing: {dt: 0.001, t_contact: 0.001, t_switch: 0, t_final: 0.002}\n") ==
-        "no error");  // 1 + 1 steps: fine
+  // 1 + 1 steps: fine, with the weights as given. With the finger-scaled weights (the default) a task 500 times
+  // shorter than the paper's scales the torque weight by (1/500)^3 out of its range, which is named.
+  CHECK(error_of("timing: {dt: 0.001, t_contact: 0.001, t_switch: 0, t_final: 0.002}\ndesign: {weights: absolute}\n") ==
+        "no error");
+  CHECK(has(error_of("timing: {dt: 0.001, t_contact: 0.001, t_switch: 0, t_final: 0.002}\n"),
+            "free_phase.r scaled to this finger (design.weights: finger_scaled)"));
 }
 
 // Regression (found by the fuzzer, cpp/tests/fuzz/corpus/regression_complex_key.yaml): a list or a map
@@ -278,6 +282,11 @@ const char* const kEveryKeyChanged =
     "  r2: 0.0003\n"
     "  qf: 3\n"
     "  horizon: paper_window\n"
+    "  torque_reference: equilibrium\n"
+    "design:\n"
+    "  weights: absolute\n"
+    "  discretisation: zoh\n"
+    "  stability_check: error\n"
     "success:\n"
     "  lambda_tolerance: 0.02\n"
     "  posture_tolerance_deg: 0.25\n";
@@ -372,6 +381,10 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(d.contact_r2 == c.contact_r2);
   CHECK(d.contact_qf == c.contact_qf);
   CHECK(d.contact_horizon == c.contact_horizon);
+  CHECK(d.contact_torque_reference == c.contact_torque_reference);
+  CHECK(d.weight_scaling == c.weight_scaling);
+  CHECK(d.contact_discretisation == c.contact_discretisation);
+  CHECK(d.stability_check == c.stability_check);
   CHECK(d.success_lambda_tolerance == c.success_lambda_tolerance);
   CHECK(d.success_posture_tolerance == c.success_posture_tolerance);
   // And the values are the ones given (the reader put each key in its field).
@@ -379,6 +392,10 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(c.contact_model == ContactModel::Unilateral);
   CHECK(c.free_mode == IlqrMode::Ddp);
   CHECK(c.contact_horizon == ContactHorizon::PaperWindow);
+  CHECK(c.contact_torque_reference == TorqueReference::Equilibrium);
+  CHECK(c.weight_scaling == WeightScaling::Absolute);
+  CHECK(c.contact_discretisation == Discretisation::ZeroOrderHold);
+  CHECK(c.stability_check == StabilityCheck::Error);
   CHECK(c.surface_shift == 0.0007);
   CHECK(c.free_clearance.margin == 0.0004);
   CHECK(c.success_posture_tolerance == 0.25 * M_PI / 180);
@@ -421,6 +438,20 @@ TEST_CASE("EnumKeysUseTheirNamesTables") {
   check_enum(
       "free_phase", "mode", names_of(kIlqrModes), [](const TaskConfig& c) { return c.free_mode; },
       std::vector<IlqrMode>(std::begin(kIlqrModes), std::end(kIlqrModes)));
+  check_enum(
+      "contact_phase", "torque_reference", names_of(kTorqueReferences),
+      [](const TaskConfig& c) { return c.contact_torque_reference; },
+      std::vector<TorqueReference>(std::begin(kTorqueReferences), std::end(kTorqueReferences)));
+  check_enum(
+      "design", "weights", names_of(kWeightScalings), [](const TaskConfig& c) { return c.weight_scaling; },
+      std::vector<WeightScaling>(std::begin(kWeightScalings), std::end(kWeightScalings)));
+  check_enum(
+      "design", "discretisation", names_of(kDiscretisations),
+      [](const TaskConfig& c) { return c.contact_discretisation; },
+      std::vector<Discretisation>(std::begin(kDiscretisations), std::end(kDiscretisations)));
+  check_enum(
+      "design", "stability_check", names_of(kStabilityChecks), [](const TaskConfig& c) { return c.stability_check; },
+      std::vector<StabilityCheck>(std::begin(kStabilityChecks), std::end(kStabilityChecks)));
   const std::vector<std::string> presets(std::begin(kModelPresets), std::end(kModelPresets));
   check_enum(
       "model", "preset", presets, [](const TaskConfig& c) { return c.model_preset; }, presets);
@@ -429,6 +460,10 @@ TEST_CASE("EnumKeysUseTheirNamesTables") {
   CHECK(TaskConfig::paper().contact_horizon == kContactHorizons[0]);
   CHECK(TaskConfig::paper().free_mode == kIlqrModes[0]);
   CHECK(TaskConfig::paper().model_preset == kModelPresets[0]);
+  CHECK(TaskConfig::paper().contact_torque_reference == kTorqueReferences[0]);
+  CHECK(TaskConfig::paper().weight_scaling == kWeightScalings[0]);
+  CHECK(TaskConfig::paper().contact_discretisation == kDiscretisations[0]);
+  CHECK(TaskConfig::paper().stability_check == kStabilityChecks[0]);
 }
 
 // The two write paths of write_file_atomic. CI's test_a_killed_run_leaves_no_partial_file (pytest) found
@@ -640,4 +675,11 @@ TEST_CASE("MessagesNameTheKeyTheUserWrote") {
       "contact_phase: {theta0_deg: [60, 30, 20, 20, 10], project_theta0: true}\n",
       "task.yaml");
   CHECK(five.thetadot_start == VecX::Zero(5));
+  // A weight that the finger scaling (design.weights: finger_scaled) takes out of range is named by its key,
+  // and the message says how to use it as given: a finger 1/100 of the paper's (inertia 1e-10 of it) puts
+  // free_phase.r = 1e-4 at 1e16.
+  const std::string tiny = "model: {lengths: [0.0006, 0.0006, 0.0005], masses: [5.0e-8, 5.0e-8, 3.0e-8]}\n";
+  CHECK(has(error_of(tiny), "free_phase.r scaled to this finger (design.weights: finger_scaled) must be 0 or lie in"));
+  CHECK(has(error_of(tiny), "design.weights: absolute uses the value as given"));
+  CHECK_NOTHROW(io::load_task_yaml(tiny + "design: {weights: absolute}\n"));
 }

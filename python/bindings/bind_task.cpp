@@ -71,6 +71,31 @@ void bind_task(nb::module_& m) {
                   value == ContactHorizon::SwitchToEnd ? "t_switch .. t_final (default)"
                                                        : "t_contact .. t_final, as the paper designs it");
 
+  nb::enum_<WeightScaling> scaling(m, "WeightScaling", "How the task's design weights are read (design.weights).");
+  for (WeightScaling value : kWeightScalings)
+    scaling.value(to_string(value), value,
+                  value == WeightScaling::FingerScaled
+                      ? "the paper finger's weights, carried over by the finger's inertia, length and time scale "
+                        "(default; the paper's task keeps eqs. 53-54 exactly)"
+                      : "the weights as given, in SI units");
+  nb::enum_<Discretisation> discretisation(m, "Discretisation",
+                                           "The contact design's discrete model (design.discretisation).");
+  for (Discretisation value : kDiscretisations)
+    discretisation.value(to_string(value), value,
+                         value == Discretisation::ExplicitEuler ? "A = I + dt F_x, the paper's (default)"
+                                                                : "the exact zero-order hold, A = e^(F dt)");
+  nb::enum_<TorqueReference> torque_ref(
+      m, "TorqueReference", "What the contact design's torque weight r2 weights (contact_phase.torque_reference).");
+  for (TorqueReference value : kTorqueReferences)
+    torque_ref.value(to_string(value), value,
+                     value == TorqueReference::Zero ? "tau itself, as eq. 54 prints (default)"
+                                                    : "tau - u0, the deviation from the equilibrium torque");
+  nb::enum_<StabilityCheck> check(m, "StabilityCheck",
+                                  "What a contact design whose loop is unstable on the linear model does.");
+  for (StabilityCheck value : kStabilityChecks)
+    check.value(to_string(value), value,
+                value == StabilityCheck::Warn ? "run it and say so (default)" : "refuse the task (ValueError)");
+
   nb::class_<TaskConfig>(
       m, "TaskConfig",
       "The tapping task of section IV as data (SI units; the *_deg properties in degrees).\n"
@@ -160,6 +185,22 @@ void bind_task(nb::module_& m) {
           "contact_horizon", [](const TaskConfig& c) { return c.contact_horizon; },
           strict_enum_setter<ContactHorizon>(&TaskConfig::contact_horizon, "contact_horizon"),
           "ContactHorizon of the Theorem 2 design")
+      .def_prop_rw(
+          "contact_torque_reference", [](const TaskConfig& c) { return c.contact_torque_reference; },
+          strict_enum_setter<TorqueReference>(&TaskConfig::contact_torque_reference, "contact_torque_reference"),
+          "TorqueReference of the Theorem 2 design's torque weight")
+      .def_prop_rw(
+          "weight_scaling", [](const TaskConfig& c) { return c.weight_scaling; },
+          strict_enum_setter<WeightScaling>(&TaskConfig::weight_scaling, "weight_scaling"),
+          "WeightScaling of free_r, free_qf, contact_r1, contact_r2, contact_qf")
+      .def_prop_rw(
+          "contact_discretisation", [](const TaskConfig& c) { return c.contact_discretisation; },
+          strict_enum_setter<Discretisation>(&TaskConfig::contact_discretisation, "contact_discretisation"),
+          "Discretisation of the Theorem 2 design")
+      .def_prop_rw(
+          "stability_check", [](const TaskConfig& c) { return c.stability_check; },
+          strict_enum_setter<StabilityCheck>(&TaskConfig::stability_check, "stability_check"),
+          "StabilityCheck of the contact design")
       .def_rw("success_lambda_tolerance", &TaskConfig::success_lambda_tolerance,
               "the force is held when |lambda(t_final) - lambda target| is at most this [N]")
       .def_prop_rw(

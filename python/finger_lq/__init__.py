@@ -66,12 +66,16 @@ from ._core import (  # noqa: F401,E402
 # The tapping task (section IV): config -> run -> result, the task files, and the paper's figures.
 from ._core import (  # noqa: F401,E402
     ContactHorizon,
+    Discretisation,
+    StabilityCheck,
     TaskConfig,
     TaskResult,
     load_task,
     load_task_yaml,
     run_task,
     task_schema,
+    TorqueReference,
+    WeightScaling,
 )
 from . import plot  # noqa: F401,E402  (matplotlib is imported only when a figure is drawn)
 # Finger presets from anthropometry (Buchholz et al. 1992 lengths) beside ChainParams.paper().

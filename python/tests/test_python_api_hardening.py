@@ -17,7 +17,11 @@ PAPER = ROOT / "apps" / "paper.yaml"
 def test_enum_fields_take_only_their_enum():
     c = fl.TaskConfig.paper()
     for field, value in (("free_mode", fl.IlqrMode.ddp), ("contact_model", fl.ContactModel.Unilateral),
-                         ("contact_horizon", fl.ContactHorizon.paper_window)):
+                         ("contact_horizon", fl.ContactHorizon.paper_window),
+                         ("contact_torque_reference", fl.TorqueReference.equilibrium),
+                         ("weight_scaling", fl.WeightScaling.absolute),
+                         ("contact_discretisation", fl.Discretisation.zoh),
+                         ("stability_check", fl.StabilityCheck.error)):
         setattr(c, field, value)
         assert getattr(c, field) == value
         for wrong in (True, 1, "ddp"):

@@ -9,6 +9,7 @@
 
 #include "finger_lq/control/ilqr_settings.hpp"
 #include "finger_lq/control/surface_clearance_settings.hpp"
+#include "finger_lq/control/zoh.hpp"
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain_params.hpp"
@@ -36,10 +37,68 @@ inline const char* to_string(ContactHorizon h) {
   return "?";
 }
 
+//! What the contact design's torque weight r2 (eq. 54) weights.
+enum class TorqueReference {
+  Zero,         //!< tau itself, as eq. 54 prints (default)
+  Equilibrium,  //!< tau - u0, the deviation from the equilibrium torque u0 = J_Phi^T lambda0 (not the paper)
+};
+
+inline constexpr TorqueReference kTorqueReferences[] = {TorqueReference::Zero, TorqueReference::Equilibrium};
+
+inline const char* to_string(TorqueReference r) { return r == TorqueReference::Zero ? "zero" : "equilibrium"; }
+
 //! The presets TaskConfig::model_preset names (model.preset in task files), written once; the default first.
 inline constexpr const char* kModelPresetPaper = "paper";      //!< ChainParams::paper()
 inline constexpr const char* kModelPresetUniform = "uniform";  //!< ChainParams::uniform(n)
 inline constexpr const char* kModelPresets[] = {kModelPresetPaper, kModelPresetUniform};
+
+//! How the weights of eqs. 53-54 (free_phase.r, qf; contact_phase.r1, r2, qf) are read.
+enum class WeightScaling {
+  //! As the paper finger's weights, carried over to this finger by its scales (FingerScales): a finger of
+  //! another size gets the weights that make its task the paper's, in its own units. For the paper's
+  //! finger and the paper's timing every ratio is exactly 1 and the weights are used as given (the default).
+  FingerScaled,
+  Absolute,  //!< used as given, in SI units, for any finger (the paper's numbers are then tuned to one finger)
+};
+
+inline constexpr WeightScaling kWeightScalings[] = {WeightScaling::FingerScaled, WeightScaling::Absolute};
+
+inline const char* to_string(WeightScaling w) {
+  switch (w) {
+    case WeightScaling::FingerScaled:
+      return "finger_scaled";
+    case WeightScaling::Absolute:
+      return "absolute";
+  }
+  return "?";
+}
+
+//! What the design-time stability check does with a contact design whose closed loop is not stable on
+//! the exact (zero-order-hold) linear model (spectral radius >= 1).
+enum class StabilityCheck {
+  Warn,   //!< run it, and say so (summary.json contact_design.loop_stable, a WARNING line from the CLI)
+  Error,  //!< refuse the task with a one-line error naming the radius
+};
+
+inline constexpr StabilityCheck kStabilityChecks[] = {StabilityCheck::Warn, StabilityCheck::Error};
+
+inline const char* to_string(StabilityCheck c) { return c == StabilityCheck::Warn ? "warn" : "error"; }
+
+//! The scales a finger and a task are measured in (TaskConfig::finger_scales), and their ratios to the
+//! paper's finger and timing (ChainParams::paper(), t_contact = 0.5 s). Weights in the finger-scaled form
+//! are multiplied by products of these ratios; for the paper's task each ratio is exactly 1.
+struct FingerScales {
+  Scalar inertia = 0;  //!< [kg m^2] the straight finger's inertia about its first joint: sum I_i + m_i r_i^2
+  Scalar length = 0;   //!< [m] the finger's length, sum l_i
+  Scalar time = 0;     //!< [s] the task's time scale: t_contact, the free phase's horizon
+  Scalar inertia_ratio = 1, length_ratio = 1, time_ratio = 1;  //!< each over the paper's
+};
+
+//! The weights the designs use (TaskConfig::design_weights), in SI units. Qf = diag(qf_angle I, qf_rate I).
+struct DesignWeights {
+  Scalar free_r = 0, free_qf_angle = 0, free_qf_rate = 0;
+  Scalar contact_r1 = 0, contact_r2 = 0, contact_qf_angle = 0, contact_qf_rate = 0;
+};
 
 struct TaskConfig {
   // ---- model and surface
@@ -84,6 +143,14 @@ struct TaskConfig {
   Scalar contact_qf = 1;                   //!< terminal weight Qf = qf I
   std::optional<Scalar> lambda_ref = 0.1;  //!< force reference [N]; none = the printed cost of eq. 54
   ContactHorizon contact_horizon = ContactHorizon::SwitchToEnd;
+  TorqueReference contact_torque_reference = TorqueReference::Zero;  //!< what r2 weights (eq. 54: tau itself)
+
+  // ---- both designs
+  //! How free_phase.r, qf and contact_phase.r1, r2, qf are read (design_weights()).
+  WeightScaling weight_scaling = WeightScaling::FingerScaled;
+  //! The contact design's discrete model (Theorem 2): the paper's explicit Euler (eq. 20) or the exact ZOH.
+  Discretisation contact_discretisation = Discretisation::ExplicitEuler;
+  StabilityCheck stability_check = StabilityCheck::Warn;
 
   // ---- success: what counts as a tap, whatever the solvers' statuses say (TaskOutcome)
   //! The force held: |lambda(t_final) - lambda target| at most this [N] (target: lambda_ref, else lambda0).
@@ -95,6 +162,20 @@ struct TaskConfig {
   Scalar lambda_target() const { return lambda_ref ? *lambda_ref : lambda0; }
 
   int dof() const { return chain.dof(); }
+
+  //! This finger's and task's scales and their ratios to the paper's (FingerScales).
+  FingerScales finger_scales() const;
+
+  //! The weights the designs use. Absolute: as given. FingerScaled: a weight w on a quantity q in a running cost
+  //! 1/2 int w q^2 dt is read per unit of the scale q_s of q and the time scale T (w = w_paper q_s,paper^2 T_paper /
+  //! (q_s^2 T)), so that the terms keep their balance on another finger:
+  //!   torques (free_phase.r, contact_phase.r2), scale I/T^2: x rT^3 / rI^2 (for a geometrically similar finger
+  //!   the free phase's optimal motion in joint angles is then the paper's);
+  //!   the force error (contact_phase.r1), scale sqrt(lambda_ref x I/(L T^2)), the geometric mean of the task's
+  //!   force (the same for every finger) and the finger's inertial force: x rL rT / rI;
+  //!   the terminal Qf: angles as given, joint rates (scale 1/T) x rT^2,
+  //! with rI, rL, rT the ratios of FingerScales. The paper's task (rI = rL = rT = 1) keeps eqs. 53-54 exactly.
+  DesignWeights design_weights() const;
   int steps_total() const { return static_cast<int>(std::lround(t_final / dt)); }
   int step_of(Scalar t) const { return static_cast<int>(std::lround(t / dt)); }
 

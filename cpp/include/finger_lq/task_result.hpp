@@ -67,6 +67,11 @@ struct TaskSummary {
   Scalar theta0_phi = nan;        //!< Phi at the theta0 used [m]
   int reduced_dim = 0;            //!< size of the reduced state xbar (eq. 21)
   int contact_horizon_steps = 0;  //!< N of Theorem 2
+  //! The designed loop's spectral radius on the exact (ZOH) linear model, with the gain of the design's first step
+  //! (LoopCheck): < 1 stable. `..._design_model`: the same on the design's own discrete model.
+  Scalar loop_spectral_radius = nan;
+  Scalar loop_design_model_spectral_radius = nan;
+  bool loop_stable() const { return loop_spectral_radius < 1; }
   // simulation
   SimStatus sim_status = SimStatus::NonFiniteState;  //!< how the simulation ended (Ok: at t_final)
   Scalar contact_time = nan;                         //!< first touchdown [s]

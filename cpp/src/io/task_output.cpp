@@ -117,7 +117,24 @@ std::string summary_json(const TaskResult& r) {
   o << "], \"theta0_source\": " << json_str(to_string(s.theta0_source))
     << ", \"theta0_phi_m\": " << json_num(s.theta0_phi) << ", \"reduced_state_size\": " << s.reduced_dim
     << ", \"horizon_steps\": " << s.contact_horizon_steps
-    << ", \"lambda_ref_N\": " << (r.config.lambda_ref ? json_num(*r.config.lambda_ref) : "null") << "},\n";
+    << ", \"lambda_ref_N\": " << (r.config.lambda_ref ? json_num(*r.config.lambda_ref) : "null")
+    << ", \"discretisation\": " << json_str(to_string(r.config.contact_discretisation))
+    << ", \"loop_spectral_radius\": " << json_num(s.loop_spectral_radius)
+    << ", \"loop_spectral_radius_design_model\": " << json_num(s.loop_design_model_spectral_radius)
+    << ", \"loop_stable\": " << (s.loop_stable() ? "true" : "false") << "},\n";
+  // The weights the designs used (design.weights) and the finger's scales they were carried over by.
+  {
+    const FingerScales f = r.config.finger_scales();
+    const DesignWeights w = r.config.design_weights();
+    o << "  \"design_weights\": {\"scaling\": " << json_str(to_string(r.config.weight_scaling))
+      << ", \"inertia_kg_m2\": " << json_num(f.inertia) << ", \"length_m\": " << json_num(f.length)
+      << ", \"time_s\": " << json_num(f.time) << ", \"inertia_ratio\": " << json_num(f.inertia_ratio)
+      << ", \"length_ratio\": " << json_num(f.length_ratio) << ", \"time_ratio\": " << json_num(f.time_ratio)
+      << ", \"free_r\": " << json_num(w.free_r) << ", \"free_qf_angle\": " << json_num(w.free_qf_angle)
+      << ", \"free_qf_rate\": " << json_num(w.free_qf_rate) << ", \"contact_r1\": " << json_num(w.contact_r1)
+      << ", \"contact_r2\": " << json_num(w.contact_r2) << ", \"contact_qf_angle\": " << json_num(w.contact_qf_angle)
+      << ", \"contact_qf_rate\": " << json_num(w.contact_qf_rate) << "},\n";
+  }
   o << "  \"simulation\": {\"status\": " << json_str(to_string(s.sim_status))
     << ", \"contact_time_s\": " << json_num(s.contact_time) << ", \"impact_impulse_Ns\": " << json_num(s.impact_impulse)
     << ", \"approach_velocity_m_s\": " << json_num(s.approach_velocity)

@@ -382,6 +382,36 @@ const std::vector<Key>& schema() {
                    c.contact_horizon = as_enum(n, w, key, kContactHorizons);
                  },
                  [](const TaskConfig& c) { return std::string(to_string(c.contact_horizon)); }});
+    k.push_back({"contact_phase", "torque_reference", "-",
+                 "what r2 weights: zero (tau itself, eq. 54 as printed) or equilibrium (tau - u0, not the paper: the "
+                 "regulator then keeps the force-production torque u0 instead of shedding part of it)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.contact_torque_reference = as_enum(n, w, key, kTorqueReferences);
+                 },
+                 [](const TaskConfig& c) { return std::string(to_string(c.contact_torque_reference)); }});
+    // design: how both designs read their weights, the contact design's discrete model and its stability check
+    k.push_back({"design", "weights", "-",
+                 "finger_scaled: free_phase.r, qf and contact_phase.r1, r2, qf are the paper finger's and are carried "
+                 "over to this finger by its inertia, length and time scale (r, r2 x rT^3/rI^2, r1 x rL rT/rI, the "
+                 "rate part of qf x rT^2; all ratios 1 for the paper's task); absolute: used as given",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.weight_scaling = as_enum(n, w, key, kWeightScalings);
+                 },
+                 [](const TaskConfig& c) { return std::string(to_string(c.weight_scaling)); }});
+    k.push_back({"design", "discretisation", "-",
+                 "the contact design's discrete model (eqs. 20-21): euler (the paper: A = I + dt F_x) or zoh (the "
+                 "exact zero-order hold, e^(F dt))",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.contact_discretisation = as_enum(n, w, key, kDiscretisations);
+                 },
+                 [](const TaskConfig& c) { return std::string(to_string(c.contact_discretisation)); }});
+    k.push_back({"design", "stability_check", "-",
+                 "a contact design whose closed loop has spectral radius >= 1 on the exact linear model: warn (run it, "
+                 "summary.json loop_stable false) or error (refuse the task)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.stability_check = as_enum(n, w, key, kStabilityChecks);
+                 },
+                 [](const TaskConfig& c) { return std::string(to_string(c.stability_check)); }});
     // success: the verdict on the tap (summary.json "outcome", the CLI's exit status 3)
     k.push_back(
         {"success", "lambda_tolerance", "N",

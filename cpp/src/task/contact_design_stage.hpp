@@ -20,10 +20,15 @@ ContactStage<N> design_contact(const TaskSetting<N>& s, StageReporter& report, T
   const int k_start = cfg.contact_horizon == ContactHorizon::SwitchToEnd ? s.k_switch : s.k_contact;
   ConstrainedLqSettings lq = ConstrainedLqSettings::paper(s.n, 1, cfg.dt, s.steps - k_start);
   lq.linearisation.projection = cfg.project_theta0 ? EquilibriumProjection::GaussNewton : EquilibriumProjection::None;
-  // Eq. 54 in the terms of eq. 18 (docs/reference_problem.md): P = dt r1, R = dt r2, Qf = qf I.
-  lq.P = cfg.dt * cfg.contact_r1 * MatX::Identity(1, 1);
-  lq.R = cfg.dt * cfg.contact_r2 * MatX::Identity(s.n, s.n);
-  lq.Qf = cfg.contact_qf * MatX::Identity(2 * s.n, 2 * s.n);
+  // Eq. 54 in the terms of eq. 18 (docs/reference_problem.md): P = dt r1, R = dt r2, Qf = qf I, with the
+  // weights scaled to this finger (design.weights; exactly eq. 54's for the paper's finger).
+  const DesignWeights w = cfg.design_weights();
+  lq.P = cfg.dt * w.contact_r1 * MatX::Identity(1, 1);
+  lq.R = cfg.dt * w.contact_r2 * MatX::Identity(s.n, s.n);
+  lq.Qf = w.contact_qf_angle * MatX::Identity(2 * s.n, 2 * s.n);
+  lq.Qf.bottomRightCorner(s.n, s.n) = w.contact_qf_rate * MatX::Identity(s.n, s.n);
+  lq.discretisation = cfg.contact_discretisation;
+  lq.u_ref_at_equilibrium = cfg.contact_torque_reference == TorqueReference::Equilibrium;
   if (cfg.lambda_ref) lq.lambda_ref = VecX::Constant(1, *cfg.lambda_ref);
   const Vec<N> theta0 = cfg.theta0;
   auto design = report.as_input_error(
@@ -35,6 +40,13 @@ ContactStage<N> design_contact(const TaskSetting<N>& s, StageReporter& report, T
   sum.theta0_phi = design.linearisation.phi[0];
   sum.reduced_dim = design.reduced_dim();
   sum.contact_horizon_steps = design.horizon();
+  sum.loop_spectral_radius = design.loop.spectral_radius;
+  sum.loop_design_model_spectral_radius = design.loop.design_model_spectral_radius;
+  if (!design.loop.stable() && cfg.stability_check == StabilityCheck::Error)
+    throw InvalidArgument("task: the contact design's closed loop is unstable on the linear model (spectral radius " +
+                          detail::fmt(design.loop.spectral_radius) +
+                          " >= 1 on the exact ZOH model; design.discretisation, design.weights, contact_phase.r1, r2, "
+                          "qf; design.stability_check: warn runs it anyway)");
   ConstrainedLqController<N, 1> controller(design);
   return {std::move(design), std::move(controller), k_start};
 }

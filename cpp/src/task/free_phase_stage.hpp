@@ -22,7 +22,10 @@ FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const V
   report("free-phase iLQR", 0.05);
   const TaskConfig& cfg = s.cfg;
   using Model = EulerChainModel<N>;
-  const auto cost = QuadraticCost<state_dim(N), N>::terminal_and_effort(x_target, cfg.free_r, cfg.free_qf);
+  // Eq. 53 with the weights scaled to this finger (design.weights; exactly eq. 53's for the paper's finger).
+  const DesignWeights w = cfg.design_weights();
+  auto cost = QuadraticCost<state_dim(N), N>::terminal_and_effort(x_target, w.free_r, w.free_qf_angle);
+  cost.Qf.bottomRightCorner(s.n, s.n) = w.free_qf_rate * Mat<N, N>::Identity(s.n, s.n);
   IlqrSettings settings;
   settings.mode = cfg.free_mode;
   settings.max_iterations = cfg.free_max_iterations;
