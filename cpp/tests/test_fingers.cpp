@@ -1,6 +1,7 @@
 // Designs that work for any finger (issue 15, item 1): the finger-scaled weights give the paper's finger the
-// paper's numbers bit for bit and carry them over to fingers of other sizes and proportions, which then complete
-// the paper's task with the shipped defaults.
+// paper's numbers bit for bit and carry them over to fingers of other sizes and proportions; with the exact ZOH
+// design and the equilibrium torque reference (opt-in keys) all of them complete the paper's task, with the
+// paper's contact design (the defaults) only the 1x-2x fingers do.
 #include <cmath>
 #include <cstdio>
 #include <string>
