@@ -168,6 +168,17 @@ struct Key {
         default_text(std::move(default_text_)) {}
 };
 
+//! An enum key (unit "-"): read with as_enum over `all`, written with to_string, into `field`.
+template <class E, std::size_t N>
+Key enum_key(std::string section, std::string name, std::string doc, E TaskConfig::*field, const E (&all)[N]) {
+  return Key(
+      std::move(section), std::move(name), "-", std::move(doc),
+      [field, &all](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+        c.*field = as_enum(n, w, key, all);
+      },
+      [field](const TaskConfig& c) { return std::string(to_string(c.*field)); });
+}
+
 const std::vector<Key>& schema() {
   static const std::vector<Key> keys = [] {
     std::vector<Key> k;
@@ -243,12 +254,9 @@ const std::vector<Key>& schema() {
                    c.surface_shift = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return num17(c.surface_shift); }});
-    k.push_back({"surface", "contact", "-",
-                 "bilateral (the paper) or unilateral (pulling, lambda < 0, lifts the fingertip off)",
-                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
-                   c.contact_model = as_enum(n, w, key, kContactModels);
-                 },
-                 [](const TaskConfig& c) { return std::string(to_string(c.contact_model)); }});
+    k.push_back(enum_key("surface", "contact",
+                         "bilateral (the paper) or unilateral (pulling, lambda < 0, lifts the fingertip off)",
+                         &TaskConfig::contact_model, kContactModels));
     k.push_back({"surface", "restitution", "-", "impact restitution coefficient in [0, 1] (0: plastic)",
                  [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
                    c.restitution = as_number(n, w, key);
@@ -293,13 +301,10 @@ const std::vector<Key>& schema() {
                  },
                  [](const TaskConfig& c) { return std::to_string(c.substeps); }});
     // free phase
-    k.push_back(
-        {"free_phase", "mode", "-",
-         "iLQR algorithm: robust (line search, regularisation), paper (Theorem 1 as printed) or ddp (second order)",
-         [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
-           c.free_mode = as_enum(n, w, key, kIlqrModes);
-         },
-         [](const TaskConfig& c) { return std::string(to_string(c.free_mode)); }});
+    k.push_back(enum_key(
+        "free_phase", "mode",
+        "iLQR algorithm: robust (line search, regularisation), paper (Theorem 1 as printed) or ddp (second order)",
+        &TaskConfig::free_mode, kIlqrModes));
     k.push_back({"free_phase", "r", "1/(N m)^2", "control weight r of eq. 53: running cost 1/2 dt r tau^T tau",
                  [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
                    c.free_r = as_number(n, w, key);
@@ -376,42 +381,32 @@ const std::vector<Key>& schema() {
                    c.contact_qf = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return num17(c.contact_qf); }});
-    k.push_back({"contact_phase", "horizon", "-",
+    k.push_back(
+        enum_key("contact_phase", "horizon",
                  "design window of Theorem 2: switch_to_end (t_switch..t_final) or paper_window (t_contact..t_final)",
-                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
-                   c.contact_horizon = as_enum(n, w, key, kContactHorizons);
-                 },
-                 [](const TaskConfig& c) { return std::string(to_string(c.contact_horizon)); }});
-    k.push_back({"contact_phase", "torque_reference", "-",
+                 &TaskConfig::contact_horizon, kContactHorizons));
+    k.push_back(
+        enum_key("contact_phase", "torque_reference",
                  "what r2 weights: zero (tau itself, eq. 54 as printed) or equilibrium (tau - u0, not the paper: the "
                  "regulator then keeps the force-production torque u0 instead of shedding part of it)",
-                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
-                   c.contact_torque_reference = as_enum(n, w, key, kTorqueReferences);
-                 },
-                 [](const TaskConfig& c) { return std::string(to_string(c.contact_torque_reference)); }});
+                 &TaskConfig::contact_torque_reference, kTorqueReferences));
     // design: how both designs read their weights, the contact design's discrete model and its stability check
-    k.push_back({"design", "weights", "-",
+    k.push_back(
+        enum_key("design", "weights",
                  "finger_scaled: free_phase.r, qf and contact_phase.r1, r2, qf are the paper finger's and are carried "
                  "over to this finger by its inertia, length and time scale (r, r2 x rT^3/rI^2, r1 x rL rT/rI, the "
                  "rate part of qf x rT^2; all ratios 1 for the paper's task); absolute: used as given",
-                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
-                   c.weight_scaling = as_enum(n, w, key, kWeightScalings);
-                 },
-                 [](const TaskConfig& c) { return std::string(to_string(c.weight_scaling)); }});
-    k.push_back({"design", "discretisation", "-",
+                 &TaskConfig::weight_scaling, kWeightScalings));
+    k.push_back(
+        enum_key("design", "discretisation",
                  "the contact design's discrete model (eqs. 20-21): euler (the paper: A = I + dt F_x) or zoh (the "
                  "exact zero-order hold, e^(F dt))",
-                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
-                   c.contact_discretisation = as_enum(n, w, key, kDiscretisations);
-                 },
-                 [](const TaskConfig& c) { return std::string(to_string(c.contact_discretisation)); }});
-    k.push_back({"design", "stability_check", "-",
+                 &TaskConfig::contact_discretisation, kDiscretisations));
+    k.push_back(
+        enum_key("design", "stability_check",
                  "a contact design whose closed loop has spectral radius >= 1 on the exact linear model: warn (run it, "
                  "summary.json loop_stable false) or error (refuse the task)",
-                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
-                   c.stability_check = as_enum(n, w, key, kStabilityChecks);
-                 },
-                 [](const TaskConfig& c) { return std::string(to_string(c.stability_check)); }});
+                 &TaskConfig::stability_check, kStabilityChecks));
     // success: the verdict on the tap (summary.json "outcome", the CLI's exit status 3)
     k.push_back(
         {"success", "lambda_tolerance", "N",
