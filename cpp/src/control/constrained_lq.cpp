@@ -247,7 +247,7 @@ SteadyStateLq solve_steady_state(const MatX& Abar, const MatX& Bbar, const Reduc
   ss.K = llt.solve(Bbar.transpose() * ss.S * c.calA);
   ss.Kx = ss.K + c.Rbar_inv_PbarT;
   const MatX Acl = Abar - Bbar * ss.Kx;
-  ss.spectral_radius = Acl.eigenvalues().cwiseAbs().maxCoeff();
+  ss.spectral_radius = spectral_radius(Acl);
   if (!(ss.spectral_radius < 1)) {
     ss.status = SteadyStateStatus::NotStabilising;
     return ss;
