@@ -35,3 +35,7 @@ contact_phase:
   r2: 1.0e-4                    # eq. 54
   qf: 1.0
   horizon: switch_to_end
+  torque_reference: zero        # eq. 54 weights tau itself (the default, equilibrium, weights tau - u0)
+design:
+  weights: finger_scaled        # the paper's numbers: every scale ratio is 1 for the paper's finger
+  discretisation: euler         # eq. 20: A = I + dt F_x (the default, zoh, is exact for any finger)

@@ -72,6 +72,13 @@ DesignWeights TaskConfig::design_weights() const {
   return w;
 }
 
+TaskConfig TaskConfig::defaults() {
+  TaskConfig c = paper();
+  c.contact_discretisation = Discretisation::ZeroOrderHold;
+  c.contact_torque_reference = TorqueReference::Equilibrium;
+  return c;
+}
+
 TaskConfig TaskConfig::paper_as_printed() {
   TaskConfig c = paper();
   c.lambda_ref.reset();

@@ -1,7 +1,7 @@
 // Designs that work for any finger (issue 15, item 1): the finger-scaled weights give the paper's finger the
 // paper's numbers bit for bit and carry them over to fingers of other sizes and proportions; with the exact ZOH
-// design and the equilibrium torque reference (opt-in keys) all of them complete the paper's task, with the
-// paper's contact design (the defaults) only the 1x-2x fingers do.
+// design and the equilibrium torque reference (the shipped defaults, TaskConfig::defaults()) all of them complete
+// the paper's task, with the paper's contact design (explicit Euler, eq. 54's weight on tau) only the 1x-2x do.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -15,10 +15,11 @@ using namespace finger_lq::test;
 
 namespace {
 
-//! The paper's task with the paper's finger scaled by s: lengths x s, masses x s^3 (the volume), point masses at
-//! the distal ends as in the paper. The surface x = 0 still passes through the fingertip at theta0 (p_x scales).
+//! The paper's task, with the shipped defaults for every key but the finger, with the paper's finger scaled by s:
+//! lengths x s, masses x s^3 (the volume), point masses at the distal ends as in the paper. The surface x = 0
+//! still passes through the fingertip at theta0 (p_x scales).
 TaskConfig scaled_finger(double s) {
-  TaskConfig c = TaskConfig::paper();
+  TaskConfig c = TaskConfig::defaults();
   c.chain.lengths *= s;
   c.chain.masses *= s * s * s;
   c.chain.com_offsets = c.chain.lengths;
@@ -28,9 +29,9 @@ TaskConfig scaled_finger(double s) {
 //! The paper's task with the anthropometric index finger of a 19 cm hand, as python/finger_lq/presets.py builds it
 //! (anthropometric_index_finger(): Buchholz et al. 1992 segment ratios, solid cylinders of 2.0/1.8/1.6 cm at
 //! 1.16 kg/l, centres of mass at mid-length; python/tests/test_presets.py checks the Python preset gives the
-//! same run), with the surface moved through its fingertip at theta0.
+//! same run), with the surface moved through its fingertip at theta0; the shipped defaults for every other key.
 TaskConfig anthropometric_finger() {
-  TaskConfig c = TaskConfig::paper();
+  TaskConfig c = TaskConfig::defaults();
   const VecX l = 0.19 * (VecX(3) << 0.245, 0.143, 0.097).finished();
   const VecX d = (VecX(3) << 0.020, 0.018, 0.016).finished();
   const VecX m = (1160.0 * M_PI / 4 * d.array().square() * l.array()).matrix();
@@ -102,9 +103,10 @@ TEST_CASE("ScaledWeightsFollowTheFingersInertiaLengthAndTimeScale") {
 
 namespace {
 
-TaskConfig opt_in(TaskConfig c) {
-  c.contact_discretisation = Discretisation::ZeroOrderHold;
-  c.contact_torque_reference = TorqueReference::Equilibrium;
+//! The paper's contact design (apps/paper.yaml): explicit Euler (eq. 20), eq. 54's torque weight on tau itself.
+TaskConfig papers_contact_design(TaskConfig c) {
+  c.contact_discretisation = Discretisation::ExplicitEuler;
+  c.contact_torque_reference = TorqueReference::Zero;
   return c;
 }
 
@@ -136,20 +138,24 @@ void print_row(const char* design, const std::string& name, const TaskResult& r)
 
 }  // namespace
 
-// The must-show of issue 15, with the two opt-in keys it needs beside the finger-scaled weights (the default):
-// fingers 0.5x to 2x the paper's (masses with the volume) and the anthropometric finger complete the paper's task
-// with design.discretisation: zoh and contact_phase.torque_reference: equilibrium (README, "Other fingers").
-TEST_CASE("FingersOfOtherSizesCompleteThePapersTaskWithZohAndTheEquilibriumTorque") {
+// The must-show of issue 15: with the shipped defaults (finger-scaled weights, design.discretisation: zoh,
+// contact_phase.torque_reference: equilibrium), fingers 0.5x to 2x the paper's (masses with the volume) and the
+// anthropometric finger complete the paper's task (README, "Other fingers").
+TEST_CASE("FingersOfOtherSizesCompleteThePapersTaskWithTheShippedDefaults") {
+  const TaskConfig d = TaskConfig::defaults();
+  REQUIRE(d.weight_scaling == WeightScaling::FingerScaled);
+  REQUIRE(d.contact_discretisation == Discretisation::ZeroOrderHold);
+  REQUIRE(d.contact_torque_reference == TorqueReference::Equilibrium);
   for (int i = 0; i < kFingerRows; ++i) {
     const Row& row = finger_rows()[i];
     CAPTURE(row.name);
-    const TaskResult r = run_task(opt_in(row.config));
-    print_row("zoh, torque - u0", row.name, r);
+    const TaskResult r = run_task(row.config);
+    print_row("defaults (zoh, u0)", row.name, r);
     CHECK(completes(r));
   }
 }
 
-// With the paper's contact design (explicit Euler, eq. 54 weighting tau itself; the defaults, which keep the
+// With the paper's contact design (explicit Euler, eq. 54 weighting tau itself; apps/paper.yaml's, which keeps the
 // paper's task bit for bit) and the finger-scaled weights, the larger fingers complete the task and the smaller
 // ones do not: eq. 54's regulator sheds the part of u0 that does not load the contact (its weight R sees torque,
 // not its deviation from u0), and a light finger drifts off theta0 faster than the terminal weight brings it back.
@@ -158,8 +164,8 @@ TEST_CASE("WithThePapersContactDesignOnlyTheLargerFingersComplete") {
   for (int i = 0; i < kFingerRows; ++i) {
     const Row& row = finger_rows()[i];
     CAPTURE(row.name);
-    const TaskResult r = run_task(row.config);
-    print_row("defaults (paper)", row.name, r);
+    const TaskResult r = run_task(papers_contact_design(row.config));
+    print_row("paper's (euler, tau)", row.name, r);
     CHECK(r.summary.loop_stable());
     const bool larger = row.name == "1x" || row.name == "1.5x" || row.name == "2x";
     CHECK(completes(r) == larger);
@@ -171,7 +177,7 @@ TEST_CASE("WithThePapersContactDesignOnlyTheLargerFingersComplete") {
 // stable on its own model and unstable on the exact one (rho ~0.4 and ~1.4). design.stability_check: error
 // refuses it in one line naming the radius; warn runs it and reports it; the ZOH design's loop is stable.
 TEST_CASE("TheStabilityCheckRefusesOrReportsALoopUnstableOnTheExactModel") {
-  TaskConfig c = scaled_finger(0.5);
+  TaskConfig c = papers_contact_design(scaled_finger(0.5));
   c.dt = 0.1;
   c.t_switch = 0.3;
   c.stability_check = StabilityCheck::Error;
@@ -199,7 +205,7 @@ TEST_CASE("TheStabilityCheckRefusesOrReportsALoopUnstableOnTheExactModel") {
 // The verdict flags a failed tap: the anthropometric finger with the paper's absolute weights (the numbers tuned
 // to the paper's finger) diverges in contact, and the summary says the force and the posture were not held.
 TEST_CASE("AFailedTapIsNotReportedAsOk") {
-  TaskConfig c = anthropometric_finger();
+  TaskConfig c = papers_contact_design(anthropometric_finger());
   c.weight_scaling = WeightScaling::Absolute;
   const TaskResult r = run_task(c);
   CHECK(!r.ok());

@@ -1,4 +1,4 @@
-// The task-file loader: the shipped configs load, defaults equal TaskConfig::paper(), and each
+// The task-file loader: the shipped configs load, defaults equal TaskConfig::defaults(), and each
 // kind of bad input gives one clear InvalidArgument naming the place and the key.
 #include <fcntl.h>
 #include <sys/file.h>
@@ -43,12 +43,22 @@ bool has(const std::string& s, const std::string& part) {
 }
 }  // namespace
 
-TEST_CASE("EmptyTaskIsThePaperTask") {
+// An empty file is the shipped defaults: the paper's task with the any-finger contact design (zoh, equilibrium),
+// key for key (equal text: equal values, each number written exactly).
+TEST_CASE("EmptyTaskIsTheShippedDefaults") {
   const TaskConfig c = io::load_task_yaml("", "empty");
   const TaskConfig p = TaskConfig::paper();
   CHECK(c.theta_start == p.theta_start);
   CHECK(c.theta0 == p.theta0);
   CHECK(c.lambda_ref.has_value());
+  CHECK(io::write_task_yaml(c) == io::write_task_yaml(TaskConfig::defaults()));
+  CHECK(c.contact_discretisation == Discretisation::ZeroOrderHold);
+  CHECK(c.contact_torque_reference == TorqueReference::Equilibrium);
+  // The defaults differ from the paper task in those two keys only.
+  TaskConfig d = TaskConfig::defaults();
+  d.contact_discretisation = p.contact_discretisation;
+  d.contact_torque_reference = p.contact_torque_reference;
+  CHECK(io::write_task_yaml(d) == io::write_task_yaml(p));
 }
 
 TEST_CASE("DegreesAreConvertedAndNullClearsTheForceReference") {
@@ -234,12 +244,12 @@ std::vector<std::string> keys_of(const std::vector<SchemaRow>& rows) {
   for (const auto& r : rows) keys.push_back(r.key);
   return keys;
 }
-//! The schema's defaults that are not write_task_yaml(TaskConfig::paper())'s text, each for its reason
+//! The schema's defaults that are not write_task_yaml(TaskConfig::defaults())'s text, each for its reason
 //! (task_yaml.cpp says it beside the key): model.n is left out of the paper task and is 3 for a uniform
 //! preset without it; model.com_offsets follows model.lengths unless given.
 const std::vector<std::pair<std::string, std::string>> kDefaultsNotWritten = {{"model.n", "3"},
                                                                               {"model.com_offsets", "= lengths"}};
-//! Every key away from TaskConfig::paper(), each number different from every other one of its kind, in the
+//! Every key away from TaskConfig::defaults(), each number different from every other one of its kind, in the
 //! writer's own text (the shortest decimal that reads back exactly), so that it is also what write gives.
 const char* const kEveryKeyChanged =
     "model:\n"
@@ -282,10 +292,10 @@ const char* const kEveryKeyChanged =
     "  r2: 0.0003\n"
     "  qf: 3\n"
     "  horizon: paper_window\n"
-    "  torque_reference: equilibrium\n"
+    "  torque_reference: zero\n"
     "design:\n"
     "  weights: absolute\n"
-    "  discretisation: zoh\n"
+    "  discretisation: euler\n"
     "  stability_check: error\n"
     "success:\n"
     "  lambda_tolerance: 0.02\n"
@@ -304,11 +314,11 @@ TEST_CASE("TheWriterWritesEverySchemaKeyAndNoOther") {
   CHECK(keys_of(written_keys(io::write_task_yaml(TaskConfig::paper()))) == paper);
 }
 
-// The schema's default column is the writer's text for TaskConfig::paper(), key for key. Exact (string
+// The schema's default column is the writer's text for TaskConfig::defaults(), key for key. Exact (string
 // equality): the schema computes it with that writer, so only a default typed by hand could differ; the
 // two that are (kDefaultsNotWritten) are checked to say what the loader does without them.
-TEST_CASE("TheSchemaDefaultsAreTheWrittenPaperTask") {
-  const auto written = written_keys(io::write_task_yaml(TaskConfig::paper()));
+TEST_CASE("TheSchemaDefaultsAreTheWrittenDefaults") {
+  const auto written = written_keys(io::write_task_yaml(TaskConfig::defaults()));
   std::string defaults_yaml, section;
   for (const SchemaRow& row : schema_rows()) {
     const auto exception = std::find_if(kDefaultsNotWritten.begin(), kDefaultsNotWritten.end(),
@@ -324,8 +334,8 @@ TEST_CASE("TheSchemaDefaultsAreTheWrittenPaperTask") {
     if (sec != section) defaults_yaml += (section = sec) + ":\n";
     defaults_yaml += "  " + row.key.substr(sec.size() + 1) + ": " + row.default_text + "\n";
   }
-  // The defaults as a task file are the paper task (equal text: equal values, each number exact).
-  CHECK(io::write_task_yaml(io::load_task_yaml(defaults_yaml)) == io::write_task_yaml(TaskConfig::paper()));
+  // The defaults as a task file are TaskConfig::defaults() (equal text: equal values, each number exact).
+  CHECK(io::write_task_yaml(io::load_task_yaml(defaults_yaml)) == io::write_task_yaml(TaskConfig::defaults()));
   // What the two exceptions say: a uniform preset without n has 3 links; offsets follow the lengths.
   CHECK(io::load_task_yaml("model: {preset: uniform}\n").dof() == 3);
   const TaskConfig longer = io::load_task_yaml("model: {lengths: [0.07, 0.06, 0.05]}\n");
@@ -342,7 +352,7 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   const std::string text = io::write_task_yaml(c);
   CHECK(text.substr(text.find('\n') + 1) == kEveryKeyChanged);  // after the "# finger_lq <version>" line
   // Every key is away from its default, so this test reads and writes each one (a new key must be added).
-  const auto paper = written_keys(io::write_task_yaml(TaskConfig::paper()));
+  const auto paper = written_keys(io::write_task_yaml(TaskConfig::defaults()));
   for (const auto& kv : written_keys(text)) {
     const auto it = std::find_if(paper.begin(), paper.end(), [&](const auto& p) { return p.first == kv.first; });
     CHECK_MESSAGE((it == paper.end() || it->second != kv.second), kv.first << " is at its default " << kv.second);
@@ -392,9 +402,9 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(c.contact_model == ContactModel::Unilateral);
   CHECK(c.free_mode == IlqrMode::Ddp);
   CHECK(c.contact_horizon == ContactHorizon::PaperWindow);
-  CHECK(c.contact_torque_reference == TorqueReference::Equilibrium);
+  CHECK(c.contact_torque_reference == TorqueReference::Zero);
   CHECK(c.weight_scaling == WeightScaling::Absolute);
-  CHECK(c.contact_discretisation == Discretisation::ZeroOrderHold);
+  CHECK(c.contact_discretisation == Discretisation::ExplicitEuler);
   CHECK(c.stability_check == StabilityCheck::Error);
   CHECK(c.surface_shift == 0.0007);
   CHECK(c.free_clearance.margin == 0.0004);
@@ -455,15 +465,16 @@ TEST_CASE("EnumKeysUseTheirNamesTables") {
   const std::vector<std::string> presets(std::begin(kModelPresets), std::end(kModelPresets));
   check_enum(
       "model", "preset", presets, [](const TaskConfig& c) { return c.model_preset; }, presets);
-  // The defaults are each table's first entry.
-  CHECK(TaskConfig::paper().contact_model == kContactModels[0]);
-  CHECK(TaskConfig::paper().contact_horizon == kContactHorizons[0]);
-  CHECK(TaskConfig::paper().free_mode == kIlqrModes[0]);
-  CHECK(TaskConfig::paper().model_preset == kModelPresets[0]);
-  CHECK(TaskConfig::paper().contact_torque_reference == kTorqueReferences[0]);
-  CHECK(TaskConfig::paper().weight_scaling == kWeightScalings[0]);
-  CHECK(TaskConfig::paper().contact_discretisation == kDiscretisations[0]);
-  CHECK(TaskConfig::paper().stability_check == kStabilityChecks[0]);
+  // The defaults (what a task file's missing keys take) are each table's first entry.
+  const TaskConfig d = TaskConfig::defaults();
+  CHECK(d.contact_model == kContactModels[0]);
+  CHECK(d.contact_horizon == kContactHorizons[0]);
+  CHECK(d.free_mode == kIlqrModes[0]);
+  CHECK(d.model_preset == kModelPresets[0]);
+  CHECK(d.contact_torque_reference == kTorqueReferences[0]);
+  CHECK(d.weight_scaling == kWeightScalings[0]);
+  CHECK(d.contact_discretisation == kDiscretisations[0]);
+  CHECK(d.stability_check == kStabilityChecks[0]);
 }
 
 // The two write paths of write_file_atomic. CI's test_a_killed_run_leaves_no_partial_file (pytest) found

@@ -125,14 +125,14 @@ void bind_task(nb::module_& m) {
                                            "The contact design's discrete model (design.discretisation).");
   for (Discretisation value : kDiscretisations)
     discretisation.value(to_string(value), value,
-                         value == Discretisation::ExplicitEuler ? "A = I + dt F_x, the paper's (default)"
-                                                                : "the exact zero-order hold, A = e^(F dt)");
+                         value == Discretisation::ExplicitEuler ? "A = I + dt F_x, the paper's (TaskConfig.paper())"
+                                                                : "the exact zero-order hold, A = e^(F dt) (default)");
   nb::enum_<TorqueReference> torque_ref(
       m, "TorqueReference", "What the contact design's torque weight r2 weights (contact_phase.torque_reference).");
   for (TorqueReference value : kTorqueReferences)
     torque_ref.value(to_string(value), value,
-                     value == TorqueReference::Zero ? "tau itself, as eq. 54 prints (default)"
-                                                    : "tau - u0, the deviation from the equilibrium torque");
+                     value == TorqueReference::Zero ? "tau itself, as eq. 54 prints (TaskConfig.paper())"
+                                                    : "tau - u0, the deviation from the equilibrium torque (default)");
   nb::enum_<StabilityCheck> check(m, "StabilityCheck",
                                   "What a contact design whose loop is unstable on the linear model does.");
   for (StabilityCheck value : kStabilityChecks)
@@ -143,10 +143,13 @@ void bind_task(nb::module_& m) {
       m, "TaskConfig",
       "The tapping task of section IV as data (SI units; the *_deg properties in degrees).\n"
       "TaskConfig.paper() is docs/reference_problem.md's task with the force reference; paper_as_printed() has\n"
-      "the printed eq. 54. Keys and defaults: finger_lq.task_schema().")
+      "the printed eq. 54; defaults() is what a task file's missing keys take. Keys: finger_lq.task_schema().")
       .def(nb::init<>())
       .def_static("paper", &TaskConfig::paper, "The reference problem with lambda_ref = 0.1 N (apps/paper.yaml).")
       .def_static("paper_as_printed", &TaskConfig::paper_as_printed, "The printed cost of eq. 54 (no force reference).")
+      .def_static("defaults", &TaskConfig::defaults,
+                  "The shipped defaults (a task file's missing keys): paper() with the contact design that carries\n"
+                  "over to other fingers (contact_discretisation zoh, contact_torque_reference equilibrium).")
       .def("validate", &TaskConfig::validate,
            "Raises finger_lq.InvalidArgument (a ValueError) naming the key of the first bad field (its .field).")
       .def("__repr__", [](const TaskConfig& c) { return repr(c); })

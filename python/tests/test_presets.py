@@ -64,20 +64,18 @@ def test_bad_arguments_name_the_argument(kwargs, field):
         fl.anthropometric_index_finger(**kwargs)
 
 
-def test_the_preset_completes_the_papers_task_with_the_any_finger_design():
-    """Issue 15's must-show for this finger: with the finger-scaled weights (the default), the exact ZOH contact
-    design and the torque weighted about u0 (design.discretisation: zoh, contact_phase.torque_reference:
-    equilibrium), and the surface moved through its fingertip at theta0, the paper's task ends with lambda within
-    1e-3 N of lambda_ref and every joint within 0.01 deg of theta0, never pulling (the thresholds test_task.cpp
-    holds the paper's finger to; cpp/tests/test_fingers.cpp runs this finger, rebuilt from the same formulas, with
-    the scaled ones). With the paper's contact design (the defaults) it does not: the tap is flagged."""
-    c = fl.TaskConfig.paper()
+def test_the_preset_completes_the_papers_task_with_the_shipped_defaults():
+    """Issue 15's must-show for this finger: with the shipped defaults (TaskConfig.defaults(): the finger-scaled
+    weights, the exact ZOH contact design and the torque weighted about u0) and the surface moved through its
+    fingertip at theta0, the paper's task ends with lambda within 1e-3 N of lambda_ref and every joint within
+    0.01 deg of theta0, never pulling (the thresholds test_task.cpp holds the paper's finger to;
+    cpp/tests/test_fingers.cpp runs this finger, rebuilt from the same formulas, with the scaled ones). With the
+    paper's contact design (apps/paper.yaml's euler and zero) it does not: the tap is flagged."""
+    c = fl.TaskConfig.defaults()
+    assert c.contact_discretisation == fl.Discretisation.zoh
+    assert c.contact_torque_reference == fl.TorqueReference.equilibrium
     c.chain = fl.anthropometric_index_finger(0.19)
     c.surface_offset = float(fl.Chain(c.chain).fingertip(np.asarray(c.theta0_deg) * np.pi / 180)[0])
-    paper_design = fl.run_task(c)
-    assert not paper_design.ok and not paper_design.summary["outcome"]["succeeded"]
-    c.contact_discretisation = fl.Discretisation.zoh
-    c.contact_torque_reference = fl.TorqueReference.equilibrium
     r = fl.run_task(c)
     sim = r.summary["simulation"]
     assert abs(sim["final_lambda_N"] - 0.1) < 1e-3
@@ -86,3 +84,7 @@ def test_the_preset_completes_the_papers_task_with_the_any_finger_design():
     assert r.summary["contact_design"]["loop_stable"]
     assert r.summary["design_weights"]["scaling"] == "finger_scaled"
     assert r.ok
+    c.contact_discretisation = fl.Discretisation.euler
+    c.contact_torque_reference = fl.TorqueReference.zero
+    paper_design = fl.run_task(c)
+    assert not paper_design.ok and not paper_design.summary["outcome"]["succeeded"]

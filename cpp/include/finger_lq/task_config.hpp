@@ -39,11 +39,12 @@ inline const char* to_string(ContactHorizon h) {
 
 //! What the contact design's torque weight r2 (eq. 54) weights.
 enum class TorqueReference {
-  Zero,         //!< tau itself, as eq. 54 prints (default)
-  Equilibrium,  //!< tau - u0, the deviation from the equilibrium torque u0 = J_Phi^T lambda0 (not the paper)
+  Zero,         //!< tau itself, as eq. 54 prints (paper())
+  Equilibrium,  //!< tau - u0, the deviation from the equilibrium torque u0 = J_Phi^T lambda0 (defaults())
 };
 
-inline constexpr TorqueReference kTorqueReferences[] = {TorqueReference::Zero, TorqueReference::Equilibrium};
+//! Both, the task's default (TaskConfig::defaults()) first.
+inline constexpr TorqueReference kTorqueReferences[] = {TorqueReference::Equilibrium, TorqueReference::Zero};
 
 inline const char* to_string(TorqueReference r) { return r == TorqueReference::Zero ? "zero" : "equilibrium"; }
 
@@ -184,6 +185,13 @@ struct TaskConfig {
 
   //! The paper's cost exactly as printed (eq. 54): no force reference.
   static TaskConfig paper_as_printed();
+
+  //! The shipped defaults, which a task file's missing keys take: paper() with the contact design that
+  //! carries over to fingers other than the paper's, the exact ZOH model (design.discretisation: zoh) and the
+  //! torque weighted about u0 (contact_phase.torque_reference: equilibrium). With the paper's explicit Euler
+  //! and eq. 54's weight on tau itself, fingers smaller than the paper's drift off theta0 in contact
+  //! (cpp/tests/test_fingers.cpp). apps/paper.yaml gives the paper's two choices, so it is paper() exactly.
+  static TaskConfig defaults();
 
   //! Throws InvalidArgument naming the field (with the YAML key where there is one).
   void validate() const;

@@ -149,8 +149,8 @@ using Read = std::function<void(const YAML::Node&, const std::string& where, con
 using Write = std::function<std::optional<std::string>(const TaskConfig&)>;
 
 //! One key of the task file: where it lives, its unit and meaning, how it is read and how it is
-//! written. `default_text` (the schema's default column) is `write(TaskConfig::paper())` unless the
-//! entry gives one, which it does only where the paper task's written value is not the default a user
+//! written. `default_text` (the schema's default column) is `write(TaskConfig::defaults())` unless the
+//! entry gives one, which it does only where that task's written value is not the default a user
 //! sees (a key the paper task leaves out, or one that follows another key).
 struct Key {
   std::string section, name, unit, doc;
@@ -387,8 +387,8 @@ const std::vector<Key>& schema() {
                  &TaskConfig::contact_horizon, kContactHorizons));
     k.push_back(
         enum_key("contact_phase", "torque_reference",
-                 "what r2 weights: zero (tau itself, eq. 54 as printed) or equilibrium (tau - u0, not the paper: the "
-                 "regulator then keeps the force-production torque u0 instead of shedding part of it)",
+                 "what r2 weights: equilibrium (tau - u0, not the paper: the regulator keeps the force-production torque "
+                 "u0 instead of shedding part of it) or zero (tau itself, eq. 54 as printed; apps/paper.yaml)",
                  &TaskConfig::contact_torque_reference, kTorqueReferences));
     // design: how both designs read their weights, the contact design's discrete model and its stability check
     k.push_back(
@@ -399,8 +399,8 @@ const std::vector<Key>& schema() {
                  &TaskConfig::weight_scaling, kWeightScalings));
     k.push_back(
         enum_key("design", "discretisation",
-                 "the contact design's discrete model (eqs. 20-21): euler (the paper: A = I + dt F_x) or zoh (the "
-                 "exact zero-order hold, e^(F dt))",
+                 "the contact design's discrete model (eqs. 20-21): zoh (the exact zero-order hold, e^(F dt)) or euler "
+                 "(the paper: A = I + dt F_x; apps/paper.yaml)",
                  &TaskConfig::contact_discretisation, kDiscretisations));
     k.push_back(
         enum_key("design", "stability_check",
@@ -421,8 +421,8 @@ const std::vector<Key>& schema() {
                    c.success_posture_tolerance = as_number(n, w, key) * kDeg;
                  },
                  [](const TaskConfig& c) { return shortest(c.success_posture_tolerance, kDeg); }});
-    // The default column: what the writer gives for the paper task, unless the entry says otherwise.
-    const TaskConfig paper = TaskConfig::paper();
+    // The default column: what the writer gives for the shipped defaults, unless the entry says otherwise.
+    const TaskConfig paper = TaskConfig::defaults();
     for (Key& key : k) {
       if (!key.default_text.empty()) continue;
       const std::optional<std::string> text = key.write(paper);
@@ -507,7 +507,7 @@ void reject_tags_and_duplicates(const YAML::Node& node, const std::string& sourc
 }
 
 TaskConfig parse(const YAML::Node& root, const std::string& source) {
-  TaskConfig cfg = TaskConfig::paper();
+  TaskConfig cfg = TaskConfig::defaults();
   if (root.IsNull()) {
     cfg.validate();
     return cfg;

@@ -9,7 +9,7 @@ namespace finger_lq::io {
 
 //! Parses a task file. Throws InvalidArgument with one line naming the file, line and column
 //! and the key: malformed YAML, an unknown key (with a did-you-mean), a wrong type or size.
-//! Keys not given keep TaskConfig::paper()'s values. The result is validated.
+//! Keys not given keep TaskConfig::defaults()' values (the paper task with the any-finger contact design). The result is validated.
 //! The file must be a regular file (not a directory, FIFO or device) of at most kMaxTaskFileBytes,
 //! holding one YAML document without explicit tags or repeated keys.
 TaskConfig load_task_file(const std::string& path);

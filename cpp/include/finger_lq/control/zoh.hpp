@@ -19,8 +19,9 @@ enum class Discretisation {
   ZeroOrderHold,  //!< A = e^{F dt}, B = int_0^dt e^{F s} ds G (exact for a control held over the period)
 };
 
-//! Every discretisation, the default first; their names are to_string's (task files: design.discretisation).
-inline constexpr Discretisation kDiscretisations[] = {Discretisation::ExplicitEuler, Discretisation::ZeroOrderHold};
+//! Every discretisation, the task's default (TaskConfig::defaults()) first; their names are to_string's (task
+//! files: design.discretisation).
+inline constexpr Discretisation kDiscretisations[] = {Discretisation::ZeroOrderHold, Discretisation::ExplicitEuler};
 
 inline const char* to_string(Discretisation d) {
   switch (d) {
