@@ -16,6 +16,7 @@ add_library(finger_lq_base STATIC
 add_library(finger_lq STATIC
   model/singular_values.cpp
   control/constrained_lq.cpp
+  control/constrained_lq_rollout.cpp
   control/zoh.cpp
   control/dae_realisation.cpp
   control/relative_degree.cpp
@@ -70,8 +71,8 @@ if(FINGER_LQ_INSTANTIATE)
     instantiate/simulator_dynamic_dynamic.cpp task/run_task_dynamic.cpp
     PROPERTIES UNITY_GROUP engine_dynamic)
   set_source_files_properties(
-    model/singular_values.cpp control/constrained_lq.cpp control/dae_realisation.cpp
-    control/relative_degree.cpp task/run_task.cpp
+    model/singular_values.cpp control/constrained_lq.cpp control/constrained_lq_rollout.cpp
+    control/dae_realisation.cpp control/relative_degree.cpp task/run_task.cpp
     PROPERTIES UNITY_GROUP decompositions)
   # Everything that links the library uses its instantiations (config.hpp).
   foreach(lib finger_lq_base finger_lq)

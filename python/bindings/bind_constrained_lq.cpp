@@ -8,6 +8,7 @@
 
 #include "bindings.hpp"
 #include "finger_lq/control/constrained_lq.hpp"
+#include "finger_lq/control/constrained_lq_rollout.hpp"
 #include "repr.hpp"
 
 namespace finger_lq::python {
@@ -72,6 +73,10 @@ void bind_constrained_lq(nb::module_& m) {
       .def_rw("x_ref", &ConstrainedLqSettings::x_ref, "stage state reference (2n,); empty: 0")
       .def_rw("lambda_ref", &ConstrainedLqSettings::lambda_ref, "multiplier reference [N] (m,); empty: 0")
       .def_rw("u_ref", &ConstrainedLqSettings::u_ref, "control reference [N m] (n,); empty: 0")
+      .def_rw("u_ref_at_equilibrium", &ConstrainedLqSettings::u_ref_at_equilibrium,
+              "weight u - u0 (u0 = J_Phi^T lambda0, computed in the design; u_ref must be empty) instead of u - u_ref")
+      .def_rw("discretisation", &ConstrainedLqSettings::discretisation,
+              "the reduced model of eq. 21: Discretisation.euler (the paper's) or Discretisation.zoh")
       .def_rw("steady_state", &ConstrainedLqSettings::steady_state, "also solve the reduced DARE")
       .def_rw("dare_max_iterations", &ConstrainedLqSettings::dare_max_iterations)
       .def_rw("dare_tolerance", &ConstrainedLqSettings::dare_tolerance)
@@ -232,6 +237,18 @@ void bind_constrained_lq(nb::module_& m) {
             .str();
       });
 
+  nb::class_<ConstrainedLqRollout>(m, "ConstrainedLqRollout",
+                                   "Theorem 2's predicted trajectory on its linear model (ConstrainedLqDesign.rollout); "
+                                   "rows are steps k.")
+      .def_ro("x", &ConstrainedLqRollout::x, "x_k = x0 + W2 xbar_k, k = 0..N (N + 1, 2n)")
+      .def_ro("xbar", &ConstrainedLqRollout::xbar, "reduced states xbar_k, k = 0..N (N + 1, nr)")
+      .def_ro("lambda_", &ConstrainedLqRollout::lambda, "multipliers of eq. 22 [N], k = 0..N-1 (N, m)")
+      .def_ro("u", &ConstrainedLqRollout::u, "controls u0 + delta u_k (eq. 24) [N m], k = 0..N-1 (N, n)")
+      .def_ro("cost", &ConstrainedLqRollout::cost, "the design's trajectory_cost of it (= predicted_cost)")
+      .def("__repr__", [](const ConstrainedLqRollout& r) {
+        return Repr("ConstrainedLqRollout")("steps", r.u.rows())("cost", r.cost).str();
+      });
+
   nb::class_<DesignX>(m, "ConstrainedLqDesign", "The whole design of Theorem 2.")
       .def_ro("settings", &DesignX::settings)
       .def_ro("linearisation", &DesignX::linearisation)
@@ -246,6 +263,20 @@ void bind_constrained_lq(nb::module_& m) {
       .def("predicted_lambda", &DesignX::predicted_lambda, nb::arg("x"), nb::arg("u"), "eq. 22")
       .def("predicted_cost", &DesignX::predicted_cost, nb::arg("x"), "optimal cost from x at k = 0")
       .def("full_state_gain", &DesignX::full_state_gain, nb::arg("k"), "Kx_k V2^T (n, 2n)")
+      .def(
+          "rollout", [](const DesignX& d, const VecX& x_start) { return rollout(d, x_start); }, nb::arg("x_start"),
+          "Theorem 2's predicted trajectory from the full state x_start (2n,) on the linear model the design was made\n"
+          "on (eqs. 21, 22, 24): a ConstrainedLqRollout with x (N + 1, 2n), lambda_ (N, m), u (N, n) and its cost.\n"
+          "x_start is projected onto the constraint manifold (xbar_0 = V2^T (x_start - x0)).")
+      .def(
+          "trajectory_cost",
+          [](const DesignX& d, const MatX& x, const MatX& lambda, const MatX& u) {
+            return trajectory_cost(d, x, lambda, u);
+          },
+          nb::arg("x"), nb::arg("lambda_"), nb::arg("u"),
+          "The design's cost (eq. 18 discretised, with its references) of any trajectory: x (N + 1, 2n), lambda_ (N, m),\n"
+          "u (N, n). Raises InvalidArgument naming the argument whose shape is wrong. (`cost` is the reduced cost\n"
+          "of eq. 23, a ReducedCost.)")
       .def("__repr__", [](const DesignX& d) {
         return Repr("ConstrainedLqDesign")("horizon", d.horizon())("reduced_dim", d.reduced_dim())(
                    "x0", d.linearisation.x0)("lambda0", d.linearisation.lambda0)("steady_state",

@@ -53,6 +53,7 @@ from ._core import (  # noqa: F401,E402
     INFINITE_RELATIVE_DEGREE,
     ConstrainedLqController,
     ConstrainedLqDesign,
+    ConstrainedLqRollout,
     ConstrainedLqSettings,
     DaeLinearisation,
     DaeRealisation,

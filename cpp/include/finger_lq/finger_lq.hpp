@@ -15,6 +15,7 @@
 #include "finger_lq/model/numdiff.hpp"
 
 #include "finger_lq/control/constrained_lq.hpp"
+#include "finger_lq/control/constrained_lq_rollout.hpp"
 #include "finger_lq/control/dae_linearisation.hpp"
 #include "finger_lq/control/dae_realisation.hpp"
 #include "finger_lq/control/discrete_model.hpp"
