@@ -1,6 +1,8 @@
 // Binds the free-motion iLQR (control/ilqr.hpp) and its feedback policy for run-time n:
 // IlqrMode, IlqrStatus, IlqrSettings, QuadraticCost, IlqrIteration, IlqrResult, Ilqr, IlqrPolicy.
 // Trajectories cross as numpy arrays: x (N+1, 2n), u (N, n), K (N, n, 2n), k (N, n).
+// `Ilqr` runs the fixed-size engine (Ilqr<3>, compiled into the library) for a 3-link chain and the
+// run-time-sized one otherwise, chosen at construction: the caller sees one class either way.
 #include <nanobind/eigen/dense.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
@@ -9,6 +11,8 @@
 
 #include <memory>
 #include <optional>
+#include <type_traits>
+#include <utility>
 
 #include "bindings.hpp"
 #include "finger_lq/control/ilqr.hpp"
@@ -44,23 +48,86 @@ nb::ndarray<nb::numpy, double> stack_gains(const std::vector<MatX>& K) {
   return nb::ndarray<nb::numpy, double>(data, {N, nu, nx}, owner);
 }
 
-// A (N, nu) control matrix as the solver's sequence, checked.
-std::vector<VecX> controls_from(const MatX& u, int N, int nu, const char* where) {
+using Solver3 = Ilqr<3>;
+using Result3 = IlqrResult<6, 3>;
+
+// A (N, nu) control matrix as the solver's sequence (of VecU), checked.
+template <class VecU>
+std::vector<VecU> controls_from(const MatX& u, int N, int nu, const char* where, const char* field = "u_init") {
   if (u.rows() != N || u.cols() != nu)
-    throw InvalidArgument(std::string(where) + ": u_init must have shape (" + std::to_string(N) + ", " +
-                          std::to_string(nu) + "), got (" + std::to_string(u.rows()) + ", " + std::to_string(u.cols()) +
-                          ")");
-  detail::require_finite(u, where, "u_init");
-  std::vector<VecX> seq(N);
+    throw InvalidArgument(std::string(where) + ": " + field + " must have shape (" + std::to_string(N) + ", " +
+                              std::to_string(nu) + "), got (" + std::to_string(u.rows()) + ", " +
+                              std::to_string(u.cols()) + ")",
+                          field);
+  detail::require_finite(u, where, field);
+  std::vector<VecU> seq(N);
   for (int k = 0; k < N; ++k) seq[k] = u.row(k).transpose();
   return seq;
 }
 
-// A solver bound to Python: keeps its own copy of the chain (the model holds one).
+// The run-time-sized result Python sees, from either engine's (a copy: ~N (nx + nu)(nx + 2) numbers).
+ResultX as_dynamic(const ResultX& r) { return r; }
+ResultX as_dynamic(const Result3& r) {
+  ResultX out;
+  out.x.assign(r.x.begin(), r.x.end());
+  out.u.assign(r.u.begin(), r.u.end());
+  out.K.assign(r.K.begin(), r.K.end());
+  out.k.assign(r.k.begin(), r.k.end());
+  out.cost_history = r.cost_history;
+  out.trace = r.trace;
+  out.status = r.status;
+  out.mode = r.mode;
+  out.iterations = r.iterations;
+  out.cost = r.cost;
+  out.gradient_norm = r.gradient_norm;
+  out.relative_gradient = r.relative_gradient;
+  out.dt = r.dt;
+  return out;
+}
+
+QuadraticCost<6, 3> as_fixed(const CostX& c) {
+  QuadraticCost<6, 3> f;
+  f.Q = c.Q;
+  f.R = c.R;
+  f.Qf = c.Qf;
+  f.x_target = c.x_target;
+  f.x_ref = c.x_ref;
+  f.u_ref = c.u_ref;
+  return f;
+}
+
+// A solver bound to Python: the n = 3 engine for a 3-link chain, else the run-time-sized one. Each keeps
+// its own copy of the chain (the model holds one). visit() hands the one in use to a generic lambda.
 struct PySolver {
-  std::unique_ptr<SolverX> solver;
-  PySolver(const ChainX& chain, const CostX& cost, double dt, int horizon, const IlqrSettings& s)
-      : solver(std::make_unique<SolverX>(EulerChainModel<Dynamic>(chain), cost, dt, horizon, s)) {}
+  std::unique_ptr<Solver3> fixed;
+  std::unique_ptr<SolverX> dynamic;
+  PySolver(const ChainX& chain, const CostX& cost, double dt, int horizon, const IlqrSettings& s,
+           const std::string& engine) {
+    detail::require(engine == "auto" || engine == "dynamic",
+                    "Ilqr: engine must be 'auto' or 'dynamic', got '" + engine + "'", "engine");
+    const Eigen::Index nx = 2 * chain.dof(), nu = chain.dof();
+    // The cost's sizes are checked here for both engines: a fixed-size copy of a wrong-sized matrix is not.
+    detail::require(cost.Q.rows() == nx && cost.Q.cols() == nx && cost.Qf.rows() == nx && cost.Qf.cols() == nx &&
+                        cost.R.rows() == nu && cost.R.cols() == nu && cost.x_target.size() == nx &&
+                        cost.x_ref.size() == nx && cost.u_ref.size() == nu,
+                    "Ilqr: the cost's sizes must match the chain (Q, Qf " + std::to_string(nx) + " x " +
+                        std::to_string(nx) + ", R " + std::to_string(nu) + " x " + std::to_string(nu) +
+                        ", x_target, x_ref " + std::to_string(nx) + ", u_ref " + std::to_string(nu) + ")",
+                    "cost");
+    if (chain.dof() == 3 && engine == "auto")
+      fixed = std::make_unique<Solver3>(EulerChainModel<3>(Chain<3>(chain.params())), as_fixed(cost), dt, horizon, s);
+    else
+      dynamic = std::make_unique<SolverX>(EulerChainModel<Dynamic>(chain), cost, dt, horizon, s);
+  }
+  template <class F>
+  decltype(auto) visit(F&& f) {
+    return fixed ? f(*fixed) : f(*dynamic);
+  }
+  template <class F>
+  decltype(auto) visit(F&& f) const {
+    return fixed ? f(std::as_const(*fixed)) : f(std::as_const(*dynamic));
+  }
+  bool uses_fixed_size() const { return fixed != nullptr; }
 };
 }  // namespace
 
@@ -176,52 +243,75 @@ void bind_ilqr(nb::module_& m) {
       });
 
   nb::class_<PySolver>(m, "Ilqr", "Free-motion iLQR on the chain with explicit Euler (eq. 8), Theorem 1.")
-      .def(nb::init<const ChainX&, const CostX&, double, int, const IlqrSettings&>(), nb::arg("chain"), nb::arg("cost"),
-           nb::arg("dt"), nb::arg("horizon"), nb::arg("settings") = IlqrSettings())
+      .def(nb::init<const ChainX&, const CostX&, double, int, const IlqrSettings&, const std::string&>(),
+           nb::arg("chain"), nb::arg("cost"), nb::arg("dt"), nb::arg("horizon"), nb::arg("settings") = IlqrSettings(),
+           nb::arg("engine") = "auto",
+           "engine: 'auto' (the fixed-size n = 3 engine for a 3-link chain, the run-time-sized one otherwise) or\n"
+           "'dynamic' (the run-time-sized one for any n: for comparisons and benchmarks).")
       .def(
           "solve",
           [](PySolver& s, const VecX& x0, const std::optional<MatX>& u_init) {
-            SolverX& sv = *s.solver;
-            check_vector(x0, sv.nx(), "Ilqr.solve", "x0");
-            std::optional<std::vector<VecX>> seq;
-            if (u_init) seq = controls_from(*u_init, sv.horizon(), sv.nu(), "Ilqr.solve");
-            {
-              nb::gil_scoped_release release;
-              if (seq)
-                sv.solve(x0, *seq);
-              else
-                sv.solve(x0);
-            }
-            return ResultX(sv.result());
+            return s.visit([&](auto& sv) {
+              using Solver = std::decay_t<decltype(sv)>;
+              using VecS = typename Solver::VecS;
+              using VecU = typename Solver::VecU;
+              check_vector(x0, sv.nx(), "Ilqr.solve", "x0");
+              const VecS start = x0;
+              std::optional<std::vector<VecU>> seq;
+              if (u_init) seq = controls_from<VecU>(*u_init, sv.horizon(), sv.nu(), "Ilqr.solve");
+              {
+                nb::gil_scoped_release release;
+                if (seq)
+                  sv.solve(start, *seq);
+                else
+                  sv.solve(start);
+              }
+              return as_dynamic(sv.result());
+            });
           },
           nb::arg("x0"), nb::arg("u_init") = nb::none(),
           "Solves from x0 (2n,), from zero torque or warm-started from u_init (N, n). Returns an IlqrResult copy.")
       .def(
           "set_control_bounds",
-          [](PySolver& s, const VecX& lo, const VecX& hi) { s.solver->set_control_bounds(lo, hi); }, nb::arg("lower"),
-          nb::arg("upper"), "Box bounds lower <= u_k <= upper [N m] (n,) each.")
-      .def("clear_control_bounds", [](PySolver& s) { s.solver->clear_control_bounds(); })
+          [](PySolver& s, const VecX& lo, const VecX& hi) {
+            s.visit([&](auto& sv) {
+              using VecU = typename std::decay_t<decltype(sv)>::VecU;
+              check_vector(lo, sv.nu(), "Ilqr.set_control_bounds", "lower");
+              check_vector(hi, sv.nu(), "Ilqr.set_control_bounds", "upper");
+              sv.set_control_bounds(VecU(lo), VecU(hi));
+            });
+          },
+          nb::arg("lower"), nb::arg("upper"), "Box bounds lower <= u_k <= upper [N m] (n,) each.")
+      .def("clear_control_bounds", [](PySolver& s) { s.visit([](auto& sv) { sv.clear_control_bounds(); }); })
       .def_prop_rw(
-          "settings", [](const PySolver& s) { return s.solver->settings(); },
-          [](PySolver& s, const IlqrSettings& st) { s.solver->set_settings(st); })
-      .def_prop_ro("horizon", [](const PySolver& s) { return s.solver->horizon(); })
+          "settings", [](const PySolver& s) { return s.visit([](const auto& sv) { return sv.settings(); }); },
+          [](PySolver& s, const IlqrSettings& st) { s.visit([&](auto& sv) { sv.set_settings(st); }); })
+      .def_prop_ro("horizon", [](const PySolver& s) { return s.visit([](const auto& sv) { return sv.horizon(); }); })
+      .def_prop_ro("uses_fixed_size", &PySolver::uses_fixed_size,
+                   "True when the fixed-size engine (n = 3, compiled into the library) runs this solver.")
       .def("__repr__",
            [](const PySolver& s) {
-             return Repr("Ilqr")("n", s.solver->nu())("horizon", s.solver->horizon())("dt", s.solver->dt())(
-                        "mode", to_string(s.solver->settings().mode))
-                 .str();
+             return s.visit([&](const auto& sv) {
+               return Repr("Ilqr")("n", sv.nu())("horizon", sv.horizon())("dt", sv.dt())(
+                          "mode", to_string(sv.settings().mode))
+                   .str();
+             });
            })
-      .def_prop_ro("dt", [](const PySolver& s) { return s.solver->dt(); })
+      .def_prop_ro("dt", [](const PySolver& s) { return s.visit([](const auto& sv) { return sv.dt(); }); })
       .def(
           "total_cost",
           [](const PySolver& s, const MatX& x, const MatX& u) {
-            const SolverX& sv = *s.solver;
-            detail::require_size(x.rows(), sv.horizon() + 1, "Ilqr.total_cost", "x (rows)");
-            detail::require_size(x.cols(), sv.nx(), "Ilqr.total_cost", "x (columns)");
-            const auto useq = controls_from(u, sv.horizon(), sv.nu(), "Ilqr.total_cost");
-            std::vector<VecX> xseq(x.rows());
-            for (Eigen::Index k = 0; k < x.rows(); ++k) xseq[k] = x.row(k).transpose();
-            return sv.total_cost(xseq, useq);
+            return s.visit([&](const auto& sv) {
+              using Solver = std::decay_t<decltype(sv)>;
+              using VecS = typename Solver::VecS;
+              using VecU = typename Solver::VecU;
+              detail::require_size(x.rows(), sv.horizon() + 1, "Ilqr.total_cost", "x (rows)");
+              detail::require_size(x.cols(), sv.nx(), "Ilqr.total_cost", "x (columns)");
+              const auto useq = controls_from<VecU>(u, sv.horizon(), sv.nu(), "Ilqr.total_cost", "u");
+              std::vector<VecS> xseq(x.rows());
+              for (Eigen::Index k = 0; k < x.rows(); ++k) xseq[k] = x.row(k).transpose();
+              return sv.total_cost(xseq, useq);
+            });
           },
           nb::arg("x"), nb::arg("u"), "The discrete cost J of a trajectory x (N+1, 2n), u (N, n).");
 

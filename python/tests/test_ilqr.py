@@ -103,3 +103,44 @@ def test_bad_input_is_value_error_naming_the_field():
     s.line_search_factor = 2.0
     with pytest.raises(ValueError, match="line_search_factor"):
         fl.Ilqr(chain, cost, DT, 10, s)
+
+
+def test_a_three_link_chain_runs_the_fixed_size_engine_and_both_engines_agree(solved):
+    """Ilqr picks the n = 3 engine for a 3-link chain (issue 17, item 1) and the run-time-sized one otherwise; the
+    two are the same algorithm on the same discrete problem, so they take the same steps and end at the same
+    optimum. They differ only in Eigen's kernels (fixed-size unrolled products against run-time loops), i.e. in
+    round-off: the costs to 1e-12 relative and the controls to 1e-9 of their largest (the optimum is well
+    conditioned in u: seen 5e-12). The gains are the last backward pass's, a Riccati recursion of 500 steps at
+    iterates whose last steps are round-off (the relative gradient ends at its noise floor, 3e-5 to 6e-5 in
+    either engine), so they agree less well: seen 1e-7 of their largest, checked at 1e-6."""
+    chain, solver, res = solved
+    assert solver.uses_fixed_size
+    cost = fl.QuadraticCost.terminal_and_effort(TARGET, R)
+    dynamic = fl.Ilqr(chain, cost, DT, N, engine="dynamic")
+    assert not dynamic.uses_fixed_size
+    other = dynamic.solve(X0)
+    assert other.status == res.status and other.iterations == res.iterations
+    assert other.cost == pytest.approx(res.cost, rel=1e-12)
+    assert np.max(np.abs(other.u - res.u)) <= 1e-9 * np.max(np.abs(res.u))
+    assert np.max(np.abs(other.K - res.K)) <= 1e-6 * np.max(np.abs(res.K))
+    # Warm start, bounds and the cost of a trajectory go through the same engine.
+    warm = solver.solve(X0, res.u)
+    assert warm.iterations <= 1 and warm.cost == pytest.approx(res.cost, rel=1e-12)
+    assert solver.total_cost(res.x, res.u) == pytest.approx(res.cost, rel=1e-12)
+    four = fl.Chain(fl.ChainParams.uniform(4))
+    assert not fl.Ilqr(four, fl.QuadraticCost.terminal_and_effort(np.zeros(8), R), DT, 10).uses_fixed_size
+
+
+def test_the_fixed_size_engine_checks_sizes_before_it_copies():
+    chain = fl.Chain(fl.ChainParams.paper())
+    with pytest.raises(fl.InvalidArgument, match="cost's sizes") as e:
+        fl.Ilqr(chain, fl.QuadraticCost.terminal_and_effort(np.zeros(8), R), DT, N)
+    assert e.value.field == "cost"
+    solver = fl.Ilqr(chain, fl.QuadraticCost.terminal_and_effort(TARGET, R), DT, 10)
+    with pytest.raises(ValueError, match="lower"):
+        solver.set_control_bounds(np.zeros(2), np.ones(3))
+    with pytest.raises(ValueError, match="x0"):
+        solver.solve(np.zeros(4))
+    with pytest.raises(fl.InvalidArgument, match="engine") as e:
+        fl.Ilqr(chain, fl.QuadraticCost.terminal_and_effort(TARGET, R), DT, N, engine="fast")
+    assert e.value.field == "engine"
