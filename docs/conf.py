@@ -93,6 +93,14 @@ def _read_stub(path: Path) -> dict:
 STUB_SIGNATURES = _read_stub(STUB)
 
 
+class _StubDefault:
+    def __repr__(self) -> str:
+        return "..."
+
+
+_STUB_DEFAULT = _StubDefault()
+
+
 def _class_signatures() -> None:
     """A nanobind class has no signature that ``inspect`` can read (and Sphinx 9 fails on a class signature
     returned by the event when it found none), so each class of finger_lq._core gets its stub's
@@ -108,7 +116,10 @@ def _class_signatures() -> None:
             continue
         namespace: dict = {}
         exec(compile(f"from __future__ import annotations\ndef f{args}: pass", key, "exec"), namespace)
-        cls.__signature__ = inspect.signature(namespace["f"])
+        sig = inspect.signature(namespace["f"])
+        # the stub writes a default it cannot spell (a settings object) as `...`: show it so, not "Ellipsis"
+        cls.__signature__ = sig.replace(parameters=[
+            p.replace(default=_STUB_DEFAULT) if p.default is Ellipsis else p for p in sig.parameters.values()])
     # A static method of a nanobind class is a plain nb_func in the class's namespace, which autodoc takes for
     # an attribute (no signature, "attribute TaskConfig.paper"). In this process only (the notebook's kernel
     # is another), each becomes a Python staticmethod calling it, with the same name and docstring.
@@ -168,20 +179,21 @@ def _check_api_pages(app, env):
 def _core_docstring(app, what, name, obj, options, lines):
     """autodoc-process-docstring for the engine's objects. Their docstrings are plain text written for
     ``help()``, not reST: ``|Phi| < tol`` and ``*_deg`` would be read as a substitution and as emphasis, so
-    those two characters are escaped. A property bound without a docstring shows nanobind's getter
-    signature, ``(self) -> numpy.ndarray[dtype=float64, shape=(*, *), order='F']``: the stub's type of it is
-    shown instead."""
+    those two characters are escaped. Each property gets its type from the stub (autodoc cannot read it from
+    a nanobind getter); one bound without a docstring has nanobind's getter signature as its text,
+    ``(self) -> numpy.ndarray[dtype=float64, shape=(*, *), order='F']``, which is dropped."""
     from finger_lq import _core
 
     parts = name.split(".")
     key = ".".join(parts[2:] if parts[1] == "_core" else parts[1:])  # finger_lq.Chain.x -> Chain.x
     if parts[0] != "finger_lq" or key.split(".")[0] not in vars(_core):
         return
-    if what in ("property", "attribute") and len(lines) == 1 and lines[0].startswith("(self) ->"):
-        ret = STUB_SIGNATURES.get(key, (None, None))[1]
-        lines[:] = [f"``{ret}``"] if ret else []
-        return
+    ret = STUB_SIGNATURES.get(key, (None, None))[1] if what in ("property", "attribute") else None
+    if len(lines) == 1 and lines[0].startswith("(self) ->"):
+        lines[:] = []
     lines[:] = [line.replace("\\", "\\\\").replace("|", "\\|").replace("*", "\\*") for line in lines]
+    if ret:  # the property's type, which autodoc cannot read from a nanobind getter
+        lines[:] = lines + ["", f"*type:* ``{ret}``"]
 
 
 def setup(app):
