@@ -196,7 +196,21 @@ def _core_docstring(app, what, name, obj, options, lines):
         lines[:] = lines + ["", f"*type:* ``{ret}``"]
 
 
+def _report_notebook_time(app, exception):
+    """build-finished: each executed notebook's run time on stdout (scripts/docs.sh prints the total), so
+    that CI's log says how long the tutorial took."""
+    if exception is not None:
+        return
+    from myst_nb.sphinx_ import NbMetadataCollector
+
+    for docname in sorted(app.env.found_docs):
+        data = NbMetadataCollector.get_exec_data(app.env, docname)
+        if data and data.get("runtime") is not None:
+            print(f"docs: notebook {docname} executed in {data['runtime']:.1f} s ({data.get('method')})")
+
+
 def setup(app):
+    app.connect("build-finished", _report_notebook_time)
     app.connect("autodoc-process-signature", _stub_signature)
     app.connect("autodoc-process-docstring", _core_docstring)
     app.connect("env-updated", _check_api_pages)
