@@ -28,7 +28,10 @@ DEG = 180.0 / math.pi
 def _pyplot():
     import matplotlib
 
-    if not os.environ.get("DISPLAY") and matplotlib.get_backend().lower() not in ("agg", "pdf", "svg"):
+    # Without a display an interactive backend cannot open a window: draw to files (Agg). A module://
+    # backend (Jupyter's inline one) needs no display, and switching it off would hide the figures.
+    backend = matplotlib.get_backend().lower()
+    if not os.environ.get("DISPLAY") and backend not in ("agg", "pdf", "svg") and not backend.startswith("module://"):
         matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
