@@ -42,6 +42,14 @@ echo "docs: requirements ready in $((t1 - t0)) s"
   echo "docs: finger_lq is not importable from $python (run scripts/setup.sh first)" >&2
   exit 1
 }
+# The notebooks are stored without outputs (the build makes them): one saved with outputs is refused.
+"$python" - docs/*.ipynb <<'PY'
+import json, sys
+for path in sys.argv[1:]:
+    cells = json.load(open(path))["cells"]
+    if any(c.get("outputs") or c.get("execution_count") for c in cells if c["cell_type"] == "code"):
+        sys.exit(f"docs: {path} is stored with outputs; clear them (Jupyter: Edit > Clear Outputs of All Cells)")
+PY
 rm -rf docs/_build/html docs/_build/doctrees docs/_build/jupyter_execute
 # -W --keep-going: every warning is reported, and any fails the build. -j1: the notebook's kernel and the
 # engine's threads have the cores.
