@@ -179,7 +179,7 @@ def _check_api_pages(app, env):
 def _core_docstring(app, what, name, obj, options, lines):
     """autodoc-process-docstring for the engine's objects. Their docstrings are plain text written for
     ``help()``, not reST: ``|Phi| < tol`` and ``*_deg`` would be read as a substitution and as emphasis, so
-    those two characters are escaped. Each property gets its type from the stub (autodoc cannot read it from
+    those two characters are escaped, and so is a trailing ``_`` (``lambda_``: a reference in reST). Each property gets its type from the stub (autodoc cannot read it from
     a nanobind getter); one bound without a docstring has nanobind's getter signature as its text,
     ``(self) -> numpy.ndarray[dtype=float64, shape=(*, *), order='F']``, which is dropped."""
     from finger_lq import _core
@@ -191,7 +191,9 @@ def _core_docstring(app, what, name, obj, options, lines):
     ret = STUB_SIGNATURES.get(key, (None, None))[1] if what in ("property", "attribute") else None
     if len(lines) == 1 and lines[0].startswith("(self) ->"):
         lines[:] = []
-    lines[:] = [line.replace("\\", "\\\\").replace("|", "\\|").replace("*", "\\*") for line in lines]
+    lines[:] = [re.sub(r"(\w)_(?=\W|$)", r"\1\\_",  # a name ending in _ (lambda_) is not a reST reference
+                       line.replace("\\", "\\\\").replace("|", "\\|").replace("*", "\\*"))
+                for line in lines]
     if ret:  # the property's type, which autodoc cannot read from a nanobind getter
         lines[:] = lines + ["", f"*type:* ``{ret}``"]
 

@@ -11,27 +11,8 @@ venv="${DOCS_VENV:-build/docs-venv}"
 python="$venv/bin/python"
 t0=$SECONDS
 [[ -x "$python" ]] || python3 -m venv --system-site-packages "$venv"
-# Each line's requirement satisfied by what is installed? (packaging is pip's own, when not installed.)
-missing="$("$python" - requirements-docs.txt <<'PY'
-import sys
-from importlib import metadata
-try:
-    from packaging.requirements import Requirement
-except ImportError:
-    from pip._vendor.packaging.requirements import Requirement
-for line in open(sys.argv[1]):
-    line = line.split("#")[0].strip()
-    if not line:
-        continue
-    req = Requirement(line)
-    try:
-        if req.specifier.contains(metadata.version(req.name), prereleases=True):
-            continue
-    except metadata.PackageNotFoundError:
-        pass
-    print(req)
-PY
-)"
+# The requirements this environment does not satisfy (the same check as setup.sh's).
+missing="$("$python" scripts/missing_requirements.py -r requirements-docs.txt)"
 if [[ -n "$missing" ]]; then
   echo "docs: installing $(echo $missing)"
   "$python" -m pip install -q -r requirements-docs.txt
