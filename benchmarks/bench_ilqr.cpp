@@ -6,6 +6,8 @@
 //   bench_ilqr            all tables
 //   bench_ilqr --quick    fewer repetitions
 //   bench_ilqr --modes    the three modes on the paper's free phase and the DDP second derivatives
+//   bench_ilqr --optimum  iterations and time to 1e-9 relative of the optimum, each mode (and robust
+//                         with its end game off), the paper's start and a second one (n = 3, N = 500)
 //   bench_ilqr --explicit|--semi-implicit n N    one key=value line (for compare_ilqr.py)
 #include <algorithm>
 #include <chrono>
@@ -28,11 +30,15 @@ template <int N>
 struct Problem {
   Chain<N> chain;
   Vec<2 * N> x0, target;
-  explicit Problem() : chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N)) {
+  //! `second`: n = 3 from a second start posture (70, 45, 20) deg, also at rest ~4 cm from the surface.
+  explicit Problem(bool second = false) : chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N)) {
     x0.setZero();
     target.setZero();
     if (N == 3) {
-      x0.template head<3>() << 78.41 * deg, 28.04 * deg, 28.09 * deg;
+      if (second)
+        x0.template head<3>() << 70 * deg, 45 * deg, 20 * deg;
+      else
+        x0.template head<3>() << 78.41 * deg, 28.04 * deg, 28.09 * deg;
       target.template head<3>() << 60 * deg, 30 * deg, 36.8699 * deg;
     } else {
       // A curl of the same size per joint as the paper's move (~20 deg in total over the chain).
@@ -107,6 +113,65 @@ int one_line(int n, int horizon, int reps) {
   return 0;
 }
 
+// Iterations and time to the optimum (n = 3, N = 500): each mode from zero torque, median of `reps`
+// solves; "to 1e-9" is the first iteration whose cost is within 1e-9 relative of the lowest
+// converged cost of all modes (every mode converges to the same minimum, test_ilqr).
+void print_optimum(int reps) {
+  std::printf(
+      "| start | mode | iters (stop) | iters to 1e-9 | second-order iters | solve [ms] | per iter [us] | backward "
+      "[ns/node] | forward [ns/node] | cost |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  for (bool second : {false, true}) {
+    const Problem<3> P(second);
+    const EulerChainModel<3> model(P.chain);
+    const auto cost = QuadraticCost<6, 3>::terminal_and_effort(P.target, 1e-4);
+    struct Variant {
+      const char* name;
+      IlqrMode mode;
+      bool end_game;
+    };
+    const Variant variants[] = {{"robust", IlqrMode::Robust, true},
+                                {"robust, end game off", IlqrMode::Robust, false},
+                                {"ddp", IlqrMode::Ddp, false},
+                                {"paper", IlqrMode::Paper, false}};
+    std::vector<IlqrResult<6, 3>> results;
+    std::vector<double> ms;
+    double best = INFINITY;
+    for (const Variant& v : variants) {
+      IlqrSettings s;
+      s.mode = v.mode;
+      s.end_game = v.end_game;
+      Ilqr<3> solver(model, cost, 1e-3, 500, s);
+      std::vector<double> t;
+      for (int r = 0; r < reps; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        solver.solve(P.x0);
+        t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3);
+      }
+      std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+      ms.push_back(t[t.size() / 2]);
+      results.push_back(solver.result());
+      if (results.back().converged()) best = std::min(best, results.back().cost);
+    }
+    for (std::size_t i = 0; i < results.size(); ++i) {
+      const auto& r = results[i];
+      int to_optimum = -1, second_order = 0;
+      for (std::size_t k = 0; k < r.cost_history.size() && to_optimum < 0; ++k)
+        if (r.cost_history[k] <= best * (1 + 1e-9)) to_optimum = static_cast<int>(k);
+      double b = 0, f = 0;
+      for (const auto& it : r.trace) {
+        second_order += it.second_order;
+        b += it.backward_s;
+        f += it.forward_s;
+      }
+      const double iters = static_cast<double>(r.trace.size());
+      std::printf("| %s | %s | %d (%s) | %d | %d | %.2f | %.1f | %.0f | %.0f | %.9e |\n",
+                  second ? "(70, 45, 20) deg" : "paper", variants[i].name, r.iterations, to_string(r.status),
+                  to_optimum, second_order, ms[i], ms[i] * 1e3 / std::max(1, r.iterations + 1), b / iters / 500 * 1e9,
+                  f / std::max(1.0, iters - 1) / 500 * 1e9, r.cost);
+    }
+  }
+}
+
 void print(const Row& r) {
   std::printf("| n=%-2d | %5d | %4d | %-10s | %9.2f | %9.1f | %7.0f | %7.0f | %7.0f | %.6e |\n", r.n, r.horizon,
               r.iterations, r.status, r.solve_ms, r.iter_us, r.deriv_ns_node, r.backward_ns_node, r.forward_ns_node,
@@ -178,6 +243,10 @@ int main(int argc, char** argv) {
     const int n = std::atoi(argv[2]), horizon = std::atoi(argv[3]);
     return std::strcmp(argv[1], "--explicit") == 0 ? one_line<EulerChainModel>(n, horizon, 15)
                                                    : one_line<SemiImplicitEulerChainModel>(n, horizon, 15);
+  }
+  if (argc == 2 && std::strcmp(argv[1], "--optimum") == 0) {
+    print_optimum(9);
+    return 0;
   }
   if (argc == 2 && std::strcmp(argv[1], "--modes") == 0) {  // the modes table and the DDP terms only
     std::printf(

@@ -44,6 +44,7 @@ finger_lq_add_test(test_hybrid_simulator)
 
 # Free-motion iLQR (Theorem 1).
 finger_lq_add_test(test_ilqr)
+finger_lq_add_test(test_ilqr_end_game)
 
 # The free-phase surface-clearance penalty and the iLQR with a running penalty.
 finger_lq_add_test(test_surface_clearance)

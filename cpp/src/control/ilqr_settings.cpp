@@ -27,6 +27,8 @@ void IlqrSettings::validate() const {
   req(reg_max > reg_min && std::isfinite(reg_max), "reg_max", "> reg_min", reg_max);
   req(reg_init >= 0 && reg_init <= reg_max, "reg_init", "in [0, reg_max]", reg_init);
   req(reg_factor > 1 && std::isfinite(reg_factor), "reg_factor", "> 1", reg_factor);
+  req(end_game_contraction >= 0 && end_game_contraction <= 1, "end_game_contraction", "in [0, 1]",
+      end_game_contraction);
 }
 
 }  // namespace finger_lq

@@ -15,7 +15,10 @@
 //!    nonlinear rollout with feedback on the actual deviation, u = u_k + alpha k_k - K_k (x - x_k),
 //!    with a backtracking line search on alpha accepted when the actual reduction is at least
 //!    `armijo` times the expected one, and Levenberg-Marquardt regularisation of Q_uu with
-//!    Tassa's adaptive schedule (Tassa, Erez, Todorov, IROS 2012).
+//!    Tassa's adaptive schedule (Tassa, Erez, Todorov, IROS 2012). Its end game
+//!    (IlqrSettings::end_game, on by default): once Gauss-Newton settles at a linear rate with full
+//!    undamped steps, the backward pass adds Ddp's second-order terms while their steps stay full,
+//!    for Newton's quadratic convergence at the end (end_game() below).
 //!  - Ddp: as Robust, plus the dynamics' second derivatives contracted with the value gradient
 //!    V_x at k+1 in Q_xx and Q_ux (full second-order DDP). An iteration whose second-order Q_uu
 //!    is not positive definite at the current mu uses the Gauss-Newton pass instead (trace:
@@ -184,7 +187,30 @@ class IlqrSolver {
   //! positive definite: Ddp tries the second-order pass first at each mu and falls back to
   //! Gauss-Newton (info.second_order says which completed). False once mu passes reg_max; the
   //! gradient then comes from a standalone costate pass, so the trace still reports it.
-  bool compute_direction(Scalar& mu, Scalar& dmu, IlqrIteration& info);
+  bool compute_direction(Scalar& mu, Scalar& dmu, bool second_order, IlqrIteration& info);
+
+  //! Robust mode's end game (IlqrSettings::end_game), after iteration `info` (accepted or not).
+  //! Gauss-Newton stalls when two successive iterations take full steps at mu = 0 and the second's
+  //! cost reduction is between end_game_contraction and 1 times the first's (`last_change`):
+  //! the ratio of successive reductions has settled at a linear rate (above 1, progress is still
+  //! speeding up after a line search; below the threshold, Gauss-Newton converges superlinearly and
+  //! needs no help). From then on the second-order terms are tried first, and they stay on while
+  //! their steps are full Newton steps (alpha = 1, mu = 0); the first iteration that needs a shorter
+  //! step or damping, or is rejected, is not yet in Newton's region: back to Gauss-Newton, which must
+  //! stall afresh.
+  void end_game(const IlqrIteration& info, bool& second_order, Scalar& last_change) const {
+    constexpr Scalar none = std::numeric_limits<Scalar>::infinity();  // no full step to compare with
+    const bool full_step = info.step == 1 && info.regularization == 0;
+    if (!full_step) {
+      second_order = false;
+      last_change = none;
+      return;
+    }
+    const Scalar ratio = info.cost_change / last_change;
+    second_order = second_order ||
+                   (settings_.end_game && ratio >= settings_.end_game_contraction && ratio <= 1);
+    last_change = info.cost_change;
+  }
 
   //! The stopping tests. Every one is relative (the paper's optimum cost is about 1e-9):
   //!  - gradient: max_k |dJ/du_k|_inf <= gradient_tolerance * max_k max(|dt R (u_k - u_ref)|_inf, |B_k^T p_{k+1}|_inf),
@@ -471,11 +497,14 @@ auto IlqrSolver<Model>::run_regularised(const VecS& x0, Scalar J) -> const Resul
   using clock = std::chrono::steady_clock;
   Scalar mu = settings_.reg_init, dmu = 1;
   bool small_step = false;  // the last accepted full step changed J by <= cost_tolerance * J
+  // Second-order terms tried first: always in Ddp, in Robust from its end game on.
+  bool second_order = settings_.mode == IlqrMode::Ddp;
+  Scalar last_change = std::numeric_limits<Scalar>::infinity();  // the previous accepted reduction
   for (int iter = 0;; ++iter) {
     IlqrIteration info;
     if (!begin_iteration(iter, J, info)) return finish(IlqrStatus::NonFinite);
     auto t0 = clock::now();
-    const bool ok = compute_direction(mu, dmu, info);
+    const bool ok = compute_direction(mu, dmu, second_order, info);
     info.backward_s = detail::seconds_since(t0);
     info.regularization = mu;
     info.gradient_norm = ws_.gradient_norm;
@@ -500,6 +529,7 @@ auto IlqrSolver<Model>::run_regularised(const VecS& x0, Scalar J) -> const Resul
     switch (trial.outcome) {
       case StepOutcome::Accepted:
         small_step = accept_step(J, trial.cost, info);
+        if (settings_.mode == IlqrMode::Robust) end_game(info, second_order, last_change);
         decrease_mu(mu, dmu);
         break;
       case StepOutcome::AtRoundOff:  // no verifiable decrease left: the nominal is the optimum
@@ -507,6 +537,7 @@ auto IlqrSolver<Model>::run_regularised(const VecS& x0, Scalar J) -> const Resul
         return finish(IlqrStatus::Converged);
       case StepOutcome::Rejected:
         result_.trace.push_back(info);
+        if (settings_.mode == IlqrMode::Robust) end_game(info, second_order, last_change);
         increase_mu(mu, dmu);
         if (mu > settings_.reg_max) return finish(IlqrStatus::LineSearchFailed);
         break;
@@ -525,13 +556,13 @@ auto IlqrSolver<Model>::begin_iteration(int iter, Scalar J, IlqrIteration& info)
 }
 
 template <class Model>
-auto IlqrSolver<Model>::compute_direction(Scalar& mu, Scalar& dmu, IlqrIteration& info) -> bool {
+auto IlqrSolver<Model>::compute_direction(Scalar& mu, Scalar& dmu, bool second_order, IlqrIteration& info) -> bool {
   bool ok = false;
   for (;;) {
-    // Ddp: full second order where its Q_uu is positive definite at this mu; where it is
-    // not (far from the optimum the f_xx terms dominate dt R), this iteration falls back to
-    // the Gauss-Newton pass instead of inflating mu.
-    info.second_order = settings_.mode == IlqrMode::Ddp;
+    // Ddp (and Robust's end game): full second order where its Q_uu is positive definite at
+    // this mu; where it is not (far from the optimum the f_xx terms dominate dt R), this
+    // iteration falls back to the Gauss-Newton pass instead of inflating mu.
+    info.second_order = second_order;
     ok = info.second_order && backward_ilqr(true, mu);
     if (!ok) {
       info.second_order = false;

@@ -20,7 +20,7 @@ struct IlqrIteration {
   Scalar gradient_norm = 0;      //!< max_k |dJ/du_k|_inf at the nominal before the step
   Scalar relative_gradient = 0;  //!< gradient_norm over its scale (IlqrSolver::stopping_criteria)
   int line_search_trials = 0;    //!< rollouts tried
-  bool second_order = false;     //!< ddp mode: this iteration used the f_xx terms (else Gauss-Newton)
+  bool second_order = false;     //!< this iteration used the f_xx terms (ddp mode, robust's end game)
   Scalar derivatives_s = 0;      //!< time of a separate pass computing A_k, B_k [s]: only when the
                                  //!< last rollout's were not the nominal's (first iteration, a
                                  //!< rejected step); else the rollout computed them (in forward_s)

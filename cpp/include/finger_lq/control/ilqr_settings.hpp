@@ -59,6 +59,16 @@ struct IlqrSettings {
   //! reaches ~250 N m near the end of the horizon (cancelled by the feedback on the deviation),
   //! so the full box distorts the step and stalls; the default converges for mild bounds.
   bool full_box = false;
+  //! Robust mode's end game (Ddp always uses the second-order terms; Paper never). Gauss-Newton
+  //! converges only linearly near the optimum when the residual is not small (on the paper's free
+  //! phase the cost gap shrinks by a factor ~3.7 per iteration), while the exact second-order pass
+  //! (Ddp's f_xx terms, analytic) converges quadratically once close. So once two successive
+  //! iterations take full steps at mu = 0 and the second's cost reduction is between
+  //! `end_game_contraction` and 1 times the first's (a settled linear rate), the backward pass tries
+  //! the second-order terms first, for as long as their steps stay full steps at mu = 0
+  //! (IlqrSolver::end_game). The line search still never lets the cost rise.
+  bool end_game = true;
+  Scalar end_game_contraction = 0.1;  //!< in [0, 1]: the reduction ratio that counts as a linear rate
 
   //! Throws InvalidArgument naming the field if a value is out of range.
   void validate() const;
