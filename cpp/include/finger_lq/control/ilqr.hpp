@@ -195,9 +195,9 @@ class IlqrSolver {
   //! the ratio of successive reductions has settled at a linear rate (above 1, progress is still
   //! speeding up after a line search; below the threshold, Gauss-Newton converges superlinearly and
   //! needs no help). From then on the second-order terms are tried first, and they stay on while
-  //! their steps are full Newton steps (alpha = 1, mu = 0); the first iteration that needs a shorter
-  //! step or damping, or is rejected, is not yet in Newton's region: back to Gauss-Newton, which must
-  //! stall afresh.
+  //! their steps are full Newton steps (alpha = 1, mu = 0); the first iteration whose Newton step
+  //! fails at alpha = 1 (then redone with Gauss-Newton: run_regularised), or that needs damping, is
+  //! not yet in Newton's region: back to Gauss-Newton, which must stall afresh.
   void end_game(const IlqrIteration& info, bool& second_order, Scalar& last_change) const {
     constexpr Scalar none = std::numeric_limits<Scalar>::infinity();  // no full step to compare with
     const bool full_step = info.step == 1 && info.regularization == 0;
@@ -233,7 +233,8 @@ class IlqrSolver {
   //! Accepted at the first step whose actual reduction is >= 0 and >= armijo times the expected one
   //! (info.step, info.expected_change set); AtRoundOff when a finite rollout's expected reduction is
   //! below `noise` (shorter steps only predict less); else Rejected after max_line_search trials.
-  StepTrial try_step(const VecS& x0, Scalar J, Scalar noise, IlqrIteration& info);
+  //! At most `trials` rollouts.
+  StepTrial try_step(const VecS& x0, Scalar J, Scalar noise, int trials, IlqrIteration& info);
 
   //! The candidate of cost J_new becomes the nominal (its A_k, B_k with it); J, the history and the
   //! trace are updated. Returns whether it was a small full step (see stopping_criteria).
@@ -524,7 +525,11 @@ auto IlqrSolver<Model>::run_regularised(const VecS& x0, Scalar J) -> const Resul
       return finish(IlqrStatus::IterationLimit);
     }
     t0 = clock::now();
-    const StepTrial trial = try_step(x0, J, noise, info);
+    // Robust's end game tries the second-order step at alpha = 1 only: a Newton step that fails
+    // there is not in Newton's region, and the iteration is redone with Gauss-Newton (below), so
+    // that the end game never takes the solve off Gauss-Newton's path with a short Newton step.
+    const bool newton_trial = settings_.mode == IlqrMode::Robust && info.second_order;
+    const StepTrial trial = try_step(x0, J, noise, newton_trial ? 1 : settings_.max_line_search, info);
     info.forward_s = detail::seconds_since(t0);
     switch (trial.outcome) {
       case StepOutcome::Accepted:
@@ -538,6 +543,7 @@ auto IlqrSolver<Model>::run_regularised(const VecS& x0, Scalar J) -> const Resul
       case StepOutcome::Rejected:
         result_.trace.push_back(info);
         if (settings_.mode == IlqrMode::Robust) end_game(info, second_order, last_change);
+        if (newton_trial) break;  // back to Gauss-Newton at the same mu (end_game switched it off)
         increase_mu(mu, dmu);
         if (mu > settings_.reg_max) return finish(IlqrStatus::LineSearchFailed);
         break;
@@ -596,10 +602,11 @@ auto IlqrSolver<Model>::round_off(Scalar J) const -> Scalar {
 }
 
 template <class Model>
-auto IlqrSolver<Model>::try_step(const VecS& x0, Scalar J, Scalar noise, IlqrIteration& info) -> StepTrial {
+auto IlqrSolver<Model>::try_step(const VecS& x0, Scalar J, Scalar noise, int trials, IlqrIteration& info)
+    -> StepTrial {
   const IlqrSettings& st = settings_;
   Scalar alpha = 1, J_new = 0;
-  for (int ls = 0; ls < st.max_line_search; ++ls, alpha *= st.line_search_factor) {
+  for (int ls = 0; ls < trials; ++ls, alpha *= st.line_search_factor) {
     J_new = rollout_feedback(x0, alpha);
     info.line_search_trials = ls + 1;
     const Scalar expected = -(alpha * ws_.dV1 + alpha * alpha * ws_.dV2);
