@@ -89,8 +89,7 @@ void bind_ilqr(nb::module_& m) {
       .def_rw("reg_max", &IlqrSettings::reg_max)
       .def_rw("reg_factor", &IlqrSettings::reg_factor)
       .def_rw("full_box", &IlqrSettings::full_box)
-      .def_rw("end_game", &IlqrSettings::end_game,
-              "robust mode: second-order terms once Gauss-Newton converges linearly (default True)")
+      .def_rw("end_game", &IlqrSettings::end_game)
       .def_rw("end_game_contraction", &IlqrSettings::end_game_contraction)
       .def("validate", &IlqrSettings::validate,
            "Raises finger_lq.InvalidArgument (a ValueError) naming the field if a value is out of range.")
