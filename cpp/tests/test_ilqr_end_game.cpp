@@ -51,9 +51,9 @@ TEST_CASE("EndGameReachesTheDdpOptimumInNoMoreIterationsThanGaussNewton") {
     REQUIRE(robust.converged());
     REQUIRE(gauss_newton.converged());
     REQUIRE(ddp.converged());
-    // Each solve stops with an expected reduction <= 1e-15 J and the rollouts agree to ~1e-13 J;
-    // 1e-10 relative separates "the same optimum" from any other point of the descent (the last
-    // Gauss-Newton iterations before the switch are still ~1e-6 relative above it).
+    // Each solve stops with an expected reduction <= 1e-15 J and the rollouts agree to ~1e-13 J:
+    // 1e-10 relative leaves 1000x room for that (the bound test_ilqr's AllModesReachTheSameLocalMinimum
+    // uses), and is 10x tighter than the 1e-9 "at the optimum" mark of bench_ilqr --optimum.
     CHECK(std::abs(robust.cost - ddp.cost) <= 1e-10 * ddp.cost);
     CHECK(std::abs(robust.cost - gauss_newton.cost) <= 1e-10 * ddp.cost);
     CHECK(robust.iterations <= gauss_newton.iterations);
