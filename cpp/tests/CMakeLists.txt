@@ -42,6 +42,9 @@ finger_lq_add_test(test_no_malloc_long_chain finger_lq_allocation_counter)
 # The hybrid simulator.
 finger_lq_add_test(test_hybrid_simulator)
 
+# The point contact with friction: stick, slip, re-stick, lift-off (and no allocation in a step).
+finger_lq_add_test(test_friction finger_lq_allocation_counter)
+
 # Free-motion iLQR (Theorem 1).
 finger_lq_add_test(test_ilqr)
 

@@ -13,18 +13,21 @@
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/model/integrators.hpp"
 #include "finger_lq/model/numdiff.hpp"
+#include "finger_lq/model/point_contact.hpp"
 
 #include "finger_lq/control/constrained_lq.hpp"
 #include "finger_lq/control/dae_linearisation.hpp"
 #include "finger_lq/control/dae_realisation.hpp"
 #include "finger_lq/control/discrete_model.hpp"
 #include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/point_contact_design.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
 #include "finger_lq/control/quadratic_cost.hpp"
 #include "finger_lq/control/relative_degree.hpp"
 #include "finger_lq/control/surface_clearance.hpp"
 
 #include "finger_lq/sim/command.hpp"
+#include "finger_lq/sim/friction_simulator.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
 
 #include "finger_lq/task.hpp"
