@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "finger_lq/control/constrained_lq.hpp"
+#include "finger_lq/control/point_contact_design.hpp"
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/model/integrators.hpp"
 #include "support/contact_designs.hpp"
@@ -367,6 +368,46 @@ TEST_CASE("Theorem2EqualsDenseQpWithAStateCost") {
   SUBCASE("pinned fingertip, m = 2") { check_against_dense(pinned_design(), 1e-9, 1e-2); }
   SUBCASE("4-link chain, tilted line, references, x* off the manifold") {
     check_against_dense(chain4_design(), 1e-9, 1e-2);
+  }
+}
+
+namespace {
+//! The point contact with a force-vector reference (issue 19): the paper's finger at theta0, the fingertip
+//! held where it is in the frame of the surface with normal `normal`, eq. 54's weights with P = dt r1 I2,
+//! designed about the force 0.1 N at `angle_deg` from the normal (lambda0 = lambda_ref = that force).
+ConstrainedLqDesign<3, 2> force_vector_design(double angle_deg, const Vec2& normal, int horizon = 100) {
+  auto s = ConstrainedLqSettings::paper(3, 2, 1e-3, horizon);
+  return design_point_contact_lq(Chain<3>(ChainParams::paper()), normal, paper_theta0(),
+                                 Vec2(0.1 * std::cos(angle_deg * kDeg), 0.1 * std::sin(angle_deg * kDeg)), s);
+}
+}  // namespace
+
+TEST_CASE("PointContactDesignWithAForceVectorReference") {
+  const Chain<3> chain(ChainParams::paper());
+  for (const Vec2& normal : {Vec2(1, 0), Vec2(1, 0.4)}) {
+    for (double angle : {20.0, -45.0}) {
+      CAPTURE(angle);
+      INFO("normal " << normal.transpose());
+      const auto d = force_vector_design(angle, normal);
+      const auto& lin = d.linearisation;
+      // The reduced state of the pinned n = 3 finger: two constraints of degree 2 leave 2n - 4 = 2.
+      CHECK(d.realisation.degrees.sigma == std::vector<int>{2, 2});
+      CHECK(d.reduced_dim() == 2);
+      // lambda0 and lambda_ref are the force vector in the surface frame.
+      const Vec2 f(0.1 * std::cos(angle * kDeg), 0.1 * std::sin(angle * kDeg));
+      CHECK((VecX(lin.lambda0) - VecX(f)).norm() == 0.0);
+      CHECK((d.settings.lambda_ref - VecX(f)).norm() == 0.0);
+      // u0 = J^T f0 with f0 = lambda_n n + lambda_t t, written out from the Jacobian alone (at rest, no gravity):
+      // the same products in another order, so round-off of |J| |f| ~ 1e-2 N m.
+      const Vec2 n = normal / normal.norm(), t(-n.y(), n.x());
+      const Vec<3> u0 = chain.jacobian(paper_theta0()).transpose() * (f[0] * n + f[1] * t);
+      INFO("u0 " << VecX(lin.u0).transpose() << " vs J^T f0 " << u0.transpose());
+      CHECK((VecX(lin.u0) - VecX(u0)).norm() <= 1e-15);
+      // Theorem 2 with lambda_ref in R^2 against the dense least-squares optimum. The paper's weights
+      // (Q = 0) make T as ill-conditioned as for the line: the controls keep about six digits, as in
+      // Theorem2EqualsDenseQpForThePaperWeights.
+      check_against_dense(d, 1e-5, 1e-2);
+    }
   }
 }
 
