@@ -145,6 +145,16 @@ void TaskConfig::validate() const {
   weight(contact_r2, "contact_phase.r2");
   weight(contact_qf, "contact_phase.qf");
   detail::require(std::isfinite(lambda0), "task: contact_phase.lambda0 must be finite", "contact_phase.lambda0");
+  detail::require(std::isfinite(friction) && friction >= 0,
+                  "task: surface.friction must be finite and >= 0, got " + detail::fmt(friction), "surface.friction");
+  detail::require(std::isfinite(force_angle) && std::abs(force_angle) < M_PI / 2,
+                  "task: contact_phase.force_angle_deg must lie in (-90, 90) deg, got " +
+                      detail::fmt(force_angle * 180 / M_PI),
+                  "contact_phase.force_angle_deg");
+  detail::require(force_angle == 0 || friction > 0,
+                  "task: contact_phase.force_angle_deg needs surface.friction > 0 (a frictionless line holds only a "
+                  "normal force), got " + detail::fmt(force_angle * 180 / M_PI) + " deg with friction 0",
+                  "contact_phase.force_angle_deg");
   if (lambda_ref)
     detail::require(std::isfinite(*lambda_ref), "task: contact_phase.lambda_ref must be finite",
                     "contact_phase.lambda_ref");

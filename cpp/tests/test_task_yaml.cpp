@@ -256,6 +256,7 @@ const char* const kEveryKeyChanged =
     "  shift: 0.0007\n"
     "  contact: unilateral\n"
     "  restitution: 0.2\n"
+    "  friction: 0.6\n"
     "start:\n"
     "  theta_deg: [100, 5, 6, 7]\n"
     "  thetadot_deg_s: [1, 2, 3, 4]\n"
@@ -278,6 +279,7 @@ const char* const kEveryKeyChanged =
     "  project_theta0: true\n"
     "  lambda0: 0.2\n"
     "  lambda_ref: 0.15\n"
+    "  force_angle_deg: 15\n"
     "  r1: 0.002\n"
     "  r2: 0.0003\n"
     "  qf: 3\n"
@@ -359,6 +361,8 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(d.surface_shift == c.surface_shift);
   CHECK(d.contact_model == c.contact_model);
   CHECK(d.restitution == c.restitution);
+  CHECK(d.friction == c.friction);
+  CHECK(d.force_angle == c.force_angle);
   CHECK(d.theta_start == c.theta_start);
   CHECK(d.thetadot_start == c.thetadot_start);
   CHECK(d.dt == c.dt);

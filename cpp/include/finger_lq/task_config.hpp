@@ -112,6 +112,11 @@ struct TaskConfig {
   Scalar surface_shift = 0;
   ContactModel contact_model = ContactModel::Bilateral;
   Scalar restitution = 0;  //!< impact restitution coefficient in [0, 1]; 0 = plastic
+  //! Coulomb friction coefficient mu >= 0 of a point contact (issue 19). 0 (the paper): the frictionless line,
+  //! the force along the normal by construction. > 0: once touched, the fingertip sticks at its contact point
+  //! while |lambda_t| <= mu lambda_n (sim/friction_simulator.hpp: slip, re-stick, lift-off when unilateral),
+  //! and the contact design holds the force vector force_target() (control/point_contact_design.hpp).
+  Scalar friction = 0;
 
   // ---- start state
   VecX theta_start;     //!< [rad] (n); paper: (78.41, 28.04, 28.09) deg
@@ -142,6 +147,9 @@ struct TaskConfig {
   Scalar contact_r2 = 1e-4;                //!< torque weight r2 (R = dt r2)
   Scalar contact_qf = 1;                   //!< terminal weight Qf = qf I
   std::optional<Scalar> lambda_ref = 0.1;  //!< force reference [N]; none = the printed cost of eq. 54
+  //! [rad] the direction of the force (lambda0's and lambda_ref's) from the surface normal, towards the tangent
+  //! t = n turned by +90 deg (model/point_contact.hpp); anything but 0 needs friction > 0.
+  Scalar force_angle = 0;
   ContactHorizon contact_horizon = ContactHorizon::SwitchToEnd;
   TorqueReference contact_torque_reference = TorqueReference::Zero;  //!< what r2 weights (eq. 54: tau itself)
 
@@ -160,6 +168,10 @@ struct TaskConfig {
 
   //! The force the contact phase is meant to hold [N]: lambda_ref, or lambda0 without one.
   Scalar lambda_target() const { return lambda_ref ? *lambda_ref : lambda0; }
+  //! The force vector (lambda_n, lambda_t) [N] the contact phase holds with friction: lambda_target() at force_angle.
+  Vec2 force_target() const {
+    return Vec2(lambda_target() * std::cos(force_angle), lambda_target() * std::sin(force_angle));
+  }
 
   int dof() const { return chain.dof(); }
 

@@ -85,6 +85,14 @@ struct TaskSummary {
   int pulling_samples = 0;                           //!< samples in contact with lambda < 0
   Scalar first_pull_time = nan;                      //!< [s]
   TaskOutcome outcome;                               //!< the verdict on the tap (success tolerances of the config)
+  // point contact with friction (surface.friction > 0; NaN and 0 otherwise)
+  Vec2 final_force = Vec2::Constant(nan);  //!< (lambda_n, lambda_t) at t_final in the surface frame [N]
+  Scalar force_direction_error_deg = nan;  //!< |angle of final_force - force_angle| [deg]
+  Scalar force_magnitude_error = nan;      //!< ||final_force| - lambda target| [N]
+  Scalar max_cone_ratio = nan;             //!< max |lambda_t| / (mu lambda_n) over the contact samples (< 1: inside)
+  int slip_events = 0;                     //!< the contact started to slide (stick -> slip, or a sliding touchdown)
+  int stick_events = 0;                    //!< a slide stopped and stuck again
+  int liftoff_events = 0;                  //!< lift-offs (unilateral)
   // cost of each stage [s]
   Scalar time_design_s = 0, time_ilqr_s = 0, time_simulation_s = 0, time_total_s = 0;
 };

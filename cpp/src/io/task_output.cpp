@@ -143,6 +143,17 @@ std::string summary_json(const TaskResult& r) {
     << ", \"torque_jump_at_switch_Nm\": " << json_num(s.torque_jump_at_switch)
     << ", \"lambda_rise_time_s\": " << json_num(s.lambda_rise_time) << ", \"pulling_samples\": " << s.pulling_samples
     << ", \"first_pull_time_s\": " << json_num(s.first_pull_time) << "},\n";
+  // Only with friction, so that the frictionless task's summary.json keeps its bytes.
+  if (r.config.friction > 0) {
+    const Vec2 ref = r.config.force_target();
+    o << "  \"friction\": {\"mu\": " << json_num(r.config.friction)
+      << ", \"force_angle_deg\": " << json_num(r.config.force_angle * 180 / M_PI) << ", \"force_ref_N\": ["
+      << json_num(ref[0]) << ", " << json_num(ref[1]) << "], \"final_force_N\": [" << json_num(s.final_force[0])
+      << ", " << json_num(s.final_force[1]) << "], \"direction_error_deg\": " << json_num(s.force_direction_error_deg)
+      << ", \"magnitude_error_N\": " << json_num(s.force_magnitude_error)
+      << ", \"max_cone_ratio\": " << json_num(s.max_cone_ratio) << ", \"slip_events\": " << s.slip_events
+      << ", \"stick_events\": " << s.stick_events << ", \"liftoff_events\": " << s.liftoff_events << "},\n";
+  }
   const TaskOutcome& v = s.outcome;
   const auto yes = [](bool b) { return b ? "true" : "false"; };
   o << "  \"outcome\": {\"succeeded\": " << yes(v.succeeded()) << ", \"touched_down\": " << yes(v.touched_down)

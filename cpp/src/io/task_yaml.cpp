@@ -262,6 +262,14 @@ const std::vector<Key>& schema() {
                    c.restitution = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return num17(c.restitution); }});
+    k.push_back({"surface", "friction", "-",
+                 "Coulomb friction coefficient mu >= 0 of a point contact: 0 = the frictionless line (the paper); > 0 "
+                 "the fingertip sticks where it touches while abs(lambda_t) <= mu lambda_n, else slides (impacts plastic: "
+                 "surface.restitution is not used)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.friction = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.friction); }});
     // start
     k.push_back({"start", "theta_deg", "deg",
                  "start posture (n), at rest unless thetadot_deg_s is given; must be on the free side",
@@ -366,6 +374,13 @@ const std::vector<Key>& schema() {
                      c.lambda_ref = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return c.lambda_ref ? num17(*c.lambda_ref) : std::string("null"); }});
+    k.push_back({"contact_phase", "force_angle_deg", "deg",
+                 "direction of the force (lambda0, lambda_ref as magnitudes) from the surface normal, towards the "
+                 "tangent (the normal turned by +90 deg), in (-90, 90); not 0 needs surface.friction > 0",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.force_angle = as_number(n, w, key) * kDeg;
+                 },
+                 [](const TaskConfig& c) { return shortest(c.force_angle, kDeg); }});
     k.push_back({"contact_phase", "r1", "1/N^2", "multiplier weight r1 of eq. 54",
                  [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
                    c.contact_r1 = as_number(n, w, key);

@@ -15,6 +15,9 @@ TaskOutcome judge(const TaskConfig& c, const TaskSummary& s) {
       std::isfinite(s.contact_time) && std::isfinite(s.final_lambda);  // final_lambda: in contact at the end
   o.force_held =
       std::isfinite(s.final_lambda) && std::abs(s.final_lambda - c.lambda_target()) <= c.success_lambda_tolerance;
+  // With friction the force is a vector: all of it within the tolerance of the reference vector.
+  if (c.friction > 0)
+    o.force_held = s.final_force.allFinite() && (s.final_force - c.force_target()).norm() <= c.success_lambda_tolerance;
   o.posture_held =
       std::isfinite(s.final_posture_error_deg) && s.final_posture_error_deg <= c.success_posture_tolerance * 180 / M_PI;
   o.never_pulled = s.pulling_samples == 0;

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "contact_design_stage.hpp"
+#include "friction_stage.hpp"
 #include "free_phase_stage.hpp"
 #include "simulation_stage.hpp"
 #include "summary_stage.hpp"
@@ -25,6 +26,12 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   res.config = cfg;
   const TaskSetting<N> setting(res.config);
   TaskSummary& sum = res.summary;
+  if (cfg.friction > 0) {  // the point contact with friction (issue 19): its own design, simulation and summary
+    run_friction_task(setting, report, res);
+    sum.time_total_s = seconds_since(t_start);
+    report("done", 1);
+    return res;
+  }
 
   auto t0 = clock::now();
   const ContactStage<N> contact = design_contact(setting, report, sum);
