@@ -138,7 +138,8 @@ TEST_CASE("AStickingContactHoldsTheFingertipAndTheForceVector") {
   const Sim sim(paper_chain(), paper_surface(), 0.8, settings(steps * 1e-3, true));
   FrictionTrajectory<3> tr;
   sim.prepare(tr);
-  sim.run(at_rest(paper_theta0()), [&](const Vec<6>& x, double, int k) { return ctl.compute(x, k); }, tr);
+  sim.run(
+      at_rest(paper_theta0()), [&](const Vec<6>& x, double, int k) { return ctl.compute(x, k); }, tr);
   REQUIRE(tr.status == SimStatus::Ok);
   CHECK(tr.events.empty());
   for (const auto& s : tr.samples) REQUIRE(s.mode == ContactMode::Stick);
@@ -167,7 +168,8 @@ TEST_CASE("ATouchdownInsideTheConeStopsTheFingertip") {
   const Sim sim(paper_chain(), paper_surface(), 1.0, settings(0.005, false));
   FrictionTrajectory<3> tr;
   sim.prepare(tr);
-  sim.run(x0, [](const Vec<6>&, double, int) { return Vec<3>::Zero().eval(); }, tr);
+  sim.run(
+      x0, [](const Vec<6>&, double, int) { return Vec<3>::Zero().eval(); }, tr);
   REQUIRE(tr.events.size() >= 1);
   const auto& ev = tr.events.front();
   CHECK(ev.kind == FrictionEventKind::Touchdown);
@@ -193,7 +195,8 @@ TEST_CASE("ATouchdownOutsideTheConeSlides") {
   const Sim sim(paper_chain(), paper_surface(), 0.3, settings(0.005, false));
   FrictionTrajectory<3> tr;
   sim.prepare(tr);
-  sim.run(x0, [](const Vec<6>&, double, int) { return Vec<3>::Zero().eval(); }, tr);
+  sim.run(
+      x0, [](const Vec<6>&, double, int) { return Vec<3>::Zero().eval(); }, tr);
   REQUIRE(tr.events.size() >= 1);
   const auto& ev = tr.events.front();
   CHECK(ev.kind == FrictionEventKind::Touchdown);
@@ -219,7 +222,8 @@ TEST_CASE("AForceOutsideTheConeSlipsAndIsReported") {
   const Sim sim(paper_chain(), paper_surface(), 0.3, settings(steps * 1e-3, true));
   FrictionTrajectory<3> tr;
   sim.prepare(tr);
-  sim.run(at_rest(paper_theta0()), [&](const Vec<6>& x, double, int k) { return ctl.compute(x, k); }, tr);
+  sim.run(
+      at_rest(paper_theta0()), [&](const Vec<6>& x, double, int k) { return ctl.compute(x, k); }, tr);
   INFO("status " << to_string(tr.status) << ", events " << tr.events.size());
   CHECK(tr.count(FrictionEventKind::Slip) >= 1);
   REQUIRE(!tr.events.empty());
@@ -247,7 +251,8 @@ TEST_CASE("ASlideThatSlowsDownSticksAgain") {
   sim.prepare(tr);
   const Vec<3> push = holding_torque(paper_theta0(), force_from_direction(0.1, 45 * kDeg));
   const Vec<3> press = holding_torque(paper_theta0(), Vec2(0.1, 0));
-  sim.run(at_rest(paper_theta0()), [&](const Vec<6>&, double, int k) { return k < 20 ? push : press; }, tr);
+  sim.run(
+      at_rest(paper_theta0()), [&](const Vec<6>&, double, int k) { return k < 20 ? push : press; }, tr);
   REQUIRE(tr.status == SimStatus::Ok);
   INFO("slips " << tr.count(FrictionEventKind::Slip) << ", sticks " << tr.count(FrictionEventKind::Stick));
   CHECK(tr.count(FrictionEventKind::Slip) >= 1);
@@ -269,7 +274,8 @@ TEST_CASE("APullingReferenceLiftsOffUnilateral") {
     const Sim sim(paper_chain(), paper_surface(), 0.8, settings(0.02, true, ContactModel::Unilateral));
     FrictionTrajectory<3> tr;
     sim.prepare(tr);
-    sim.run(at_rest(paper_theta0()), [&](const Vec<6>& x, double, int k) { return ctl.compute(x, k); }, tr);
+    sim.run(
+        at_rest(paper_theta0()), [&](const Vec<6>& x, double, int k) { return ctl.compute(x, k); }, tr);
     REQUIRE(tr.status == SimStatus::Ok);
     CHECK(tr.count(FrictionEventKind::Liftoff) == 1);
     CHECK(tr.events.front().lambda[0] < 0);
@@ -285,7 +291,8 @@ TEST_CASE("APullingReferenceLiftsOffUnilateral") {
     const Sim sim(paper_chain(), paper_surface(), 0.8, settings(0.01, false, ContactModel::Unilateral));
     FrictionTrajectory<3> tr;
     sim.prepare(tr);
-    sim.run(x0, [&](const Vec<6>&, double, int) { return pull; }, tr);
+    sim.run(
+        x0, [&](const Vec<6>&, double, int) { return pull; }, tr);
     REQUIRE(tr.events.size() >= 2);
     CHECK(tr.events[0].kind == FrictionEventKind::Touchdown);
     CHECK(tr.events[1].kind == FrictionEventKind::Liftoff);
@@ -298,7 +305,8 @@ TEST_CASE("APullingReferenceLiftsOffUnilateral") {
     const Sim sim(paper_chain(), paper_surface(), 0.8, settings(0.02, true));
     FrictionTrajectory<3> tr;
     sim.prepare(tr);
-    sim.run(at_rest(paper_theta0()), [&](const Vec<6>& x, double, int k) { return ctl.compute(x, k); }, tr);
+    sim.run(
+        at_rest(paper_theta0()), [&](const Vec<6>& x, double, int k) { return ctl.compute(x, k); }, tr);
     CHECK(tr.count(FrictionEventKind::Liftoff) == 0);
     CHECK(tr.samples[5].pulling);
   }
@@ -332,11 +340,12 @@ FrictionTrajectory<3> paper_task_with_friction(double mu, double angle_deg) {
   sim.prepare(tr);
   Vec<6> x0;
   x0 << cfg.theta_start, cfg.thetadot_start;
-  sim.run(x0,
-          [&](const Vec<6>& x, double, int k) {
-            return k < k_switch ? free_tau[static_cast<std::size_t>(k)] : ctl.compute(x, k - k_switch);
-          },
-          tr);
+  sim.run(
+      x0,
+      [&](const Vec<6>& x, double, int k) {
+        return k < k_switch ? free_tau[static_cast<std::size_t>(k)] : ctl.compute(x, k - k_switch);
+      },
+      tr);
   return tr;
 }
 }  // namespace
@@ -361,14 +370,12 @@ TEST_CASE("ThePapersTaskWithFrictionProducesTheDirectedForce") {
   double ratio = 0;
   for (const auto& s : tr.samples)
     if (s.mode == ContactMode::Stick) ratio = std::max(ratio, cone_ratio(s.lambda, 0.8));
-  MESSAGE("paper task, mu 0.8, 20 deg: touchdown " << td.t << " s at y = " << td.tip.y() << " m (theta0's point "
-                                                   << paper_chain().fingertip(paper_theta0()).y() << "), into "
-                                                   << std::string(to_string(td.after)) << ", impulse " << td.impulse.transpose()
-                                                   << " N s; re-sticks " << tr.count(FrictionEventKind::Stick)
-                                                   << "; final lambda " << last.lambda.transpose() << " N (ref "
-                                                   << ref.transpose() << "), direction error " << dir_err
-                                                   << " deg, magnitude error " << mag_err << " N, posture error "
-                                                   << posture << " deg, largest cone ratio while sticking " << ratio);
+  MESSAGE("paper task, mu 0.8, 20 deg: touchdown "
+          << td.t << " s at y = " << td.tip.y() << " m (theta0's point " << paper_chain().fingertip(paper_theta0()).y()
+          << "), into " << std::string(to_string(td.after)) << ", impulse " << td.impulse.transpose()
+          << " N s; re-sticks " << tr.count(FrictionEventKind::Stick) << "; final lambda " << last.lambda.transpose()
+          << " N (ref " << ref.transpose() << "), direction error " << dir_err << " deg, magnitude error " << mag_err
+          << " N, posture error " << posture << " deg, largest cone ratio while sticking " << ratio);
   // Issue 19's bounds on the force: direction within 0.5 deg, magnitude within 1e-3 N; inside the cone.
   CHECK(dir_err <= 0.5);
   CHECK(mag_err <= 1e-3);
@@ -387,12 +394,11 @@ TEST_CASE("TheTaskWithFrictionReportsTheForceVector") {
   const TaskResult r = run_task(cfg);
   const TaskSummary& s = r.summary;
   REQUIRE(s.sim_status == SimStatus::Ok);
-  MESSAGE("task, mu 0.8, 20 deg: final force " << s.final_force.transpose() << " N, direction error "
-                                               << s.force_direction_error_deg << " deg, magnitude error "
-                                               << s.force_magnitude_error << " N, posture error "
-                                               << s.final_posture_error_deg << " deg, cone ratio " << s.max_cone_ratio
-                                               << ", slips " << s.slip_events << ", sticks " << s.stick_events
-                                               << ", lift-offs " << s.liftoff_events << ", ok " << r.ok());
+  MESSAGE("task, mu 0.8, 20 deg: final force "
+          << s.final_force.transpose() << " N, direction error " << s.force_direction_error_deg
+          << " deg, magnitude error " << s.force_magnitude_error << " N, posture error " << s.final_posture_error_deg
+          << " deg, cone ratio " << s.max_cone_ratio << ", slips " << s.slip_events << ", sticks " << s.stick_events
+          << ", lift-offs " << s.liftoff_events << ", ok " << r.ok());
   CHECK(s.reduced_dim == 2);
   CHECK(s.force_direction_error_deg <= 0.5);  // issue 19's bounds
   CHECK(s.force_magnitude_error <= 1e-3);

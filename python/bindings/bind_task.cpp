@@ -186,6 +186,8 @@ void bind_task(nb::module_& m) {
           strict_enum_setter<ContactModel>(&TaskConfig::contact_model, "contact_model"),
           "ContactModel.Bilateral (the paper) or Unilateral")
       .def_rw("restitution", &TaskConfig::restitution, "impact restitution in [0, 1]")
+      .def_rw("friction", &TaskConfig::friction,
+              "Coulomb friction coefficient mu >= 0 of a point contact (surface.friction); 0 = the frictionless line")
       .def_prop_rw(
           "theta_start_deg", [](const TaskConfig& c) { return VecX(c.theta_start / kDeg); },
           [](TaskConfig& c, const VecX& v) { set_checked_angles(c, &TaskConfig::theta_start, v, "theta_start_deg"); },
@@ -223,6 +225,10 @@ void bind_task(nb::module_& m) {
       .def_rw("project_theta0", &TaskConfig::project_theta0, "project theta0 onto Phi = 0 before linearising")
       .def_rw("lambda0", &TaskConfig::lambda0, "equilibrium multiplier [N]")
       .def_rw("lambda_ref", &TaskConfig::lambda_ref, "force reference [N]; None = the printed eq. 54")
+      .def_prop_rw(
+          "force_angle_deg", [](const TaskConfig& c) { return c.force_angle / kDeg; },
+          [](TaskConfig& c, double v) { c.force_angle = v * kDeg; },
+          "direction of the force from the surface normal [deg] (contact_phase.force_angle_deg); needs friction > 0")
       .def_rw("contact_r1", &TaskConfig::contact_r1, "multiplier weight r1 of eq. 54")
       .def_rw("contact_r2", &TaskConfig::contact_r2, "torque weight r2 of eq. 54")
       .def_rw("contact_qf", &TaskConfig::contact_qf, "terminal weight of eq. 54")

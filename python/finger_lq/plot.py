@@ -4,6 +4,10 @@
 - :func:`joint_torques` Fig. 3: tau_i(t) [N m] with the switch and the contact marked;
 - :func:`contact_force` Fig. 4: lambda(t) [N] with lambda_ref;
 - :func:`fingertip_path`: the fingertip's path, the surface, and a stick figure of the finger at chosen times;
+- :func:`force_vector` (with friction, ``surface.friction > 0``): the force's direction [deg from the normal]
+  and magnitude [N] against time, the reference and the friction cone's edges dashed;
+- :func:`force_arrows` (with friction): the finger at the end, the surface, and the force the fingertip applies
+  as arrows along the contact, with the reference and the cone;
 - :func:`animate`: a GIF of the tap;
 - :func:`save_figures`: all four as PNG files in a folder (each written whole: temporary name, then rename);
 - :func:`load_result`: a run's output folder (series.csv, summary.json, task.yaml) as a result these
@@ -136,6 +140,88 @@ def fingertip_path(result, ax=None, times=(0.0, 0.2, 0.35, 0.5, 0.6)):
     return ax
 
 
+def _force_target(result):
+    """(magnitude [N], direction [deg]) of the force the contact phase holds (lambda_ref, else lambda0)."""
+    c = result.config
+    return (c.lambda_ref if c.lambda_ref is not None else c.lambda0), c.force_angle_deg
+
+
+def force_vector(result, axes=None):
+    """With friction: the force (lambda_n, lambda_t) in the surface frame as its direction [deg from the normal] and
+    magnitude [N] against time [ms] while in contact, the reference dashed, the cone's edges +/- atan(mu) dotted and
+    the slipping samples marked. Returns the two axes."""
+    if "lambda_t_N" not in result.columns:
+        raise ValueError("force_vector: the run has no friction (surface.friction 0: the force is along the normal)")
+    if axes is None:
+        _, axes = _pyplot().subplots(2, 1, sharex=True, figsize=(6.4, 5.6))
+    t = result.column("t_s") * 1e3
+    ln, lt, mode = result.column("lambda_N"), result.column("lambda_t_N"), result.column("contact_mode")
+    touching, slipping = mode > 0, mode == 2
+    angle, magnitude = np.degrees(np.arctan2(lt, ln)), np.hypot(ln, lt)
+    ref_mag, ref_angle = _force_target(result)
+    cone = math.degrees(math.atan(result.config.friction))
+    axes[0].plot(t[touching], angle[touching], color="C0", label="direction")
+    axes[0].axhline(ref_angle, color="C1", ls="--", lw=1, label="reference")
+    for edge in (cone, -cone):
+        axes[0].axhline(edge, color="0.5", ls=":", lw=1, label="cone" if edge > 0 else None)
+    axes[1].plot(t[touching], magnitude[touching], color="C0", label="|lambda|")
+    axes[1].axhline(ref_mag, color="C1", ls="--", lw=1, label="reference")
+    if slipping.any():
+        axes[0].plot(t[slipping], angle[slipping], "rx", ms=4, label="slipping")
+        axes[1].plot(t[slipping], magnitude[slipping], "rx", ms=4, label="slipping")
+    for ax, label, title in ((axes[0], "force direction [deg from the normal]", "Force direction"),
+                             (axes[1], "force magnitude [N]", "Force magnitude")):
+        _mark_events(ax, result)
+        ax.set_ylabel(label)
+        ax.set_title(title)
+        ax.legend(loc="best", fontsize="small")
+    axes[1].set_xlabel("time [ms]")
+    return axes
+
+
+def force_arrows(result, ax=None, every: int = 20):
+    """With friction: the finger at t_final, the surface, the fingertip's path in contact and the force the fingertip
+    applies on the surface as arrows every `every` contact samples (to scale: 10 mm per 0.1 N), with the reference
+    force and the friction cone's edges at the final contact point."""
+    if "lambda_t_N" not in result.columns:
+        raise ValueError("force_arrows: the run has no friction (surface.friction 0: the force is along the normal)")
+    ax = _axes(ax)
+    scale = 0.1  # m per N: 10 mm per 0.1 N
+    tips = np.column_stack([result.column("tip_x_m"), result.column("tip_y_m")])
+    force = np.column_stack([result.column("force_x_N"), result.column("force_y_N")])
+    touching = np.flatnonzero(result.column("contact_mode") > 0)
+    seg = _surface_segment(result, tips[touching] if touching.size else tips) * 1e3
+    ax.plot(seg[:, 0], seg[:, 1], color="k", lw=2, label="surface")
+    chain = Chain(result.config.chain)
+    pts = chain.joint_positions(_theta_at(result, result.config.t_final)) * 1e3
+    ax.plot(pts[0], pts[1], "o-", color="0.3", lw=1.5, ms=3, label=f"finger at {result.config.t_final * 1e3:.0f} ms")
+    if touching.size:
+        ax.plot(tips[touching, 0] * 1e3, tips[touching, 1] * 1e3, color="C0", lw=1, label="fingertip in contact")
+        pick = touching[::max(1, every)]
+        ax.quiver(tips[pick, 0] * 1e3, tips[pick, 1] * 1e3, force[pick, 0] * scale * 1e3, force[pick, 1] * scale * 1e3,
+                  angles="xy", scale_units="xy", scale=1, color="C0", width=0.004, label="force")
+        n = np.asarray(result.config.surface_normal, dtype=float)
+        n = n / np.linalg.norm(n)
+        tangent = np.array([-n[1], n[0]])
+        ref_mag, ref_angle = _force_target(result)
+        a = math.radians(ref_angle)
+        ref = ref_mag * (math.cos(a) * n + math.sin(a) * tangent)
+        p = tips[touching[-1]] * 1e3
+        ax.quiver([p[0]], [p[1]], [ref[0] * scale * 1e3], [ref[1] * scale * 1e3], angles="xy", scale_units="xy",
+                  scale=1, color="C1", width=0.004, label="reference")
+        cone = math.atan(result.config.friction)
+        for edge in (cone, -cone):
+            d = ref_mag * (math.cos(edge) * n + math.sin(edge) * tangent) * scale * 1e3 * 1.2
+            ax.plot([p[0], p[0] + d[0]], [p[1], p[1] + d[1]], color="0.5", ls=":", lw=1,
+                    label="cone" if edge > 0 else None)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_title("Fingertip force (arrows: 10 mm per 0.1 N)")
+    ax.legend(loc="best", fontsize="x-small")
+    return ax
+
+
 def animate(result, path, fps: int = 25, speed: float = 0.25):
     """Writes a GIF of the tap to `path` (`speed` < 1 is slow motion). Returns the path."""
     plt = _pyplot()
@@ -188,6 +274,11 @@ FIGURES = {
     "fig4_contact_force.png": contact_force,
     "fingertip_path.png": fingertip_path,
 }
+#: Drawn as well for a run with friction (its series has lambda_t_N and contact_mode).
+FRICTION_FIGURES = {
+    "force_vector.png": force_vector,
+    "force_arrows.png": force_arrows,
+}
 
 
 def remove_stale_temporaries(folder) -> None:
@@ -224,14 +315,18 @@ def save_atomic(fig, path, dpi: int = 120) -> Path:
 
 
 def save_figures(result, folder, dpi: int = 120):
-    """Writes the four figures as PNG files into `folder` (created if needed). Returns their paths."""
+    """Writes the four figures (six with friction) as PNG files into `folder` (created if needed). Returns their
+    paths."""
     plt = _pyplot()
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
-    for name, draw in FIGURES.items():
+    figures = dict(FIGURES)
+    if "lambda_t_N" in result.columns:  # with friction: the force vector's figures too
+        figures.update(FRICTION_FIGURES)
+    for name, draw in figures.items():
         ax = draw(result)
-        fig = ax.figure
+        fig = (ax[0] if isinstance(ax, (list, tuple, np.ndarray)) else ax).figure
         fig.tight_layout()
         path = save_atomic(fig, folder / name, dpi=dpi)
         plt.close(fig)

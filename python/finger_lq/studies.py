@@ -11,6 +11,7 @@ As a command (``finger_lq-study`` or ``python -m finger_lq.studies``)::
 
     finger_lq-study switching-time [--config apps/paper.yaml] [--out DIR] [--workers N] [--scheduler ADDRESS]
     finger_lq-study surface-uncertainty [--samples 200] [--seed 1] [--offset-mm 3] [--start-sigma-deg 2] ...
+    finger_lq-study force-direction [--config apps/paper.yaml] [--out DIR]
 
 each writes its CSV and its plot (PNG) into DIR.
 """
@@ -316,6 +317,95 @@ def plot_surface_uncertainty(table: dict, fig=None):
     return fig
 
 
+# --------------------------------------------------------------------------- force direction (friction)
+FORCE_DIRECTION_COLUMNS = [
+    "case", "mu", "angle_deg", "inside_cone", "ok", "touchdown_mode", "direction_error_deg", "magnitude_error_N",
+    "final_lambda_n_N", "final_lambda_t_N", "max_cone_ratio", "slip_events", "stick_events", "liftoff_events",
+    "final_posture_error_deg", "success",
+]
+FORCE_DIRECTION_MUS = (0.3, 0.5, 1.0)
+FORCE_DIRECTION_ANGLES_DEG = tuple(range(-60, 61, 10))
+
+
+def force_direction_row(config: TaskConfig, mus, angles_deg, case: int, direction_tol_deg: float = 1.0,
+                        magnitude_tol: float = 1e-3):
+    """Runs the task with surface.friction = mus[case // len(angles)] and the force at angles[case % len(angles)]
+    from the normal, and returns its row (FORCE_DIRECTION_COLUMNS). success (the direction is achieved): in contact
+    and sticking at the end, the direction within `direction_tol_deg` and the magnitude within `magnitude_tol` of
+    the reference, and no slip once stuck (a touchdown that slides and then sticks counts: touchdown_mode 2)."""
+    mu = float(mus[case // len(angles_deg)])
+    angle = float(angles_deg[case % len(angles_deg)])
+    c = copy.copy(config)
+    c.friction = mu
+    c.force_angle_deg = angle
+    r = run_task(c)
+    f = r.summary["friction"]
+    num = lambda v: math.nan if v is None else float(v)  # noqa: E731
+    mode = r.column("contact_mode")
+    touching = np.flatnonzero(mode > 0)
+    touchdown = 0 if touching.size == 0 else int(mode[touching[0]])
+    slips_once_stuck = int(f["slip_events"]) - (1 if touchdown == 2 else 0)
+    final_n, final_t = (num(v) for v in f["final_force_N"])
+    dir_err, mag_err = num(f["direction_error_deg"]), num(f["magnitude_error_N"])
+    success = (mode[-1] == 1 and dir_err <= direction_tol_deg and mag_err <= magnitude_tol and slips_once_stuck == 0
+               and int(f["liftoff_events"]) == 0)
+    return {
+        "case": float(case), "mu": mu, "angle_deg": angle,
+        "inside_cone": int(abs(math.radians(angle)) <= math.atan(mu)), "ok": int(r.ok), "touchdown_mode": touchdown,
+        "direction_error_deg": dir_err, "magnitude_error_N": mag_err, "final_lambda_n_N": final_n,
+        "final_lambda_t_N": final_t, "max_cone_ratio": num(f["max_cone_ratio"]), "slip_events": int(f["slip_events"]),
+        "stick_events": int(f["stick_events"]), "liftoff_events": int(f["liftoff_events"]),
+        "final_posture_error_deg": num(r.summary["simulation"]["final_posture_error_deg"]), "success": int(success),
+    }
+
+
+def force_direction_study(config: TaskConfig | None = None, mus=FORCE_DIRECTION_MUS,
+                          angles_deg=FORCE_DIRECTION_ANGLES_DEG, out="force_direction.csv", workers: int | None = None,
+                          progress=True, scheduler=None) -> dict:
+    """At the task's posture, the force directed `angles_deg` off the normal for each friction coefficient in `mus`:
+    one row per (mu, angle) in `out` (CSV, resumable), keyed by `case` = i_mu * len(angles) + i_angle.
+    Returns read_sweep(out, FORCE_DIRECTION_COLUMNS, "case")."""
+    config = config or TaskConfig.paper()
+    out = Path(out)
+    cases = [float(i) for i in range(len(mus) * len(angles_deg))]
+    row_of = lambda case: force_direction_row(config, tuple(mus), tuple(angles_deg), int(case))  # noqa: E731
+    _run_rows(cases, row_of, out, FORCE_DIRECTION_COLUMNS, "case", workers, progress, "force-direction study",
+              scheduler)
+    return read_sweep(out, FORCE_DIRECTION_COLUMNS, "case")
+
+
+def plot_force_direction(table: dict, fig=None):
+    """Direction error and largest cone ratio against the reference direction, one line per mu; the directions
+    achieved as filled markers, the others as crosses; the cone's edges +/- atan(mu) dotted."""
+    from .plot import _pyplot
+
+    plt = _pyplot()
+    fig = fig or plt.figure(figsize=(9, 3.8))
+    ax1, ax2 = fig.subplots(1, 2)
+    for j, mu in enumerate(sorted(set(table["mu"].tolist()))):
+        sel = table["mu"] == mu
+        a, ok = table["angle_deg"][sel], table["success"][sel] == 1
+        colour = f"C{j}"
+        for ax, key in ((ax1, "direction_error_deg"), (ax2, "max_cone_ratio")):
+            y = table[key][sel]
+            ax.plot(a, y, "-", color=colour, lw=1, label=f"mu = {mu:g}")
+            ax.plot(a[ok], y[ok], "o", color=colour, ms=4)
+            ax.plot(a[~ok], y[~ok], "x", color=colour, ms=6)
+            edge = math.degrees(math.atan(mu))
+            ax.axvline(edge, color=colour, ls=":", lw=0.8)
+            ax.axvline(-edge, color=colour, ls=":", lw=0.8)
+    ax1.axhline(1.0, color="k", ls="--", lw=0.8, label="1 deg")
+    ax1.set_yscale("symlog", linthresh=1e-3)
+    ax1.set_ylabel("final direction error [deg]")
+    ax2.axhline(1.0, color="k", ls="--", lw=0.8, label="cone edge")
+    ax2.set_ylabel("largest |lambda_t| / (mu lambda_n)")
+    for ax in (ax1, ax2):
+        ax.set_xlabel("reference direction from the normal [deg]")
+        ax.legend(fontsize="x-small")
+    fig.suptitle("Force direction: o achieved (1 deg, 1 mN, no slip once stuck), x not")
+    return fig
+
+
 # --------------------------------------------------------------------------- command line
 def main(argv=None) -> int:
     """finger_lq-study: run a study of a task file and write its CSV and plot."""
@@ -340,6 +430,8 @@ def main(argv=None) -> int:
     su.add_argument("--offset-mm", type=float, default=3.0, help="surface offset range +/- [mm]")
     su.add_argument("--start-sigma-deg", type=float, default=2.0)
     su.add_argument("--criterion", choices=SUCCESS_CRITERIA, default="force")
+    sub.add_parser("force-direction", parents=[common],
+                   help="the force directed -60..60 deg off the normal for mu in 0.3, 0.5, 1.0 (friction)")
     a = ap.parse_args(argv)
     try:
         config = load_task(a.config) if a.config else TaskConfig.paper()
@@ -354,6 +446,12 @@ def main(argv=None) -> int:
             ax = plot_switching_time(table)
             fig = ax.figure
             summary = f"{len(table['lead_ms'])} leads, {int(table['success'].sum())} succeed"
+        elif a.study == "force-direction":
+            csv_path = out / "force_direction.csv"
+            table = force_direction_study(config, out=csv_path, workers=a.workers, progress=not a.quiet,
+                                          scheduler=a.scheduler)
+            fig = plot_force_direction(table)
+            summary = f"{len(table['case'])} cases, {int(table['success'].sum())} directions achieved"
         else:
             if a.samples < 1:
                 raise ValueError(f"--samples: expected >= 1, got {a.samples}")

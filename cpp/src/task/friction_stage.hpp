@@ -49,17 +49,16 @@ void run_friction_task(const TaskSetting<N>& s, StageReporter& report, TaskResul
   const TaskConfig& cfg = s.cfg;
   TaskSummary& sum = res.summary;
   if constexpr (N == Dynamic) {
-    throw InvalidArgument("task: surface.friction > 0 needs the 3-link finger (model.n = 3), got n = " +
-                              std::to_string(s.n),
-                          "surface.friction");
+    throw InvalidArgument(
+        "task: surface.friction > 0 needs the 3-link finger (model.n = 3), got n = " + std::to_string(s.n),
+        "surface.friction");
   } else {
     // ---- contact design: Theorem 2 for the fingertip held where theta0 puts it, about the force vector
     auto t0 = clock::now();
     report("contact design", 0);
     const int k_start = cfg.contact_horizon == ContactHorizon::SwitchToEnd ? s.k_switch : s.k_contact;
     ConstrainedLqSettings lq = ConstrainedLqSettings::paper(s.n, 2, cfg.dt, s.steps - k_start);
-    lq.linearisation.projection =
-        cfg.project_theta0 ? EquilibriumProjection::GaussNewton : EquilibriumProjection::None;
+    lq.linearisation.projection = cfg.project_theta0 ? EquilibriumProjection::GaussNewton : EquilibriumProjection::None;
     const DesignWeights w = cfg.design_weights();
     lq.P = cfg.dt * w.contact_r1 * MatX::Identity(2, 2);  // eq. 54's r1 on each component of the force vector
     lq.R = cfg.dt * w.contact_r2 * MatX::Identity(s.n, s.n);
@@ -101,12 +100,10 @@ void run_friction_task(const TaskSetting<N>& s, StageReporter& report, TaskResul
     ss.t_final = cfg.t_final;
     ss.contact_model = cfg.contact_model;  // restitution stays 0: the friction simulator's impacts are plastic
     const FrictionSimulator<N> sim(s.chain, s.real_surface, cfg.friction, ss);
-    auto policy = make_switched<N>([&](const Vec<state_dim(N)>& x, Scalar, int k) { return free_policy.feedback(x, k); },
-                                   [&](const Vec<state_dim(N)>& x, Scalar, int k) {
-                                     return controller.compute(x, k - k_start);
-                                   },
-                                   s.k_switch, static_cast<int>(ControllerId::FreeIlqr),
-                                   static_cast<int>(ControllerId::ContactLq));
+    auto policy = make_switched<N>(
+        [&](const Vec<state_dim(N)>& x, Scalar, int k) { return free_policy.feedback(x, k); },
+        [&](const Vec<state_dim(N)>& x, Scalar, int k) { return controller.compute(x, k - k_start); }, s.k_switch,
+        static_cast<int>(ControllerId::FreeIlqr), static_cast<int>(ControllerId::ContactLq));
     FrictionTrajectory<N> traj;
     sim.prepare(traj);
     sim.run(s.x_start(), policy, traj);
@@ -138,8 +135,8 @@ void run_friction_task(const TaskSetting<N>& s, StageReporter& report, TaskResul
     }
     sum.slip_events = 0;
     for (const auto& e : traj.events)
-      sum.slip_events += e.kind == FrictionEventKind::Slip ||
-                         (e.kind == FrictionEventKind::Touchdown && e.after == ContactMode::Slip);
+      sum.slip_events +=
+          e.kind == FrictionEventKind::Slip || (e.kind == FrictionEventKind::Touchdown && e.after == ContactMode::Slip);
     sum.stick_events = traj.count(FrictionEventKind::Stick);
     sum.liftoff_events = traj.count(FrictionEventKind::Liftoff);
     sum.pulling_samples = 0;

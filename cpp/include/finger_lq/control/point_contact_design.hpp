@@ -25,10 +25,9 @@ ConstrainedLqDesign<N, 2> design_point_contact_lq(const Chain<N>& chain, const V
   return design_constrained_lq(chain, contact, theta0, force_ref, settings);
 }
 
-#define FINGER_LQ_POINT_CONTACT_DESIGN_INSTANTIATIONS(EXTERN, N)                                               \
-  EXTERN template ConstrainedLqDesign<N, 2> design_point_contact_lq<N>(const Chain<N>&, const Vec2&,         \
-                                                                       const no_deduce<Vec<N>>&, const Vec2&, \
-                                                                       ConstrainedLqSettings);
+#define FINGER_LQ_POINT_CONTACT_DESIGN_INSTANTIATIONS(EXTERN, N)        \
+  EXTERN template ConstrainedLqDesign<N, 2> design_point_contact_lq<N>( \
+      const Chain<N>&, const Vec2&, const no_deduce<Vec<N>>&, const Vec2&, ConstrainedLqSettings);
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_POINT_CONTACT_DESIGN_INSTANTIATIONS(extern, 3)
 #endif

@@ -90,20 +90,20 @@ inline const char* to_string(FrictionEventKind k) {
 template <int N>
 struct FrictionSample {
   static constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
-  Scalar t = nan;                      //!< time [s]
-  int step = -1;                       //!< control interval k
-  ContactMode mode = ContactMode::Free;  //!< mode from t on
-  int controller = -1;                 //!< id of the controller whose torque is applied
-  Vec<N> theta;                        //!< [rad] (n)
-  Vec<N> thetadot;                     //!< [rad/s] (n)
-  Vec<N> tau;                          //!< torque held from t on [N m] (n)
-  Vec2 lambda = Vec2::Constant(nan);   //!< (lambda_n, lambda_t) [N]: the force in the surface frame; 0 when free
-  Vec2 force = Vec2::Constant(nan);    //!< lambda_n n + lambda_t t: the force the fingertip applies [N]
-  Vec2 tip = Vec2::Constant(nan);      //!< fingertip [m]
-  Vec2 tip_velocity = Vec2::Constant(nan);  //!< [m/s]
-  Scalar phi = nan;                    //!< n . p - offset [m]; < 0 free side
+  Scalar t = nan;                            //!< time [s]
+  int step = -1;                             //!< control interval k
+  ContactMode mode = ContactMode::Free;      //!< mode from t on
+  int controller = -1;                       //!< id of the controller whose torque is applied
+  Vec<N> theta;                              //!< [rad] (n)
+  Vec<N> thetadot;                           //!< [rad/s] (n)
+  Vec<N> tau;                                //!< torque held from t on [N m] (n)
+  Vec2 lambda = Vec2::Constant(nan);         //!< (lambda_n, lambda_t) [N]: the force in the surface frame; 0 when free
+  Vec2 force = Vec2::Constant(nan);          //!< lambda_n n + lambda_t t: the force the fingertip applies [N]
+  Vec2 tip = Vec2::Constant(nan);            //!< fingertip [m]
+  Vec2 tip_velocity = Vec2::Constant(nan);   //!< [m/s]
+  Scalar phi = nan;                          //!< n . p - offset [m]; < 0 free side
   Vec2 contact_point = Vec2::Constant(nan);  //!< p_c while sticking [m], NaN otherwise
-  bool pulling = false;                //!< in contact with lambda_n < 0 (bilateral only)
+  bool pulling = false;                      //!< in contact with lambda_n < 0 (bilateral only)
 };
 
 //! One event, located to SimSettings::event_tolerance.
@@ -111,34 +111,34 @@ template <int N>
 struct FrictionEvent {
   static constexpr Scalar nan = std::numeric_limits<Scalar>::quiet_NaN();
   FrictionEventKind kind = FrictionEventKind::Touchdown;
-  Scalar t = nan;                        //!< [s]
-  Scalar bracket = nan;                  //!< width of the event time's final bracket [s] (0: at a substep start)
-  int step = -1;                         //!< control interval containing it
+  Scalar t = nan;        //!< [s]
+  Scalar bracket = nan;  //!< width of the event time's final bracket [s] (0: at a substep start)
+  int step = -1;         //!< control interval containing it
   ContactMode before = ContactMode::Free, after = ContactMode::Free;
-  Vec2 impulse = Vec2::Zero();           //!< touchdown: (P_n, P_t) [N s]; 0 otherwise
-  Vec2 lambda = Vec2::Constant(nan);     //!< (lambda_n, lambda_t) just before the event [N] (touchdown: 0)
-  Vec2 tip = Vec2::Constant(nan);        //!< fingertip at the event [m]
+  Vec2 impulse = Vec2::Zero();              //!< touchdown: (P_n, P_t) [N s]; 0 otherwise
+  Vec2 lambda = Vec2::Constant(nan);        //!< (lambda_n, lambda_t) just before the event [N] (touchdown: 0)
+  Vec2 tip = Vec2::Constant(nan);           //!< fingertip at the event [m]
   Vec2 tip_velocity = Vec2::Constant(nan);  //!< just after the event [m/s]
-  Vec<N> theta;                          //!< posture at the event [rad] (n)
-  Vec<N> thetadot_before;                //!< [rad/s] (n)
-  Vec<N> thetadot_after;                 //!< [rad/s] (n): after the impact (touchdown), else the same
+  Vec<N> theta;                             //!< posture at the event [rad] (n)
+  Vec<N> thetadot_before;                   //!< [rad/s] (n)
+  Vec<N> thetadot_after;                    //!< [rad/s] (n): after the impact (touchdown), else the same
 };
 
 //! The simulator's state at a control instant.
 template <int N>
 struct FrictionState {
   int k = 0;
-  Vec<state_dim(N)> x;                   //!< (theta, thetadot) (2n)
+  Vec<state_dim(N)> x;  //!< (theta, thetadot) (2n)
   ContactMode mode = ContactMode::Free;
   Vec2 point = Vec2::Constant(std::numeric_limits<Scalar>::quiet_NaN());  //!< contact point p_c (Stick)
-  Scalar slip_sign = 0;                  //!< s (Slip): +1 sliding along t, -1 against it
+  Scalar slip_sign = 0;  //!< s (Slip): +1 sliding along t, -1 against it
 };
 
 //! A whole run.
 template <int N>
 struct FrictionTrajectory {
   std::vector<FrictionSample<N>> samples;  //!< K + 1 control instants
-  std::vector<FrictionEvent<N>> events;       //!< in time order (capacity: SimSettings::max_events)
+  std::vector<FrictionEvent<N>> events;    //!< in time order (capacity: SimSettings::max_events)
   SimStatus status = SimStatus::Ok;
   int steps_completed = 0;
   int count(FrictionEventKind k) const {
@@ -223,7 +223,8 @@ class FrictionSimulator {
       }
       detail::require_size(tau.size(), dof(), "FrictionSimulator::run", "policy torque");
       // The torque acts from this instant: a transition it causes at once is applied before the sample.
-      SimStatus status = tau.allFinite() ? settle(st, st.k * settings_.dt, tau, out.events) : SimStatus::NonFiniteTorque;
+      SimStatus status =
+          tau.allFinite() ? settle(st, st.k * settings_.dt, tau, out.events) : SimStatus::NonFiniteTorque;
       fill_sample(k * settings_.dt, st, tau, controller, out.samples[static_cast<std::size_t>(k)]);
       if (status == SimStatus::Ok) status = step(st, tau, controller, out.events);
       if (status != SimStatus::Ok) {
@@ -615,7 +616,8 @@ SimStatus FrictionSimulator<N>::substep(State& st, Scalar& t, Scalar tb, const V
     return okk ? v : Scalar(NAN);
   };
   const Scalar ga = g0 < 0 ? g0 : -std::numeric_limits<Scalar>::min();
-  const EventBracket br = locate_event(g, Scalar(0), ga, H, g1, settings_.event_tolerance, settings_.event_max_iterations);
+  const EventBracket br =
+      locate_event(g, Scalar(0), ga, H, g1, settings_.event_tolerance, settings_.event_max_iterations);
   VecS xe = x1;
   if (br.hi < H) {
     if (!rk4(st.mode, st.point, st.slip_sign, x0, tau, br.hi, xe)) return SimStatus::NonFiniteState;
