@@ -333,6 +333,7 @@ def force_direction_row(config: TaskConfig, mus, angles_deg, case: int, directio
     from the normal, and returns its row (FORCE_DIRECTION_COLUMNS). success (the direction is achieved): in contact
     and sticking at the end, the direction within `direction_tol_deg` and the magnitude within `magnitude_tol` of
     the reference, and no slip once stuck (a touchdown that slides and then sticks counts: touchdown_mode 2)."""
+    case = int(case)
     mu = float(mus[case // len(angles_deg)])
     angle = float(angles_deg[case % len(angles_deg)])
     c = copy.copy(config)
@@ -368,7 +369,7 @@ def force_direction_study(config: TaskConfig | None = None, mus=FORCE_DIRECTION_
     config = config or TaskConfig.paper()
     out = Path(out)
     cases = [float(i) for i in range(len(mus) * len(angles_deg))]
-    row_of = lambda case: force_direction_row(config, tuple(mus), tuple(angles_deg), int(case))  # noqa: E731
+    row_of = functools.partial(force_direction_row, config, tuple(mus), tuple(angles_deg))
     _run_rows(cases, row_of, out, FORCE_DIRECTION_COLUMNS, "case", workers, progress, "force-direction study",
               scheduler)
     return read_sweep(out, FORCE_DIRECTION_COLUMNS, "case")

@@ -1,0 +1,88 @@
+"""A point contact with friction from Python (issue 19): the task keys, the summary's friction block, the series'
+extra columns, a task file's round trip and the two figures."""
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import finger_lq as fl
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def directed():
+    task = fl.TaskConfig.paper()
+    task.friction = 0.8
+    task.force_angle_deg = 20.0
+    return fl.run_task(task)
+
+
+def test_the_summary_reports_the_force_vector(directed):
+    f = directed.summary["friction"]
+    assert f["mu"] == 0.8 and f["force_angle_deg"] == pytest.approx(20.0, abs=1e-12)
+    ref = [0.1 * math.cos(math.radians(20)), 0.1 * math.sin(math.radians(20))]
+    assert f["force_ref_N"] == pytest.approx(ref, abs=1e-15)
+    # Issue 19's bounds on the force: direction within 0.5 deg, magnitude within 1e-3 N of the reference.
+    assert f["direction_error_deg"] <= 0.5
+    assert f["magnitude_error_N"] <= 1e-3
+    assert math.degrees(math.atan2(f["final_force_N"][1], f["final_force_N"][0])) == pytest.approx(
+        20.0, abs=0.5)
+    assert f["liftoff_events"] == 0
+    assert directed.summary["contact_design"]["reduced_state_size"] == 2
+    # The series: lambda_t and the mode (0 free, 1 stick, 2 slip) after the frictionless columns.
+    assert directed.columns[-2:] == ["lambda_t_N", "contact_mode"]
+    assert directed.column("contact_mode")[-1] == 1
+    assert directed.column("lambda_t_N")[-1] == f["final_force_N"][1]
+
+
+def test_without_friction_there_is_no_friction_block():
+    r = fl.run_task(fl.TaskConfig.paper())
+    assert "friction" not in r.summary
+    assert "contact_mode" not in r.columns
+
+
+def test_the_keys_round_trip_and_bad_values_name_themselves(tmp_path):
+    text = fl.TaskConfig.paper()
+    path = tmp_path / "t.yaml"
+    path.write_text("surface:\n  friction: 0.5\ncontact_phase:\n  force_angle_deg: -12.5\n")
+    task = fl.load_task(str(path))
+    assert task.friction == 0.5 and task.force_angle_deg == pytest.approx(-12.5, abs=1e-12)
+    assert text.friction == 0 and text.force_angle_deg == 0
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("contact_phase:\n  force_angle_deg: 10\n")  # a tangential force on a frictionless line
+    with pytest.raises(fl.InvalidArgument) as e:
+        fl.run_task(fl.load_task(str(bad)))
+    assert e.value.field == "contact_phase.force_angle_deg"
+
+
+def test_the_force_figures(directed, tmp_path):
+    plot = pytest.importorskip("finger_lq.plot")
+    pytest.importorskip("matplotlib")
+    axes = plot.force_vector(directed)
+    labels = [line.get_label() for line in axes[0].get_lines()]
+    assert "reference" in labels and "cone" in labels
+    ax = plot.force_arrows(directed)
+    assert ax.get_title().startswith("Fingertip force")
+    paths = plot.save_figures(directed, tmp_path)
+    assert {Path(p).name for p in paths} >= {"force_vector.png", "force_arrows.png"}
+    with pytest.raises(ValueError):
+        plot.force_vector(fl.run_task(fl.TaskConfig.paper()))
+
+
+def test_the_force_direction_study(tmp_path):
+    from finger_lq import studies
+
+    table = studies.force_direction_study(mus=(0.8,), angles_deg=(20, 60), out=tmp_path / "fd.csv", workers=2,
+                                          progress=False)
+    assert list(table["angle_deg"]) == [20.0, 60.0]
+    # 20 deg lies inside the cone (atan 0.8 = 38.7 deg) and is achieved (the must-show run); 60 deg is outside
+    # it: the contact slides and the force ends on the cone's edge, not at the reference.
+    assert list(table["inside_cone"]) == [1, 0]
+    assert table["success"][0] == 1 and table["success"][1] == 0
+    assert table["slip_events"][1] >= 1
+    assert abs(math.degrees(math.atan2(table["final_lambda_t_N"][1], table["final_lambda_n_N"][1])) -
+               math.degrees(math.atan(0.8))) < 1.0
+    fig = studies.plot_force_direction(table)
+    assert len(fig.axes) == 2
