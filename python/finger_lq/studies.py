@@ -376,8 +376,8 @@ def force_direction_study(config: TaskConfig | None = None, mus=FORCE_DIRECTION_
 
 
 def plot_force_direction(table: dict, fig=None):
-    """Direction error and largest cone ratio against the reference direction, one line per mu; the directions
-    achieved as filled markers, the others as crosses; the cone's edges +/- atan(mu) dotted."""
+    """The final direction error and posture error against the reference direction, one line per mu; the
+    directions achieved as filled markers, the others as crosses; the cone's edges +/- atan(mu) dotted."""
     from .plot import _pyplot
 
     plt = _pyplot()
@@ -387,7 +387,7 @@ def plot_force_direction(table: dict, fig=None):
         sel = table["mu"] == mu
         a, ok = table["angle_deg"][sel], table["success"][sel] == 1
         colour = f"C{j}"
-        for ax, key in ((ax1, "direction_error_deg"), (ax2, "max_cone_ratio")):
+        for ax, key in ((ax1, "direction_error_deg"), (ax2, "final_posture_error_deg")):
             y = table[key][sel]
             ax.plot(a, y, "-", color=colour, lw=1, label=f"mu = {mu:g}")
             ax.plot(a[ok], y[ok], "o", color=colour, ms=4)
@@ -396,10 +396,10 @@ def plot_force_direction(table: dict, fig=None):
             ax.axvline(edge, color=colour, ls=":", lw=0.8)
             ax.axvline(-edge, color=colour, ls=":", lw=0.8)
     ax1.axhline(1.0, color="k", ls="--", lw=0.8, label="1 deg")
-    ax1.set_yscale("symlog", linthresh=1e-3)
+    ax1.set_yscale("log")
     ax1.set_ylabel("final direction error [deg]")
-    ax2.axhline(1.0, color="k", ls="--", lw=0.8, label="cone edge")
-    ax2.set_ylabel("largest |lambda_t| / (mu lambda_n)")
+    ax2.set_yscale("log")
+    ax2.set_ylabel("final posture error [deg]")
     for ax in (ax1, ax2):
         ax.set_xlabel("reference direction from the normal [deg]")
         ax.legend(fontsize="x-small")
