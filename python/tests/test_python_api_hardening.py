@@ -50,7 +50,19 @@ def test_an_invalid_config_fails_when_pickled_not_in_the_worker():
     assert pickle.loads(pickle.dumps(good)).to_yaml() == good.to_yaml()
 
 
-def test_ctrl_c_stops_the_run_at_the_next_stage():
+@pytest.fixture
+def python_sigint_handler():
+    """Python's own Ctrl-C handler for the test. A process started with SIGINT ignored (a shell's background job,
+    some CI runners) keeps SIG_IGN, and Python then raises no KeyboardInterrupt at all: these tests are about what
+    the engine does with one, not about the parent's disposition."""
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signals reach the main thread only")
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_stops_the_run_at_the_next_stage(python_sigint_handler):
     if threading.current_thread() is not threading.main_thread():
         pytest.skip("signals reach the main thread only")
     stages, timers = [], []
@@ -77,7 +89,7 @@ def test_ctrl_c_stops_the_run_at_the_next_stage():
     assert "done" not in stages  # the run stopped before its end
 
 
-def test_ctrl_c_stops_a_long_stage_inside_it():
+def test_ctrl_c_stops_a_long_stage_inside_it(python_sigint_handler):
     # The iLQR reports each iteration, so Ctrl-C stops it there rather than after the stage (a long
     # solve, e.g. max_iterations 1e5, would otherwise run to its end first).
     if threading.current_thread() is not threading.main_thread():
