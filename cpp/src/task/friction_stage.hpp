@@ -10,6 +10,7 @@
 #include "finger_lq/control/point_contact_design.hpp"
 #include "finger_lq/sim/command.hpp"
 #include "finger_lq/sim/friction_simulator.hpp"
+#include "contact_design_stage.hpp"
 #include "free_phase_stage.hpp"
 #include "series_table.hpp"
 #include "task_setting.hpp"
@@ -56,16 +57,8 @@ void run_friction_task(const TaskSetting<N>& s, StageReporter& report, TaskResul
     // ---- contact design: Theorem 2 for the fingertip held where theta0 puts it, about the force vector
     auto t0 = clock::now();
     report("contact design", 0);
-    const int k_start = cfg.contact_horizon == ContactHorizon::SwitchToEnd ? s.k_switch : s.k_contact;
-    ConstrainedLqSettings lq = ConstrainedLqSettings::paper(s.n, 2, cfg.dt, s.steps - k_start);
-    lq.linearisation.projection = cfg.project_theta0 ? EquilibriumProjection::GaussNewton : EquilibriumProjection::None;
-    const DesignWeights w = cfg.design_weights();
-    lq.P = cfg.dt * w.contact_r1 * MatX::Identity(2, 2);  // eq. 54's r1 on each component of the force vector
-    lq.R = cfg.dt * w.contact_r2 * MatX::Identity(s.n, s.n);
-    lq.Qf = w.contact_qf_angle * MatX::Identity(2 * s.n, 2 * s.n);
-    lq.Qf.bottomRightCorner(s.n, s.n) = w.contact_qf_rate * MatX::Identity(s.n, s.n);
-    lq.discretisation = cfg.contact_discretisation;
-    lq.u_ref_at_equilibrium = cfg.contact_torque_reference == TorqueReference::Equilibrium;
+    const int k_start = contact_horizon_start(s);
+    ConstrainedLqSettings lq = contact_lq_settings(s, 2, k_start);  // r1 on each component of the force vector
     const Vec2 f0(cfg.lambda0 * std::cos(cfg.force_angle), cfg.lambda0 * std::sin(cfg.force_angle));
     lq.lambda_ref = cfg.lambda_ref ? VecX(cfg.force_target()) : VecX(VecX::Zero(2));
     const Vec<N> theta0 = cfg.theta0;
@@ -73,16 +66,8 @@ void run_friction_task(const TaskSetting<N>& s, StageReporter& report, TaskResul
         "task: no contact controller (Theorem 2, point contact) for this finger (model.*), posture "
         "(contact_phase.theta0_deg) and weights (contact_phase.r1, r2, qf): ",
         [&] { return design_point_contact_lq(s.chain, cfg.surface_normal, theta0, f0, lq); });
-    sum.theta0_used = design.linearisation.x0.head(s.n);
-    sum.theta0_source = design.linearisation.projected ? Theta0Source::Projected : Theta0Source::AsGiven;
+    record_contact_design(design, cfg, s.n, sum);
     sum.theta0_phi = s.surface.value(s.chain.fingertip(Vec<N>(sum.theta0_used)))[0];
-    sum.reduced_dim = design.reduced_dim();
-    sum.contact_horizon_steps = design.horizon();
-    sum.loop_spectral_radius = design.loop.spectral_radius;
-    sum.loop_design_model_spectral_radius = design.loop.design_model_spectral_radius;
-    if (!design.loop.stable() && cfg.stability_check == StabilityCheck::Error)
-      throw InvalidArgument("task: the contact design's closed loop is unstable on the linear model (spectral radius " +
-                            detail::fmt(design.loop.spectral_radius) + " >= 1 on the exact ZOH model)");
     const ConstrainedLqController<N, 2> controller(design);
     sum.time_design_s = seconds_since(t0);
 
