@@ -5,9 +5,11 @@ time of the same run (timings stages_s.total, measured inside the engine), and t
 calls (Chain.mass_matrix, free_dynamics) whose C++ cost BENCHMARKS.md's Model table gives; and Ilqr.solve on
 the paper's free phase (explicit Euler, r = 1e-4, N = 500, from zero torque: bench_ilqr's problem) with the
 engine Python picks for n = 3 (fixed-size) and with the run-time-sized one, against the fixed-size C++
-benchmark in the same run when its path is given. Figures only.
+benchmark in the same run when its path is given; simulate() of bench_sim's tapping scenario likewise,
+against bench_sim. Figures only.
 
     python3 benchmarks/bench_python.py [--runs 40] [--bench-ilqr build/bench/benchmarks/bench_ilqr]
+        [--bench-sim build/bench/benchmarks/bench_sim]
 """
 import argparse
 import math
@@ -60,26 +62,80 @@ def cpp_ilqr_solve_ms(bench):
     return float(fields["solve_ms"]), int(fields["iters"])
 
 
+def pd_press_policy(chain, surface):
+    """bench_sim's PdPress policy in numpy: PD to theta0, plus J_Phi(theta0)^T 0.1 N from step 350 on."""
+    theta0 = np.array([60.0, 30.0, math.degrees(math.acos(-0.6)) - 90.0]) * math.pi / 180
+    u0 = fl.constraint_jacobian(chain, surface, theta0).T @ np.array([0.1])
+
+    def policy(x, t, k):
+        tau = 0.05 * (theta0 - x[:3]) - 0.004 * x[3:]
+        return (tau + u0, 1) if k >= 350 else (tau, 0)
+
+    return policy
+
+
+def simulate_ms(engine, reps=11):
+    """Median wall time of simulate() of bench_sim's tapping scenario (0.6 s, 10 substeps) from Python,
+    and of the policy's 600 calls alone (what Python adds that the C++ benchmark's inlined policy does not)."""
+    chain, surface = fl.Chain(fl.ChainParams.paper()), fl.Constraint.paper_surface()
+    x0 = np.r_[np.array([78.41, 28.04, 28.09]) * math.pi / 180, np.zeros(3)]
+    policy = pd_press_policy(chain, surface)
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fl.simulate(chain, surface, x0, policy, engine=engine)
+        times.append(time.perf_counter() - t0)
+    calls = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        for k in range(600):
+            policy(x0, k * 1e-3, k)
+        calls.append(time.perf_counter() - t0)
+    return statistics.median(times) * 1e3, statistics.median(calls) * 1e3
+
+
+def cpp_simulate_ms(bench):
+    out = subprocess.run([bench], check=True, capture_output=True, text=True).stdout
+    row = next(line for line in out.splitlines() if line.startswith("| tapping (free, impact, contact)"))
+    return float(row.split("|")[4])
+
+
+def best_of_interleaved(measures, rounds=3):
+    """The least of `rounds` figures of each measure (None: skipped), taken in interleaved rounds so that
+    the machine's load falls on every one alike."""
+    figures = {name: [] for name, f in measures.items() if f}
+    for _ in range(rounds):
+        for name in figures:
+            figures[name].append(measures[name]())
+    return {name: min(v) for name, v in figures.items()}
+
+
+def engines_line(what, ms, cpp_label):
+    auto, dyn = ms["auto"], ms["dynamic"]
+    line = f"{what}: {auto:.2f} ms (fixed-size engine, n = 3), {dyn:.2f} ms (engine='dynamic', {dyn / auto:.2f}x)"
+    if "cpp" in ms:
+        line += f"; {cpp_label} {ms['cpp']:.2f} ms: Python / C++ = {auto / ms['cpp']:.2f}x"
+    return line + " (best of 3 interleaved medians)"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=40)
     ap.add_argument("--bench-ilqr", help="the bench_ilqr program, for the fixed-size C++ figure in the same run")
+    ap.add_argument("--bench-sim", help="the bench_sim program, for the fixed-size C++ simulator figure in the same run")
     a = ap.parse_args()
-    # Interleaved rounds, so that the machine's load falls on every engine alike.
-    rounds = {"auto": [], "dynamic": [], "cpp": []}
-    for _ in range(3):
-        for engine in ("auto", "dynamic"):
-            ms, iters = ilqr_solve_ms(engine)
-            rounds[engine].append(ms)
-        if a.bench_ilqr:
-            rounds["cpp"].append(cpp_ilqr_solve_ms(a.bench_ilqr)[0])
-    auto, dyn = min(rounds["auto"]), min(rounds["dynamic"])
-    line = (f"Ilqr.solve from Python, paper free phase ({iters} iterations): {auto:.2f} ms (fixed-size engine, "
-            f"n = 3), {dyn:.2f} ms (engine='dynamic', {dyn / auto:.2f}x)")
-    if rounds["cpp"]:
-        cpp = min(rounds["cpp"])
-        line += f"; fixed-size C++ benchmark {cpp:.2f} ms: Python / C++ = {auto / cpp:.2f}x"
-    print(line + " (best of 3 interleaved medians)")
+    iters = ilqr_solve_ms("auto")[1]
+    ilqr = best_of_interleaved({"auto": lambda: ilqr_solve_ms("auto")[0],
+                                "dynamic": lambda: ilqr_solve_ms("dynamic")[0],
+                                "cpp": (lambda: cpp_ilqr_solve_ms(a.bench_ilqr)[0]) if a.bench_ilqr else None})
+    print(engines_line(f"Ilqr.solve from Python, paper free phase ({iters} iterations)", ilqr,
+                       "fixed-size C++ benchmark"))
+    policy_ms = simulate_ms("auto")[1]
+    sims = best_of_interleaved({"auto": lambda: simulate_ms("auto")[0],
+                                "dynamic": lambda: simulate_ms("dynamic")[0],
+                                "cpp": (lambda: cpp_simulate_ms(a.bench_sim)) if a.bench_sim else None})
+    print(engines_line("simulate from Python, tapping (0.6 s, 10 substeps, numpy PD policy; its 600 calls alone "
+                       f"{policy_ms:.2f} ms)", sims, "fixed-size C++ bench_sim"))
     config = fl.TaskConfig.paper()
     fl.run_task(config)  # warm up
     cores = os.cpu_count() or 1

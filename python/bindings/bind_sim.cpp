@@ -1,6 +1,8 @@
-// Binds the hybrid simulator (sim/*.hpp) for run-time n and m: SimSettings, the enums, the
-// events, and simulate(), which runs a Python callable as the policy and returns the samples as
-// numpy arrays. Marshalling only: the numerics are HybridSimulator's.
+// Binds the hybrid simulator (sim/*.hpp): SimSettings, the enums, the events, and simulate(), which
+// runs a Python callable as the policy and returns the samples as numpy arrays. simulate() runs the
+// fixed-size engine (HybridSimulator<3, 1>, compiled into the library) for a 3-link chain on one
+// surface and the run-time-sized one otherwise; the caller sees one result type either way.
+// Marshalling only: the numerics are HybridSimulator's.
 #include <nanobind/eigen/dense.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
@@ -15,6 +17,7 @@ namespace finger_lq::python {
 namespace {
 
 using SimX = HybridSimulator<Dynamic, Dynamic>;
+using Sim3 = HybridSimulator<3, 1>;
 using SampleX = Sample<Dynamic, Dynamic>;
 using EventX = ContactEvent<Dynamic, Dynamic>;
 using RowMat = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -37,14 +40,53 @@ struct SimResult {
   std::string report;
 };
 
-template <class Get>
-RowMat rows_of(const std::vector<SampleX>& samples, Eigen::Index cols, Get get) {
+template <class SampleT, class Get>
+RowMat rows_of(const std::vector<SampleT>& samples, Eigen::Index cols, Get get) {
   RowMat A(static_cast<Eigen::Index>(samples.size()), cols);
   for (std::size_t i = 0; i < samples.size(); ++i) A.row(static_cast<Eigen::Index>(i)) = get(samples[i]).transpose();
   return A;
 }
 
-SimResult to_result(const Trajectory<Dynamic, Dynamic>& tr, int n, int m) {
+// A sample or event of either engine as the run-time-sized one Python sees (a copy).
+template <int N, int M>
+SampleX to_dynamic(const Sample<N, M>& s) {
+  SampleX d;
+  d.t = s.t;
+  d.step = s.step;
+  d.phase = s.phase;
+  d.controller = s.controller;
+  d.pulling = s.pulling;
+  d.theta = s.theta;
+  d.thetadot = s.thetadot;
+  d.tau = s.tau;
+  d.lambda = s.lambda;
+  d.tip = s.tip;
+  d.tip_velocity = s.tip_velocity;
+  d.phi = s.phi;
+  d.phidot = s.phidot;
+  d.force = s.force;
+  return d;
+}
+
+template <int N, int M>
+EventX to_dynamic(const ContactEvent<N, M>& e) {
+  EventX d;
+  d.kind = e.kind;
+  d.t = e.t;
+  d.bracket = e.bracket;
+  d.step = e.step;
+  d.bounced = e.bounced;
+  d.impulse = e.impulse;
+  d.phidot_before = e.phidot_before;
+  d.phidot_after = e.phidot_after;
+  d.energy_loss = e.energy_loss;
+  d.before = to_dynamic(e.before);
+  d.after = to_dynamic(e.after);
+  return d;
+}
+
+template <int N, int M>
+SimResult to_result(const Trajectory<N, M>& tr, int n, int m) {
   SimResult r;
   r.status = tr.status;
   r.steps_completed = tr.steps_completed;
@@ -67,16 +109,17 @@ SimResult to_result(const Trajectory<Dynamic, Dynamic>& tr, int n, int m) {
     r.controller[i] = x.controller;
     r.pulling[i] = x.pulling;
   }
-  r.theta = rows_of(s, n, [](const SampleX& x) -> const VecX& { return x.theta; });
-  r.thetadot = rows_of(s, n, [](const SampleX& x) -> const VecX& { return x.thetadot; });
-  r.tau = rows_of(s, n, [](const SampleX& x) -> const VecX& { return x.tau; });
-  r.lambda = rows_of(s, m, [](const SampleX& x) -> const VecX& { return x.lambda; });
-  r.tip = rows_of(s, 2, [](const SampleX& x) -> const Vec2& { return x.tip; });
-  r.tip_velocity = rows_of(s, 2, [](const SampleX& x) -> const Vec2& { return x.tip_velocity; });
-  r.phi = rows_of(s, m, [](const SampleX& x) -> const VecX& { return x.phi; });
-  r.phidot = rows_of(s, m, [](const SampleX& x) -> const VecX& { return x.phidot; });
-  r.force = rows_of(s, 2, [](const SampleX& x) -> const Vec2& { return x.force; });
-  r.events = tr.events;
+  r.theta = rows_of(s, n, [](const auto& x) -> const auto& { return x.theta; });
+  r.thetadot = rows_of(s, n, [](const auto& x) -> const auto& { return x.thetadot; });
+  r.tau = rows_of(s, n, [](const auto& x) -> const auto& { return x.tau; });
+  r.lambda = rows_of(s, m, [](const auto& x) -> const auto& { return x.lambda; });
+  r.tip = rows_of(s, 2, [](const auto& x) -> const auto& { return x.tip; });
+  r.tip_velocity = rows_of(s, 2, [](const auto& x) -> const auto& { return x.tip_velocity; });
+  r.phi = rows_of(s, m, [](const auto& x) -> const auto& { return x.phi; });
+  r.phidot = rows_of(s, m, [](const auto& x) -> const auto& { return x.phidot; });
+  r.force = rows_of(s, 2, [](const auto& x) -> const auto& { return x.force; });
+  r.events.reserve(tr.events.size());
+  for (const auto& e : tr.events) r.events.push_back(to_dynamic(e));
   r.report = tr.brief_report();
   return r;
 }
@@ -223,17 +266,29 @@ void bind_sim(nb::module_& m) {
   m.def(
       "simulate",
       [](const Chain<Dynamic>& chain, const Constraint<Dynamic>& surface, const VecX& x0, nb::callable policy,
-         const SimSettings& settings) {
+         const SimSettings& settings, const std::string& engine) {
+        detail::require(engine == "auto" || engine == "dynamic",
+                        "simulate: engine must be 'auto' or 'dynamic', got '" + engine + "'", "engine");
         check_vector(x0, 2 * chain.dof(), "simulate", "x0");
+        const int n = chain.dof(), m = surface.count();
+        if (n == 3 && m == 1 && engine == "auto") {
+          const Sim3 sim(Chain<3>(chain.params()), Constraint<1>(surface.jacobian(), surface.offset()), settings);
+          auto wrapped = [&](const Vec<6>& x, double t, int k) {
+            const Command<Dynamic> c = call_python_policy(policy, x, t, k, n);
+            return Command<3>{c.tau, c.controller};
+          };
+          return to_result(sim.simulate(x0, wrapped), n, m);
+        }
         const SimX sim(chain, surface, settings);
-        const int n = chain.dof();
         auto wrapped = [&](const VecX& x, double t, int k) { return call_python_policy(policy, x, t, k, n); };
-        const auto tr = sim.simulate(x0, wrapped);
-        return to_result(tr, n, surface.count());
+        return to_result(sim.simulate(x0, wrapped), n, m);
       },
       nb::arg("chain"), nb::arg("surface"), nb::arg("x0"), nb::arg("policy"), nb::arg("settings") = SimSettings(),
+      nb::arg("engine") = "auto",
       "Hybrid free/contact simulation from x0 = (theta, thetadot) under policy(x, t, k) -> tau or "
-      "(tau, controller_id), called every dt with a zero-order hold. Returns a SimResult.");
+      "(tau, controller_id), called every dt with a zero-order hold. Returns a SimResult.\n"
+      "engine: 'auto' (the fixed-size engine for a 3-link chain on one surface, the run-time-sized one "
+      "otherwise) or 'dynamic' (the run-time-sized one always: for comparisons and benchmarks).");
 
   m.def(
       "apply_impact",

@@ -146,3 +146,47 @@ def test_a_policy_exception_propagates_and_nan_torque_is_a_status():
     r = fl.simulate(chain, surface, x0, lambda x, t, k: np.full(3, np.nan) if k == 5 else np.zeros(3))
     assert r.status == fl.SimStatus.NonFiniteTorque and r.steps_completed == 5
     assert np.isnan(r.theta[6:]).all()
+
+
+@pytest.mark.parametrize("model", [fl.ContactModel.Bilateral, fl.ContactModel.Unilateral])
+def test_the_fixed_size_engine_matches_the_run_time_sized_one(model):
+    # A 3-link chain on one surface runs HybridSimulator<3, 1>; engine="dynamic" forces the
+    # run-time-sized one. Both integrate the same equations with the same substeps and event
+    # search; only the order of floating-point operations inside Eigen's fixed- and run-time-sized
+    # kernels differs, so the arrays agree to accumulated round-off: ~1e-14 relative after 600 steps
+    # of 10 RK4 substeps (measured), bounded at 1e-11 here. A wrong substep, torque hold or event
+    # time would differ by >= 1e-6.
+    chain, surface = paper()
+    s = fl.SimSettings()
+    s.contact_model = model
+    x0 = np.r_[START, np.zeros(3)]
+    fixed = fl.simulate(chain, surface, x0, pd_press(chain, surface), s)
+    dyn = fl.simulate(chain, surface, x0, pd_press(chain, surface), s, engine="dynamic")
+    for name in ("theta", "thetadot", "tau", "lambda_", "tip", "tip_velocity", "phi", "phidot", "force"):
+        a, b = getattr(fixed, name), getattr(dyn, name)
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-11 * np.max(np.abs(b)), err_msg=name)
+    for name in ("t", "step", "phase", "controller", "pulling"):
+        np.testing.assert_array_equal(getattr(fixed, name), getattr(dyn, name), err_msg=name)
+    assert len(fixed.events) == len(dyn.events) == 1
+    (ef,), (ed,) = fixed.events, dyn.events
+    assert ef.kind == ed.kind and ef.step == ed.step
+    # The event time is the end of a bisection bracket <= event_tolerance (1e-9 s) wide; both
+    # engines evaluate Phi to round-off alike, so the brackets coincide except at a round-off tie.
+    assert ef.t == pytest.approx(ed.t, abs=s.event_tolerance)
+    np.testing.assert_allclose(ef.impulse, ed.impulse, rtol=1e-9)
+    np.testing.assert_allclose(ef.after.thetadot, ed.after.thetadot, rtol=0, atol=1e-9 * np.max(np.abs(ed.after.thetadot)))
+    assert fixed.status == dyn.status and fixed.steps_completed == dyn.steps_completed
+
+
+def test_other_sizes_run_the_run_time_sized_engine_and_the_engine_is_checked():
+    chain, _ = paper()
+    zero = lambda x, t, k: np.zeros(3)  # noqa: E731
+    s = fl.SimSettings()
+    s.t_final = 0.01
+    # m = 2 (the fingertip pinned) has no fixed-size instantiation: the run-time-sized engine runs it.
+    pinned = fl.Constraint.pinned(chain.fingertip(THETA0))
+    s.start_in_contact = True
+    r = fl.simulate(chain, pinned, np.r_[THETA0, np.zeros(3)], zero, s)
+    assert r.status == fl.SimStatus.Ok and r.lambda_.shape == (11, 2)
+    with pytest.raises(ValueError, match="engine must be 'auto' or 'dynamic', got 'fast'"):
+        fl.simulate(chain, fl.Constraint.paper_surface(), np.r_[START, np.zeros(3)], zero, s, engine="fast")
