@@ -17,6 +17,7 @@ add_library(finger_lq STATIC
   model/singular_values.cpp
   control/constrained_lq.cpp
   control/constrained_lq_rollout.cpp
+  control/delayed_loop.cpp
   control/zoh.cpp
   control/dae_realisation.cpp
   control/relative_degree.cpp
@@ -74,7 +75,7 @@ if(FINGER_LQ_INSTANTIATE)
   set_source_files_properties(instantiate/friction_3.cpp PROPERTIES UNITY_GROUP friction_3)
   set_source_files_properties(
     model/singular_values.cpp control/constrained_lq.cpp control/constrained_lq_rollout.cpp
-    control/dae_realisation.cpp control/relative_degree.cpp task/run_task.cpp
+    control/delayed_loop.cpp control/dae_realisation.cpp control/relative_degree.cpp task/run_task.cpp
     PROPERTIES UNITY_GROUP decompositions)
   # Everything that links the library uses its instantiations (config.hpp).
   foreach(lib finger_lq_base finger_lq)

@@ -41,6 +41,8 @@ finger_lq_add_test(test_no_malloc_long_chain finger_lq_allocation_counter)
 
 # The hybrid simulator.
 finger_lq_add_test(test_hybrid_simulator)
+# A transport delay on the command: the FIFO policy and the delayed loop (issue 18).
+finger_lq_add_test(test_delay finger_lq_contact_designs finger_lq_allocation_counter)
 
 # The point contact with friction: stick, slip, re-stick, lift-off (and no allocation in a step).
 finger_lq_add_test(test_friction finger_lq_allocation_counter)

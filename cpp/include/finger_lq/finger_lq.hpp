@@ -19,6 +19,7 @@
 #include "finger_lq/control/constrained_lq_rollout.hpp"
 #include "finger_lq/control/dae_linearisation.hpp"
 #include "finger_lq/control/dae_realisation.hpp"
+#include "finger_lq/control/delayed_loop.hpp"
 #include "finger_lq/control/discrete_model.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/point_contact_design.hpp"
@@ -28,6 +29,7 @@
 #include "finger_lq/control/surface_clearance.hpp"
 
 #include "finger_lq/sim/command.hpp"
+#include "finger_lq/sim/delayed_policy.hpp"
 #include "finger_lq/sim/friction_simulator.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
 
