@@ -9,6 +9,7 @@
 #include "bindings.hpp"
 #include "finger_lq/control/constrained_lq.hpp"
 #include "finger_lq/control/constrained_lq_rollout.hpp"
+#include "finger_lq/control/delayed_loop.hpp"
 #include "repr.hpp"
 
 namespace finger_lq::python {
@@ -175,6 +176,10 @@ void bind_constrained_lq(nb::module_& m) {
                    "T_equilibrated_condition", r.T_equilibrated_condition)
             .str();
       });
+  m.def("delayed_loop_matrix", &delayed_loop_matrix, nb::arg("A"), nb::arg("B"), nb::arg("Kx"), nb::arg("delay_steps"),
+        "The loop xbar+ = A xbar + B u_{k-d}, u_k = -Kx xbar_k as z+ = Z z with z = (xbar, u_{k-1}, ..., u_{k-d}).");
+  m.def("delayed_loop_spectral_radius", &delayed_loop_spectral_radius, nb::arg("A"), nb::arg("B"), nb::arg("Kx"),
+        nb::arg("delay_steps"), "rho(delayed_loop_matrix(...)): < 1 iff the delayed loop is stable.");
   m.def("realise_dae", &realise_dae, nb::arg("A"), nb::arg("B"), nb::arg("C"), nb::arg("D"),
         nb::arg("settings") = RealisationSettings(), "The realisation (eqs. 21-22) of (A, B, C, D).");
 
@@ -263,6 +268,26 @@ void bind_constrained_lq(nb::module_& m) {
       .def("predicted_lambda", &DesignX::predicted_lambda, nb::arg("x"), nb::arg("u"), "eq. 22")
       .def("predicted_cost", &DesignX::predicted_cost, nb::arg("x"), "optimal cost from x at k = 0")
       .def("full_state_gain", &DesignX::full_state_gain, nb::arg("k"), "Kx_k V2^T (n, 2n)")
+      .def_prop_ro(
+          "loop_spectral_radius", [](const DesignX& d) { return d.loop.spectral_radius; },
+          "rho(A_zoh - B_zoh Kx_0): the designed loop on the exact model (< 1 stable; the design-time check)")
+      .def(
+          "delayed_loop_spectral_radius",
+          [](const DesignX& d, int delay_steps) {
+            return delayed_loop_spectral_radius(d.continuous.exact.A, d.continuous.exact.B, d.riccati.Kx[0],
+                                                delay_steps);
+          },
+          nb::arg("delay_steps"),
+          "rho of the designed loop (Kx_0 on the exact model) when the command acts delay_steps control periods "
+          "late (control/delayed_loop.hpp); delay_steps = 0 gives loop_spectral_radius")
+      .def(
+          "delay_margin_steps",
+          [](const DesignX& d, int max_delay_steps) {
+            return delay_margin_steps(d.continuous.exact.A, d.continuous.exact.B, d.riccati.Kx[0], max_delay_steps);
+          },
+          nb::arg("max_delay_steps") = 100,
+          "The largest command delay in control periods (scanned up to max_delay_steps) for which the designed "
+          "loop stays stable at every delay up to it; -1 if unstable without delay")
       .def(
           "rollout", [](const DesignX& d, const VecX& x_start) { return rollout(d, x_start); }, nb::arg("x_start"),
           "Theorem 2's predicted trajectory from the full state x_start (2n,) on the linear model the design was made\n"

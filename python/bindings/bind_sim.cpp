@@ -4,11 +4,13 @@
 // surface and the run-time-sized one otherwise; the caller sees one result type either way.
 // Marshalling only: the numerics are HybridSimulator's.
 #include <nanobind/eigen/dense.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
 
 #include "bindings.hpp"
+#include "finger_lq/sim/delayed_policy.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
 #include "repr.hpp"
 
@@ -266,29 +268,44 @@ void bind_sim(nb::module_& m) {
   m.def(
       "simulate",
       [](const Chain<Dynamic>& chain, const Constraint<Dynamic>& surface, const VecX& x0, nb::callable policy,
-         const SimSettings& settings, const std::string& engine) {
+         const SimSettings& settings, const std::string& engine, int delay_steps,
+         const std::optional<VecX>& initial_torque) {
         detail::require(engine == "auto" || engine == "dynamic",
                         "simulate: engine must be 'auto' or 'dynamic', got '" + engine + "'", "engine");
+        detail::require(delay_steps >= 0, "simulate: delay_steps must be >= 0, got " + std::to_string(delay_steps),
+                        "delay_steps");
         check_vector(x0, 2 * chain.dof(), "simulate", "x0");
         const int n = chain.dof(), m = surface.count();
+        const VecX initial = initial_torque ? *initial_torque : VecX(VecX::Zero(n));
+        check_vector(initial, n, "simulate", "initial_torque");
+        // With a delay the command of step k - delay_steps acts at step k (sim/delayed_policy.hpp).
+        auto run = [&](const auto& sim, auto&& wrapped, auto initial_fixed) {
+          using Initial = decltype(initial_fixed);
+          if (delay_steps == 0) return to_result(sim.simulate(x0, wrapped), n, m);
+          auto delayed = make_delayed<Initial::RowsAtCompileTime>(wrapped, delay_steps, initial_fixed);
+          return to_result(sim.simulate(x0, delayed), n, m);
+        };
         if (n == 3 && m == 1 && engine == "auto") {
           const Sim3 sim(Chain<3>(chain.params()), Constraint<1>(surface.jacobian(), surface.offset()), settings);
           auto wrapped = [&](const Vec<6>& x, double t, int k) {
             const Command<Dynamic> c = call_python_policy(policy, x, t, k, n);
             return Command<3>{c.tau, c.controller};
           };
-          return to_result(sim.simulate(x0, wrapped), n, m);
+          return run(sim, wrapped, Vec<3>(initial));
         }
         const SimX sim(chain, surface, settings);
         auto wrapped = [&](const VecX& x, double t, int k) { return call_python_policy(policy, x, t, k, n); };
-        return to_result(sim.simulate(x0, wrapped), n, m);
+        return run(sim, wrapped, initial);
       },
       nb::arg("chain"), nb::arg("surface"), nb::arg("x0"), nb::arg("policy"), nb::arg("settings") = SimSettings(),
-      nb::arg("engine") = "auto",
+      nb::arg("engine") = "auto", nb::arg("delay_steps") = 0, nb::arg("initial_torque") = nb::none(),
       "Hybrid free/contact simulation from x0 = (theta, thetadot) under policy(x, t, k) -> tau or "
       "(tau, controller_id), called every dt with a zero-order hold. Returns a SimResult.\n"
       "engine: 'auto' (the fixed-size engine for a 3-link chain on one surface, the run-time-sized one "
-      "otherwise) or 'dynamic' (the run-time-sized one always: for comparisons and benchmarks).");
+      "otherwise) or 'dynamic' (the run-time-sized one always: for comparisons and benchmarks).\n"
+      "delay_steps: a transport delay on the command, in control periods: the policy still sees the state at "
+      "step k, but its command acts at step k + delay_steps; until the first one arrives the joints get "
+      "initial_torque (n,; default zero) with controller id -1.");
 
   m.def(
       "apply_impact",

@@ -65,6 +65,8 @@ from ._core import (  # noqa: F401,E402
     RiccatiSequence,
     SteadyStateLq,
     SteadyStateStatus,
+    delayed_loop_matrix,
+    delayed_loop_spectral_radius,
     design_constrained_lq,
     linearise_dae,
     project_onto_constraint,
