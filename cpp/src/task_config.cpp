@@ -212,6 +212,11 @@ void TaskConfig::validate() const {
   on_grid(t_contact, "timing.t_contact");
   on_grid(t_switch, "timing.t_switch");
   on_grid(t_final, "timing.t_final");
+  detail::require(std::isfinite(actuator_delay) && actuator_delay >= 0 && actuator_delay <= t_final,
+                  "task: actuator.delay must lie in [0, t_final] = [0, " + detail::fmt(t_final) + "] s, got " +
+                      detail::fmt(actuator_delay),
+                  "actuator.delay");
+  on_grid(actuator_delay, "actuator.delay");
   // "On the grid" is relative to dt, so times far below one step passed it as step 0 (the fuzzer
   // found t_contact = 1e-9 s with dt = 1 s): each phase needs at least one controller step.
   detail::require(step_of(t_contact) >= 1,

@@ -256,3 +256,40 @@ TEST_CASE("ValidLookingConfigsTheEngineCannotServeAreRefusedByKey") {
     }
   }
 }
+
+TEST_CASE("ACommandDelayHoldsTheStartTorqueThenAppliesEachCommandDLate") {
+  // actuator.delay = 20 ms on the paper's task: the designs are the same as without it (the delay acts in
+  // the simulation only), so the first command, the iLQR's at step 0 from the start state, is the undelayed
+  // run's first torque, and it now acts at step d. Before that the joints hold the start posture's gravity
+  // torque: zero in the paper's horizontal plane, so the finger stays exactly at rest (RK4 of a zero
+  // acceleration). Exact comparisons: the same numbers through the same arithmetic.
+  TaskConfig c = TaskConfig::paper();
+  c.actuator_delay = 0.02;
+  const int d = c.actuator_delay_steps();
+  REQUIRE(d == 20);
+  const TaskResult r = run_task(c);
+  const TaskResult& p = paper_result();
+  const auto tau1 = column(r, "tau1_Nm"), theta1 = column(r, "theta1_rad");
+  for (int k = 0; k < d; ++k) {
+    CHECK(r.series.row(k).segment<3>(tau1).isZero(0));
+    CHECK(r.series.row(k).segment<3>(theta1) == p.series.row(0).segment<3>(theta1));
+  }
+  CHECK(r.series.row(d).segment<3>(theta1) == p.series.row(0).segment<3>(theta1));
+  CHECK(r.series.row(d).segment<3>(tau1) == p.series.row(0).segment<3>(tau1));
+  CHECK(r.series.row(d + 1).segment<3>(tau1) != p.series.row(1).segment<3>(tau1));  // from a state still at rest
+  // Which controller's command acts: the contact law's from t_switch + d on.
+  const auto ctl = column(r, "controller"), t = column(r, "t_s");
+  for (Eigen::Index i = 0; i + 1 < r.series.rows(); ++i)
+    CHECK(r.series(i, ctl) == (r.series(i, t) >= c.t_switch + c.actuator_delay - 1e-12 ? 1 : 0));
+  MESSAGE("paper task with a 20 ms command delay: touchdown " << r.summary.contact_time << " s, final lambda "
+                                                              << r.summary.final_lambda << " N, posture "
+                                                              << r.summary.final_posture_error_deg << " deg, pulling "
+                                                              << r.summary.pulling_samples << ", succeeded "
+                                                              << r.summary.outcome.succeeded());
+  // A delay off the control grid or negative names its key.
+  c.actuator_delay = 0.0205;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("actuator.delay must be a whole number of timing.dt"),
+                       InvalidArgument);
+  c.actuator_delay = -0.001;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("actuator.delay must lie in [0, t_final]"), InvalidArgument);
+}

@@ -267,6 +267,8 @@ const char* const kEveryKeyChanged =
     "  contact: unilateral\n"
     "  restitution: 0.2\n"
     "  friction: 0.6\n"
+    "actuator:\n"
+    "  delay: 0.004\n"
     "start:\n"
     "  theta_deg: [100, 5, 6, 7]\n"
     "  thetadot_deg_s: [1, 2, 3, 4]\n"

@@ -208,6 +208,8 @@ void bind_task(nb::module_& m) {
       .def_rw("dt", &TaskConfig::dt, "controller period [s]")
       .def_rw("t_contact", &TaskConfig::t_contact, "planned contact time: the free phase's horizon [s]")
       .def_rw("t_switch", &TaskConfig::t_switch, "switch to the constrained-LQ controller [s]")
+      .def_rw("actuator_delay", &TaskConfig::actuator_delay,
+              "transport delay of the command [s] (actuator.delay), a whole number of dt; 0 = none (the paper)")
       .def_rw("t_final", &TaskConfig::t_final, "end of the task [s]")
       .def_rw("substeps", &TaskConfig::substeps, "RK4 substeps per controller period")
       .def_prop_rw(

@@ -79,3 +79,16 @@ def test_the_designed_loop_under_a_delay_against_numpy_eigenvalues():
     margin = design.delay_margin_steps(100)
     assert 0 <= margin < 100
     assert design.delayed_loop_spectral_radius(margin) < 1 <= design.delayed_loop_spectral_radius(margin + 1)
+
+
+def test_the_task_key_round_trips_and_a_bad_delay_names_it():
+    c = fl.TaskConfig.paper()
+    assert c.actuator_delay == 0
+    c.actuator_delay = 0.004
+    text = c.to_yaml()
+    assert "actuator:\n  delay: 0.004\n" in text
+    assert fl.load_task_yaml(text).actuator_delay == 0.004
+    c.actuator_delay = 0.0045  # not a whole number of dt = 1 ms
+    with pytest.raises(fl.InvalidArgument, match="actuator.delay must be a whole number of timing.dt") as e:
+        fl.run_task(c)
+    assert e.value.field == "actuator.delay"

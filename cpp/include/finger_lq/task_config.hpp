@@ -119,6 +119,13 @@ struct TaskConfig {
   //! and the contact design holds the force vector force_target() (control/point_contact_design.hpp).
   Scalar friction = 0;
 
+  // ---- actuator (issue 18)
+  //! [s] transport delay of the command (the neural path): the controllers' command of step k acts at step
+  //! k + actuator_delay / dt (sim/delayed_policy.hpp); before the first one arrives the joints hold the torque
+  //! that keeps the start posture at rest (gravity). A whole number of timing.dt steps. 0 (the paper): none.
+  //! The designs do not account for it (control/delayed_loop.hpp measures what it does to their loops).
+  Scalar actuator_delay = 0;
+
   // ---- start state
   VecX theta_start;     //!< [rad] (n); paper: (78.41, 28.04, 28.09) deg
   VecX thetadot_start;  //!< [rad/s] (n); paper: rest
@@ -191,6 +198,8 @@ struct TaskConfig {
   DesignWeights design_weights() const;
   int steps_total() const { return static_cast<int>(std::lround(t_final / dt)); }
   int step_of(Scalar t) const { return static_cast<int>(std::lround(t / dt)); }
+  //! actuator_delay in control periods.
+  int actuator_delay_steps() const { return step_of(actuator_delay); }
 
   //! The reference problem (docs/reference_problem.md) with lambda_ref = 0.1, which Fig. 4 needs.
   static TaskConfig paper();

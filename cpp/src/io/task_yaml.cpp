@@ -270,6 +270,14 @@ const std::vector<Key>& schema() {
                    c.friction = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return num17(c.friction); }});
+    // actuator
+    k.push_back({"actuator", "delay", "s",
+                 "transport delay of the command (the neural path), a whole number of timing.dt steps: the command of "
+                 "step k acts at step k + delay / dt; 0 = none (the paper)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.actuator_delay = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.actuator_delay); }});
     // start
     k.push_back({"start", "theta_deg", "deg",
                  "start posture (n), at rest unless thetadot_deg_s is given; must be on the free side",

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "delayed_run.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
 #include "finger_lq/control/point_contact_design.hpp"
 #include "finger_lq/sim/command.hpp"
@@ -91,7 +92,7 @@ void run_friction_task(const TaskSetting<N>& s, StageReporter& report, TaskResul
         static_cast<int>(ControllerId::FreeIlqr), static_cast<int>(ControllerId::ContactLq));
     FrictionTrajectory<N> traj;
     sim.prepare(traj);
-    sim.run(s.x_start(), policy, traj);
+    run_with_delay(s, sim, policy, traj);
     sum.time_simulation_s = seconds_since(t0);
 
     // ---- summary: the frictionless series' columns (lambda = lambda_n), then lambda_t and the mode

@@ -4,6 +4,7 @@
 #include "finger_lq/control/ilqr_policy.hpp"
 #include "finger_lq/sim/command.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
+#include "delayed_run.hpp"
 #include "task_setting.hpp"
 
 namespace finger_lq::detail {
@@ -37,7 +38,7 @@ Trajectory<N, 1> simulate_tap(const TaskSetting<N>& s, const FeedbackPolicy<stat
       s.k_switch, static_cast<int>(ControllerId::FreeIlqr), static_cast<int>(ControllerId::ContactLq));
   Trajectory<N, 1> traj;
   sim.prepare(traj);
-  sim.run(s.x_start(), policy, traj);
+  run_with_delay(s, sim, policy, traj);
   return traj;
 }
 
