@@ -53,7 +53,9 @@ if(FINGER_LQ_INSTANTIATE)
     instantiate/contact_3_2.cpp
     instantiate/contact_dynamic_dynamic.cpp
     instantiate/simulator_dynamic_dynamic.cpp
-    instantiate/friction_3.cpp)
+    instantiate/friction_3.cpp
+    instantiate/actuator_3.cpp
+    instantiate/actuator_dynamic.cpp)
   # Compiled as three translation units, one per size, rather than one per file (CMake's unity build,
   # in groups): an instantiation file compiles the model and the Eigen code it inlines again, so the
   # files of one size repeated most of each other's work. A group compiles it once: GCC 12 took 112 s
@@ -72,6 +74,10 @@ if(FINGER_LQ_INSTANTIATE)
     instantiate/simulator_dynamic_dynamic.cpp task/run_task_dynamic.cpp
     PROPERTIES UNITY_GROUP engine_dynamic)
   set_source_files_properties(instantiate/friction_3.cpp PROPERTIES UNITY_GROUP friction_3)
+  # The actuator lag's models and contact design (issue 18), both sizes in one unit: small, and apart from the
+  # paper's groups so that they do not grow.
+  set_source_files_properties(instantiate/actuator_3.cpp instantiate/actuator_dynamic.cpp
+    PROPERTIES UNITY_GROUP actuator)
   set_source_files_properties(
     model/singular_values.cpp control/constrained_lq.cpp control/constrained_lq_rollout.cpp
     control/dae_realisation.cpp control/relative_degree.cpp task/run_task.cpp

@@ -7,6 +7,7 @@
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/version.hpp"
 
+#include "finger_lq/model/actuator.hpp"
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/chain_params.hpp"
 #include "finger_lq/model/constraint.hpp"
@@ -21,6 +22,8 @@
 #include "finger_lq/control/dae_realisation.hpp"
 #include "finger_lq/control/discrete_model.hpp"
 #include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/lagged_contact_design.hpp"
+#include "finger_lq/control/lagged_model.hpp"
 #include "finger_lq/control/point_contact_design.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
 #include "finger_lq/control/quadratic_cost.hpp"

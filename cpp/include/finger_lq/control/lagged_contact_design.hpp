@@ -1,0 +1,234 @@
+#pragma once
+//! The contact design of Theorem 2 for the finger with a first-order torque lag (issue 18, item 3).
+//!
+//! The state is z = (theta, thetadot, tau) (3n), the control the command u (n). The constrained DAE (eq. 17 with
+//! tau as the chain's torque) plus the lag tau' = (u - tau) / T, linearised at (theta0, 0, tau0 = u0, lambda0),
+//! where u0 = C(theta0, 0) + G(theta0) + J_Phi^T lambda0 is the equilibrium torque of linearise_dae (the lag
+//! holds tau = u at rest, so the equilibrium command is tau0), and discretised by explicit Euler (eq. 19):
+//!   A_z = [[A, B], [0, (1 - dt/T) I]],  B_z = [0; (dt/T) I],  C_z = [C; 0],  D_z = [D, 0],
+//! with (A, B, C, D) the chain's eqs. 19-20 at the same point. docs/actuator_lag.md derives it and the relative
+//! degrees it has: sigma_i = 2 (the multiplier reaches the constraint's second difference as before) but r_i = 3
+//! (the command reaches it only through the lag), so L = D A B = 0 and Ebar = 0 in eq. 22: the multiplier of
+//! step k does not depend on the command of step k. realise_dae, reduce_cost, solve_riccati and the steady
+//! state are the general ones (Gamma and T built from the sigma_i found); the reduced continuous model and its
+//! ZOH (reduce_continuous) hold for the lag as well, because D_z is still a constraint on positions.
+//!
+//! The cost is eq. 18 in z with the given chain weights: the torque state carries no state weight
+//! (Q_z = blkdiag(Q, 0), Qf_z = blkdiag(Qf, 0)) and R weights the command.
+#include <string>
+
+#include "finger_lq/control/constrained_lq.hpp"
+#include "finger_lq/control/dae_linearisation.hpp"
+#include "finger_lq/control/dae_realisation.hpp"
+#include "finger_lq/errors.hpp"
+#include "finger_lq/fwd.hpp"
+#include "finger_lq/model/actuator.hpp"
+
+namespace finger_lq {
+
+//! The linearised DAE with the lag (docs/actuator_lag.md) and the equilibrium it was taken at.
+template <int N, int M>
+struct LaggedDaeLinearisation {
+  static constexpr int Z = lagged_state_dim(N);
+  DaeLinearisation<N, M> base;  //!< the chain's own eqs. 19-20 at (theta0, 0, lambda0) with torque u0 = tau0
+  ActuatorParams actuator;      //!< the lag used (T > 0)
+  Scalar dt = 0;                //!< time step [s]
+  Vec<Z> x0;                    //!< equilibrium z0 = (theta0, 0, tau0) [rad, rad/s, N m] (3n)
+  Vec<N> u0;                    //!< equilibrium command = tau0 [N m] (n)
+  Vec<M> lambda0;               //!< equilibrium multipliers [N] (m)
+  Mat<Z, Z> F_x;                //!< dFz/dz = [[F_x, F_u], [0, -I/T]] (3n x 3n)
+  Mat<Z, N> F_u;                //!< dFz/du = [0; I/T] (3n x n)
+  Mat<Z, M> F_lambda;           //!< dFz/dlambda = [F_lambda; 0] (3n x m)
+  Mat<Z, Z> A;                  //!< I + dt dFz/dz (3n x 3n)
+  Mat<Z, N> B;                  //!< dt dFz/du (3n x n)
+  Mat<Z, M> C;                  //!< dt dFz/dlambda (3n x m)
+  Mat<M, Z> D;                  //!< [D, 0] = dt [J_Phi, 0, 0] (m x 3n)
+};
+
+//! Linearises the DAE with the lag at (theta0 [rad] (n), thetadot = 0, tau0, lambda0 [N] (m)).
+//! Throws InvalidArgument for T = 0 (the paper's model: use linearise_dae), a delay, dt >= 2T (explicit Euler
+//! of the lag diverges), bad sizes or settings; NumericalError as linearise_dae.
+template <int N, int M>
+LaggedDaeLinearisation<N, M> linearise_lagged_dae(const Chain<N>& chain, const Constraint<M>& constraint,
+                                                  const no_deduce<Vec<N>>& theta0, const no_deduce<Vec<M>>& lambda0,
+                                                  const ActuatorParams& actuator,
+                                                  const LinearisationSettings& settings = {});
+
+//! The design of Theorem 2 on the lagged model: linearisation, realisation, reduced cost, sweep, steady state.
+template <int N, int M>
+struct LaggedConstrainedLqDesign {
+  ConstrainedLqSettings settings;              //!< the weights used, in z: Q, Qf (3n x 3n), x_star, x_ref (3n)
+  ActuatorParams actuator;                     //!< the lag (T > 0)
+  LaggedDaeLinearisation<N, M> linearisation;  //!< the augmented eqs. 19-20
+  DaeRealisation realisation;                  //!< eqs. 21-22 (sigma_i = 2, r_i = 3, Ebar = 0)
+  ReducedCost cost;                            //!< eq. 23
+  RiccatiSequence riccati;                     //!< eqs. 25-31
+  SteadyStateLq steady_state;                  //!< reduced DARE (after the horizon)
+  ReducedContinuousModel continuous;           //!< the reduced dynamics in continuous time and its exact ZOH
+  LoopCheck loop;                              //!< the designed loop's spectral radius
+
+  int horizon() const { return static_cast<int>(riccati.K.size()); }
+  int reduced_dim() const { return realisation.reduced_dim; }
+
+  //! zbar = V2^T (z - z0) (nr) for a full state z (3n).
+  VecX reduced_state(const VecX& z) const {
+    detail::require_size(z.size(), linearisation.x0.size(), "LaggedConstrainedLqDesign::reduced_state", "z");
+    return realisation.V2.transpose() * (z - VecX(linearisation.x0));
+  }
+  //! The command u_k = u0 + delta u_k of eq. 24 at full state z (3n), k in [0, N-1] (design-time, allocates).
+  VecX control(const VecX& z, int k) const {
+    detail::require(k >= 0 && k < horizon(), "LaggedConstrainedLqDesign::control: k must lie in [0, " +
+                                                 std::to_string(horizon() - 1) + "], got " + std::to_string(k));
+    const size_t i = static_cast<size_t>(k);
+    return VecX(linearisation.u0) - riccati.Kx[i] * reduced_state(z) - riccati.feedforward[i];
+  }
+  //! The multiplier predicted by eq. 22: lambda0 + Dbar V2^T (z - z0) + Ebar (u - u0) (m); Ebar = 0 here.
+  VecX predicted_lambda(const VecX& z, const VecX& u) const {
+    detail::require_size(u.size(), linearisation.u0.size(), "LaggedConstrainedLqDesign::predicted_lambda", "u");
+    return VecX(linearisation.lambda0) + realisation.Dbar * reduced_state(z) +
+           realisation.Ebar * (u - VecX(linearisation.u0));
+  }
+  //! The optimal cost from full state z (3n) at k = 0: 1/2 zbar^T S_0 zbar + v_0^T zbar + c_0.
+  Scalar predicted_cost(const VecX& z) const {
+    const VecX zb = reduced_state(z);
+    return 0.5 * zb.dot(riccati.S[0] * zb) + riccati.v[0].dot(zb) + riccati.c[0];
+  }
+  //! The feedback gain on the full state, Kx_k V2^T (n x 3n): basis-independent.
+  MatX full_state_gain(int k) const {
+    detail::require(k >= 0 && k < horizon(), "LaggedConstrainedLqDesign::full_state_gain: k out of range");
+    return riccati.Kx[static_cast<size_t>(k)] * realisation.V2.transpose();
+  }
+};
+
+//! Designs the regulator of Theorem 2 for the lagged finger at (theta0 [rad] (n), 0, tau0, lambda0 [N] (m)).
+//! `settings` are the chain's (Q, Qf 2n x 2n, x_star, x_ref 2n: ConstrainedLqSettings::validate(n, m)); the design
+//! pads them to z (header note). Throws InvalidArgument naming the field (time_constant, delay_steps, the
+//! settings'), NumericalError for a rank-deficient constraint Jacobian or a singular realisation.
+template <int N, int M>
+LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq(const Chain<N>& chain, const Constraint<M>& constraint,
+                                                             const no_deduce<Vec<N>>& theta0,
+                                                             const no_deduce<Vec<M>>& lambda0,
+                                                             const ActuatorParams& actuator,
+                                                             const ConstrainedLqSettings& settings);
+
+namespace detail {
+//! The chain's settings in z = (x, tau): Q, Qf padded with a zero torque block, x_star with tau0, x_ref with 0.
+inline ConstrainedLqSettings lagged_settings(const ConstrainedLqSettings& s, const VecX& tau0) {
+  const Eigen::Index n = tau0.size();
+  ConstrainedLqSettings z = s;
+  auto pad = [n](const MatX& X) {
+    MatX Z = MatX::Zero(X.rows() + n, X.cols() + n);
+    Z.topLeftCorner(X.rows(), X.cols()) = X;
+    return Z;
+  };
+  z.Q = pad(s.Q);
+  z.Qf = pad(s.Qf);
+  if (s.x_star.size()) {
+    z.x_star.resize(s.x_star.size() + n);
+    z.x_star << s.x_star, tau0;  // no weight on tau: its target only documents "stay at tau0"
+  }
+  if (s.x_ref.size()) {
+    z.x_ref.resize(s.x_ref.size() + n);
+    z.x_ref << s.x_ref, VecX::Zero(n);
+  }
+  if (s.u_ref_at_equilibrium) {  // as design_constrained_lq: weight the command's deviation from u0 = tau0
+    z.u_ref = tau0;
+    z.u_ref_at_equilibrium = false;
+  }
+  return z;
+}
+}  // namespace detail
+
+// Definitions, out of line so that the extern template declarations below keep other units from compiling them.
+
+template <int N, int M>
+LaggedDaeLinearisation<N, M> linearise_lagged_dae(const Chain<N>& chain, const Constraint<M>& constraint,
+                                                  const no_deduce<Vec<N>>& theta0, const no_deduce<Vec<M>>& lambda0,
+                                                  const ActuatorParams& actuator,
+                                                  const LinearisationSettings& settings) {
+  const char* w = "linearise_lagged_dae";
+  detail::require_lag(actuator, w);
+  settings.validate();
+  const Scalar T = actuator.time_constant, dt = settings.dt;
+  detail::require(dt < 2 * T,
+                  std::string(w) + ": time_constant must be > dt / 2 = " + detail::fmt(dt / 2) +
+                      " (explicit Euler of the lag diverges at dt >= 2T), got " + detail::fmt(T),
+                  "time_constant");
+  LaggedDaeLinearisation<N, M> lin;
+  lin.base = linearise_dae(chain, constraint, theta0, lambda0, settings);
+  lin.actuator = actuator;
+  lin.dt = dt;
+  const int n = chain.dof(), m = constraint.count();
+  const auto& b = lin.base;
+  lin.x0.setZero(3 * n);
+  lin.x0.head(2 * n) = b.x0;
+  lin.x0.tail(n) = b.u0;  // tau0: at rest the lag holds tau = u = u0
+  lin.u0 = b.u0;
+  lin.lambda0 = b.lambda0;
+  // Continuous: z' = (F(x, tau, lambda), (u - tau) / T), so dFz/dz = [[F_x, F_tau], [0, -I/T]] with F_tau = F_u.
+  lin.F_x.setZero(3 * n, 3 * n);
+  lin.F_x.topLeftCorner(2 * n, 2 * n) = b.F_x;
+  lin.F_x.topRightCorner(2 * n, n) = b.F_u;
+  lin.F_x.bottomRightCorner(n, n).diagonal().setConstant(-1 / T);
+  lin.F_u.setZero(3 * n, n);
+  lin.F_u.bottomRows(n).diagonal().setConstant(1 / T);
+  lin.F_lambda.setZero(3 * n, m);
+  lin.F_lambda.topRows(2 * n) = b.F_lambda;
+  // Explicit Euler (eq. 19). The chain's blocks are copied from linearise_dae's, so that the T-independent part
+  // is bit-identical to the paper's design.
+  lin.A.setZero(3 * n, 3 * n);
+  lin.A.topLeftCorner(2 * n, 2 * n) = b.A;
+  lin.A.topRightCorner(2 * n, n) = b.B;
+  lin.A.bottomRightCorner(n, n).diagonal().setConstant(1 - dt / T);
+  lin.B.setZero(3 * n, n);
+  lin.B.bottomRows(n).diagonal().setConstant(dt / T);
+  lin.C.setZero(3 * n, m);
+  lin.C.topRows(2 * n) = b.C;
+  lin.D.setZero(m, 3 * n);
+  lin.D.leftCols(2 * n) = b.D;
+  return lin;
+}
+
+template <int N, int M>
+LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq(const Chain<N>& chain, const Constraint<M>& constraint,
+                                                             const no_deduce<Vec<N>>& theta0,
+                                                             const no_deduce<Vec<M>>& lambda0,
+                                                             const ActuatorParams& actuator,
+                                                             const ConstrainedLqSettings& settings) {
+  detail::require_lag(actuator, "design_lagged_constrained_lq");
+  settings.validate(chain.dof(), constraint.count());
+  LaggedConstrainedLqDesign<N, M> d;
+  d.actuator = actuator;
+  d.linearisation = linearise_lagged_dae(chain, constraint, theta0, lambda0, actuator, settings.linearisation);
+  const auto& lin = d.linearisation;
+  d.settings = detail::lagged_settings(settings, VecX(lin.u0));
+  d.realisation = realise_dae(lin.A, lin.B, lin.C, lin.D, settings.realisation);
+  d.continuous = reduce_continuous(d.realisation, lin.F_x, lin.F_u, lin.dt);
+  if (settings.discretisation == Discretisation::ZeroOrderHold) {  // eq. 21 with the exact reduced model
+    d.realisation.Abar = d.continuous.exact.A;
+    d.realisation.Bbar = d.continuous.exact.B;
+  }
+  d.cost = reduce_cost(d.realisation, lin.x0, lin.lambda0, lin.u0, d.settings);
+  d.riccati = solve_riccati(d.realisation.Abar, d.realisation.Bbar, d.cost, settings.horizon);
+  if (settings.steady_state)
+    d.steady_state = solve_steady_state(d.realisation.Abar, d.realisation.Bbar, d.cost, settings.dare_max_iterations,
+                                        settings.dare_tolerance);
+  d.loop = check_loop(d.riccati.Kx.front(), d.realisation.Abar, d.realisation.Bbar, d.continuous.exact);
+  return d;
+}
+
+// Explicit instantiations for (n, m) = (3, 1) and (Dynamic, Dynamic): declared extern here, defined once in the
+// library (config.hpp, cpp/src/instantiate/).
+#define FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(EXTERN, N, M)                                                       \
+  EXTERN template LaggedDaeLinearisation<N, M> linearise_lagged_dae<N, M>(                                          \
+      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&,                    \
+      const ActuatorParams&, const LinearisationSettings&);                                                         \
+  EXTERN template LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq<N, M>(                               \
+      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&,                    \
+      const ActuatorParams&, const ConstrainedLqSettings&);
+#if FINGER_LQ_EXTERN_TEMPLATES
+FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(extern, 3, 1)
+FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(extern, Dynamic, Dynamic)
+#endif
+
+}  // namespace finger_lq

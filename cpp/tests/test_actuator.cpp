@@ -1,0 +1,303 @@
+// Actuator lag (issue 18): ActuatorParams' validation, LaggedChainModel's Jacobians and second derivatives
+// against central differences, the lagged contact linearisation against differences of the nonlinear augmented
+// DAE, its relative degrees (sigma = 2, r = 3), the realisation's identities and Theorem 2 on the lagged finger
+// against the dense least-squares optimum (support/dense_lq_oracle.hpp, the oracle of test_constrained_lq.cpp).
+#include <cmath>
+#include <string>
+
+#include "finger_lq/control/discrete_model.hpp"
+#include "finger_lq/control/lagged_contact_design.hpp"
+#include "finger_lq/control/lagged_model.hpp"
+#include "finger_lq/model/actuator.hpp"
+#include "finger_lq/model/constraint.hpp"
+#include "finger_lq/model/dynamics.hpp"
+#include "finger_lq/model/numdiff.hpp"
+#include "support/dense_lq_oracle.hpp"
+#include "test_utils.hpp"
+
+using namespace finger_lq;
+using namespace finger_lq::test;
+
+namespace {
+
+const double kDeg = M_PI / 180.0;
+
+//! The paper's equilibrium exactly on the surface (as test_constrained_lq.cpp writes it).
+Vec<3> paper_theta0() { return Vec<3>(60 * kDeg, 30 * kDeg, std::acos(-0.6) - M_PI / 2); }
+
+template <class Fn>
+std::string invalid_argument_field(Fn&& fn) {
+  try {
+    fn();
+  } catch (const InvalidArgument& e) {
+    return e.field();
+  }
+  return "(nothing thrown)";
+}
+
+//! The paper's finger on its surface with the weights of eq. 54, through a lag of time constant T.
+LaggedConstrainedLqDesign<3, 1> lagged_paper_design(double T, double lambda_ref = -1, int horizon = 100) {
+  auto s = ConstrainedLqSettings::paper(3, 1, 1e-3, horizon);
+  if (lambda_ref >= 0) s.lambda_ref = VecX::Constant(1, lambda_ref);
+  return design_lagged_constrained_lq(Chain<3>(ChainParams::paper()), Constraint<1>::paper_surface(), paper_theta0(),
+                                      Vec<1>(0.1), ActuatorParams::lag(T), s);
+}
+
+//! A 4-link chain (run-time sizes) against a tilted line, with a state cost and references, through a lag.
+LaggedConstrainedLqDesign<Dynamic, Dynamic> lagged_chain4_design(double T, int horizon = 80) {
+  const Chain<Dynamic> chain(ChainParams::uniform(4));
+  VecX theta0(4);
+  theta0 << 50 * kDeg, 30 * kDeg, 20 * kDeg, 25 * kDeg;
+  const Vec2 normal(1, 0.3);
+  const auto line = Constraint<Dynamic>::line(normal, normal.dot(chain.fingertip(theta0)));
+  ConstrainedLqSettings s;
+  s.linearisation.dt = 2e-3;
+  s.horizon = horizon;
+  s.Q = MatX::Identity(8, 8);
+  s.Q.bottomRightCorner(4, 4) *= 0.1;
+  s.Qf = 10 * MatX::Identity(8, 8);
+  s.P = 2e-3 * MatX::Identity(1, 1);
+  s.R = 1e-5 * MatX::Identity(4, 4);
+  VecX x0(8);
+  x0 << theta0, VecX::Zero(4);
+  s.x_star = x0 + 0.02 * random_vector(8, -1, 1);
+  s.x_ref = x0 + 0.01 * random_vector(8, -1, 1);
+  s.lambda_ref = VecX::Constant(1, 0.25);
+  s.u_ref = 0.01 * random_vector(4, -1, 1);
+  return design_lagged_constrained_lq(chain, line, theta0, VecX::Constant(1, 0.2), ActuatorParams::lag(T), s);
+}
+
+}  // namespace
+
+TEST_CASE("ActuatorParamsRejectBadValuesNamingTheField") {
+  ActuatorParams a;
+  CHECK_NOTHROW(a.validate());  // the paper's direct torque
+  a.time_constant = -1e-3;
+  CHECK(invalid_argument_field([&] { a.validate(); }) == "time_constant");
+  a.time_constant = std::nan("");
+  CHECK(invalid_argument_field([&] { a.validate(); }) == "time_constant");
+  a.time_constant = 0.04;
+  a.delay_steps = -1;
+  CHECK(invalid_argument_field([&] { a.validate(); }) == "delay_steps");
+  // The augmented model refuses T = 0 (the paper's model has no torque state) and a delay (not modelled).
+  const Chain<3> chain(ChainParams::paper());
+  CHECK(invalid_argument_field([&] { LaggedChainModel<3>(chain, ActuatorParams::direct()); }) == "time_constant");
+  ActuatorParams delayed = ActuatorParams::lag(0.04);
+  delayed.delay_steps = 2;
+  CHECK(invalid_argument_field([&] { LaggedChainModel<3>(chain, delayed); }) == "delay_steps");
+  auto s = ConstrainedLqSettings::paper();
+  const auto surface = Constraint<1>::paper_surface();
+  CHECK(invalid_argument_field([&] {
+          design_lagged_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), ActuatorParams::direct(), s);
+        }) == "time_constant");
+  // dt = 1 ms >= 2T: explicit Euler of the lag diverges.
+  CHECK(invalid_argument_field([&] {
+          design_lagged_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), ActuatorParams::lag(4e-4), s);
+        }) == "time_constant");
+  s.Q = MatX::Zero(9, 9);  // the chain's weights are 2n x 2n; the design pads them itself
+  CHECK(invalid_argument_field([&] {
+          design_lagged_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), ActuatorParams::lag(0.04), s);
+        }) == "Q");
+}
+
+TEST_CASE("LaggedModelJacobiansMatchCentralDifferences") {
+  const double dt = 1e-3;
+  auto check = [&](const auto& model, int n) {
+    using Model = std::decay_t<decltype(model)>;
+    for (int trial = 0; trial < 5; ++trial) {
+      typename Model::VecS z = random_vector(3 * n, -2, 2);
+      z.tail(n) = random_vector(n, -0.05, 0.05);  // torques of the finger's size [N m]
+      const typename Model::VecU u = random_vector(n, -0.05, 0.05);
+      typename Model::VecS zn;
+      typename Model::MatSS A;
+      typename Model::MatSU B;
+      model.step(z, u, dt, zn, &A, &B);
+      const MatX A_fd = central_difference(
+          [&](const typename Model::VecS& zz) {
+            typename Model::VecS out;
+            model.step(zz, u, dt, out);
+            return out;
+          },
+          z, 3 * n);
+      const MatX B_fd = central_difference(
+          [&](const typename Model::VecU& uu) {
+            typename Model::VecS out;
+            model.step(z, uu, dt, out);
+            return out;
+          },
+          u, 3 * n);
+      INFO("n = " << n << " rel err A " << rel_err(A, A_fd) << ", B " << rel_err(B, B_fd));
+      CHECK(close_rel(A, A_fd, kCentralDiff));  // see kCentralDiff (h = cbrt(eps))
+      // B = dt/T [0; 0; I] is constant, and differences of an affine map are exact up to round-off of
+      // (z + h) - (z - h) over 2h: eps / h ~ 4e-11 relative.
+      CHECK(close_rel(B, B_fd, 1e-9));
+      CHECK(MatX(A) != A_fd);  // not bit-identical: the analytic path is really analytic
+    }
+  };
+  check(LaggedChainModel<3>(Chain<3>(ChainParams::paper()), ActuatorParams::lag(0.04)), 3);
+  check(LaggedChainModel<Dynamic>(Chain<Dynamic>(ChainParams::uniform(5)), ActuatorParams::lag(0.01)), 5);
+}
+
+TEST_CASE("LaggedModelSecondOrderMatchesDifferencesOfItsJacobians") {
+  const double dt = 1e-3;
+  auto check = [&](const auto& model, int n) {
+    using Model = std::decay_t<decltype(model)>;
+    typename Model::VecS z = random_vector(3 * n, -2, 2);
+    z.tail(n) = random_vector(n, -0.05, 0.05);
+    const typename Model::VecU u = random_vector(n, -0.05, 0.05);
+    const typename Model::VecS p = random_vector(3 * n, -1, 1);
+    typename Model::MatSS H, H_fd;
+    typename Model::MatUS G, G_fd;
+    model.second_order(z, u, dt, p, H, G);
+    detail::second_order_by_differences(model, z, u, dt, p, H_fd, G_fd);
+    INFO("n = " << n << " rel err Hzz " << rel_err(H, H_fd));
+    CHECK(close_rel(H, H_fd, kCentralDiff));  // differences of the analytic A (tested above), h = cbrt(eps)
+    // The command enters only the linear lag row: the mixed block is exactly zero, and so are its differences
+    // (B does not depend on z at all).
+    CHECK(MatX(G).cwiseAbs().maxCoeff() == 0.0);
+    CHECK(MatX(G_fd).cwiseAbs().maxCoeff() == 0.0);
+    // thetaddot is affine in tau: no tau-tau curvature.
+    CHECK(MatX(H.bottomRightCorner(n, n)).cwiseAbs().maxCoeff() == 0.0);
+  };
+  check(LaggedChainModel<3>(Chain<3>(ChainParams::paper()), ActuatorParams::lag(0.04)), 3);
+  check(LaggedChainModel<Dynamic>(Chain<Dynamic>(ChainParams::uniform(5)), ActuatorParams::lag(0.01)), 5);
+}
+
+TEST_CASE("LaggedModelMovesTheChainAsEulerChainModelDrivenByTau") {
+  // The (theta, thetadot) part of a lagged step is the chain's Euler step with the torque state as its input,
+  // bit for bit (the same free_dynamics call), and fixed and run-time sizes agree.
+  const Chain<3> chain(ChainParams::paper());
+  const LaggedChainModel<3> lagged(chain, ActuatorParams::lag(0.04));
+  const EulerChainModel<3> plain(chain);
+  const LaggedChainModel<Dynamic> dyn(Chain<Dynamic>(ChainParams::paper()), ActuatorParams::lag(0.04));
+  const double dt = 1e-3;
+  for (int trial = 0; trial < 3; ++trial) {
+    Vec<9> z = random_vector(9, -1, 1);
+    z.tail(3) = random_vector(3, -0.05, 0.05);
+    const Vec<3> u = random_vector(3, -0.05, 0.05);
+    Vec<9> zn;
+    Mat<9, 9> A;
+    Mat<9, 3> B;
+    lagged.step(z, u, dt, zn, &A, &B);
+    Vec<6> xn;
+    Mat<6, 6> Ax;
+    Mat<6, 3> Bx;
+    plain.step(z.head<6>(), z.tail<3>(), dt, xn, &Ax, &Bx);
+    CHECK(zn.head<6>() == xn);
+    CHECK(A.topLeftCorner<6, 6>() == Ax);
+    CHECK(A.topRightCorner<6, 3>() == Bx);
+    // The lag row: tau' = tau + dt/T (u - tau), to round-off of the two groupings.
+    CHECK(close_rel(zn.tail<3>(), (z.tail<3>() + dt / 0.04 * (u - z.tail<3>())).eval(), kRoundOff));
+    VecX znd;
+    MatX Ad, Bd;
+    dyn.step(VecX(z), VecX(u), dt, znd, &Ad, &Bd);
+    CHECK(close_rel(znd, zn, kRoundOff));  // fixed vs run-time size: the same arithmetic, round-off only
+    CHECK(close_rel(Ad, A, kRoundOff));
+    CHECK(close_rel(Bd, B, kRoundOff));
+  }
+}
+
+TEST_CASE("LaggedLinearisationMatchesDifferencesOfTheNonlinearDae") {
+  // A_z, B_z, C_z of the augmented Euler step z + dt (F(x, tau, lambda), (u - tau) / T) and D_z = dt dPhi/dz,
+  // against central differences of those nonlinear maps at the equilibrium.
+  const Chain<3> chain(ChainParams::paper());
+  const auto surface = Constraint<1>::paper_surface();
+  const double T = 0.04;
+  LinearisationSettings ls;
+  const auto lin = linearise_lagged_dae(chain, surface, paper_theta0(), Vec<1>(0.1), ActuatorParams::lag(T), ls);
+  const double dt = lin.dt;
+  auto f = [&](const Vec<9>& z, const Vec<3>& u, const Vec<1>& l) {
+    Vec<9> out;
+    out.head<6>() = z.head<6>() + dt * constrained_dynamics(chain, surface, z.head<6>().eval(), z.tail<3>().eval(), l);
+    out.tail<3>() = z.tail<3>() + dt / T * (u - z.tail<3>());
+    return out;
+  };
+  const Vec<9> z0 = lin.x0;
+  const Vec<3> u0 = lin.u0;
+  const Vec<1> l0 = lin.lambda0;
+  const MatX A_fd = central_difference([&](const Vec<9>& z) { return f(z, u0, l0); }, z0, 9);
+  const MatX B_fd = central_difference([&](const Vec<3>& u) { return f(z0, u, l0); }, u0, 9);
+  const MatX C_fd = central_difference([&](const Vec<1>& l) { return f(z0, u0, l); }, l0, 9);
+  const MatX D_fd = central_difference(
+      [&](const Vec<9>& z) { return (dt * surface.value(chain.fingertip(z.head<3>().eval()))).eval(); }, z0, 1);
+  INFO("rel err A " << rel_err(lin.A, A_fd) << ", B " << rel_err(lin.B, B_fd) << ", C " << rel_err(lin.C, C_fd)
+                    << ", D " << rel_err(lin.D, D_fd));
+  CHECK(close_rel(lin.A, A_fd, kCentralDiff));  // h = cbrt(eps): see kCentralDiff
+  CHECK(close_rel(lin.B, B_fd, kCentralDiff));
+  CHECK(close_rel(lin.C, C_fd, kCentralDiff));
+  CHECK(close_rel(lin.D, D_fd, kCentralDiff));
+  // The equilibrium holds: the command equals the torque state, which is linearise_dae's u0, and the
+  // augmented dynamics are at rest there (F(x0, tau0, lambda0) = 0 to round-off of the static balance).
+  CHECK(lin.x0.tail<3>() == lin.base.u0);
+  const Vec<9> rest = f(z0, u0, l0) - z0;
+  // dt times M^-1 (~1e5 for 0.05 kg links) times the O(1e-17 N m) round-off of the balance: ~1e-15; 1e-12 is
+  // still far below the 1e-6 that an error of 1 uN m in tau0 would leave.
+  CHECK(rest.cwiseAbs().maxCoeff() <= 1e-12);
+}
+
+TEST_CASE("LaggedContactHasSigmaTwoAndRThree") {
+  for (double T : {0.01, 0.04}) {
+    INFO("T = " << T);
+    const auto d = lagged_paper_design(T, -1, 10);
+    const auto& re = d.realisation;
+    const auto& lin = d.linearisation;
+    // The multiplier still reaches the constraint's second difference, the command only through the lag.
+    REQUIRE(re.degrees.sigma.size() == 1);
+    CHECK(re.degrees.sigma[0] == 2);
+    CHECK(re.degrees.r[0] == 3);
+    CHECK(re.reduced_dim == 9 - 2);
+    CHECK(re.Gamma.rows() == 2);
+    // Structurally zero (docs/actuator_lag.md): D B, D C, D A B, hence L = D A B and Ebar = -G^-1 L.
+    CHECK((lin.D * lin.B).norm() == 0.0);
+    CHECK((lin.D * lin.C).norm() == 0.0);
+    CHECK((lin.D * lin.A * lin.B).norm() == 0.0);
+    CHECK(re.L.norm() == 0.0);
+    CHECK(re.Ebar.norm() == 0.0);
+    // The products that do not vanish are the chain's, scaled: D_z A_z C_z = (D A C)_chain and
+    // D_z A_z^2 B_z = (dt/T) (D A B)_chain (the lag's dt/T in front of the chain's torque path). Round-off of
+    // differently grouped products of O(1)-relative terms: kRoundOff.
+    const auto& b = lin.base;
+    const MatX G_chain = b.D * b.A * b.C, L_chain = b.D * b.A * b.B;
+    CHECK(close_rel(re.G, G_chain, kRoundOff));
+    CHECK(close_rel(MatX(lin.D * lin.A * lin.A * lin.B), MatX(lin.dt / T * L_chain), kRoundOff));
+    // The multiplier's dependence on the torque state is the chain's Ebar: H's tau block is (D A B)_chain.
+    CHECK(close_rel(MatX(re.H.rightCols(3)), L_chain, kRoundOff));
+    MESSAGE("T = " << T << ": sigma = " << re.degrees.sigma[0] << ", r = " << re.degrees.r[0] << ", cond(T) "
+                   << re.T_condition << ", cond(T equilibrated) " << re.T_equilibrated_condition
+                   << ", Gamma s_min/s_max " << re.singular_values.minCoeff() / re.singular_values.maxCoeff());
+  }
+  // A 4-link chain with run-time sizes: the same degrees.
+  const auto d4 = lagged_chain4_design(0.02, 10);
+  CHECK(d4.realisation.degrees.sigma == std::vector<int>{2});
+  CHECK(d4.realisation.degrees.r == std::vector<int>{3});
+  CHECK(d4.realisation.reduced_dim == 12 - 2);
+}
+
+TEST_CASE("LaggedRealisationIdentitiesHoldToRoundOff") {
+  SUBCASE("paper finger, T = 10 ms") { check_identities(lagged_paper_design(0.01, -1, 10)); }
+  SUBCASE("paper finger, T = 40 ms") { check_identities(lagged_paper_design(0.04, -1, 10)); }
+  SUBCASE("4-link chain, T = 20 ms") { check_identities(lagged_chain4_design(0.02, 10)); }
+}
+
+TEST_CASE("Theorem2EqualsDenseQpForTheLaggedFinger") {
+  // The same bounds as Theorem2EqualsDenseQpForThePaperWeights (test_constrained_lq.cpp): costs to 1e-9
+  // relative (the issue's bound), controls, multipliers and states to 1e-5 of their scale with the paper's
+  // weights (S_0 / S_N ~ 1e-7 and an ill-conditioned T cost digits in the comparison, not in the law), 1e-9
+  // with a state cost.
+  SUBCASE("T = 10 ms, printed cost") { check_theorem2_against_dense(lagged_paper_design(0.01), 1e-5, 1e-2); }
+  SUBCASE("T = 40 ms, printed cost") { check_theorem2_against_dense(lagged_paper_design(0.04), 1e-5, 1e-2); }
+  SUBCASE("T = 40 ms, lambda_ref = 0.1") { check_theorem2_against_dense(lagged_paper_design(0.04, 0.1), 1e-5, 1e-2); }
+  SUBCASE("4-link chain with a state cost, T = 20 ms") {
+    check_theorem2_against_dense(lagged_chain4_design(0.02), 1e-9, 1e-2);
+  }
+}
+
+TEST_CASE("LaggedPredictedCostIsTheOptimalCost") {
+  // V_0(zbar) = 1/2 zbar^T S_0 zbar + v_0^T zbar + c_0 equals the dense optimum (as PredictedCostIsTheOptimalCost).
+  const auto d = lagged_chain4_design(0.02);
+  const DenseProblem p = dense_problem(d);
+  const VecX z_init = state_on_manifold(p, 1e-2);
+  const double optimum = solve_dense(p, z_init).cost;
+  INFO("predicted " << d.predicted_cost(z_init) << ", dense " << optimum);
+  CHECK(std::abs(d.predicted_cost(z_init) - optimum) <= 1e-9 * optimum);  // Q > 0: well conditioned
+}
