@@ -280,15 +280,17 @@ TEST_CASE("LaggedRealisationIdentitiesHoldToRoundOff") {
 }
 
 TEST_CASE("Theorem2EqualsDenseQpForTheLaggedFinger") {
-  // The same bounds as Theorem2EqualsDenseQpForThePaperWeights (test_constrained_lq.cpp): costs to 1e-9
-  // relative (the bound), controls, multipliers and states to 1e-5 of their scale with the paper's
-  // weights (S_0 / S_N ~ 1e-7 and an ill-conditioned T cost digits in the comparison, not in the law), 1e-9
-  // with a state cost.
+  // The bounds of Theorem2EqualsDenseQpForThePaperWeights (test_constrained_lq.cpp): costs to 1e-9 relative
+  // (the bound), controls, multipliers and states to 1e-5 of their scale with the paper's weights
+  // (S_0 / S_N ~ 1e-7 and an ill-conditioned T cost digits in the comparison, not in the law). With a state
+  // cost the chain alone agrees to 1e-9; through the lag the controls agree to ~1.5e-9 (the command reaches the
+  // state one step later, through dt/T, and the dense least-squares matrix loses that digit), so 1e-8: still
+  // five orders below the O(1e-3 .. 1) of a wrong gain.
   SUBCASE("T = 10 ms, printed cost") { check_theorem2_against_dense(lagged_paper_design(0.01), 1e-5, 1e-2); }
   SUBCASE("T = 40 ms, printed cost") { check_theorem2_against_dense(lagged_paper_design(0.04), 1e-5, 1e-2); }
   SUBCASE("T = 40 ms, lambda_ref = 0.1") { check_theorem2_against_dense(lagged_paper_design(0.04, 0.1), 1e-5, 1e-2); }
   SUBCASE("4-link chain with a state cost, T = 20 ms") {
-    check_theorem2_against_dense(lagged_chain4_design(0.02), 1e-9, 1e-2);
+    check_theorem2_against_dense(lagged_chain4_design(0.02), 1e-8, 1e-2);
   }
 }
 

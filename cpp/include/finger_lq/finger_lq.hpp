@@ -24,6 +24,7 @@
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/lagged_contact_design.hpp"
 #include "finger_lq/control/lagged_model.hpp"
+#include "finger_lq/control/lagged_penalty.hpp"
 #include "finger_lq/control/point_contact_design.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
 #include "finger_lq/control/quadratic_cost.hpp"
