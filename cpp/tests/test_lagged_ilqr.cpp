@@ -2,6 +2,7 @@
 // solved in every mode, the solver's cost against an independent rollout, the surface clearance through
 // LaggedStatePenalty, and a warm re-solve without heap allocation (the pattern of test_no_malloc_ilqr.cpp).
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "finger_lq/control/ilqr.hpp"
@@ -60,7 +61,7 @@ TEST_CASE("LaggedFreePhaseConvergesInEveryModeToTheSameMinimum") {
     s.mode = m;
     LaggedIlqr solver(P.model, P.cost, P.dt, P.N, s);
     const auto& r = solver.solve(P.z0);
-    MESSAGE("T = 40 ms, " << to_string(m) << ": " << r.brief_report());
+    MESSAGE("T = 40 ms, " << std::string(to_string(m)) << ": " << r.brief_report());
     CHECK(r.status == IlqrStatus::Converged);
     results.push_back(r);
   }
@@ -130,7 +131,7 @@ TEST_CASE("LaggedWarmResolveMakesNoHeapAllocation") {
       const auto& r2 = solver.solve(P.z0, u_warm);
       const auto& r3 = solver.resolve(P.z0);
       const long news = allocation_count() - before;
-      INFO("mode " << to_string(m) << ", bounds and clearance " << extras);
+      INFO("mode " << std::string(to_string(m)) << ", bounds and clearance " << extras);
       CHECK(news == 0);
       CHECK(r1.trace.size() >= 1);
       CHECK(std::isfinite(r2.cost + r3.cost));
