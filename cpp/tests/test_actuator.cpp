@@ -303,3 +303,28 @@ TEST_CASE("LaggedPredictedCostIsTheOptimalCost") {
   INFO("predicted " << d.predicted_cost(z_init) << ", dense " << optimum);
   CHECK(std::abs(d.predicted_cost(z_init) - optimum) <= 1e-9 * optimum);  // Q > 0: well conditioned
 }
+
+TEST_CASE("LaggedDesignOptionsReachTheAugmentedProblem") {
+  const Chain<3> chain(ChainParams::paper());
+  const auto surface = Constraint<1>::paper_surface();
+  const ActuatorParams a = ActuatorParams::lag(0.04);
+  auto s = ConstrainedLqSettings::paper(3, 1, 1e-3, 20);
+  // u_ref_at_equilibrium: the command's deviation from u0 = tau0 is weighted, as with u_ref = u0 given.
+  s.u_ref_at_equilibrium = true;
+  const auto d1 = design_lagged_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), a, s);
+  s.u_ref_at_equilibrium = false;
+  s.u_ref = VecX(d1.linearisation.u0);
+  const auto d2 = design_lagged_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), a, s);
+  CHECK(d1.settings.u_ref == d2.settings.u_ref);
+  CHECK(d1.riccati.feedforward.front() == d2.riccati.feedforward.front());  // the same arithmetic
+  // The padded weights: the chain's blocks as given, zero on the torque state.
+  CHECK(d1.settings.Q.rows() == 9);
+  CHECK(d1.settings.Qf.topLeftCorner(6, 6) == s.Qf);
+  CHECK(d1.settings.Qf.bottomRightCorner(3, 3).cwiseAbs().maxCoeff() == 0.0);
+  // The exact zero-order hold of the reduced continuous model replaces Abar, Bbar (as design_constrained_lq).
+  s.discretisation = Discretisation::ZeroOrderHold;
+  const auto dz = design_lagged_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), a, s);
+  CHECK(dz.realisation.Abar == dz.continuous.exact.A);
+  CHECK(dz.realisation.Bbar == dz.continuous.exact.B);
+  CHECK(dz.realisation.Abar.rows() == 7);
+}

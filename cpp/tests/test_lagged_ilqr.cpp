@@ -1,6 +1,7 @@
 // The free-phase iLQR on the lagged finger (issue 18, item 2): the paper's free phase with a T = 40 ms torque lag
 // solved in every mode, the solver's cost against an independent rollout, the surface clearance through
 // LaggedStatePenalty, and a warm re-solve without heap allocation (the pattern of test_no_malloc_ilqr.cpp).
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -74,6 +75,26 @@ TEST_CASE("LaggedFreePhaseConvergesInEveryModeToTheSameMinimum") {
     CHECK(std::abs(zN[i] - P.target[i]) / kDeg <= 1e-4);  // the free phase's bound (test_ilqr.cpp)
     CHECK(std::abs(zN[3 + i]) / kDeg <= 1e-4);            // at rest, per second
   }
+  // Stationary for the lagged problem itself, by central differences of the independent rollout: at the optimum
+  // dJ/du_k is ~1e-3 of its size at zero torque (the free phase's gradient floor, test_ilqr.cpp's
+  // RobustDefaultReachesStationaryOptimumOfPaperFreePhase) where a non-optimum has O(1) of it.
+  auto fd_gradient = [&](const std::vector<Vec<3>>& u, int k, int i) {
+    const double h = 1e-6;  // u ~ 1e-2 N m: truncation h^2 J''' ~ 1e-12, round-off eps J / h ~ 1e-10 of J
+    std::vector<Vec<3>> up = u, um = u;
+    up[k][i] += h;
+    um[k][i] -= h;
+    return (rollout_cost(P, up) - rollout_cost(P, um)) / (2 * h);
+  };
+  const std::vector<Vec<3>> zero(P.N, Vec<3>::Zero());
+  double g0 = 0, g_opt = 0;
+  for (int k : {0, 250, 499})
+    for (int i = 0; i < 3; ++i) {
+      g0 = std::max(g0, std::abs(fd_gradient(zero, k, i)));
+      g_opt = std::max(g_opt, std::abs(fd_gradient(robust.u, k, i)));
+    }
+  INFO("|dJ/du| at zero torque " << g0 << ", at the optimum " << g_opt);
+  CHECK(g0 > 0);
+  CHECK(g_opt <= 1e-3 * g0);
   for (std::size_t i = 1; i < robust.cost_history.size(); ++i)
     CHECK(robust.cost_history[i] <= robust.cost_history[i - 1]);  // robust mode never raises the cost
   for (std::size_t m = 1; m < results.size(); ++m) {
