@@ -55,8 +55,9 @@ int main() {
   s.lambda_ref = VecX::Constant(1, 0.1);
   const Vec<1> lambda0(0.1);
 
-  std::printf("| contact design | time [us] | sigma | r | nr | cond(T) | cond(T equilibrated) | Gamma s_min/s_max | "
-              "rho(loop) | DARE |\n|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| contact design | time [us] | sigma | r | nr | cond(T) | cond(T equilibrated) | Gamma s_min/s_max | "
+      "rho(loop) | DARE |\n|---|---|---|---|---|---|---|---|---|---|\n");
   {
     const double ns = median_ns_per_call(
         [&] { do_not_optimize(design_constrained_lq(chain, surface, theta0, lambda0, s).riccati.S[0]); }, 9);
@@ -66,14 +67,14 @@ int main() {
   for (double T : {0.01, 0.04}) {
     const ActuatorParams a = ActuatorParams::lag(T);
     const double ns = median_ns_per_call(
-        [&] { do_not_optimize(design_lagged_constrained_lq(chain, surface, theta0, lambda0, a, s).riccati.S[0]); },
-        9);
+        [&] { do_not_optimize(design_lagged_constrained_lq(chain, surface, theta0, lambda0, a, s).riccati.S[0]); }, 9);
     const auto d = design_lagged_constrained_lq(chain, surface, theta0, lambda0, a, s);
     print_design_row(T == 0.01 ? "T = 10 ms" : "T = 40 ms", ns / 1e3, d.realisation, d.loop, d.steady_state.status);
   }
 
-  std::printf("\n| free-phase iLQR (robust, N = 500) | iterations | solve [ms] | per iteration [us] | cost |\n"
-              "|---|---|---|---|---|\n");
+  std::printf(
+      "\n| free-phase iLQR (robust, N = 500) | iterations | solve [ms] | per iteration [us] | cost |\n"
+      "|---|---|---|---|---|\n");
   {
     const EulerChainModel<3> model(chain);
     Vec<6> x0 = Vec<6>::Zero(), target = Vec<6>::Zero();

@@ -31,7 +31,7 @@ finger_lq_add_test(test_chain)
 finger_lq_add_test(test_dynamics)
 finger_lq_add_test(test_model_errors)
 finger_lq_add_test(test_constrained_lq finger_lq_contact_designs)
-finger_lq_add_test(test_actuator)
+finger_lq_add_test(test_actuator finger_lq_allocation_counter)
 finger_lq_add_test(test_lagged_ilqr finger_lq_allocation_counter)
 # The real-time paths (model calls, the constrained LQ controller, the simulator's step loop, an
 # iLQR re-solve and its policy) make no heap allocation: counted by the replaced malloc, in the

@@ -2,6 +2,7 @@
 // against central differences, the lagged contact linearisation against differences of the nonlinear augmented
 // DAE, its relative degrees (sigma = 2, r = 3), the realisation's identities and Theorem 2 on the lagged finger
 // against the dense least-squares optimum (support/dense_lq_oracle.hpp, the oracle of test_constrained_lq.cpp).
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -12,6 +13,7 @@
 #include "finger_lq/model/constraint.hpp"
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/model/numdiff.hpp"
+#include "support/allocation_counter.hpp"
 #include "support/dense_lq_oracle.hpp"
 #include "test_utils.hpp"
 
@@ -279,6 +281,26 @@ TEST_CASE("LaggedRealisationIdentitiesHoldToRoundOff") {
   SUBCASE("4-link chain, T = 20 ms") { check_identities(lagged_chain4_design(0.02, 10)); }
 }
 
+namespace {
+//! Theorem 2 against the dense optimum, then the real-time controller on the same rollout (as test_constrained_lq).
+template <int N, int M>
+void check_lagged_against_dense(const LaggedConstrainedLqDesign<N, M>& d, double control_tol, double x_scale) {
+  const DenseComparison cmp = check_theorem2_against_dense(d, control_tol, x_scale);
+  const double umax = max_abs(cmp.dense.u);
+  const LaggedConstrainedLqController<N, M> ctl(d);
+  double dctl = 0, dlam = 0;
+  for (int k = 0; k < cmp.problem.N; ++k) {
+    const Vec<lagged_state_dim(N)> z = cmp.theorem2.x[k];
+    const Vec<N> u = cmp.theorem2.u[k];
+    dctl = std::max(dctl, (VecX(ctl.compute(z, k)) - cmp.theorem2.u[k]).cwiseAbs().maxCoeff());
+    dlam =
+        std::max(dlam, (VecX(ctl.predicted_lambda(z, u)) - d.predicted_lambda(VecX(z), VecX(u))).cwiseAbs().maxCoeff());
+  }
+  CHECK(dctl <= 1e-12 * umax);  // the same arithmetic regrouped: round-off only
+  CHECK(dlam <= 1e-12 * std::max(max_abs(cmp.dense.lambda), 1e-3));
+}
+}  // namespace
+
 TEST_CASE("Theorem2EqualsDenseQpForTheLaggedFinger") {
   // The bounds of Theorem2EqualsDenseQpForThePaperWeights (test_constrained_lq.cpp): costs to 1e-9 relative
   // (the bound), controls, multipliers and states to 1e-5 of their scale with the paper's weights
@@ -286,11 +308,11 @@ TEST_CASE("Theorem2EqualsDenseQpForTheLaggedFinger") {
   // cost the chain alone agrees to 1e-9; through the lag the controls agree to ~1.5e-9 (the command reaches the
   // state one step later, through dt/T, and the dense least-squares matrix loses that digit), so 1e-8: still
   // five orders below the O(1e-3 .. 1) of a wrong gain.
-  SUBCASE("T = 10 ms, printed cost") { check_theorem2_against_dense(lagged_paper_design(0.01), 1e-5, 1e-2); }
-  SUBCASE("T = 40 ms, printed cost") { check_theorem2_against_dense(lagged_paper_design(0.04), 1e-5, 1e-2); }
-  SUBCASE("T = 40 ms, lambda_ref = 0.1") { check_theorem2_against_dense(lagged_paper_design(0.04, 0.1), 1e-5, 1e-2); }
+  SUBCASE("T = 10 ms, printed cost") { check_lagged_against_dense(lagged_paper_design(0.01), 1e-5, 1e-2); }
+  SUBCASE("T = 40 ms, printed cost") { check_lagged_against_dense(lagged_paper_design(0.04), 1e-5, 1e-2); }
+  SUBCASE("T = 40 ms, lambda_ref = 0.1") { check_lagged_against_dense(lagged_paper_design(0.04, 0.1), 1e-5, 1e-2); }
   SUBCASE("4-link chain with a state cost, T = 20 ms") {
-    check_theorem2_against_dense(lagged_chain4_design(0.02), 1e-8, 1e-2);
+    check_lagged_against_dense(lagged_chain4_design(0.02), 1e-8, 1e-2);
   }
 }
 
@@ -327,4 +349,30 @@ TEST_CASE("LaggedDesignOptionsReachTheAugmentedProblem") {
   CHECK(dz.realisation.Abar == dz.continuous.exact.A);
   CHECK(dz.realisation.Bbar == dz.continuous.exact.B);
   CHECK(dz.realisation.Abar.rows() == 7);
+}
+
+TEST_CASE("LaggedControllerAfterTheHorizonAndWithoutAllocation") {
+  const auto d = lagged_paper_design(0.04, 0.1, 20);
+  const LaggedConstrainedLqController<3, 1> ctl(d);
+  REQUIRE(d.steady_state.status == SteadyStateStatus::Converged);
+  CHECK(ctl.uses_steady_state());
+  Vec<9> z = ctl.x0();
+  z[0] += 1e-3;
+  z[8] += 1e-3;
+  // k < 0 is step 0; k >= N is the steady-state law u0 - Kx V2^T (z - z0) - feedforward.
+  CHECK(ctl.compute(z, -3) == ctl.compute(z, 0));
+  const VecX u_ss =
+      VecX(d.linearisation.u0) - d.steady_state.Kx * d.reduced_state(VecX(z)) - d.steady_state.feedforward;
+  CHECK(close_rel(VecX(ctl.compute(z, 500)), u_ss, kRoundOff));  // regrouped arithmetic
+  // The real-time path makes no heap allocation (fixed n = 3, m = 1).
+  Vec<3> acc = Vec<3>::Zero();
+  const AllocationWindow window;
+  for (int k = 0; k < 40; ++k) {
+    const Vec<3> u = ctl.compute(z, k);
+    acc += u;
+    acc[0] += ctl.predicted_lambda(z, u)[0];
+    z[5] += 1e-6;
+  }
+  CHECK(window.made() == 0);
+  CHECK(acc.allFinite());
 }

@@ -44,7 +44,7 @@ inline MatX psd_sqrt(const MatX& X) {
 }
 
 inline double full_cost(const DenseProblem& p, const std::vector<VecX>& x, const std::vector<VecX>& l,
-                 const std::vector<VecX>& u) {
+                        const std::vector<VecX>& u) {
   double J = 0;
   for (int k = 0; k < p.N; ++k) {
     const VecX ex = x[k] - p.x_ref, el = l[k] - p.lambda_ref, eu = u[k] - p.u_ref;
@@ -56,7 +56,7 @@ inline double full_cost(const DenseProblem& p, const std::vector<VecX>& x, const
 
 //! Rolls the full linear DAE forward under the controls u: lambda_k from D A delta x_{k+1} = 0.
 inline void rollout(const DenseProblem& p, const VecX& x_init, const std::vector<VecX>& u, std::vector<VecX>& x,
-             std::vector<VecX>& l) {
+                    std::vector<VecX>& l) {
   const MatX DA = p.D * p.A;
   const Eigen::FullPivLU<MatX> G(DA * p.C);
   x.assign(p.N + 1, VecX());
@@ -227,7 +227,6 @@ void check_identities(const Design& d) {
     CHECK(best <= 1e-6);
   }
 }
-
 
 //! The dense optimum and Theorem 2's rollout from the same state on the manifold.
 struct DenseComparison {

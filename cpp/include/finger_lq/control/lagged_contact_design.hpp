@@ -16,6 +16,7 @@
 //! The cost is eq. 18 in z with the given chain weights: the torque state carries no state weight
 //! (Q_z = blkdiag(Q, 0), Qf_z = blkdiag(Qf, 0)) and R weights the command.
 #include <string>
+#include <vector>
 
 #include "finger_lq/control/constrained_lq.hpp"
 #include "finger_lq/control/dae_linearisation.hpp"
@@ -98,6 +99,52 @@ struct LaggedConstrainedLqDesign {
     detail::require(k >= 0 && k < horizon(), "LaggedConstrainedLqDesign::full_state_gain: k out of range");
     return riccati.Kx[static_cast<size_t>(k)] * realisation.V2.transpose();
   }
+};
+
+//! The real-time form of eq. 24 for the lagged design, as ConstrainedLqController for the chain: the command
+//! u = u0 - Kx_k V2^T (z - z0) - feedforward_k for the full state z = (theta, thetadot, tau) (3n), the gains folded
+//! onto z at construction; after the horizon the steady-state law if the DARE converged to a stabilising
+//! solution, else the last step's; k < 0 is treated as 0. compute() and predicted_lambda() are noexcept and make
+//! no heap allocation for compile-time N and M. The torque state tau is the actuator's (measured or estimated).
+template <int N, int M>
+class LaggedConstrainedLqController {
+ public:
+  static constexpr int Z = lagged_state_dim(N);
+  using StateGain = Mat<N, Z>;
+
+  explicit LaggedConstrainedLqController(const LaggedConstrainedLqDesign<N, M>& d);
+
+  int horizon() const noexcept { return static_cast<int>(gains_.size()); }
+  bool uses_steady_state() const noexcept { return uses_steady_state_; }
+
+  //! The command u = u0 + delta u (eq. 24) at full state z (3n), step k [N m] (n).
+  Vec<N> compute(const Vec<Z>& z, int k) const noexcept;
+  //! The multiplier predicted by eq. 22 for (z (3n), u (n)) [N] (m); Ebar = 0, so u does not enter.
+  Vec<M> predicted_lambda(const Vec<Z>& z, const Vec<N>& u) const noexcept;
+
+  //! Full-state gain of step k (Kx_k V2^T, n x 3n); k >= N gives the law used after the horizon.
+  const StateGain& gain(int k) const noexcept {
+    return k < horizon() ? gains_[static_cast<size_t>(k < 0 ? 0 : k)] : steady_gain_;
+  }
+  //! Feed-forward of step k [N m] (n).
+  const Vec<N>& feedforward(int k) const noexcept {
+    return k < horizon() ? feedforward_[static_cast<size_t>(k < 0 ? 0 : k)] : steady_feedforward_;
+  }
+  const Vec<Z>& x0() const noexcept { return z0_; }
+  const Vec<N>& u0() const noexcept { return u0_; }
+  const Vec<M>& lambda0() const noexcept { return lambda0_; }
+
+ private:
+  Vec<Z> z0_;                        // equilibrium (theta0, 0, tau0) (3n)
+  Vec<N> u0_;                        // equilibrium command = tau0 [N m] (n)
+  Vec<M> lambda0_;                   // equilibrium multiplier [N] (m)
+  std::vector<StateGain> gains_;     // Kx_k V2^T (n x 3n), k = 0..N-1
+  std::vector<Vec<N>> feedforward_;  // (n), k = 0..N-1
+  StateGain steady_gain_;            // law after the horizon (n x 3n)
+  Vec<N> steady_feedforward_;        // (n)
+  bool uses_steady_state_ = false;
+  Mat<M, Z> lambda_z_;  // Dbar V2^T (m x 3n)
+  Mat<M, N> lambda_u_;  // Ebar (m x n), zero for the lag
 };
 
 //! Designs the regulator of Theorem 2 for the lagged finger at (theta0 [rad] (n), 0, tau0, lambda0 [N] (m)).
@@ -217,15 +264,60 @@ LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq(const Chain<N>& cha
   return d;
 }
 
+template <int N, int M>
+LaggedConstrainedLqController<N, M>::LaggedConstrainedLqController(const LaggedConstrainedLqDesign<N, M>& d)
+    : z0_(d.linearisation.x0), u0_(d.linearisation.u0), lambda0_(d.linearisation.lambda0) {
+  const MatX V2t = d.realisation.V2.transpose();
+  gains_.reserve(static_cast<size_t>(d.horizon()));
+  feedforward_.reserve(static_cast<size_t>(d.horizon()));
+  for (int k = 0; k < d.horizon(); ++k) {
+    gains_.push_back(StateGain(d.riccati.Kx[static_cast<size_t>(k)] * V2t));
+    feedforward_.push_back(Vec<N>(d.riccati.feedforward[static_cast<size_t>(k)]));
+  }
+  uses_steady_state_ = d.steady_state.status == SteadyStateStatus::Converged;
+  if (uses_steady_state_) {
+    steady_gain_ = d.steady_state.Kx * V2t;
+    steady_feedforward_ = d.steady_state.feedforward;
+  } else {
+    steady_gain_ = gains_.back();
+    steady_feedforward_ = feedforward_.back();
+  }
+  lambda_z_ = d.realisation.Dbar * V2t;
+  lambda_u_ = d.realisation.Ebar;
+}
+
+template <int N, int M>
+auto LaggedConstrainedLqController<N, M>::compute(const Vec<Z>& z, int k) const noexcept -> Vec<N> {
+  const StateGain* K = &steady_gain_;
+  const Vec<N>* f = &steady_feedforward_;
+  if (k < horizon()) {
+    const size_t i = static_cast<size_t>(k < 0 ? 0 : k);
+    K = &gains_[i];
+    f = &feedforward_[i];
+  }
+  Vec<N> u = u0_ - *f;
+  u.noalias() -= *K * (z - z0_);
+  return u;
+}
+
+template <int N, int M>
+auto LaggedConstrainedLqController<N, M>::predicted_lambda(const Vec<Z>& z, const Vec<N>& u) const noexcept -> Vec<M> {
+  Vec<M> l = lambda0_;
+  l.noalias() += lambda_z_ * (z - z0_);
+  l.noalias() += lambda_u_ * (u - u0_);
+  return l;
+}
+
 // Explicit instantiations for (n, m) = (3, 1) and (Dynamic, Dynamic): declared extern here, defined once in the
 // library (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(EXTERN, N, M)                                                       \
-  EXTERN template LaggedDaeLinearisation<N, M> linearise_lagged_dae<N, M>(                                          \
-      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&,                    \
-      const ActuatorParams&, const LinearisationSettings&);                                                         \
-  EXTERN template LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq<N, M>(                               \
-      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&,                    \
-      const ActuatorParams&, const ConstrainedLqSettings&);
+#define FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(EXTERN, N, M)                                    \
+  EXTERN template LaggedDaeLinearisation<N, M> linearise_lagged_dae<N, M>(                       \
+      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
+      const ActuatorParams&, const LinearisationSettings&);                                      \
+  EXTERN template LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq<N, M>(            \
+      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
+      const ActuatorParams&, const ConstrainedLqSettings&);                                      \
+  EXTERN template class LaggedConstrainedLqController<N, M>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(extern, 3, 1)
 FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(extern, Dynamic, Dynamic)

@@ -36,8 +36,8 @@ struct ActuatorParams {
     detail::require(std::isfinite(time_constant) && time_constant >= 0,
                     "ActuatorParams: time_constant must be finite and >= 0 [s], got " + detail::fmt(time_constant),
                     "time_constant");
-    detail::require(delay_steps >= 0,
-                    "ActuatorParams: delay_steps must be >= 0, got " + std::to_string(delay_steps), "delay_steps");
+    detail::require(delay_steps >= 0, "ActuatorParams: delay_steps must be >= 0, got " + std::to_string(delay_steps),
+                    "delay_steps");
   }
 };
 
