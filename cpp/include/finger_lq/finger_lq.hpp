@@ -7,6 +7,7 @@
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/version.hpp"
 
+#include "finger_lq/model/actuator.hpp"
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/chain_params.hpp"
 #include "finger_lq/model/constraint.hpp"
@@ -22,6 +23,9 @@
 #include "finger_lq/control/delayed_loop.hpp"
 #include "finger_lq/control/discrete_model.hpp"
 #include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/lagged_contact_design.hpp"
+#include "finger_lq/control/lagged_model.hpp"
+#include "finger_lq/control/lagged_penalty.hpp"
 #include "finger_lq/control/point_contact_design.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
 #include "finger_lq/control/quadratic_cost.hpp"
