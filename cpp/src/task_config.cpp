@@ -175,6 +175,14 @@ void TaskConfig::validate() const {
   detail::require(substeps >= 1 && substeps <= 10000,
                   "task: timing.substeps must lie in [1, 10000], got " + std::to_string(substeps), "timing.substeps");
   free_clearance.validate("task");
+  free_landing.validate("task");
+  detail::require(std::isfinite(approach_speed) && approach_speed >= 0,
+                  "task: contact_phase.approach_speed must be >= 0 and finite, got " + detail::fmt(approach_speed),
+                  "contact_phase.approach_speed");
+  detail::require(approach_speed == 0 || contact_switch == ContactSwitch::TouchdownOrTime,
+                  "task: contact_phase.approach_speed > 0 needs contact_phase.switch: touchdown_or_time (the servo "
+                  "runs until a sensed touchdown), got switch: time",
+                  "contact_phase.switch");
   detail::require(free_max_iterations >= 1 && free_max_iterations <= IlqrSettings::kMaxIterations,
                   "task: free_phase.max_iterations must lie in [1, 100000] (its trace is reserved up front), got " +
                       std::to_string(free_max_iterations),

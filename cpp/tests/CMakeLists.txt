@@ -53,6 +53,8 @@ finger_lq_add_test(test_ilqr_end_game)
 finger_lq_add_test(test_surface_clearance)
 # The tapping task end to end (run_task).
 finger_lq_add_test(test_task)
+# Contact sensing and the soft landing (issue 15).
+finger_lq_add_test(test_sensing)
 # The discretisations (Euler, exact ZOH) and the contact design's reduced continuous model.
 finger_lq_add_test(test_zoh)
 # Designs for any finger: the finger-scaled weights, fingers of other sizes on the paper's task.

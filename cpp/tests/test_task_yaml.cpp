@@ -284,6 +284,8 @@ const char* const kEveryKeyChanged =
     "  clearance_weight: 500\n"
     "  clearance_margin: 0.0004\n"
     "  clearance_ramp: 0.1\n"
+    "  landing_weight: 0.5\n"
+    "  landing_band: 0.002\n"
     "contact_phase:\n"
     "  theta0_deg: [85, 1, 2, 3]\n"
     "  project_theta0: true\n"
@@ -295,6 +297,8 @@ const char* const kEveryKeyChanged =
     "  qf: 3\n"
     "  horizon: paper_window\n"
     "  torque_reference: zero\n"
+    "  switch: touchdown_or_time\n"
+    "  approach_speed: 0.03\n"
     "design:\n"
     "  weights: absolute\n"
     "  discretisation: euler\n"
@@ -387,6 +391,8 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(d.free_clearance.weight == c.free_clearance.weight);
   CHECK(d.free_clearance.margin == c.free_clearance.margin);
   CHECK(d.free_clearance.ramp == c.free_clearance.ramp);
+  CHECK(d.free_landing.weight == c.free_landing.weight);
+  CHECK(d.free_landing.band == c.free_landing.band);
   CHECK(d.theta0 == c.theta0);
   CHECK(d.project_theta0 == c.project_theta0);
   CHECK(d.lambda0 == c.lambda0);
@@ -396,6 +402,8 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(d.contact_qf == c.contact_qf);
   CHECK(d.contact_horizon == c.contact_horizon);
   CHECK(d.contact_torque_reference == c.contact_torque_reference);
+  CHECK(d.contact_switch == c.contact_switch);
+  CHECK(d.approach_speed == c.approach_speed);
   CHECK(d.weight_scaling == c.weight_scaling);
   CHECK(d.contact_discretisation == c.contact_discretisation);
   CHECK(d.stability_check == c.stability_check);

@@ -114,6 +114,13 @@ void bind_task(nb::module_& m) {
                   value == ContactHorizon::SwitchToEnd ? "t_switch .. t_final (default)"
                                                        : "t_contact .. t_final, as the paper designs it");
 
+  nb::enum_<ContactSwitch> contact_switch(m, "ContactSwitch",
+                                          "When the contact controller takes over (contact_phase.switch).");
+  for (ContactSwitch value : kContactSwitches)
+    contact_switch.value(to_string(value), value,
+                         value == ContactSwitch::Time ? "at t_switch, the paper's (default)"
+                                                      : "at a sensed touchdown if before t_switch, designed there");
+
   nb::enum_<WeightScaling> scaling(m, "WeightScaling", "How the task's design weights are read (design.weights).");
   for (WeightScaling value : kWeightScalings)
     scaling.value(to_string(value), value,
@@ -225,6 +232,12 @@ void bind_task(nb::module_& m) {
       .def_prop_rw(
           "clearance_ramp", [](const TaskConfig& c) { return c.free_clearance.ramp; },
           [](TaskConfig& c, double v) { c.free_clearance.ramp = v; }, "[s]")
+      .def_prop_rw(
+          "landing_weight", [](const TaskConfig& c) { return c.free_landing.weight; },
+          [](TaskConfig& c, double v) { c.free_landing.weight = v; }, "soft-landing weight [s/m^2]; 0 = off")
+      .def_prop_rw(
+          "landing_band", [](const TaskConfig& c) { return c.free_landing.band; },
+          [](TaskConfig& c, double v) { c.free_landing.band = v; }, "soft-landing band [m]")
       .def_rw("project_theta0", &TaskConfig::project_theta0, "project theta0 onto Phi = 0 before linearising")
       .def_rw("lambda0", &TaskConfig::lambda0, "equilibrium multiplier [N]")
       .def_rw("lambda_ref", &TaskConfig::lambda_ref, "force reference [N]; None = the printed eq. 54")
@@ -243,6 +256,12 @@ void bind_task(nb::module_& m) {
           "contact_torque_reference", [](const TaskConfig& c) { return c.contact_torque_reference; },
           strict_enum_setter<TorqueReference>(&TaskConfig::contact_torque_reference, "contact_torque_reference"),
           "TorqueReference of the Theorem 2 design's torque weight")
+      .def_prop_rw(
+          "contact_switch", [](const TaskConfig& c) { return c.contact_switch; },
+          strict_enum_setter<ContactSwitch>(&TaskConfig::contact_switch, "contact_switch"),
+          "ContactSwitch: the fixed switch at t_switch or the sensed touchdown")
+      .def_rw("approach_speed", &TaskConfig::approach_speed,
+              "with contact sensing: the normal speed servoed between the switch and the touchdown [m/s]; 0 = off")
       .def_prop_rw(
           "weight_scaling", [](const TaskConfig& c) { return c.weight_scaling; },
           strict_enum_setter<WeightScaling>(&TaskConfig::weight_scaling, "weight_scaling"),

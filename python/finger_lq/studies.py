@@ -11,6 +11,7 @@ As a command (``finger_lq-study`` or ``python -m finger_lq.studies``)::
 
     finger_lq-study switching-time [--config apps/paper.yaml] [--out DIR] [--workers N] [--scheduler ADDRESS]
     finger_lq-study surface-uncertainty [--samples 200] [--seed 1] [--offset-mm 3] [--start-sigma-deg 2] ...
+    finger_lq-study surface-strategies [--samples 200] [--seed 1] ...  (issue 15's strategies on those samples)
     finger_lq-study force-direction [--config apps/paper.yaml] [--out DIR]
 
 each writes its CSV and its plot (PNG) into DIR.
@@ -234,7 +235,8 @@ SUCCESS_CRITERIA = ("force", "full")
 
 
 def uncertainty_row(config: TaskConfig, sample: int, seed: int, offset_range_m: float, start_sigma_deg: float,
-                    lambda_tol: float = 0.01, posture_tol_deg: float = 0.1, criterion: str = "force"):
+                    lambda_tol: float = 0.01, posture_tol_deg: float = 0.1, criterion: str = "force",
+                    with_approach: bool = False):
     """One Monte Carlo sample: the real surface shifted by U(-offset_range, offset_range) from the modelled one
     (the controllers are designed for the modelled surface; only the simulation sees the shift) and the start
     posture perturbed by N(0, start_sigma^2) per joint. Sample i draws from its own stream (seed, i), so the
@@ -243,7 +245,8 @@ def uncertainty_row(config: TaskConfig, sample: int, seed: int, offset_range_m: 
     force_success: the run is ok, lambda ends within `lambda_tol` of its reference and the finger never pulls;
     posture_success: the posture ends within `posture_tol_deg` of theta0. success is force_success for
     criterion "force" (the default: a surface that is not where it was modelled makes theta0 unreachable by
-    construction, since the fingertip is held on the real surface) and both for "full"."""
+    construction, since the fingertip is held on the real surface) and both for "full". with_approach: also
+    return the approach speed at touchdown under the key "_approach" (surface_uncertainty_strategies)."""
     if criterion not in SUCCESS_CRITERIA:
         raise ValueError(f"criterion: expected one of {', '.join(SUCCESS_CRITERIA)}, got {criterion!r}")
     rng = np.random.default_rng([seed, int(sample)])
@@ -260,7 +263,7 @@ def uncertainty_row(config: TaskConfig, sample: int, seed: int, offset_range_m: 
     except ValueError:  # the perturbed start is through the (real) surface: a failed sample, not a crash
         return {**base, "ok": 0, "contact_time_s": nan, "impact_impulse_Ns": nan, "peak_lambda_N": nan,
                 "final_lambda_N": nan, "final_posture_error_deg": nan, "pulling_samples": 0, "force_success": 0,
-                "posture_success": 0, "success": 0}
+                "posture_success": 0, "success": 0, **({"_approach": nan} if with_approach else {})}
     sim = r.summary["simulation"]
     num = lambda v: nan if v is None else float(v)  # noqa: E731
     fl = num(sim["final_lambda_N"])
@@ -271,7 +274,8 @@ def uncertainty_row(config: TaskConfig, sample: int, seed: int, offset_range_m: 
             "impact_impulse_Ns": num(sim["impact_impulse_Ns"]), "peak_lambda_N": num(sim["peak_lambda_N"]),
             "final_lambda_N": fl, "final_posture_error_deg": num(sim["final_posture_error_deg"]),
             "pulling_samples": int(sim["pulling_samples"]), "force_success": int(force_ok),
-            "posture_success": int(posture_ok), "success": int(success)}
+            "posture_success": int(posture_ok), "success": int(success),
+            **({"_approach": num(sim["approach_velocity_m_s"])} if with_approach else {})}
 
 
 def _uncertainty_row_of(config, seed, offset_range_m, start_sigma_deg, criterion, sample):
@@ -314,6 +318,154 @@ def plot_surface_uncertainty(table: dict, fig=None):
         ax.set_ylabel(label)
         ax.legend(fontsize="x-small")
     fig.suptitle(f"Surface uncertainty: success rate {100 * table['success_rate']:.0f} %")
+    return fig
+
+
+# --------------------------------------------------------------------------- surface uncertainty: strategies
+# The strategies of issue 15 run on the same samples (uncertainty_row's draws): what each changes in the task.
+# Their settings are this study's choices (README "Surface uncertainty: strategies"); "mpc" is issue 15's item 4,
+# not built here, and has no settings: its rows are left out and its summary row says so.
+APPROACH_SPEED_M_S = 0.02  # the approach servo's normal speed: ~0.6 mN s of impulse on the paper's finger
+LANDING_WEIGHT = 1.0       # free_phase.landing_weight [s/m^2]
+LANDING_BAND_M = 4e-3      # free_phase.landing_band: the +/- 3 mm of the study and a margin
+STRATEGIES = ("fixed_switch", "sensing", "sensing_approach", "soft_landing", "mpc", "combined")
+STRATEGY_LABELS = {
+    "fixed_switch": "the paper's fixed switch (t_switch)", "sensing": "contact sensing (touchdown_or_time)",
+    "sensing_approach": "sensing + approach servo", "soft_landing": "soft landing (free phase)",
+    "mpc": "MPC (issue 15 item 4)", "combined": "sensing + approach servo + soft landing",
+}
+BUILT_STRATEGIES = tuple(s for s in STRATEGIES if s != "mpc")
+
+
+def strategy_config(config: TaskConfig, strategy: str) -> TaskConfig:
+    """`config` with `strategy` (one of BUILT_STRATEGIES) applied."""
+    from ._core import ContactSwitch
+
+    if strategy not in BUILT_STRATEGIES:
+        raise ValueError(f"strategy: expected one of {', '.join(BUILT_STRATEGIES)}, got {strategy!r}")
+    c = copy.copy(config)
+    if strategy in ("sensing", "sensing_approach", "combined"):
+        c.contact_switch = ContactSwitch.touchdown_or_time
+    if strategy in ("sensing_approach", "combined"):
+        c.approach_speed = APPROACH_SPEED_M_S
+    if strategy in ("soft_landing", "combined"):
+        c.landing_weight = LANDING_WEIGHT
+        c.landing_band = LANDING_BAND_M
+    return c
+
+
+def strategy_columns(dof: int = 3) -> list:
+    """The strategies table's columns: case (strategy index x samples + sample), strategy (index into STRATEGIES),
+    then uncertainty_columns(dof) and the approach speed at touchdown."""
+    return ["case", "strategy"] + uncertainty_columns(dof) + ["approach_velocity_m_s"]
+
+
+def _strategy_row_of(config, samples, seed, offset_range_m, start_sigma_deg, case):
+    case = int(case)
+    index, sample = divmod(case, samples)
+    strategy = STRATEGIES[index]
+    row = uncertainty_row(strategy_config(config, strategy), sample, seed, offset_range_m, start_sigma_deg,
+                          with_approach=True)
+    return {"case": float(case), "strategy": float(index), **row, "approach_velocity_m_s": row.pop("_approach")}
+
+
+def surface_uncertainty_strategies(config: TaskConfig | None = None, samples: int = 200, seed: int = 1,
+                                   offset_range_m: float = 3e-3, start_sigma_deg: float = 2.0,
+                                   out="surface_uncertainty_strategies.csv", workers: int | None = None, progress=True,
+                                   scheduler=None, strategies=BUILT_STRATEGIES) -> dict:
+    """surface_uncertainty's samples (the same draws for a seed) under each of `strategies`: one CSV row per
+    (strategy, sample), resumable. Returns read_sweep(out, strategy_columns, "case")."""
+    config = config or TaskConfig.paper()
+    for s in strategies:
+        if s not in BUILT_STRATEGIES:
+            raise ValueError(f"strategies: expected some of {', '.join(BUILT_STRATEGIES)}, got {s!r}")
+    out = Path(out)
+    cases = [float(STRATEGIES.index(s) * samples + i) for s in strategies for i in range(samples)]
+    _run_rows(cases, functools.partial(_strategy_row_of, config, samples, seed, offset_range_m, start_sigma_deg), out,
+              strategy_columns(config.dof), "case", workers, progress, "surface-uncertainty strategies", scheduler)
+    return read_sweep(out, strategy_columns(config.dof), "case")
+
+
+STRATEGY_SUMMARY_COLUMNS = [
+    "strategy", "label", "built", "samples", "force_success_pct", "nearer_samples", "nearer_touchdown_median_ms",
+    "nearer_peak_lambda_median_N", "nearer_pulling_samples", "within_samples", "within_impulse_median_mNs",
+    "farther_samples", "farther_impulse_median_mNs", "farther_approach_median_m_s", "meets_must_show",
+]
+
+
+def summarise_strategies(table: dict) -> list:
+    """One dict per strategy (STRATEGY_SUMMARY_COLUMNS): issue 15's must-show figures. Nearer / farther: the real
+    surface 1-3 mm nearer (offset in [-3, -1) mm) / farther ((1, 3] mm) than modelled; within: |offset| <= 1 mm.
+    meets_must_show: >= 99 % force successes, nearer peak median <= 0.15 N with no pulling sample, farther impulse
+    median <= 2.6 mN s."""
+    rows = []
+    med = lambda v: float(np.median(v)) if len(v) else math.nan  # noqa: E731
+    for index, name in enumerate(STRATEGIES):
+        sel = table["strategy"] == index if len(table["strategy"]) else np.array([], bool)
+        row = {"strategy": name, "label": STRATEGY_LABELS[name], "built": int(name in BUILT_STRATEGIES)}
+        if not sel.any():
+            rows.append({**row, **{k: "" for k in STRATEGY_SUMMARY_COLUMNS if k not in row},
+                         "samples": 0, "meets_must_show": "not built" if name == "mpc" else "not run"})
+            continue
+        off = table["surface_offset_m"][sel]
+        near, far, within = off < -1e-3, off > 1e-3, np.abs(off) <= 1e-3
+        pick = lambda key, m: table[key][sel][m]  # noqa: E731
+        success = float(np.mean(table["force_success"][sel])) * 100
+        near_peak, near_pull = med(pick("peak_lambda_N", near)), int(np.sum(pick("pulling_samples", near) > 0))
+        far_impulse = med(pick("impact_impulse_Ns", far)) * 1e3
+        rows.append({
+            **row, "samples": int(sel.sum()), "force_success_pct": success, "nearer_samples": int(near.sum()),
+            "nearer_touchdown_median_ms": med(pick("contact_time_s", near)) * 1e3,
+            "nearer_peak_lambda_median_N": near_peak, "nearer_pulling_samples": near_pull,
+            "within_samples": int(within.sum()), "within_impulse_median_mNs": med(pick("impact_impulse_Ns", within)) * 1e3,
+            "farther_samples": int(far.sum()), "farther_impulse_median_mNs": far_impulse,
+            "farther_approach_median_m_s": med(pick("approach_velocity_m_s", far)),
+            "meets_must_show": "yes" if success >= 99 and near_peak <= 0.15 and near_pull == 0 and far_impulse <= 2.6
+            else "no",
+        })
+    return rows
+
+
+def write_strategy_summary(rows: list, path) -> Path:
+    """Writes summarise_strategies' rows as a CSV (numbers to 4 significant digits)."""
+    path = Path(path)
+    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else v  # noqa: E731
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=STRATEGY_SUMMARY_COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: fmt(r.get(k, "")) for k in STRATEGY_SUMMARY_COLUMNS})
+    return path
+
+
+def plot_strategies(table: dict, fig=None):
+    """Peak force and impact impulse against the surface offset, one colour per strategy; failures crossed."""
+    from .plot import _pyplot
+
+    plt = _pyplot()
+    fig = fig or plt.figure(figsize=(10, 4))
+    ax1, ax2 = fig.subplots(1, 2)
+    for index, name in enumerate(STRATEGIES):
+        sel = table["strategy"] == index
+        if not sel.any():
+            continue
+        off = table["surface_offset_m"][sel] * 1e3
+        ok = table["force_success"][sel] == 1
+        for ax, key, scale in ((ax1, "peak_lambda_N", 1.0), (ax2, "impact_impulse_Ns", 1e3)):
+            y = table[key][sel] * scale
+            ax.plot(off[ok], y[ok], "o", ms=2.5, color=f"C{index}", label=STRATEGY_LABELS[name])
+            ax.plot(off[~ok], y[~ok], "x", ms=5, color=f"C{index}")
+    ax1.axhline(0.15, color="k", ls="--", lw=0.8, label="0.15 N")
+    ax2.axhline(2.6, color="k", ls="--", lw=0.8, label="2.6 mN s")
+    ax1.set_yscale("log")
+    ax1.set_ylabel("peak lambda [N]")
+    ax2.set_ylabel("impact impulse [mN s]")
+    for ax in (ax1, ax2):
+        ax.set_xlabel("real surface - modelled [mm]")
+        for x in (-1, 1):
+            ax.axvline(x, color="0.6", ls=":", lw=0.8)
+    ax1.legend(fontsize="xx-small", loc="upper right")
+    fig.suptitle("Surface uncertainty by strategy (o force held, no pulling; x not)")
     return fig
 
 
@@ -431,6 +583,12 @@ def main(argv=None) -> int:
     su.add_argument("--offset-mm", type=float, default=3.0, help="surface offset range +/- [mm]")
     su.add_argument("--start-sigma-deg", type=float, default=2.0)
     su.add_argument("--criterion", choices=SUCCESS_CRITERIA, default="force")
+    st = sub.add_parser("surface-strategies", parents=[common],
+                        help="the surface-uncertainty samples under each strategy (issue 15): table and figure")
+    st.add_argument("--samples", type=int, default=200)
+    st.add_argument("--seed", type=int, default=1)
+    st.add_argument("--offset-mm", type=float, default=3.0, help="surface offset range +/- [mm]")
+    st.add_argument("--start-sigma-deg", type=float, default=2.0)
     sub.add_parser("force-direction", parents=[common],
                    help="the force directed -60..60 deg off the normal for mu in 0.3, 0.5, 1.0 (friction)")
     a = ap.parse_args(argv)
@@ -447,6 +605,16 @@ def main(argv=None) -> int:
             ax = plot_switching_time(table)
             fig = ax.figure
             summary = f"{len(table['lead_ms'])} leads, {int(table['success'].sum())} succeed"
+        elif a.study == "surface-strategies":
+            if a.samples < 1:
+                raise ValueError(f"--samples: expected >= 1, got {a.samples}")
+            csv_path = out / "surface_uncertainty_strategies.csv"
+            table = surface_uncertainty_strategies(config, a.samples, a.seed, a.offset_mm * 1e-3, a.start_sigma_deg,
+                                                   csv_path, a.workers, not a.quiet, a.scheduler)
+            rows = summarise_strategies(table)
+            write_strategy_summary(rows, out / "surface_uncertainty_strategies_summary.csv")
+            fig = plot_strategies(table)
+            summary = "; ".join(f"{r['strategy']}: {r['meets_must_show']}" for r in rows)
         elif a.study == "force-direction":
             csv_path = out / "force_direction.csv"
             table = force_direction_study(config, out=csv_path, workers=a.workers, progress=not a.quiet,

@@ -25,6 +25,7 @@
 #include "finger_lq/control/ilqr_policy.hpp"
 #include "finger_lq/control/quadratic_cost.hpp"
 #include "finger_lq/control/relative_degree.hpp"
+#include "finger_lq/control/landing_speed.hpp"
 #include "finger_lq/control/surface_clearance.hpp"
 
 #include "finger_lq/sim/command.hpp"

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "finger_lq/control/ilqr_settings.hpp"
+#include "finger_lq/control/landing_speed_settings.hpp"
 #include "finger_lq/control/surface_clearance_settings.hpp"
 #include "finger_lq/control/zoh.hpp"
 #include "finger_lq/errors.hpp"
@@ -36,6 +37,18 @@ inline const char* to_string(ContactHorizon h) {
   }
   return "?";
 }
+
+//! When the contact controller (Theorem 2) takes over from the free phase's iLQR law.
+enum class ContactSwitch {
+  Time,             //!< at t_switch (the paper), whatever the fingertip does
+  TouchdownOrTime,  //!< at t_switch or at the first control instant after a sensed touchdown, whichever comes first;
+                    //!< the controller is then designed again for the posture and the surface where it touched
+};
+
+//! Both, the default first.
+inline constexpr ContactSwitch kContactSwitches[] = {ContactSwitch::Time, ContactSwitch::TouchdownOrTime};
+
+inline const char* to_string(ContactSwitch s) { return s == ContactSwitch::Time ? "time" : "touchdown_or_time"; }
 
 //! What the contact design's torque weight r2 (eq. 54) weights.
 enum class TorqueReference {
@@ -139,6 +152,9 @@ struct TaskConfig {
   //! eq. 53 alone). The paper's task needs it: eq. 53's optimum passes ~2.3 mm through the
   //! surface at 0.29-0.47 s (surface_clearance.hpp). paper() turns it on.
   SurfaceClearanceSettings free_clearance;
+  //! The soft landing (issue 15, item 3; not in the paper; weight 0 = off): a running term on the fingertip's
+  //! speed towards the surface within a band of it (landing_speed.hpp).
+  LandingSpeedSettings free_landing;
 
   // ---- contact phase (Theorem 2, eq. 54)
   VecX theta0;                             //!< constrained equilibrium [rad] (n); paper: (60, 30, 36.8699) deg
@@ -153,6 +169,12 @@ struct TaskConfig {
   Scalar force_angle = 0;
   ContactHorizon contact_horizon = ContactHorizon::SwitchToEnd;
   TorqueReference contact_torque_reference = TorqueReference::Zero;  //!< what r2 weights (eq. 54: tau itself)
+  //! Contact sensing (issue 15): the fixed switch at t_switch (the paper) or at the sensed touchdown if earlier.
+  ContactSwitch contact_switch = ContactSwitch::Time;
+  //! [m/s] with contact sensing, between a switch before touchdown and the touchdown the contact controller's push
+  //! along the normal (its u0, which has nothing to press on yet) is replaced by a servo of the fingertip's normal
+  //! speed to this value (sensed_contact.hpp); 0 (the default): u0 pushes, as at the fixed switch.
+  Scalar approach_speed = 0;
 
   // ---- both designs
   //! How free_phase.r, qf and contact_phase.r1, r2, qf are read (design_weights()).

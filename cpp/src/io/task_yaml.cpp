@@ -347,6 +347,18 @@ const std::vector<Key>& schema() {
                    c.free_clearance.ramp = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return num17(c.free_clearance.ramp); }});
+    k.push_back({"free_phase", "landing_weight", "s/m^2",
+                 "not in the paper: soft landing, running term 1/2 dt w sigma(Phi) max(0, Phidot)^2 on the fingertip's "
+                 "speed towards the surface, sigma 1 within landing_band of it, fading to 0 at twice that (0 = off)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_landing.weight = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.free_landing.weight); }});
+    k.push_back({"free_phase", "landing_band", "m", "distance from the surface within which the soft landing acts",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_landing.band = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.free_landing.band); }});
     // contact phase
     k.push_back({"contact_phase", "theta0_deg", "deg",
                  "constrained equilibrium posture (n); the paper prints 37 for the last",
@@ -405,6 +417,18 @@ const std::vector<Key>& schema() {
                  "what r2 weights: equilibrium (tau - u0, not the paper: the regulator keeps the force-production torque "
                  "u0 instead of shedding part of it) or zero (tau itself, eq. 54 as printed; apps/paper.yaml)",
                  &TaskConfig::contact_torque_reference, kTorqueReferences));
+    k.push_back(enum_key("contact_phase", "switch",
+                         "when the contact controller takes over: time (at timing.t_switch, the paper) or "
+                         "touchdown_or_time (at a sensed touchdown if before t_switch; the controller is then designed "
+                         "again where the fingertip touched; frictionless line only)",
+                         &TaskConfig::contact_switch, kContactSwitches));
+    k.push_back({"contact_phase", "approach_speed", "m/s",
+                 "with switch: touchdown_or_time, between a switch before touchdown and the touchdown the fingertip's "
+                 "normal speed is servoed to this instead of pushed by u0 (0 = off: u0 pushes)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.approach_speed = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.approach_speed); }});
     // design: how both designs read their weights, the contact design's discrete model and its stability check
     k.push_back(
         enum_key("design", "weights",

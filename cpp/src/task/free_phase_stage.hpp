@@ -6,6 +6,7 @@
 #include "finger_lq/control/discrete_model.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
+#include "finger_lq/control/landing_speed.hpp"
 #include "finger_lq/control/quadratic_cost.hpp"
 #include "finger_lq/control/surface_clearance.hpp"
 #include "series_table.hpp"
@@ -13,8 +14,24 @@
 
 namespace finger_lq::detail {
 
+//! The sum of the free phase's running penalties that are on (the solver takes one).
+template <int NX>
+class PenaltySum final : public RunningPenalty<NX> {
+ public:
+  PenaltySum(const RunningPenalty<NX>* a, const RunningPenalty<NX>* b) : a_(a), b_(b) {}
+  Scalar value(const Vec<NX>& x, int k) const override { return a_->value(x, k) + b_->value(x, k); }
+  void accumulate(const Vec<NX>& x, int k, Scalar scale, Vec<NX>& g, Mat<NX, NX>& H) const override {
+    a_->accumulate(x, k, scale, g, H);
+    b_->accumulate(x, k, scale, g, H);
+  }
+
+ private:
+  const RunningPenalty<NX>* a_;
+  const RunningPenalty<NX>* b_;
+};
+
 //! Plans t_contact / dt explicit-Euler steps from the start to x_target (the contact design's equilibrium
-//! state), with the surface-clearance penalty if the config enables it. Fills the summary's free-phase
+//! state), with the surface-clearance penalty and the soft-landing term if the config enables them. Fills the summary's free-phase
 //! fields, the iLQR trace and its cost history; returns the plan's feedback law u_k - K_k (x - x_k).
 template <int N>
 FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const Vec<state_dim(N)>& x_target,
@@ -31,7 +48,14 @@ FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const V
   settings.max_iterations = cfg.free_max_iterations;
   IlqrSolver<Model> solver(Model(s.chain), cost, cfg.dt, s.k_contact, settings);
   const SurfaceClearance<N, 1> clearance(s.chain, s.surface, cfg.free_clearance, cfg.dt, s.k_contact);
-  if (cfg.free_clearance.enabled()) solver.set_running_penalty(&clearance);
+  const LandingSpeed<N, 1> landing(s.chain, s.surface, cfg.free_landing);
+  const PenaltySum<state_dim(N)> both(&clearance, &landing);
+  if (cfg.free_clearance.enabled() && cfg.free_landing.enabled())
+    solver.set_running_penalty(&both);
+  else if (cfg.free_clearance.enabled())
+    solver.set_running_penalty(&clearance);
+  else if (cfg.free_landing.enabled())
+    solver.set_running_penalty(&landing);
   // Each iteration reports progress, so that a caller can stop a long solve there (Python's Ctrl-C).
   solver.set_iteration_observer([&](int iteration, Scalar) {
     report("free-phase iLQR", 0.05 + 0.5 * iteration / std::max(1, cfg.free_max_iterations));

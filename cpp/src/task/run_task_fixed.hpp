@@ -27,6 +27,10 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   const TaskSetting<N> setting(res.config);
   TaskSummary& sum = res.summary;
   if (cfg.friction > 0) {  // the point contact with friction (issue 19): its own design, simulation and summary
+    if (cfg.contact_switch != ContactSwitch::Time)
+      throw InvalidArgument("task: contact_phase.switch: touchdown_or_time is for the frictionless line (surface."
+                            "friction 0); with friction the switch is at timing.t_switch",
+                            "contact_phase.switch");
     run_friction_task(setting, report, res);
     sum.time_total_s = seconds_since(t_start);
     report("done", 1);

@@ -4,14 +4,17 @@
 #include "finger_lq/control/ilqr_policy.hpp"
 #include "finger_lq/sim/command.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
+#include "sensed_contact.hpp"
 #include "task_setting.hpp"
 
 namespace finger_lq::detail {
 
 //! Simulates the tap on the real surface (the modelled one shifted by surface_shift) from the start state.
+//! With contact sensing, `design_seconds` (if given) receives the wall time of the design at the touchdown.
 template <int N>
 Trajectory<N, 1> simulate_tap(const TaskSetting<N>& s, const FeedbackPolicy<state_dim(N), N>& free_policy,
-                              const ContactStage<N>& contact, StageReporter& report) {
+                              const ContactStage<N>& contact, StageReporter& report,
+                              double* design_seconds = nullptr) {
   report("simulation", 0.6);
   const TaskConfig& cfg = s.cfg;
   SimSettings ss;
@@ -37,7 +40,22 @@ Trajectory<N, 1> simulate_tap(const TaskSetting<N>& s, const FeedbackPolicy<stat
       s.k_switch, static_cast<int>(ControllerId::FreeIlqr), static_cast<int>(ControllerId::ContactLq));
   Trajectory<N, 1> traj;
   sim.prepare(traj);
-  sim.run(s.x_start(), policy, traj);
+  if (cfg.contact_switch == ContactSwitch::Time) {
+    sim.run(s.x_start(), policy, traj);
+    return traj;
+  }
+  // Contact sensing: the touchdown is sensed at the first control instant after the simulator recorded it
+  // (traj.events, filled as the run goes), and the contact law takes over there if t_switch has not come yet.
+  SensedContact<N> sensed(s, contact);
+  auto sensing_policy = [&](const Vec<state_dim(N)>& x, Scalar, int k) {
+    report_step(k);
+    if (!sensed.touched() && traj.first(EventKind::Touchdown) != nullptr) sensed.on_touchdown(x, k);
+    if (k < s.k_switch && !sensed.touched())
+      return Command<N>{free_policy.feedback(x, k), static_cast<int>(ControllerId::FreeIlqr)};
+    return Command<N>{sensed.torque(x, k), static_cast<int>(ControllerId::ContactLq)};
+  };
+  sim.run(s.x_start(), sensing_policy, traj);
+  if (design_seconds) *design_seconds = sensed.design_seconds();
   return traj;
 }
 

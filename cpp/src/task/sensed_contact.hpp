@@ -1,0 +1,111 @@
+#pragma once
+// Contact sensing (issue 15, item 2): the contact controller for the surface where the fingertip touched.
+//
+// The planned contact design (contact_design_stage.hpp) is made at theta0 on the modelled surface. Its
+// controller sees only xbar = V2^T (x - x0), the motion along the surface, never the gap to it: a surface
+// nearer than modelled is touched under the iLQR law, which then presses towards theta0 through it; one
+// farther is reached under the contact law's force-production torque u0, accelerating all the way. With
+// contact_phase.switch: touchdown_or_time the task switches at the first control instant after a sensed
+// touchdown (or at t_switch, if earlier), and there designs Theorem 2 again: on the line through the touched
+// fingertip with the modelled normal (the surface is where the fingertip met it), at theta0 projected onto
+// that line, over the steps left to t_final. Between a switch before touchdown and the touchdown,
+// contact_phase.approach_speed > 0 replaces the push along the normal by a servo of the fingertip's normal
+// speed (approach_torque).
+#include <chrono>
+#include <optional>
+
+#include "contact_design_stage.hpp"
+#include "finger_lq/control/constrained_lq.hpp"
+#include "task_setting.hpp"
+
+namespace finger_lq::detail {
+
+//! The rate of the approach servo's first-order speed error decay [1/s]: a 20 ms time constant, a few
+//! control periods (1 ms) and short against the ~15-20 ms the fixed switch's u0 takes to reach the surface.
+inline constexpr Scalar kApproachSpeedGain = 50;
+
+//! The surface the fingertip touched at posture theta: the modelled line moved along its normal to the fingertip.
+template <int N>
+Constraint<1> sensed_surface(const TaskSetting<N>& s, const Vec<N>& theta) {
+  const Scalar gap = s.surface.value(s.chain.fingertip(theta))[0];  // signed distance from the modelled line [m]
+  return Constraint<1>::line(s.cfg.surface_normal, s.cfg.surface_offset + gap * s.cfg.surface_normal.norm());
+}
+
+//! Theorem 2 for the contact sensed at state x, step k: on sensed_surface, at theta0 projected onto it,
+//! over the steps k..K-1 (the design's k = 0 is the task's step k).
+template <int N>
+ConstrainedLqDesign<N, 1> design_at_touchdown(const TaskSetting<N>& s, const Vec<state_dim(N)>& x, int k) {
+  const TaskConfig& cfg = s.cfg;
+  ConstrainedLqSettings lq = contact_lq_settings(s, 1, k);
+  lq.linearisation.projection = EquilibriumProjection::GaussNewton;
+  if (cfg.lambda_ref) lq.lambda_ref = VecX::Constant(1, *cfg.lambda_ref);
+  const Vec<N> theta0 = cfg.theta0;
+  return design_constrained_lq(s.chain, sensed_surface(s, Vec<N>(x.head(s.n))), theta0, Vec<1>(cfg.lambda0), lq);
+}
+
+//! The contact law's torque tau_lq with its push along the normal replaced by a servo of the fingertip's
+//! normal speed to v: tau = tau_lq + J_Phi^T f, f such that the free fingertip's normal acceleration is
+//! kApproachSpeedGain (v - Phidot): Phiddot = J_Phi M^-1 (tau - h) + n^T Jdot thetadot (eq. 6 seen through
+//! Phi), so f = (a_target - Phiddot(tau_lq)) / (J_Phi M^-1 J_Phi^T). The motion along the surface stays the
+//! contact law's (its J_Phi^T f part is the normal direction's).
+template <int N>
+Vec<N> approach_torque(const TaskSetting<N>& s, const Vec<state_dim(N)>& x, const Vec<N>& tau_lq, Scalar v) {
+  const int n = s.n;
+  const Vec<N> q = x.head(n), qd = x.tail(n);
+  const Vec2 normal = s.surface.jacobian().row(0).transpose();
+  const Vec<N> jphi = s.chain.jacobian(q).transpose() * normal;
+  const auto lu = s.chain.mass_matrix(q).ldlt();
+  const Vec<N> minv_jphi = lu.solve(jphi);
+  const Scalar phidot = jphi.dot(qd);
+  const Scalar drift = normal.dot(s.chain.jacobian_dot_times_velocity(q, qd));
+  const Scalar phiddot = minv_jphi.dot(tau_lq - s.chain.nonlinear_effects(q, qd)) + drift;
+  const Scalar f = (kApproachSpeedGain * (v - phidot) - phiddot) / jphi.dot(minv_jphi);
+  return tau_lq + f * jphi;
+}
+
+//! The contact phase with sensing: the planned law until a touchdown is sensed, then the law designed there.
+template <int N>
+class SensedContact {
+ public:
+  static constexpr int S = state_dim(N);
+
+  SensedContact(const TaskSetting<N>& s, const ContactStage<N>& planned) : s_(s), planned_(planned) {}
+
+  //! Whether a touchdown has been seen and the law redesigned for it.
+  bool touched() const { return touched_.has_value(); }
+
+  //! Designs the contact law for the touchdown sensed at state x, step k (once).
+  void on_touchdown(const Vec<S>& x, int k) {
+    if (touched_) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    touched_.emplace(design_at_touchdown(s_, x, k));
+    design_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    k_touch_ = k;
+  }
+
+  //! The contact torque at state x, step k (after the switch).
+  Vec<N> torque(const Vec<S>& x, int k) const {
+    if (touched_) return touched_->controller.compute(x, k - k_touch_);
+    const Vec<N> tau = planned_.controller.compute(x, k - planned_.k_start);
+    const Scalar v = s_.cfg.approach_speed;
+    return v > 0 ? approach_torque(s_, x, tau, v) : tau;
+  }
+
+  //! The redesign's wall time at the touchdown [s] (NaN before it).
+  double design_seconds() const { return design_seconds_; }
+  int touch_step() const { return k_touch_; }
+
+ private:
+  struct Touched {
+    explicit Touched(ConstrainedLqDesign<N, 1> d) : design(std::move(d)), controller(design) {}
+    ConstrainedLqDesign<N, 1> design;
+    ConstrainedLqController<N, 1> controller;
+  };
+  const TaskSetting<N>& s_;
+  const ContactStage<N>& planned_;
+  std::optional<Touched> touched_;
+  double design_seconds_ = std::numeric_limits<double>::quiet_NaN();
+  int k_touch_ = -1;
+};
+
+}  // namespace finger_lq::detail
