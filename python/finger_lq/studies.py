@@ -325,9 +325,14 @@ def plot_surface_uncertainty(table: dict, fig=None):
 # The strategies of issue 15 run on the same samples (uncertainty_row's draws): what each changes in the task.
 # Their settings are this study's choices (README "Surface uncertainty: strategies"); "mpc" is issue 15's item 4,
 # not built here, and has no settings: its rows are left out and its summary row says so.
-APPROACH_SPEED_M_S = 0.02  # the approach servo's normal speed: ~0.6 mN s of impulse on the paper's finger
-LANDING_WEIGHT = 1.0       # free_phase.landing_weight [s/m^2]
-LANDING_BAND_M = 4e-3      # free_phase.landing_band: the +/- 3 mm of the study and a margin
+# The approach servo's normal speed: ~1.2 mN s of impulse on the paper's finger, and a surface 3 mm farther than
+# modelled still touched by ~550 ms (0.02 m/s touches it at ~540 ms without the soft landing, ~640 ms with it).
+APPROACH_SPEED_M_S = 0.03
+# free_phase.landing_weight [s/m^2]: 1e-4 keeps the free phase's iLQR converging (109 iterations on the paper's task;
+# 1e-3 took 132, 1e-2 and more reached the iteration limit) while, with sensing, it slows a touchdown 3 mm early
+# from 0.067 to 0.018 m/s.
+LANDING_WEIGHT = 1e-4
+LANDING_BAND_M = 4e-3  # free_phase.landing_band: the study's +/- 3 mm and a margin
 STRATEGIES = ("fixed_switch", "sensing", "sensing_approach", "soft_landing", "mpc", "combined")
 STRATEGY_LABELS = {
     "fixed_switch": "the paper's fixed switch (t_switch)", "sensing": "contact sensing (touchdown_or_time)",

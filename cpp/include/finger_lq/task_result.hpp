@@ -95,6 +95,9 @@ struct TaskSummary {
   int liftoff_events = 0;                  //!< lift-offs (unilateral)
   // cost of each stage [s]
   Scalar time_design_s = 0, time_ilqr_s = 0, time_simulation_s = 0, time_total_s = 0;
+  //! With contact sensing: the wall time of the contact design at the sensed touchdown [s] (NaN: none), inside
+  //! one control period of the simulation (timings.json "touchdown_design_s").
+  Scalar time_touchdown_design_s = nan;
 };
 
 //! Everything a run produces. `series` has one row per instant and the columns `columns`

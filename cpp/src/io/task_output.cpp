@@ -87,6 +87,7 @@ std::string timings_json(const TaskResult& r) {
        "the same config\",\n";
   o << "  \"stages_s\": {\"contact_design\": " << json_num(s.time_design_s) << ", \"ilqr\": " << json_num(s.time_ilqr_s)
     << ", \"simulation\": " << json_num(s.time_simulation_s) << ", \"total\": " << json_num(s.time_total_s) << "},\n";
+  o << "  \"touchdown_design_s\": " << json_num(s.time_touchdown_design_s) << ",\n";
   o << "  \"ilqr_iterations_s\": {";
   bool first = true;
   for (std::size_t c = 0; c < r.trace_columns.size(); ++c) {

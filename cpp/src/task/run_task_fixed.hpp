@@ -46,7 +46,7 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   sum.time_ilqr_s = seconds_since(t0);
 
   t0 = clock::now();
-  const Trajectory<N, 1> traj = simulate_tap(setting, free_policy, contact, report);
+  const Trajectory<N, 1> traj = simulate_tap(setting, free_policy, contact, report, &sum.time_touchdown_design_s);
   sum.time_simulation_s = seconds_since(t0);
 
   report("summary", 0.95);

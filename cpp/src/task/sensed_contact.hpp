@@ -8,11 +8,16 @@
 // contact_phase.switch: touchdown_or_time the task switches at the first control instant after a sensed
 // touchdown (or at t_switch, if earlier), and there designs Theorem 2 again: on the line through the touched
 // fingertip with the modelled normal (the surface is where the fingertip met it), at theta0 projected onto
-// that line, over the steps left to t_final. Between a switch before touchdown and the touchdown,
-// contact_phase.approach_speed > 0 replaces the push along the normal by a servo of the fingertip's normal
-// speed (approach_torque).
+// that line. This must fit the control period (1 ms) in which the touchdown is sensed. A new Theorem 2 design
+// there does not: its Riccati pass over the ~300 steps left takes ~1.3 ms on the paper's finger (best of 20,
+// an idle core; 7 ms once on this shared machine), and its one-step steady-state law (~0.2 ms) does not hold the
+// force with eq. 54's weights (no running state cost: the posture is held by the terminal weight alone; 0.15-0.45 N
+// at 600 ms in the study's cases). So the planned design's time-indexed gains are kept (re-indexed: the task's step
+// k uses the planned k - k_start, its first gain before the planned switch) and only its equilibrium moves, to
+// (theta0', 0) and u0' of the linearisation at the sensed surface (eqs. 19-20): u = u0' - f_k - K_k (x - x0'),
+// tens of microseconds (timings.json touchdown_design_s). The gains are those of theta0's design; a surface
+// millimetres away changes the posture by a fraction of a degree, and the loop they close with it.
 #include <chrono>
-#include <optional>
 
 #include "contact_design_stage.hpp"
 #include "finger_lq/control/constrained_lq.hpp"
@@ -31,16 +36,15 @@ Constraint<1> sensed_surface(const TaskSetting<N>& s, const Vec<N>& theta) {
   return Constraint<1>::line(s.cfg.surface_normal, s.cfg.surface_offset + gap * s.cfg.surface_normal.norm());
 }
 
-//! Theorem 2 for the contact sensed at state x, step k: on sensed_surface, at theta0 projected onto it,
-//! over the steps k..K-1 (the design's k = 0 is the task's step k).
+//! The equilibrium (x0', u0') of the contact sensed at state x: the linearisation of eqs. 19-20 on sensed_surface,
+//! at theta0 projected onto it (Gauss-Newton), with lambda0.
 template <int N>
-ConstrainedLqDesign<N, 1> design_at_touchdown(const TaskSetting<N>& s, const Vec<state_dim(N)>& x, int k) {
+DaeLinearisation<N, 1> equilibrium_at_touchdown(const TaskSetting<N>& s, const Vec<state_dim(N)>& x) {
   const TaskConfig& cfg = s.cfg;
-  ConstrainedLqSettings lq = contact_lq_settings(s, 1, k);
-  lq.linearisation.projection = EquilibriumProjection::GaussNewton;
-  if (cfg.lambda_ref) lq.lambda_ref = VecX::Constant(1, *cfg.lambda_ref);
+  LinearisationSettings ls = contact_lq_settings(s, 1, 0).linearisation;
+  ls.projection = EquilibriumProjection::GaussNewton;
   const Vec<N> theta0 = cfg.theta0;
-  return design_constrained_lq(s.chain, sensed_surface(s, Vec<N>(x.head(s.n))), theta0, Vec<1>(cfg.lambda0), lq);
+  return linearise_dae(s.chain, sensed_surface(s, Vec<N>(x.head(s.n))), theta0, Vec<1>(cfg.lambda0), ls);
 }
 
 //! The contact law's torque tau_lq with its push along the normal replaced by a servo of the fingertip's
@@ -63,7 +67,8 @@ Vec<N> approach_torque(const TaskSetting<N>& s, const Vec<state_dim(N)>& x, cons
   return tau_lq + f * jphi;
 }
 
-//! The contact phase with sensing: the planned law until a touchdown is sensed, then the law designed there.
+//! The contact phase with sensing: the planned law until a touchdown is sensed, then its gains about the
+//! equilibrium there.
 template <int N>
 class SensedContact {
  public:
@@ -72,38 +77,39 @@ class SensedContact {
   SensedContact(const TaskSetting<N>& s, const ContactStage<N>& planned) : s_(s), planned_(planned) {}
 
   //! Whether a touchdown has been seen and the law redesigned for it.
-  bool touched() const { return touched_.has_value(); }
+  bool touched() const { return touched_; }
 
-  //! Designs the contact law for the touchdown sensed at state x, step k (once).
+  //! Moves the contact law's equilibrium to the touchdown sensed at state x (once).
   void on_touchdown(const Vec<S>& x, int k) {
     if (touched_) return;
     const auto t0 = std::chrono::steady_clock::now();
-    touched_.emplace(design_at_touchdown(s_, x, k));
+    const DaeLinearisation<N, 1> lin = equilibrium_at_touchdown(s_, x);
+    dx0_ = lin.x0 - planned_.controller.x0();
+    du0_ = lin.u0 - planned_.controller.u0();
+    touched_ = true;
     design_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     k_touch_ = k;
   }
 
-  //! The contact torque at state x, step k (after the switch).
+  //! The contact torque at state x, step k (after the switch): u0' - f_k - K_k (x - x0') once touched.
   Vec<N> torque(const Vec<S>& x, int k) const {
-    if (touched_) return touched_->controller.compute(x, k - k_touch_);
-    const Vec<N> tau = planned_.controller.compute(x, k - planned_.k_start);
+    const int k_planned = k - planned_.k_start;
+    if (touched_) return planned_.controller.compute(x - dx0_, k_planned) + du0_;
+    const Vec<N> tau = planned_.controller.compute(x, k_planned);
     const Scalar v = s_.cfg.approach_speed;
     return v > 0 ? approach_torque(s_, x, tau, v) : tau;
   }
 
-  //! The redesign's wall time at the touchdown [s] (NaN before it).
+  //! The wall time of the equilibrium's move at the touchdown [s] (NaN before it).
   double design_seconds() const { return design_seconds_; }
   int touch_step() const { return k_touch_; }
 
  private:
-  struct Touched {
-    explicit Touched(ConstrainedLqDesign<N, 1> d) : design(std::move(d)), controller(design) {}
-    ConstrainedLqDesign<N, 1> design;
-    ConstrainedLqController<N, 1> controller;
-  };
   const TaskSetting<N>& s_;
   const ContactStage<N>& planned_;
-  std::optional<Touched> touched_;
+  bool touched_ = false;
+  Vec<S> dx0_;  // x0' - x0
+  Vec<N> du0_;  // u0' - u0
   double design_seconds_ = std::numeric_limits<double>::quiet_NaN();
   int k_touch_ = -1;
 };
