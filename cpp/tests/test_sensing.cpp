@@ -89,7 +89,7 @@ TEST_CASE("TheFixedSwitchIsUnchangedWhenTheTouchdownComesAfterIt") {
   CHECK(sensed.summary.contact_time == fixed.summary.contact_time);
   for (Eigen::Index i = 0; i < fixed.series.rows() && fixed.series(i, t) <= fixed.summary.contact_time; ++i)
     CHECK(sensed.series.row(i) == fixed.series.row(i));
-  // After it, the law designed at the touchdown holds the force as the planned one does (same tolerance).
+  // After it, the law moved to the touchdown's equilibrium holds the force as the planned one does (same tolerance).
   CHECK(std::abs(sensed.summary.final_lambda - 0.1) <= sensed.config.success_lambda_tolerance);
   CHECK(sensed.summary.pulling_samples == 0);
 }

@@ -119,7 +119,7 @@ void bind_task(nb::module_& m) {
   for (ContactSwitch value : kContactSwitches)
     contact_switch.value(to_string(value), value,
                          value == ContactSwitch::Time ? "at t_switch, the paper's (default)"
-                                                      : "at a sensed touchdown if before t_switch, designed there");
+                                                      : "at a sensed touchdown if before t_switch, about the equilibrium there");
 
   nb::enum_<WeightScaling> scaling(m, "WeightScaling", "How the task's design weights are read (design.weights).");
   for (WeightScaling value : kWeightScalings)

@@ -42,7 +42,7 @@ inline const char* to_string(ContactHorizon h) {
 enum class ContactSwitch {
   Time,             //!< at t_switch (the paper), whatever the fingertip does
   TouchdownOrTime,  //!< at t_switch or at the first control instant after a sensed touchdown, whichever comes first;
-                    //!< the controller is then designed again for the posture and the surface where it touched
+                    //!< the controller's equilibrium then moves to the surface where it touched (sensed_contact.hpp)
 };
 
 //! Both, the default first.

@@ -419,8 +419,8 @@ const std::vector<Key>& schema() {
                  &TaskConfig::contact_torque_reference, kTorqueReferences));
     k.push_back(enum_key("contact_phase", "switch",
                          "when the contact controller takes over: time (at timing.t_switch, the paper) or "
-                         "touchdown_or_time (at a sensed touchdown if before t_switch; the controller is then designed "
-                         "again where the fingertip touched; frictionless line only)",
+                         "touchdown_or_time (at a sensed touchdown if before t_switch; the controller's equilibrium then "
+                         "moves to the surface where the fingertip touched; frictionless line only)",
                          &TaskConfig::contact_switch, kContactSwitches));
     k.push_back({"contact_phase", "approach_speed", "m/s",
                  "with switch: touchdown_or_time, between a switch before touchdown and the touchdown the fingertip's "
