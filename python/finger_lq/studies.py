@@ -371,7 +371,8 @@ def _strategy_row_of(config, samples, seed, offset_range_m, start_sigma_deg, cas
     strategy = STRATEGIES[index]
     row = uncertainty_row(strategy_config(config, strategy), sample, seed, offset_range_m, start_sigma_deg,
                           with_approach=True)
-    return {"case": float(case), "strategy": float(index), **row, "approach_velocity_m_s": row.pop("_approach")}
+    approach = row.pop("_approach")
+    return {"case": float(case), "strategy": float(index), **row, "approach_velocity_m_s": approach}
 
 
 def surface_uncertainty_strategies(config: TaskConfig | None = None, samples: int = 200, seed: int = 1,
