@@ -162,3 +162,35 @@ def test_a_resume_file_of_another_table_is_refused(tmp_path):
     r = subprocess.run([sys.executable, "-m", "finger_lq", "study", "switching-time", "--leads-ms", "0", "0", "10",
                         "--out", str(tmp_path), "--quiet"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "holds a table with other columns" in r.stderr
+
+
+def test_strategies_share_the_samples_and_sensing_removes_the_press(tmp_path):
+    # Issue 15: every strategy runs the same draws (seed 1, samples 0-3: surfaces 1.0 and 2.9 mm nearer than modelled,
+    # two within 1 mm); the rows of one strategy are those of surface_uncertainty's table with its settings applied.
+    table = studies.surface_uncertainty_strategies(samples=4, seed=1, out=tmp_path / "s.csv", workers=2,
+                                                   progress=False, strategies=("fixed_switch", "sensing"))
+    assert list(table["case"]) == list(range(8))  # fixed_switch (index 0) then sensing (index 1) x 4 samples
+    fixed, sensed = table["strategy"] == 0, table["strategy"] == 1
+    assert np.array_equal(table["surface_offset_m"][fixed], table["surface_offset_m"][sensed])
+    base = studies.surface_uncertainty(samples=4, seed=1, out=tmp_path / "b.csv", workers=2, progress=False)
+    assert np.array_equal(base["peak_lambda_N"], table["peak_lambda_N"][fixed])
+    # A surface 1-3 mm nearer is touched under the iLQR law: the fixed switch presses on (> 0.15 N), sensing does not.
+    near = table["surface_offset_m"][fixed] < -1e-3
+    assert near.any()
+    assert np.all(table["peak_lambda_N"][fixed][near] > 0.15)
+    assert np.all(table["peak_lambda_N"][sensed][near] <= 0.15)
+    rows = studies.summarise_strategies(table)
+    assert [r["strategy"] for r in rows] == list(studies.STRATEGIES)
+    assert next(r for r in rows if r["strategy"] == "mpc")["meets_must_show"] == "not built"
+    path = studies.write_strategy_summary(rows, tmp_path / "summary.csv")
+    assert path.read_text().splitlines()[0].split(",") == studies.STRATEGY_SUMMARY_COLUMNS
+    with pytest.raises(ValueError, match="strategies"):
+        studies.surface_uncertainty_strategies(samples=1, out=tmp_path / "x.csv", strategies=("mpc",))
+
+
+def test_strategy_config_sets_the_keys_of_issue_15():
+    c = studies.strategy_config(fl.TaskConfig.paper(), "combined")
+    assert c.contact_switch == fl.ContactSwitch.touchdown_or_time
+    assert c.approach_speed == studies.APPROACH_SPEED_M_S and c.landing_weight == studies.LANDING_WEIGHT
+    paper = studies.strategy_config(fl.TaskConfig.paper(), "fixed_switch")
+    assert paper.contact_switch == fl.ContactSwitch.time and paper.approach_speed == 0 and paper.landing_weight == 0
