@@ -74,7 +74,8 @@ class SensedContact {
  public:
   static constexpr int S = state_dim(N);
 
-  SensedContact(const TaskSetting<N>& s, const ContactStage<N>& planned) : s_(s), planned_(planned) {}
+  SensedContact(const TaskSetting<N>& s, const ContactStage<N>& planned)
+      : s_(s), planned_(planned), dx0_(Vec<S>::Zero(2 * s.n)), du0_(Vec<N>::Zero(s.n)) {}
 
   //! Whether a touchdown has been seen and the law redesigned for it.
   bool touched() const { return touched_; }
