@@ -6,10 +6,10 @@
 // nearer than modelled is touched under the iLQR law, which then presses towards theta0 through it; one
 // farther is reached under the contact law's force-production torque u0, accelerating all the way. With
 // contact_phase.switch: touchdown_or_time the task switches at the first control instant after a sensed
-// touchdown (or at t_switch, if earlier), and there designs Theorem 2 again: on the line through the touched
-// fingertip with the modelled normal (the surface is where the fingertip met it), at theta0 projected onto
-// that line. This must fit the control period (1 ms) in which the touchdown is sensed. A new Theorem 2 design
-// there does not: its Riccati pass over the ~300 steps left takes ~1.3 ms on the paper's finger (best of 20,
+// touchdown (or at t_switch, if earlier), and there moves the contact law to the surface it sensed: the line
+// through the touched fingertip with the modelled normal (the surface is where the fingertip met it), with
+// theta0 projected onto that line. This must fit the control period (1 ms) in which the touchdown is sensed. A
+// new Theorem 2 design there does not: its Riccati pass over the ~300 steps left takes ~1.3 ms on the paper's finger (best of 20,
 // an idle core; 7 ms once on this shared machine), and its one-step steady-state law (~0.2 ms) does not hold the
 // force with eq. 54's weights (no running state cost: the posture is held by the terminal weight alone; 0.15-0.45 N
 // at 600 ms in the study's cases). So the planned design's time-indexed gains are kept (re-indexed: the task's step
