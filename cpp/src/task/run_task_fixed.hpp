@@ -27,6 +27,10 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   const TaskSetting<N> setting(res.config);
   TaskSummary& sum = res.summary;
   if (cfg.friction > 0) {  // the point contact with friction (issue 19): its own design, simulation and summary
+    if (cfg.contact_switch != ContactSwitch::Time)
+      throw InvalidArgument("task: contact_phase.switch: touchdown_or_time is for the frictionless line (surface."
+                            "friction 0); with friction the switch is at timing.t_switch",
+                            "contact_phase.switch");
     run_friction_task(setting, report, res);
     sum.time_total_s = seconds_since(t_start);
     report("done", 1);
@@ -42,7 +46,7 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   sum.time_ilqr_s = seconds_since(t0);
 
   t0 = clock::now();
-  const Trajectory<N, 1> traj = simulate_tap(setting, free_policy, contact, report);
+  const Trajectory<N, 1> traj = simulate_tap(setting, free_policy, contact, report, &sum.time_touchdown_design_s);
   sum.time_simulation_s = seconds_since(t0);
 
   report("summary", 0.95);
