@@ -401,7 +401,7 @@ STRATEGY_SUMMARY_COLUMNS = [
 
 def summarise_strategies(table: dict) -> list:
     """One dict per strategy (STRATEGY_SUMMARY_COLUMNS): issue 15's must-show figures. Nearer / farther: the real
-    surface 1-3 mm nearer (offset in [-3, -1) mm) / farther ((1, 3] mm) than modelled; within: |offset| <= 1 mm.
+    surface 1-3 mm nearer (offset in [-3, -1) mm) / farther ((1, 3] mm) than modelled; within: abs(offset) <= 1 mm.
     meets_must_show: >= 99 % force successes, nearer peak median <= 0.15 N with no pulling sample, farther impulse
     median <= 2.6 mN s."""
     rows = []
