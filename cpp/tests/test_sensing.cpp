@@ -7,6 +7,7 @@
 
 #include "finger_lq/control/landing_speed.hpp"
 #include "finger_lq/task.hpp"
+#include "support/series_column.hpp"
 #include "test_utils.hpp"
 
 using namespace finger_lq;
@@ -14,13 +15,6 @@ using namespace finger_lq::test;
 
 namespace {
 const double deg = M_PI / 180.0;
-
-Eigen::Index column(const TaskResult& r, const std::string& name) {
-  for (std::size_t i = 0; i < r.columns.size(); ++i)
-    if (r.columns[i] == name) return static_cast<Eigen::Index>(i);
-  FAIL("no column " << name);
-  return -1;
-}
 
 //! The first series row in contact (phase 1), and the first row the contact law drives (controller 1).
 Eigen::Index first_row(const TaskResult& r, const std::string& name) {

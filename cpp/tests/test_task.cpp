@@ -10,6 +10,7 @@
 #include "finger_lq/model/constraint.hpp"
 #include "finger_lq/sim/sample.hpp"
 #include "finger_lq/task.hpp"
+#include "support/series_column.hpp"
 #include "test_utils.hpp"
 
 using namespace finger_lq;
@@ -17,13 +18,6 @@ using namespace finger_lq::test;
 
 namespace {
 const double deg = M_PI / 180.0;
-
-Eigen::Index column(const TaskResult& r, const std::string& name) {
-  for (std::size_t i = 0; i < r.columns.size(); ++i)
-    if (r.columns[i] == name) return static_cast<Eigen::Index>(i);
-  FAIL("no column " << name);
-  return -1;
-}
 
 const TaskResult& paper_result() {
   static const TaskResult r = run_task(TaskConfig::paper());
