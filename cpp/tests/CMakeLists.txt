@@ -13,6 +13,12 @@ target_include_directories(finger_lq_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_
 # 356 s of one core, the test build's second-longest pole).
 add_library(finger_lq_contact_designs STATIC support/contact_designs.cpp)
 target_link_libraries(finger_lq_contact_designs PUBLIC finger_lq_test_support doctest::doctest)
+# The dense least-squares oracle of Theorem 2 (the contact design's and the lagged design's tests), compiled
+# once: as a header it compiled in both tests and again for each design type they name.
+add_library(finger_lq_dense_oracle STATIC support/dense_lq_oracle.cpp)
+target_link_libraries(finger_lq_dense_oracle PUBLIC finger_lq::finger_lq doctest::doctest)
+target_include_directories(finger_lq_dense_oracle PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 # The counting allocator (replaces malloc and operator new): only for the executables that count
 # allocations (test_no_malloc, the embedding example). An object library, so that its definitions are
 # linked whether or not a symbol pulls them in.
@@ -30,8 +36,8 @@ endfunction()
 finger_lq_add_test(test_chain)
 finger_lq_add_test(test_dynamics)
 finger_lq_add_test(test_model_errors)
-finger_lq_add_test(test_constrained_lq finger_lq_contact_designs)
-finger_lq_add_test(test_actuator finger_lq_allocation_counter)
+finger_lq_add_test(test_constrained_lq finger_lq_contact_designs finger_lq_dense_oracle)
+finger_lq_add_test(test_actuator finger_lq_allocation_counter finger_lq_dense_oracle)
 finger_lq_add_test(test_lagged_ilqr finger_lq_allocation_counter)
 # The real-time paths (model calls, the constrained LQ controller, the simulator's step loop, an
 # iLQR re-solve and its policy) make no heap allocation: counted by the replaced malloc, in the
