@@ -9,9 +9,16 @@
 option(FINGER_LQ_INSTANTIATE
   "Compile the engine for n = 3 and Dynamic once, into the library (OFF: every user instantiates it from the headers; the sanitizer build, which runs a few tests, is cheaper that way)"
   ON)
+# The non-template checks and settings every front end and engine file uses, compiled once (as inline header
+# functions every file compiled their string formatting again).
 add_library(finger_lq_base STATIC
+  errors.cpp
   task_config.cpp
-  control/ilqr_settings.cpp)
+  model/chain_params.cpp
+  sim/sim_settings.cpp
+  control/ilqr_settings.cpp
+  control/surface_clearance_settings.cpp
+  control/landing_speed_settings.cpp)
 # finger_lq (finger_lq::finger_lq): the whole engine and run_task. What a C++ controller links.
 add_library(finger_lq STATIC
   model/singular_values.cpp
@@ -64,7 +71,6 @@ if(FINGER_LQ_INSTANTIATE)
   # 94 s against 143 s for the decompositions (BENCHMARKS.md, "Build"). Each file stays its own
   # concept; a group's first file defines FINGER_LQ_INSTANTIATING before config.hpp is read, and the
   # run_task files come after the instantiation files (below) so that no group starts with one.
-  set_target_properties(finger_lq PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
   set_source_files_properties(
     instantiate/dynamics_3.cpp instantiate/ilqr_3.cpp instantiate/constrained_lq_3.cpp
     instantiate/simulator_3.cpp instantiate/contact_3_2.cpp task/run_task_3.cpp
@@ -79,10 +85,6 @@ if(FINGER_LQ_INSTANTIATE)
   # paper's groups so that they do not grow.
   set_source_files_properties(instantiate/actuator_3.cpp instantiate/actuator_dynamic.cpp
     PROPERTIES UNITY_GROUP actuator)
-  set_source_files_properties(
-    model/singular_values.cpp control/constrained_lq.cpp control/constrained_lq_rollout.cpp
-    control/delayed_loop.cpp control/dae_realisation.cpp control/relative_degree.cpp task/run_task.cpp
-    PROPERTIES UNITY_GROUP decompositions)
   # Everything that links the library uses its instantiations (config.hpp).
   foreach(lib finger_lq_base finger_lq)
     target_compile_definitions(${lib} PUBLIC FINGER_LQ_EXTERN_TEMPLATES=1)
@@ -90,6 +92,14 @@ if(FINGER_LQ_INSTANTIATE)
 endif()
 # After the instantiation files, so that no unity group starts with a run_task file (see above).
 target_sources(finger_lq PRIVATE task/run_task_3.cpp task/run_task_dynamic.cpp)
+# The setup-time decompositions (SVD, LU, eigen-solvers: the realisation, the steady state, the weight checks)
+# in one unit, with or without the instantiation files: each file compiles the same Eigen decompositions, and
+# the sanitizer build (FINGER_LQ_INSTANTIATE=OFF), where ASan multiplies their cost, compiled them file by file.
+set_target_properties(finger_lq PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+set_source_files_properties(
+  model/singular_values.cpp control/constrained_lq.cpp control/constrained_lq_rollout.cpp
+  control/delayed_loop.cpp control/dae_realisation.cpp control/relative_degree.cpp task/run_task.cpp
+  PROPERTIES UNITY_GROUP decompositions)
 target_link_libraries(finger_lq PUBLIC finger_lq_base)
 
 # finger_lq_io: the front ends' shared, non-template code (YAML task files in, CSV/summary out).

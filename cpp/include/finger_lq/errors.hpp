@@ -3,9 +3,9 @@
 //! catch std::invalid_argument / std::runtime_error), and each can say more than its message where
 //! the thrower knows it: the field of a bad input, the rank of a rank loss. The Python bindings raise
 //! them as finger_lq.InvalidArgument (a ValueError) and finger_lq.NumericalError (a RuntimeError)
-//! with these as attributes. The library never prints, aborts or exits.
+//! with these as attributes. The library never prints, aborts or exits. The helpers that build the
+//! messages are compiled once (cpp/src/errors.cpp).
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -53,47 +53,27 @@ class NumericalError : public std::runtime_error {
 namespace detail {
 
 //! A number as it should read in an error message (shortest round-trip-ish form).
-inline std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(12);
-  os << v;
-  return os.str();
-}
+std::string fmt(double v);
 
-inline void require(bool ok, const std::string& message) {
-  if (!ok) throw InvalidArgument(message);
-}
+//! Throws InvalidArgument(message) unless ok.
+void require(bool ok, const std::string& message);
 
 //! The same, naming the offending field (InvalidArgument::field()).
-inline void require(bool ok, const std::string& message, const std::string& field) {
-  if (!ok) throw InvalidArgument(message, field);
-}
+void require(bool ok, const std::string& message, const std::string& field);
 
 //! Throws InvalidArgument "<where>: <field> must have size <expected>, got <actual>".
-inline void require_size(long actual, long expected, const char* where, const char* field) {
-  if (actual != expected) {
-    std::ostringstream os;
-    os << where << ": " << field << " must have size " << expected << ", got " << actual;
-    throw InvalidArgument(os.str(), field);
-  }
-}
+void require_size(long actual, long expected, const char* where, const char* field);
+
+//! Throws InvalidArgument "<where>: <field> must be finite, got <value> at index <i>" (or "(i, j)" for a
+//! matrix); require_finite's out-of-line half.
+[[noreturn]] void throw_not_finite(const char* where, const char* field, double value, long i, long j, bool matrix);
 
 //! Throws InvalidArgument if any coefficient is NaN or Inf.
 template <class Derived>
 void require_finite(const Derived& x, const char* where, const char* field) {
-  for (long j = 0; j < x.cols(); ++j) {
-    for (long i = 0; i < x.rows(); ++i) {
-      if (!std::isfinite(x(i, j))) {
-        std::ostringstream os;
-        os << where << ": " << field << " must be finite, got " << x(i, j) << " at index ";
-        if (x.cols() == 1)
-          os << i;
-        else
-          os << "(" << i << ", " << j << ")";
-        throw InvalidArgument(os.str(), field);
-      }
-    }
-  }
+  for (long j = 0; j < x.cols(); ++j)
+    for (long i = 0; i < x.rows(); ++i)
+      if (!std::isfinite(x(i, j))) throw_not_finite(where, field, x(i, j), i, j, x.cols() != 1);
 }
 
 }  // namespace detail

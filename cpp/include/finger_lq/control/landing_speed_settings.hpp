@@ -15,15 +15,7 @@ struct LandingSpeedSettings {
 
   bool enabled() const { return weight > 0; }
   //! InvalidArgument names the field.
-  void validate(const char* where = "LandingSpeedSettings") const {
-    detail::require(
-        std::isfinite(weight) && weight >= 0,
-        std::string(where) + ": free_phase.landing_weight must be >= 0 and finite, got " + detail::fmt(weight),
-        "free_phase.landing_weight");
-    detail::require(std::isfinite(band) && band > 0,
-                    std::string(where) + ": free_phase.landing_band must be > 0 and finite, got " + detail::fmt(band),
-                    "free_phase.landing_band");
-  }
+  void validate(const char* where = "LandingSpeedSettings") const;
 };
 
 }  // namespace finger_lq

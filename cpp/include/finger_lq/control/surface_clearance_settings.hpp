@@ -16,19 +16,7 @@ struct SurfaceClearanceSettings {
 
   bool enabled() const { return weight > 0; }
   //! InvalidArgument names the field.
-  void validate(const char* where = "SurfaceClearanceSettings") const {
-    detail::require(
-        std::isfinite(weight) && weight >= 0,
-        std::string(where) + ": free_phase.clearance_weight must be >= 0 and finite, got " + detail::fmt(weight),
-        "free_phase.clearance_weight");
-    detail::require(
-        std::isfinite(margin) && margin >= 0,
-        std::string(where) + ": free_phase.clearance_margin must be >= 0 and finite, got " + detail::fmt(margin),
-        "free_phase.clearance_margin");
-    detail::require(std::isfinite(ramp) && ramp > 0,
-                    std::string(where) + ": free_phase.clearance_ramp must be > 0 and finite, got " + detail::fmt(ramp),
-                    "free_phase.clearance_ramp");
-  }
+  void validate(const char* where = "SurfaceClearanceSettings") const;
 };
 
 }  // namespace finger_lq
