@@ -1,5 +1,12 @@
 find_package(doctest REQUIRED)
 
+# The tests compile at -O1 whatever the build type (the library they link keeps it: -O3 in Release). They check
+# numbers, sizes and allocations, not speed, and -O1 takes a fifth less compile time than -O3 on the largest
+# (test_constrained_lq: 95 s of one core against 119 s). Their numbers do not depend on it: GCC keeps IEEE
+# semantics at every level (no reassociation without -ffast-math, no FMA contraction without -mfma on x86-64),
+# and Eigen chooses its vectorised kernels by template, not by optimisation level. Later -O options win.
+add_compile_options(-O1)
+
 add_library(finger_lq_test_main OBJECT test_main.cpp)
 target_link_libraries(finger_lq_test_main PUBLIC doctest::doctest)
 
