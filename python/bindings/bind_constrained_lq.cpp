@@ -10,6 +10,7 @@
 #include "finger_lq/control/constrained_lq.hpp"
 #include "finger_lq/control/constrained_lq_rollout.hpp"
 #include "finger_lq/control/delayed_loop.hpp"
+#include "native_policy.hpp"
 #include "repr.hpp"
 
 namespace finger_lq::python {
@@ -19,12 +20,57 @@ using ChainX = Chain<Dynamic>;
 using ConstraintX = Constraint<Dynamic>;
 using LinX = DaeLinearisation<Dynamic, Dynamic>;
 using DesignX = ConstrainedLqDesign<Dynamic, Dynamic>;
-using ControllerX = ConstrainedLqController<Dynamic, Dynamic>;
+using Design3 = ConstrainedLqDesign<3, 1>;
 
 template <class V>
 std::vector<V> copy_vector(const std::vector<V>& v) {
   return v;
 }
+
+// A linearisation of one engine as the other's (a copy of every field; sizes already consistent).
+template <int N2, int M2, int N1, int M1>
+DaeLinearisation<N2, M2> resized(const DaeLinearisation<N1, M1>& a) {
+  DaeLinearisation<N2, M2> b;
+  b.theta_given = a.theta_given;
+  b.phi_given = a.phi_given;
+  b.projection = a.projection;
+  b.projected = a.projected;
+  b.projection_converged = a.projection_converged;
+  b.projection_iterations = a.projection_iterations;
+  b.x0 = a.x0;
+  b.phi = a.phi;
+  b.lambda0 = a.lambda0;
+  b.u0 = a.u0;
+  b.J_Phi = a.J_Phi;
+  b.jacobian_rank = a.jacobian_rank;
+  b.dt = a.dt;
+  b.F_x = a.F_x;
+  b.F_u = a.F_u;
+  b.F_lambda = a.F_lambda;
+  b.A = a.A;
+  b.B = a.B;
+  b.C = a.C;
+  b.D = a.D;
+  return b;
+}
+
+// A design of one engine as the other's: only the linearisation has fixed sizes, the rest is run-time-sized.
+template <int N2, int M2, int N1, int M1>
+ConstrainedLqDesign<N2, M2> resized(const ConstrainedLqDesign<N1, M1>& a) {
+  ConstrainedLqDesign<N2, M2> b;
+  b.settings = a.settings;
+  b.linearisation = resized<N2, M2>(a.linearisation);
+  b.realisation = a.realisation;
+  b.cost = a.cost;
+  b.riccati = a.riccati;
+  b.steady_state = a.steady_state;
+  b.continuous = a.continuous;
+  b.loop = a.loop;
+  return b;
+}
+
+// The fixed-size engine (n = 3 on one constraint, compiled into the library) serves these sizes.
+bool fixed_size_contact(const ChainX& c, const ConstraintX& k) { return c.dof() == 3 && k.count() == 1; }
 }  // namespace
 
 void bind_constrained_lq(nb::module_& m) {
@@ -312,49 +358,104 @@ void bind_constrained_lq(nb::module_& m) {
   m.def(
       "design_constrained_lq",
       [](const ChainX& c, const ConstraintX& k, const VecX& theta0, const VecX& lambda0,
-         const ConstrainedLqSettings& s) {
+         const ConstrainedLqSettings& s, const std::string& engine) {
+        const bool fixed = wants_fixed_engine(engine, "design_constrained_lq") && fixed_size_contact(c, k);
         check_vector(theta0, c.dof(), "design_constrained_lq", "theta0");
         check_vector(lambda0, k.count(), "design_constrained_lq", "lambda0");
         nb::gil_scoped_release release;
+        if (fixed)
+          return resized<Dynamic, Dynamic>(design_constrained_lq(Chain<3>(c.params()),
+                                                                 Constraint<1>(k.jacobian(), k.offset()),
+                                                                 Vec<3>(theta0), Vec<1>(lambda0), s));
         return design_constrained_lq(c, k, theta0, lambda0, s);
       },
       nb::arg("chain"), nb::arg("constraint"), nb::arg("theta0"), nb::arg("lambda0"), nb::arg("settings"),
-      "Designs the regulator of Theorem 2 at (theta0, 0, lambda0).");
+      nb::arg("engine") = "auto",
+      "Designs the regulator of Theorem 2 at (theta0, 0, lambda0).\n"
+      "engine: 'auto' (the fixed-size engine for a 3-link chain on one constraint, the run-time-sized one otherwise)\n"
+      "or 'dynamic' (the run-time-sized one always: for comparisons); the result is the same class either way.");
 
-  nb::class_<ControllerX>(m, "ConstrainedLqController",
-                          "The real-time law u = u0 - Kx_k V2^T (x - x0) - feedforward_k (eq. 24); k >= N uses the "
-                          "steady-state law if the DARE converged, else the last step's.")
-      .def(nb::init<const DesignX&>(), nb::arg("design"))
-      .def_prop_ro("horizon", &ControllerX::horizon)
-      .def_prop_ro("uses_steady_state", &ControllerX::uses_steady_state)
+  nb::class_<NativeContactController>(
+      m, "ConstrainedLqController",
+      "The real-time law u = u0 - Kx_k V2^T (x - x0) - feedforward_k (eq. 24); k >= N uses the steady-state law if "
+      "the DARE converged, else the last step's. A native policy: simulate() runs it in C++, with no Python call "
+      "per step (on the fixed-size engine for n = 3 on one surface); calling it, controller(x, t, k), gives "
+      "compute(x, k).")
+      .def(
+          "__init__",
+          [](NativeContactController* p, const DesignX& d, const std::string& engine) {
+            const bool fixed = wants_fixed_engine(engine, "ConstrainedLqController") &&
+                               d.linearisation.u0.size() == 3 && d.linearisation.lambda0.size() == 1;
+            NativeContactController law;  // built first: a throwing constructor leaves *p unconstructed
+            if (fixed)
+              law.fixed.emplace(resized<3, 1>(d));
+            else
+              law.dynamic.emplace(d);
+            new (p) NativeContactController(std::move(law));
+          },
+          nb::arg("design"), nb::arg("engine") = "auto",
+          "engine: 'auto' (the fixed-size law for n = 3 on one constraint, the run-time-sized one otherwise) or\n"
+          "'dynamic' (the run-time-sized one always: for comparisons).")
+      .def_prop_ro("horizon",
+                   [](const NativeContactController& c) { return c.visit([](const auto& l) { return l.horizon(); }); })
+      .def_prop_ro("uses_steady_state",
+                   [](const NativeContactController& c) {
+                     return c.visit([](const auto& l) { return l.uses_steady_state(); });
+                   })
+      .def_prop_ro(
+          "uses_fixed_size", [](const NativeContactController& c) { return c.fixed.has_value(); },
+          "True when the fixed-size law (n = 3, m = 1, compiled into the library) is held.")
       .def("__repr__",
-           [](const ControllerX& c) {
-             return Repr("ConstrainedLqController")("horizon", c.horizon())("uses_steady_state", c.uses_steady_state())(
-                        "x0", VecX(c.x0()))
-                 .str();
+           [](const NativeContactController& c) {
+             return c.visit([](const auto& l) {
+               return Repr("ConstrainedLqController")("horizon", l.horizon())("uses_steady_state",
+                                                                              l.uses_steady_state())("x0", VecX(l.x0()))
+                   .str();
+             });
            })
-      .def_prop_ro("x0", [](const ControllerX& c) { return VecX(c.x0()); })
-      .def_prop_ro("u0", [](const ControllerX& c) { return VecX(c.u0()); })
-      .def_prop_ro("lambda0", [](const ControllerX& c) { return VecX(c.lambda0()); })
+      .def_prop_ro("x0", [](const NativeContactController& c) { return c.visit([](const auto& l) { return VecX(l.x0()); }); })
+      .def_prop_ro("u0", [](const NativeContactController& c) { return c.visit([](const auto& l) { return VecX(l.u0()); }); })
+      .def_prop_ro("lambda0", [](const NativeContactController& c) {
+        return c.visit([](const auto& l) { return VecX(l.lambda0()); });
+      })
       .def(
           "compute",
-          [](const ControllerX& c, const VecX& x, int k) {
-            check_vector(x, c.x0().size(), "ConstrainedLqController.compute", "x");
-            return VecX(c.compute(x, k));
+          [](const NativeContactController& c, const VecX& x, int k) {
+            return c.visit([&](const auto& l) {
+              check_vector(x, l.x0().size(), "ConstrainedLqController.compute", "x");
+              return VecX(l.compute(x, k));
+            });
           },
           nb::arg("x"), nb::arg("k"), "u [N m] (n,) at full state x (2n,) and step k")
       .def(
+          "__call__",
+          [](const NativeContactController& c, const VecX& x, double, int k) {
+            return c.visit([&](const auto& l) {
+              check_vector(x, l.x0().size(), "ConstrainedLqController", "x");
+              return VecX(l.compute(x, k));
+            });
+          },
+          nb::arg("x"), nb::arg("t"), nb::arg("k"), "The policy protocol of simulate(): compute(x, k).")
+      .def(
           "predicted_lambda",
-          [](const ControllerX& c, const VecX& x, const VecX& u) {
-            check_vector(x, c.x0().size(), "ConstrainedLqController.predicted_lambda", "x");
-            check_vector(u, c.u0().size(), "ConstrainedLqController.predicted_lambda", "u");
-            return VecX(c.predicted_lambda(x, u));
+          [](const NativeContactController& c, const VecX& x, const VecX& u) {
+            return c.visit([&](const auto& l) {
+              check_vector(x, l.x0().size(), "ConstrainedLqController.predicted_lambda", "x");
+              check_vector(u, l.u0().size(), "ConstrainedLqController.predicted_lambda", "u");
+              return VecX(l.predicted_lambda(x, u));
+            });
           },
           nb::arg("x"), nb::arg("u"), "eq. 22 [N] (m,)")
       .def(
-          "gain", [](const ControllerX& c, int k) { return MatX(c.gain(k)); }, nb::arg("k"), "Kx_k V2^T (n, 2n)")
+          "gain",
+          [](const NativeContactController& c, int k) { return c.visit([&](const auto& l) { return MatX(l.gain(k)); }); },
+          nb::arg("k"), "Kx_k V2^T (n, 2n)")
       .def(
-          "feedforward", [](const ControllerX& c, int k) { return VecX(c.feedforward(k)); }, nb::arg("k"));
+          "feedforward",
+          [](const NativeContactController& c, int k) {
+            return c.visit([&](const auto& l) { return VecX(l.feedforward(k)); });
+          },
+          nb::arg("k"));
 }
 
 }  // namespace finger_lq::python

@@ -17,6 +17,7 @@
 #include "bindings.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
+#include "native_policy.hpp"
 #include "repr.hpp"
 
 namespace finger_lq::python {
@@ -26,7 +27,6 @@ using ChainX = Chain<Dynamic>;
 using SolverX = Ilqr<Dynamic>;
 using ResultX = IlqrResult<Dynamic, Dynamic>;
 using CostX = QuadraticCost<Dynamic, Dynamic>;
-using PolicyX = IlqrPolicy<Dynamic>;
 
 // Rows of a sequence of vectors as a (len, size) matrix.
 template <class V>
@@ -81,6 +81,16 @@ ResultX as_dynamic(const Result3& r) {
   out.cost = r.cost;
   out.gradient_norm = r.gradient_norm;
   out.relative_gradient = r.relative_gradient;
+  out.dt = r.dt;
+  return out;
+}
+
+// What the fixed-size FeedbackPolicy reads of a result (x, u, K, dt), from the run-time-sized one Python holds.
+Result3 as_fixed(const ResultX& r) {
+  Result3 out;
+  out.x.assign(r.x.begin(), r.x.end());
+  out.u.assign(r.u.begin(), r.u.end());
+  out.K.assign(r.K.begin(), r.K.end());
   out.dt = r.dt;
   return out;
 }
@@ -317,28 +327,75 @@ void bind_ilqr(nb::module_& m) {
           },
           nb::arg("x"), nb::arg("u"), "The discrete cost J of a trajectory x (N+1, 2n), u (N, n).");
 
-  nb::class_<PolicyX>(m, "IlqrPolicy", "The feedback law u(x, k) = u_k - K_k (x - x_k) of an IlqrResult.")
-      .def(nb::init<const ResultX&>(), nb::arg("result"))
+  nb::class_<NativeIlqrPolicy>(
+      m, "IlqrPolicy",
+      "The feedback law u(x, k) = u_k - K_k (x - x_k) of an IlqrResult. A native policy: simulate() runs it in C++, "
+      "with no Python call per step (on the fixed-size engine for n = 3); calling it, policy(x, t, k), gives "
+      "feedback(x, k).")
+      .def(
+          "__init__",
+          [](NativeIlqrPolicy* p, const ResultX& r, const std::string& engine) {
+            const bool fixed = wants_fixed_engine(engine, "IlqrPolicy");
+            NativeIlqrPolicy law;  // built first: a throwing constructor leaves *p unconstructed, as nanobind expects
+            if (fixed && !r.u.empty() && !r.x.empty() && r.u[0].size() == 3 && r.x[0].size() == 6)
+              law.fixed.emplace(as_fixed(r));
+            else
+              law.dynamic.emplace(r);
+            new (p) NativeIlqrPolicy(std::move(law));
+          },
+          nb::arg("result"), nb::arg("engine") = "auto",
+          "engine: 'auto' (the fixed-size n = 3 law for a 3-link result, the run-time-sized one otherwise) or\n"
+          "'dynamic' (the run-time-sized one always: for comparisons).")
       .def(
           "feedback",
-          [](const PolicyX& p, const VecX& x, int k) {
-            check_vector(x, p.nx(), "IlqrPolicy.feedback", "x");
-            return VecX(p.feedback(x, k));
+          [](const NativeIlqrPolicy& p, const VecX& x, int k) {
+            return p.visit([&](const auto& law) {
+              check_vector(x, law.nx(), "IlqrPolicy.feedback", "x");
+              return VecX(law.feedback(x, k));
+            });
           },
           nb::arg("x"), nb::arg("k"), "u_k - K_k (x - x_k) [N m] (n,); k clamped into [0, N-1].")
       .def(
+          "__call__",
+          [](const NativeIlqrPolicy& p, const VecX& x, double, int k) {
+            return p.visit([&](const auto& law) {
+              check_vector(x, law.nx(), "IlqrPolicy", "x");
+              return VecX(law.feedback(x, k));
+            });
+          },
+          nb::arg("x"), nb::arg("t"), nb::arg("k"), "The policy protocol of simulate(): feedback(x, k).")
+      .def(
           "feedback_at_time",
-          [](const PolicyX& p, const VecX& x, double t) {
-            check_vector(x, p.nx(), "IlqrPolicy.feedback_at_time", "x");
-            return VecX(p.feedback_at_time(x, t));
+          [](const NativeIlqrPolicy& p, const VecX& x, double t) {
+            return p.visit([&](const auto& law) {
+              check_vector(x, law.nx(), "IlqrPolicy.feedback_at_time", "x");
+              return VecX(law.feedback_at_time(x, t));
+            });
           },
           nb::arg("x"), nb::arg("t"), "feedback(x, floor(t / dt)).")
-      .def("index_at", &PolicyX::index_at, nb::arg("t"))
-      .def("set_control_bounds", &PolicyX::set_control_bounds, nb::arg("lower"), nb::arg("upper"))
-      .def_prop_ro("horizon", &PolicyX::horizon)
-      .def_prop_ro("dt", &PolicyX::dt)
-      .def("__repr__", [](const PolicyX& p) {
-        return Repr("IlqrPolicy")("n", p.nu())("horizon", p.horizon())("dt", p.dt()).str();
+      .def(
+          "index_at", [](const NativeIlqrPolicy& p, double t) { return p.visit([&](const auto& l) { return l.index_at(t); }); },
+          nb::arg("t"))
+      .def(
+          "set_control_bounds",
+          [](NativeIlqrPolicy& p, const VecX& lo, const VecX& hi) {
+            p.visit([&](auto& law) {
+              using VecU = typename std::decay_t<decltype(law)>::VecU;
+              check_vector(lo, law.nu(), "IlqrPolicy.set_control_bounds", "lower");
+              check_vector(hi, law.nu(), "IlqrPolicy.set_control_bounds", "upper");
+              law.set_control_bounds(VecU(lo), VecU(hi));
+            });
+          },
+          nb::arg("lower"), nb::arg("upper"))
+      .def_prop_ro("horizon", [](const NativeIlqrPolicy& p) { return p.visit([](const auto& l) { return l.horizon(); }); })
+      .def_prop_ro("dt", [](const NativeIlqrPolicy& p) { return p.visit([](const auto& l) { return l.dt(); }); })
+      .def_prop_ro(
+          "uses_fixed_size", [](const NativeIlqrPolicy& p) { return p.fixed.has_value(); },
+          "True when the fixed-size law (n = 3, compiled into the library) is held.")
+      .def("__repr__", [](const NativeIlqrPolicy& p) {
+        return p.visit([](const auto& l) {
+          return Repr("IlqrPolicy")("n", l.nu())("horizon", l.horizon())("dt", l.dt()).str();
+        });
       });
 }
 

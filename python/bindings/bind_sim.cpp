@@ -1,8 +1,10 @@
-// Binds the hybrid simulator (sim/*.hpp): SimSettings, the enums, the events, and simulate(), which
-// runs a Python callable as the policy and returns the samples as numpy arrays. simulate() runs the
-// fixed-size engine (HybridSimulator<3, 1>, compiled into the library) for a 3-link chain on one
-// surface and the run-time-sized one otherwise; the caller sees one result type either way.
-// Marshalling only: the numerics are HybridSimulator's.
+// Binds the hybrid simulator (sim/*.hpp): SimSettings, the enums, the events, SwitchedPolicy and simulate(),
+// which runs a policy and returns the samples as numpy arrays. The policy is a Python callable, called every
+// control period, or a native one (IlqrPolicy, ConstrainedLqController, a SwitchedPolicy of them:
+// native_policy.hpp), which runs in C++ with no Python call. simulate() runs the fixed-size engine
+// (HybridSimulator<3, 1>, compiled into the library) for a 3-link chain on one surface and the
+// run-time-sized one otherwise; the caller sees one result type either way.
+// Marshalling only: the numerics are HybridSimulator's and the policies'.
 #include <nanobind/eigen/dense.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/string.h>
@@ -10,8 +12,10 @@
 #include <nanobind/stl/vector.h>
 
 #include "bindings.hpp"
+#include "finger_lq/sim/command.hpp"
 #include "finger_lq/sim/delayed_policy.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
+#include "native_policy.hpp"
 #include "repr.hpp"
 
 namespace finger_lq::python {
@@ -147,6 +151,101 @@ Command<Dynamic> call_python_policy(const nb::callable& policy, const VecX& x, d
   return c;
 }
 
+// One law of the policy simulate() runs, at the engine's sizes (N = 3 or Dynamic): a Python callable, or a native
+// law, called with step k - step_offset. Native laws hold the fixed-size object (N = 3) or either one (Dynamic:
+// a fixed-size law there converts the state, e.g. engine="dynamic" with n = 3); the resolver below picks the
+// engine so that an N = 3 leaf only ever holds fixed-size laws. For N = 3 a native call allocates nothing.
+template <int N>
+struct PolicyLeaf {
+  static constexpr int S = state_dim(N);
+  nb::handle python;  // a Python callable (borrowed: simulate's argument keeps it alive), or
+  const FeedbackPolicy<6, 3>* ilqr3 = nullptr;
+  const FeedbackPolicy<Dynamic, Dynamic>* ilqr_x = nullptr;
+  const ConstrainedLqController<3, 1>* lq3 = nullptr;
+  const ConstrainedLqController<Dynamic, Dynamic>* lq_x = nullptr;
+  int n = 0;
+  int step_offset = 0;
+
+  Command<N> operator()(const Vec<S>& x, Scalar t, int k) const {
+    const int kk = k - step_offset;
+    if constexpr (N == Dynamic) {
+      if (ilqr_x) return {ilqr_x->feedback(x, kk), 0};
+      if (lq_x) return {lq_x->compute(x, kk), 0};
+      if (ilqr3) return {VecX(ilqr3->feedback(Vec<6>(x), kk)), 0};
+      if (lq3) return {VecX(lq3->compute(Vec<6>(x), kk)), 0};
+    } else {
+      if (ilqr3) return {ilqr3->feedback(x, kk), 0};
+      if (lq3) return {lq3->compute(x, kk), 0};
+    }
+    const Command<Dynamic> c = call_python_policy(nb::borrow<nb::callable>(python), x, t, kk, n);
+    return {Vec<N>(c.tau), c.controller};
+  }
+};
+
+// The policy simulate() runs: one leaf, or two switched at a step (sim/command.hpp's SwitchedPolicy, as
+// the task's simulation stage uses it). One type per engine, so that the simulator's loop is compiled
+// twice per engine (with and without a delay) whatever the policy.
+template <int N>
+struct EnginePolicy {
+  PolicyLeaf<N> single;
+  std::optional<SwitchedPolicy<N, PolicyLeaf<N>, PolicyLeaf<N>>> switched;
+
+  Command<N> operator()(const Vec<state_dim(N)>& x, Scalar t, int k) {
+    return switched ? (*switched)(x, t, k) : single(x, t, k);
+  }
+};
+
+// What a policy object is, before an engine is chosen.
+struct LeafSpec {
+  nb::handle python;
+  const NativeIlqrPolicy* ilqr = nullptr;
+  const NativeContactController* lq = nullptr;
+  int step_offset = 0;
+
+  bool is_python() const { return !ilqr && !lq; }
+  bool has_fixed() const { return ilqr ? ilqr->fixed.has_value() : lq ? lq->fixed.has_value() : true; }
+
+  template <int N>
+  PolicyLeaf<N> at(int n) const {
+    PolicyLeaf<N> leaf;
+    leaf.n = n;
+    leaf.step_offset = step_offset;
+    if (ilqr) {
+      leaf.ilqr3 = ilqr->fixed ? &*ilqr->fixed : nullptr;
+      if constexpr (N == Dynamic) leaf.ilqr_x = ilqr->dynamic ? &*ilqr->dynamic : nullptr;
+    } else if (lq) {
+      leaf.lq3 = lq->fixed ? &*lq->fixed : nullptr;
+      if constexpr (N == Dynamic) leaf.lq_x = lq->dynamic ? &*lq->dynamic : nullptr;
+    } else {
+      leaf.python = python;
+    }
+    return leaf;
+  }
+};
+
+// A native law or a Python callable as a leaf, checked against the chain (n joints) and surface (m constraints).
+// `what` names it in the message ("policy", "policy.second"); the error's field is simulate's argument, "policy".
+LeafSpec leaf_of(nb::handle h, int n, int m, const std::string& what) {
+  LeafSpec spec;
+  if (nb::isinstance<NativeIlqrPolicy>(h)) {
+    spec.ilqr = nb::inst_ptr<NativeIlqrPolicy>(h);
+    detail::require(spec.ilqr->n() == n,
+                    "simulate: " + what + " is an IlqrPolicy for n = " + std::to_string(spec.ilqr->n()) +
+                        " joints, the chain has " + std::to_string(n),
+                    "policy");
+  } else if (nb::isinstance<NativeContactController>(h)) {
+    spec.lq = nb::inst_ptr<NativeContactController>(h);
+    detail::require(spec.lq->n() == n && spec.lq->m() == m,
+                    "simulate: " + what + " is a ConstrainedLqController for n = " + std::to_string(spec.lq->n()) +
+                        " joints on m = " + std::to_string(spec.lq->m()) + " constraints, the chain has " +
+                        std::to_string(n) + " joints and the surface " + std::to_string(m) + " constraints",
+                    "policy");
+  } else {
+    spec.python = h;
+  }
+  return spec;
+}
+
 }  // namespace
 
 void bind_sim(nb::module_& m) {
@@ -265,6 +364,66 @@ void bind_sim(nb::module_& m) {
             .str();
       });
 
+  nb::class_<NativeSwitchedPolicy>(
+      m, "SwitchedPolicy",
+      "One policy for the steps k < k_switch, another from k_switch on, as the paper's tapping run switches from the "
+      "free-phase iLQR law to the contact law (sim/command.hpp). first, second: an IlqrPolicy, a "
+      "ConstrainedLqController or a Python callable policy(x, t, k); second is called with step k - second_offset "
+      "(the task: the step at which the contact design's horizon starts). Each torque is tagged with first_id or "
+      "second_id (a Python part's own id is replaced). A native policy: simulate() runs it in C++ when both parts "
+      "are native; calling it, policy(x, t, k), gives (tau, controller_id).")
+      .def(
+          "__init__",
+          [](NativeSwitchedPolicy* p, nb::callable first, nb::callable second, int k_switch, int first_id,
+             int second_id, int second_offset) {
+            for (const auto& [part, name] : {std::pair{first, "first"}, std::pair{second, "second"}})
+              detail::require(!nb::isinstance<NativeSwitchedPolicy>(part),
+                              std::string("SwitchedPolicy: ") + name +
+                                  " must be an IlqrPolicy, a ConstrainedLqController or a Python callable, not a "
+                                  "SwitchedPolicy",
+                              name);
+            detail::require(k_switch >= 0, "SwitchedPolicy: k_switch must be >= 0, got " + std::to_string(k_switch),
+                            "k_switch");
+            detail::require(second_offset >= 0,
+                            "SwitchedPolicy: second_offset must be >= 0, got " + std::to_string(second_offset),
+                            "second_offset");
+            const auto joints = [](const nb::handle& h) {
+              if (nb::isinstance<NativeIlqrPolicy>(h)) return nb::inst_ptr<NativeIlqrPolicy>(h)->n();
+              if (nb::isinstance<NativeContactController>(h)) return nb::inst_ptr<NativeContactController>(h)->n();
+              return -1;  // a Python callable: checked at each call
+            };
+            const int n1 = joints(first), n2 = joints(second);
+            detail::require(n1 < 0 || n2 < 0 || n1 == n2,
+                            "SwitchedPolicy: second is for n = " + std::to_string(n2) + " joints, first for n = " +
+                                std::to_string(n1),
+                            "second");
+            new (p) NativeSwitchedPolicy{std::move(first), std::move(second), k_switch, first_id, second_id,
+                                         second_offset};
+          },
+          nb::arg("first"), nb::arg("second"), nb::arg("k_switch"), nb::arg("first_id") = 0, nb::arg("second_id") = 1,
+          nb::arg("second_offset") = 0)
+      .def_ro("first", &NativeSwitchedPolicy::first)
+      .def_ro("second", &NativeSwitchedPolicy::second)
+      .def_ro("k_switch", &NativeSwitchedPolicy::k_switch, "the first step of second")
+      .def_ro("first_id", &NativeSwitchedPolicy::first_id)
+      .def_ro("second_id", &NativeSwitchedPolicy::second_id)
+      .def_ro("second_offset", &NativeSwitchedPolicy::second_offset, "second sees step k - second_offset")
+      .def(
+          "__call__",
+          [](const NativeSwitchedPolicy& p, nb::handle x, double t, int k) {
+            const bool before = k < p.k_switch;
+            nb::object out = before ? p.first(x, t, k) : p.second(x, t, k - p.second_offset);
+            if (nb::isinstance<nb::tuple>(out)) out = nb::borrow<nb::tuple>(out)[0];
+            return nb::make_tuple(out, before ? p.first_id : p.second_id);
+          },
+          nb::arg("x"), nb::arg("t"), nb::arg("k"), "The policy protocol of simulate(): (tau, controller_id).")
+      .def("__repr__", [](const NativeSwitchedPolicy& p) {
+        const auto name = [](const nb::object& o) { return std::string(nb::type_name(o.type()).c_str()); };
+        return Repr("SwitchedPolicy")("first", name(p.first))("second", name(p.second))("k_switch", p.k_switch)(
+                   "second_offset", p.second_offset)
+            .str();
+      });
+
   m.def(
       "simulate",
       [](const Chain<Dynamic>& chain, const Constraint<Dynamic>& surface, const VecX& x0, nb::callable policy,
@@ -278,29 +437,48 @@ void bind_sim(nb::module_& m) {
         const int n = chain.dof(), m = surface.count();
         const VecX initial = initial_torque ? *initial_torque : VecX(VecX::Zero(n));
         check_vector(initial, n, "simulate", "initial_torque");
+        // The policy's parts: one, or two switched at a step.
+        const NativeSwitchedPolicy* sw =
+            nb::isinstance<NativeSwitchedPolicy>(policy) ? nb::inst_ptr<NativeSwitchedPolicy>(policy) : nullptr;
+        LeafSpec first = sw ? leaf_of(sw->first, n, m, "policy.first") : leaf_of(policy, n, m, "policy");
+        LeafSpec second = sw ? leaf_of(sw->second, n, m, "policy.second") : LeafSpec{};
+        second.step_offset = sw ? sw->second_offset : 0;
+        const bool any_python = first.is_python() || (sw && second.is_python());
+        // A native part made with engine="dynamic" asks for the run-time-sized engine.
+        const bool fixed = n == 3 && m == 1 && engine == "auto" && first.has_fixed() && (!sw || second.has_fixed());
+        auto policy_at = [&](auto size) {
+          constexpr int N = decltype(size)::value;
+          EnginePolicy<N> p;
+          if (sw)
+            p.switched.emplace(first.at<N>(n), second.at<N>(n), sw->k_switch, sw->first_id, sw->second_id);
+          else
+            p.single = first.at<N>(n);
+          return p;
+        };
         // With a delay the command of step k - delay_steps acts at step k (sim/delayed_policy.hpp).
         auto run = [&](const auto& sim, auto&& wrapped, auto initial_fixed) {
           using Initial = decltype(initial_fixed);
+          // A native policy runs without the GIL (threads running simulate() then scale).
+          std::optional<nb::gil_scoped_release> release;
+          if (!any_python) release.emplace();
           if (delay_steps == 0) return to_result(sim.simulate(x0, wrapped), n, m);
           auto delayed = make_delayed<Initial::RowsAtCompileTime>(wrapped, delay_steps, initial_fixed);
           return to_result(sim.simulate(x0, delayed), n, m);
         };
-        if (n == 3 && m == 1 && engine == "auto") {
+        if (fixed) {
           const Sim3 sim(Chain<3>(chain.params()), Constraint<1>(surface.jacobian(), surface.offset()), settings);
-          auto wrapped = [&](const Vec<6>& x, double t, int k) {
-            const Command<Dynamic> c = call_python_policy(policy, x, t, k, n);
-            return Command<3>{c.tau, c.controller};
-          };
-          return run(sim, wrapped, Vec<3>(initial));
+          return run(sim, policy_at(std::integral_constant<int, 3>{}), Vec<3>(initial));
         }
         const SimX sim(chain, surface, settings);
-        auto wrapped = [&](const VecX& x, double t, int k) { return call_python_policy(policy, x, t, k, n); };
-        return run(sim, wrapped, initial);
+        return run(sim, policy_at(std::integral_constant<int, Dynamic>{}), initial);
       },
       nb::arg("chain"), nb::arg("surface"), nb::arg("x0"), nb::arg("policy"), nb::arg("settings") = SimSettings(),
       nb::arg("engine") = "auto", nb::arg("delay_steps") = 0, nb::arg("initial_torque") = nb::none(),
       "Hybrid free/contact simulation from x0 = (theta, thetadot) under policy(x, t, k) -> tau or "
       "(tau, controller_id), called every dt with a zero-order hold. Returns a SimResult.\n"
+      "policy: a Python callable, or a native policy (IlqrPolicy, ConstrainedLqController, or a SwitchedPolicy of "
+      "them), which runs in C++ with no Python call per step (and without the GIL); a native policy of the wrong "
+      "size raises InvalidArgument (field 'policy'). A native law alone tags its torque with controller id 0.\n"
       "engine: 'auto' (the fixed-size engine for a 3-link chain on one surface, the run-time-sized one "
       "otherwise) or 'dynamic' (the run-time-sized one always: for comparisons and benchmarks).\n"
       "delay_steps: a transport delay on the command, in control periods: the policy still sees the state at "

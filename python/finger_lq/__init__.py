@@ -23,7 +23,8 @@ from ._core import (  # noqa: F401
     free_dynamics_batch,
     free_dynamics_numdiff,
 )
-# The hybrid simulator (sim/): a Python callable as the policy, numpy arrays out.
+# The hybrid simulator (sim/): a Python callable or a native policy (IlqrPolicy, ConstrainedLqController, a
+# SwitchedPolicy of them: run in C++) as the policy, numpy arrays out.
 from ._core import (  # noqa: F401,E402
     ContactEvent,
     ContactModel,
@@ -33,6 +34,7 @@ from ._core import (  # noqa: F401,E402
     SimResult,
     SimSettings,
     SimStatus,
+    SwitchedPolicy,
     apply_impact,
     simulate,
     switch_step,

@@ -39,7 +39,8 @@ def objects():
         sim_settings, sim, sim.events, fl.IlqrSettings(), cost, ilqr, ilqr.trace[0], solver, fl.IlqrPolicy(ilqr),
         fl.LinearisationSettings(), fl.RealisationSettings(), fl.ConstrainedLqSettings.paper(), design,
         design.linearisation, design.realisation, design.realisation.degrees, design.cost, design.riccati,
-        design.steady_state, fl.ConstrainedLqController(design), task, fl.run_task(task),
+        design.steady_state, fl.ConstrainedLqController(design),
+        fl.SwitchedPolicy(fl.IlqrPolicy(ilqr), fl.ConstrainedLqController(design), 5), task, fl.run_task(task),
     ]
 
 
