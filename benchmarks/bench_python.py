@@ -6,7 +6,11 @@ calls (Chain.mass_matrix, free_dynamics) whose C++ cost BENCHMARKS.md's Model ta
 the paper's free phase (explicit Euler, r = 1e-4, N = 500, from zero torque: bench_ilqr's problem) with the
 engine Python picks for n = 3 (fixed-size) and with the run-time-sized one, against the fixed-size C++
 benchmark in the same run when its path is given; simulate() of bench_sim's tapping scenario likewise,
-against bench_sim. Figures only.
+against bench_sim; and the tapping run under the task's laws (the free-phase iLQR plan, then the contact
+regulator of eq. 24) as native policies (a SwitchedPolicy of IlqrPolicy and ConstrainedLqController, run in
+C++ with no Python call per step), against bench_sim's row of the same laws in C++ and against the
+simulation stage of run_task for the same laws (the library's own build, timed inside the engine).
+Figures only.
 
     python3 benchmarks/bench_python.py [--runs 40] [--bench-ilqr build/bench/benchmarks/bench_ilqr]
         [--bench-sim build/bench/benchmarks/bench_sim]
@@ -100,6 +104,56 @@ def cpp_simulate_ms(bench):
     return float(row.split("|")[4])
 
 
+def task_laws():
+    """The laws of run_task's simulation for the paper's task without the clearance penalty (Python's Ilqr has none),
+    as native policies, built as python/tests/test_native_policy.py's task_laws (which checks that they give run_task's
+    series bit for bit) and bench_sim's task_laws_scenario build them: eq. 54 over the steps from t_switch, the plan of
+    eq. 53 over the steps to t_contact, a SwitchedPolicy of the two at t_switch."""
+    cfg = fl.TaskConfig.paper()
+    _, theta_start, _, theta0 = cfg.__getstate__()  # the angles in radians as the task holds them
+    chain, surface = fl.Chain(cfg.chain), fl.Constraint.line(cfg.surface_normal, cfg.surface_offset)
+    k_switch, k_contact, steps = (int(round(t / cfg.dt)) for t in (cfg.t_switch, cfg.t_contact, cfg.t_final))
+    lq = fl.ConstrainedLqSettings.paper(3, 1, cfg.dt, steps - k_switch)
+    lq.P, lq.R, lq.Qf = cfg.dt * cfg.contact_r1 * np.eye(1), cfg.dt * cfg.contact_r2 * np.eye(3), cfg.contact_qf * np.eye(6)
+    lq.discretisation, lq.lambda_ref = cfg.contact_discretisation, np.array([cfg.lambda_ref])
+    design = fl.design_constrained_lq(chain, surface, theta0, np.array([cfg.lambda0]), lq)
+    settings = fl.IlqrSettings()
+    settings.mode, settings.max_iterations = cfg.free_mode, cfg.free_max_iterations
+    x0 = np.r_[theta_start, np.zeros(3)]
+    cost = fl.QuadraticCost.terminal_and_effort(design.linearisation.x0, cfg.free_r, cfg.free_qf)
+    plan = fl.Ilqr(chain, cost, cfg.dt, k_contact, settings).solve(x0)
+    policy = fl.SwitchedPolicy(fl.IlqrPolicy(plan), fl.ConstrainedLqController(design), k_switch,
+                               second_offset=k_switch)
+    return chain, surface, x0, policy
+
+
+def native_simulate_ms(laws, reps=11, t_final=0.6):
+    """Median wall time of simulate() with the native switched policy (no Python call per step)."""
+    chain, surface, x0, policy = laws
+    s = fl.SimSettings()
+    s.t_final = t_final
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fl.simulate(chain, surface, x0, policy, s)
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times) * 1e3
+
+
+def task_simulation_stage_ms(reps=11):
+    """Median of run_task's own simulation-stage time (timings stages_s.simulation, measured inside the engine),
+    the paper's task without the clearance penalty: the same laws in the library's build."""
+    cfg = fl.TaskConfig.paper()
+    cfg.clearance_weight = 0.0
+    return statistics.median(fl.run_task(cfg).timings["stages_s"]["simulation"] for _ in range(reps)) * 1e3
+
+
+def cpp_task_laws_ms(bench):
+    out = subprocess.run([bench], check=True, capture_output=True, text=True).stdout
+    row = next(line for line in out.splitlines() if line.startswith("| tapping, task laws"))
+    return float(row.split("|")[4])
+
+
 def best_of_interleaved(measures, rounds=3):
     """The least of `rounds` figures of each measure (None: skipped), taken in interleaved rounds so that
     the machine's load falls on every one alike."""
@@ -136,6 +190,18 @@ def main():
                                 "cpp": (lambda: cpp_simulate_ms(a.bench_sim)) if a.bench_sim else None})
     print(engines_line("simulate from Python, tapping (0.6 s, 10 substeps, numpy PD policy; its 600 calls alone "
                        f"{policy_ms:.2f} ms)", sims, "fixed-size C++ bench_sim"))
+    laws = task_laws()
+    native = best_of_interleaved({"native": lambda: native_simulate_ms(laws),
+                                  "stage": task_simulation_stage_ms,
+                                  "short": lambda: native_simulate_ms(laws, t_final=0.001),
+                                  "cpp": (lambda: cpp_task_laws_ms(a.bench_sim)) if a.bench_sim else None})
+    line = (f"simulate from Python, tapping under the task's laws as native policies: {native['native']:.2f} ms; "
+            f"run_task's simulation stage of the same laws (library build, inside the engine) {native['stage']:.2f} ms; "
+            f"a 1-step simulate (fixed cost of the call) {native['short']:.3f} ms")
+    if "cpp" in native:
+        line += (f"; fixed-size C++ bench_sim (same laws) {native['cpp']:.2f} ms: Python / C++ = "
+                 f"{native['native'] / native['cpp']:.2f}x")
+    print(line + " (best of 3 interleaved medians)")
     config = fl.TaskConfig.paper()
     fl.run_task(config)  # warm up
     cores = os.cpu_count() or 1

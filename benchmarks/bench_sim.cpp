@@ -1,11 +1,18 @@
 // Speed of the hybrid simulator: a whole 0.6 s run (600 control steps of 1 ms) per scenario, as
-// control steps per second and ns per RK4 substep, for n = 3 at compile-time and run-time size.
+// control steps per second and ns per RK4 substep, for n = 3 at compile-time and run-time size; and the
+// tapping run under the task's own laws (the free-phase iLQR plan, then the contact regulator of eq. 24),
+// which bench_python.py times from Python with the same laws as native policies.
 //   build/bench/benchmarks/bench_sim
 #include <cmath>
 #include <cstdio>
 
 #include "bench_timer.hpp"
+#include "finger_lq/control/constrained_lq.hpp"
+#include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/ilqr_policy.hpp"
+#include "finger_lq/sim/command.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
+#include "finger_lq/task_config.hpp"
 
 using namespace finger_lq;
 using finger_lq::bench::do_not_optimize;
@@ -28,6 +35,12 @@ struct PdPress {  // PD to theta0, plus J_Phi(theta0)^T 0.1 N from step k_switch
     return c;
   }
 };
+
+void print_row(const char* label, const SimSettings& s, int events, double ns) {
+  const double steps = s.steps();
+  std::printf("| %-34s | %8d | %6d | %9.3f | %11.0f | %8.0f |\n", label, s.substeps, events, ns * 1e-6,
+              steps / (ns * 1e-9), ns / (steps * s.substeps));
+}
 
 template <int N, int M>
 void scenario(const char* label, const Constraint<M>& surface, SimSettings s, bool start_in_contact) {
@@ -52,9 +65,58 @@ void scenario(const char* label, const Constraint<M>& surface, SimSettings s, bo
         do_not_optimize(tr.samples.back().theta[0]);
       },
       11);
-  const double steps = s.steps();
-  std::printf("| %-34s | %8d | %6d | %9.3f | %11.0f | %8.0f |\n", label, s.substeps, events, ns * 1e-6,
-              steps / (ns * 1e-9), ns / (steps * s.substeps));
+  print_row(label, s, events, ns);
+}
+
+// The tapping run under the task's laws (cpp/src/task/: contact_design_stage.hpp, free_phase_stage.hpp,
+// simulation_stage.hpp) for the paper's task without the surface-clearance penalty (Python's Ilqr has none):
+// the plan of eq. 53 over the steps to t_contact until t_switch, then eq. 24 designed over the steps from there.
+// The laws are built outside the timed region; bench_python.py and python/tests/test_native_policy.py build the
+// same from Python (the test: run_task's series bit for bit).
+void task_laws_scenario() {
+  const TaskConfig cfg = TaskConfig::paper();
+  const Chain<3> chain(cfg.chain);
+  const auto surface = Constraint<1>::line(cfg.surface_normal, cfg.surface_offset);
+  const int k_switch = cfg.step_of(cfg.t_switch), k_contact = cfg.step_of(cfg.t_contact);
+  ConstrainedLqSettings lq = ConstrainedLqSettings::paper(3, 1, cfg.dt, cfg.steps_total() - k_switch);
+  lq.linearisation.projection = cfg.project_theta0 ? EquilibriumProjection::GaussNewton : EquilibriumProjection::None;
+  lq.P = cfg.dt * cfg.contact_r1 * MatX::Identity(1, 1);
+  lq.R = cfg.dt * cfg.contact_r2 * MatX::Identity(3, 3);
+  lq.Qf = cfg.contact_qf * MatX::Identity(6, 6);
+  lq.discretisation = cfg.contact_discretisation;
+  lq.u_ref_at_equilibrium = cfg.contact_torque_reference == TorqueReference::Equilibrium;
+  lq.lambda_ref = VecX::Constant(1, cfg.lambda_ref.value_or(0));
+  const auto design = design_constrained_lq(chain, surface, Vec<3>(cfg.theta0), Vec<1>::Constant(cfg.lambda0), lq);
+  const ConstrainedLqController<3, 1> contact(design);
+  Vec<6> x0;
+  x0 << cfg.theta_start, cfg.thetadot_start;
+  IlqrSettings is;
+  is.mode = cfg.free_mode;
+  is.max_iterations = cfg.free_max_iterations;
+  Ilqr<3> solver(EulerChainModel<3>(chain),
+                 QuadraticCost<6, 3>::terminal_and_effort(design.linearisation.x0, cfg.free_r, cfg.free_qf), cfg.dt,
+                 k_contact, is);
+  const FeedbackPolicy<6, 3> free(solver.solve(x0));
+  auto policy = make_switched<3>([&](const Vec<6>& x, Scalar, int k) { return free.feedback(x, k); },
+                                 [&](const Vec<6>& x, Scalar, int k) { return contact.compute(x, k - k_switch); },
+                                 k_switch);
+  SimSettings s;
+  s.dt = cfg.dt;
+  s.substeps = cfg.substeps;
+  s.t_final = cfg.t_final;
+  s.restitution = cfg.restitution;
+  s.contact_model = cfg.contact_model;
+  const HybridSimulator<3, 1> sim(chain, surface, s);
+  HybridSimulator<3, 1>::TrajectoryT tr;
+  sim.prepare(tr);
+  sim.run(x0, policy, tr);
+  const double ns = median_ns_per_call(
+      [&] {
+        sim.run(x0, policy, tr);
+        do_not_optimize(tr.samples.back().theta[0]);
+      },
+      11);
+  print_row("tapping, task laws (iLQR, eq. 24)", s, static_cast<int>(tr.events.size()), ns);
 }
 
 }  // namespace
@@ -68,6 +130,7 @@ int main() {
   scenario<3, 1>("free only, n=3 (fixed)", far, s, false);
   scenario<3, 1>("contact only, n=3 (fixed)", paper, s, true);
   scenario<3, 1>("tapping (free, impact, contact)", paper, s, false);
+  task_laws_scenario();
   s.substeps = 1;
   scenario<3, 1>("tapping", paper, s, false);
   s.substeps = 20;
