@@ -128,6 +128,25 @@ def test_each_native_law_alone_equals_its_python_call(laws):
     assert held.lambda_[-1, 0] == pytest.approx(0.1, abs=0.02)  # it presses with about lambda_ref
 
 
+def test_other_sizes_run_native_policies_on_the_run_time_sized_engine():
+    """A 4-link finger: its IlqrPolicy holds the run-time-sized law and simulate() runs the run-time-sized engine,
+    behind the same classes; the run equals the same law's Python call bit for bit (the same arithmetic)."""
+    four = fl.Chain(fl.ChainParams.uniform(4))
+    x0 = np.r_[np.full(4, 0.3), np.zeros(4)]
+    plan = fl.Ilqr(four, fl.QuadraticCost.terminal_and_effort(np.r_[np.full(4, 0.5), np.zeros(4)], 1e-4), 1e-3,
+                   100).solve(x0)
+    ilqr = fl.IlqrPolicy(plan)
+    assert not ilqr.uses_fixed_size
+    far = fl.Constraint.line(np.array([1.0, 0.0]), 1.0)  # out of reach: free motion
+    s = fl.SimSettings()
+    s.t_final = 0.1
+    native = fl.simulate(four, far, x0, fl.SwitchedPolicy(ilqr, lambda x, t, k: np.zeros(4), 60), s)
+    called = fl.simulate(four, far, x0, lambda x, t, k: (ilqr.feedback(x, k) if k < 60 else np.zeros(4),
+                                                         int(k >= 60)), s)
+    np.testing.assert_array_equal(native.theta, called.theta)
+    np.testing.assert_array_equal(native.controller, called.controller)
+
+
 def test_a_python_part_in_a_switched_policy_and_the_delay(laws):
     chain, surface, plan, design = laws
     ilqr, ctl = fl.IlqrPolicy(plan), fl.ConstrainedLqController(design)
