@@ -177,6 +177,7 @@ struct PolicyLeaf {
       if (ilqr3) return {ilqr3->feedback(x, kk), 0};
       if (lq3) return {lq3->compute(x, kk), 0};
     }
+    // A Python part: simulate() keeps the GIL for the whole run when there is one (it releases it only without).
     const Command<Dynamic> c = call_python_policy(nb::borrow<nb::callable>(python), x, t, kk, n);
     return {Vec<N>(c.tau), c.controller};
   }
