@@ -97,9 +97,9 @@ void task_laws_scenario() {
                  QuadraticCost<6, 3>::terminal_and_effort(design.linearisation.x0, cfg.free_r, cfg.free_qf), cfg.dt,
                  k_contact, is);
   const FeedbackPolicy<6, 3> free(solver.solve(x0));
-  auto policy = make_switched<3>([&](const Vec<6>& x, Scalar, int k) { return free.feedback(x, k); },
-                                 [&](const Vec<6>& x, Scalar, int k) { return contact.compute(x, k - k_switch); },
-                                 k_switch);
+  auto policy =
+      make_switched<3>([&](const Vec<6>& x, Scalar, int k) { return free.feedback(x, k); },
+                       [&](const Vec<6>& x, Scalar, int k) { return contact.compute(x, k - k_switch); }, k_switch);
   SimSettings s;
   s.dt = cfg.dt;
   s.substeps = cfg.substeps;

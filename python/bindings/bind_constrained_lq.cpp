@@ -413,8 +413,10 @@ void bind_constrained_lq(nb::module_& m) {
                    .str();
              });
            })
-      .def_prop_ro("x0", [](const NativeContactController& c) { return c.visit([](const auto& l) { return VecX(l.x0()); }); })
-      .def_prop_ro("u0", [](const NativeContactController& c) { return c.visit([](const auto& l) { return VecX(l.u0()); }); })
+      .def_prop_ro("x0",
+                   [](const NativeContactController& c) { return c.visit([](const auto& l) { return VecX(l.x0()); }); })
+      .def_prop_ro("u0",
+                   [](const NativeContactController& c) { return c.visit([](const auto& l) { return VecX(l.u0()); }); })
       .def_prop_ro("lambda0", [](const NativeContactController& c) {
         return c.visit([](const auto& l) { return VecX(l.lambda0()); });
       })
@@ -448,7 +450,9 @@ void bind_constrained_lq(nb::module_& m) {
           nb::arg("x"), nb::arg("u"), "eq. 22 [N] (m,)")
       .def(
           "gain",
-          [](const NativeContactController& c, int k) { return c.visit([&](const auto& l) { return MatX(l.gain(k)); }); },
+          [](const NativeContactController& c, int k) {
+            return c.visit([&](const auto& l) { return MatX(l.gain(k)); });
+          },
           nb::arg("k"), "Kx_k V2^T (n, 2n)")
       .def(
           "feedforward",

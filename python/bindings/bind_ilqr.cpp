@@ -374,7 +374,8 @@ void bind_ilqr(nb::module_& m) {
           },
           nb::arg("x"), nb::arg("t"), "feedback(x, floor(t / dt)).")
       .def(
-          "index_at", [](const NativeIlqrPolicy& p, double t) { return p.visit([&](const auto& l) { return l.index_at(t); }); },
+          "index_at",
+          [](const NativeIlqrPolicy& p, double t) { return p.visit([&](const auto& l) { return l.index_at(t); }); },
           nb::arg("t"))
       .def(
           "set_control_bounds",
@@ -387,7 +388,8 @@ void bind_ilqr(nb::module_& m) {
             });
           },
           nb::arg("lower"), nb::arg("upper"))
-      .def_prop_ro("horizon", [](const NativeIlqrPolicy& p) { return p.visit([](const auto& l) { return l.horizon(); }); })
+      .def_prop_ro("horizon",
+                   [](const NativeIlqrPolicy& p) { return p.visit([](const auto& l) { return l.horizon(); }); })
       .def_prop_ro("dt", [](const NativeIlqrPolicy& p) { return p.visit([](const auto& l) { return l.dt(); }); })
       .def_prop_ro(
           "uses_fixed_size", [](const NativeIlqrPolicy& p) { return p.fixed.has_value(); },
