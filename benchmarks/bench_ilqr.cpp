@@ -9,6 +9,10 @@
 //   bench_ilqr --optimum  iterations and time to 1e-9 relative of the optimum, each mode (and robust
 //                         with its end game off), the paper's start and a second one (n = 3, N = 500)
 //   bench_ilqr --explicit|--semi-implicit n N    one key=value line (for compare_ilqr.py)
+//   bench_ilqr --peer n start mode max_iterations reps   explicit Euler, N = 500: each solve's time, the
+//                         iterations, cost and cost history (compare_ilqr.py against Crocoddyl; start:
+//                         paper or second, mode: robust or ddp, max_iterations -1: the default limit)
+//   bench_ilqr --peer-check n   M(q) and F(x, u) at three states (compare_ilqr.py checks the peer's model)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,6 +53,57 @@ struct Problem {
     }
   }
 };
+
+// compare_ilqr.py's finger_lq side of the Crocoddyl comparison: `reps` solves of one problem from zero
+// torque, the same solver object each time (as a user re-solving would), one key=value line.
+template <int N>
+int peer_solves(bool second, IlqrMode mode, int max_iterations, int reps) {
+  const Problem<N> P(second);
+  const EulerChainModel<N> model(P.chain);
+  IlqrSettings s;
+  s.mode = mode;
+  if (max_iterations >= 0) s.max_iterations = max_iterations;
+  Ilqr<N> solver(model, QuadraticCost<2 * N, N>::terminal_and_effort(P.target, 1e-4), 1e-3, 500, s);
+  std::vector<double> ms;
+  for (int r = 0; r < reps; ++r) {
+    const auto t0 = std::chrono::steady_clock::now();
+    solver.solve(P.x0);
+    ms.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3);
+  }
+  const auto& res = solver.result();
+  std::printf("iters=%d backward_passes=%zu cost=%.17e converged=%d times_ms=", res.iterations, res.trace.size(),
+              res.cost, res.converged());
+  for (std::size_t i = 0; i < ms.size(); ++i) std::printf(i ? ",%.6f" : "%.6f", ms[i]);
+  std::printf(" history=");
+  for (std::size_t i = 0; i < res.cost_history.size(); ++i) std::printf(i ? ",%.17e" : "%.17e", res.cost_history[i]);
+  std::printf("\n");
+  return 0;
+}
+
+// M(q) and F(x, u) = (thetadot, thetaddot) at three states, full precision, for the peer's model check.
+template <int N>
+int peer_check() {
+  const Chain<N> chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N));
+  for (int s = 0; s < 3; ++s) {
+    Vec<2 * N> x;
+    Vec<N> u;
+    for (int i = 0; i < N; ++i) {
+      x[i] = std::sin(1.0 + i + 2.0 * s);
+      x[N + i] = 0.5 * std::cos(2.0 + i + s);
+      u[i] = 0.01 * std::sin(3.0 + i * s);
+    }
+    const Mat<N, N> M = chain.mass_matrix(x.template head<N>());
+    const Vec<2 * N> F = free_dynamics(chain, x, u);
+    std::printf("M=");
+    for (int i = 0; i < N * N; ++i) std::printf(i ? ",%.17e" : "%.17e", M(i / N, i % N));
+    std::printf(" F=");
+    for (int i = 0; i < 2 * N; ++i) std::printf(i ? ",%.17e" : "%.17e", F[i]);
+    std::printf("\n");
+  }
+  return 0;
+}
+
+#ifndef BENCH_ILQR_PEER_ONLY  // the other tables (build/peer builds without them: a 4x shorter compile)
 
 struct Row {
   int n, horizon, iterations;
@@ -236,9 +291,21 @@ void print_second_order() {
   for (const auto& [n, r] : {std::pair{3, r3}, std::pair{6, r6}, std::pair{12, r12}})
     std::printf("| %d | %.0f | %.0f | %.1fx |\n", n, r.first, r.second, r.second / r.first);
 }
+#endif  // BENCH_ILQR_PEER_ONLY
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 7 && std::strcmp(argv[1], "--peer") == 0) {
+    const int n = std::atoi(argv[2]), max_it = std::atoi(argv[5]), reps = std::atoi(argv[6]);
+    const bool second = std::strcmp(argv[3], "second") == 0;
+    const IlqrMode mode = std::strcmp(argv[4], "ddp") == 0 ? IlqrMode::Ddp : IlqrMode::Robust;
+    if (n == 3) return peer_solves<3>(second, mode, max_it, reps);
+    if (n == 6 && !second) return peer_solves<6>(false, mode, max_it, reps);
+    return 2;
+  }
+  if (argc == 3 && std::strcmp(argv[1], "--peer-check") == 0)
+    return std::atoi(argv[2]) == 3 ? peer_check<3>() : std::atoi(argv[2]) == 6 ? peer_check<6>() : 2;
+#ifndef BENCH_ILQR_PEER_ONLY
   if (argc == 4 && (std::strcmp(argv[1], "--semi-implicit") == 0 || std::strcmp(argv[1], "--explicit") == 0)) {
     const int n = std::atoi(argv[2]), horizon = std::atoi(argv[3]);
     return std::strcmp(argv[1], "--explicit") == 0 ? one_line<EulerChainModel>(n, horizon, 15)
@@ -288,4 +355,8 @@ int main(int argc, char** argv) {
   std::printf("| 12 | %.0f |\n", backward_ns_per_node<12>(500));
   print_second_order();
   return 0;
+#else
+  std::fprintf(stderr, "usage: bench_ilqr --peer n start mode max_iterations reps | --peer-check n\n");
+  return 2;
+#endif
 }

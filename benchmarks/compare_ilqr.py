@@ -3,6 +3,17 @@
 
 Benchmark-only dependencies: `crocoddyl` and `pin` (PyPI). Figures, not assertions.
 
+Like for like (issue 16; BENCHMARKS.md's table): after `benchmarks/peer/build.sh`,
+
+    python benchmarks/compare_ilqr.py --peer build/peer [--rounds 7] [--reps 3] [--n6]
+
+runs Crocoddyl's SolverDDP in C++ on the SAME discrete problem as finger_lq (explicit Euler,
+benchmarks/peer/croc_explicit_euler.cpp), tuned as its users tune it for this problem, interleaved
+with finger_lq's generic (-O3) and -march=native builds of bench_ilqr; see `peer_compare`.
+
+The older Python-level comparison (below, `--bench`) runs Crocoddyl on ITS semi-implicit scheme with
+its default regularisation; it is kept for the NumPy row:
+
     python benchmarks/compare_ilqr.py --bench build/ilqr/benchmarks/bench_ilqr [--n 3] [--N 500]
 
 * Crocoddyl's `IntegratedActionModelEuler` is semi-implicit (v' = v + dt a, q' = q + dt v'), so
@@ -169,6 +180,153 @@ def numpy_ilqr(x0, target, n, N, dt, r, max_iter=200, rel_tol=1e-15):
     return time.perf_counter() - t0, J, iters
 
 
+# --------------------------------------------------------------------------- like for like (C++ peer)
+def _run_kv(cmd):
+    """One key=value line from a peer program; lists (comma-separated) become lists of floats."""
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    fields = dict(kv.split("=", 1) for kv in out.split())
+    return {k: [float(x) for x in v.split(",")] if "," in v or k in ("times_ms", "history") else float(v)
+            for k, v in fields.items()}
+
+
+def _check_lines(cmd):
+    rows = []
+    for line in subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.splitlines():
+        f = dict(kv.split("=", 1) for kv in line.split())
+        rows.append((np.array([float(x) for x in f["M"].split(",")]), np.array([float(x) for x in f["F"].split(",")])))
+    return rows
+
+
+def _first_within(history, J_star, rel=1e-9):
+    """The first iteration whose cost is within `rel` of J* (history[0] is the initial rollout)."""
+    return next((k for k, c in enumerate(history) if c <= J_star * (1 + rel)), None)
+
+
+def _stats(v):
+    return float(np.median(v)), float(np.min(v))
+
+
+def peer_compare(args):
+    """Crocoddyl SolverDDP (C++, explicit Euler, reg_min = init_reg = 1e-20) against finger_lq, interleaved.
+
+    Per problem (n = 3, N = 500, r = 1e-4: the paper's free phase and the start (70, 45, 20) deg):
+    J* is the lowest final cost of all the solvers' default stops (each within 1e-9 of it, or the
+    comparison is void: printed). "To 1e-9": a solve capped at the first iteration whose cost is within
+    1e-9 relative of J* (the same accuracy for both; Crocoddyl's iterates do not depend on th_stop, so
+    one count serves tuned and tight); "per iteration": that time over that count. "To its stop": the
+    solver's own stopping test (finger_lq's defaults; Crocoddyl th_stop 1e-18 "tuned" or 1e-26 "tight",
+    on sum_k |Q_u,k|^2). Each round runs every configuration `reps` times in one process, the rounds
+    one after another: medians and minima over all solves, ratios of medians and of minima.
+    """
+    import os
+
+    d = args.peer
+    fl = {"generic": f"{d}/bench_ilqr-generic", "native": f"{d}/bench_ilqr-native"}
+    croc = f"{d}/croc_explicit_euler"
+    TUNED, TIGHT, NEVER = 1e-18, 1e-26, 1e-300
+    load0 = os.getloadavg()
+    print(f"# like-for-like peer comparison, n = 3, N = 500, dt = 1e-3, r = 1e-4; load {load0[0]:.2f} "
+          f"{load0[1]:.2f} {load0[2]:.2f} (1, 5, 15 min) at the start")
+    # The same model: M(q) and F(x, u) of both programs at three states.
+    for n in (3, 6):
+        a, b = _check_lines([fl["generic"], "--peer-check", str(n)]), _check_lines([croc, "--check", str(n)])
+        eM = max(np.abs(x[0] - y[0]).max() / np.abs(x[0]).max() for x, y in zip(a, b))
+        eF = max(np.abs(x[1] - y[1]).max() / np.abs(x[1]).max() for x, y in zip(a, b))
+        print(f"model check n = {n}: max rel. difference M {eM:.1e}, F = (v, a) {eF:.1e}")
+
+    problems = ["paper", "second"]
+    # Iterates and optima (untimed): one solve each.
+    plan = {}
+    for start in problems:
+        runs = {
+            "finger_lq robust": _run_kv([fl["generic"], "--peer", "3", start, "robust", "-1", "1"]),
+            "finger_lq ddp": _run_kv([fl["generic"], "--peer", "3", start, "ddp", "-1", "1"]),
+            "Crocoddyl tuned": _run_kv([croc, "--solve", "3", start, str(TUNED), "1000", "1"]),
+            "Crocoddyl tight": _run_kv([croc, "--solve", "3", start, str(TIGHT), "1000", "1"]),
+        }
+        J_star = min(r["cost"] for r in runs.values())
+        print(f"\n{start}: J* = {J_star:.12e}")
+        for name, r in runs.items():
+            k = _first_within(r["history"], J_star)
+            print(f"  {name}: stops after {int(r['iters'])} iterations, cost {r['cost']:.12e} "
+                  f"({r['cost'] / J_star - 1:.1e} above J*), within 1e-9 of J* at iteration {k}")
+        plan[start] = {"J*": J_star, "runs": runs,
+                       "k_robust": _first_within(runs["finger_lq robust"]["history"], J_star),
+                       "k_ddp": _first_within(runs["finger_lq ddp"]["history"], J_star),
+                       "k_croc": _first_within(runs["Crocoddyl tight"]["history"], J_star)}
+
+    # The timed configurations: (label, command); all interleaved round by round.
+    configs = []
+    for start in problems:
+        P = plan[start]
+        for build in ("generic", "native"):
+            for mode in ("robust", "ddp"):
+                k = P[f"k_{mode}"]
+                configs.append(((start, f"finger_lq {mode} {build}", "to 1e-9", k),
+                                [fl[build], "--peer", "3", start, mode, str(k), str(args.reps)]))
+                configs.append(((start, f"finger_lq {mode} {build}", "stop", None),
+                                [fl[build], "--peer", "3", start, mode, "-1", str(args.reps)]))
+        configs.append(((start, "Crocoddyl", "to 1e-9", P["k_croc"]),
+                        [croc, "--solve", "3", start, str(NEVER), str(P["k_croc"]), str(args.reps)]))
+        for name, th in (("tuned", TUNED), ("tight", TIGHT)):
+            configs.append(((start, f"Crocoddyl {name}", "stop", None),
+                            [croc, "--solve", "3", start, str(th), "1000", str(args.reps)]))
+    if args.n6:  # per iteration only: 20 iterations of each from zero torque (neither converges in 20)
+        for build in ("generic", "native"):
+            configs.append((("n=6", f"finger_lq robust {build}", "20 iterations", 20),
+                            [fl[build], "--peer", "6", "paper", "robust", "20", str(args.reps)]))
+        configs.append((("n=6", "Crocoddyl", "20 iterations", 20),
+                        [croc, "--solve", "6", "paper", str(NEVER), "20", str(args.reps)]))
+    times = {key: [] for key, _ in configs}
+    iters = {}
+    loads = []
+    for rnd in range(args.rounds):
+        for key, cmd in configs:
+            r = _run_kv(cmd)
+            times[key] += r["times_ms"]
+            # a capped run's iterations are its cap; a stop's, the solver's count
+            iters[key] = key[3] if key[3] is not None else int(r["iters"])
+        loads.append(os.getloadavg()[0])
+        print(f"round {rnd + 1}/{args.rounds} done, load {loads[-1]:.2f}", flush=True)
+    load1 = os.getloadavg()
+    print(f"\nload at the end {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}; 1-min load after each round: "
+          + " ".join(f"{x:.1f}" for x in loads))
+
+    print(f"\n{args.rounds} rounds x {args.reps} solves per configuration; times in ms (median; min), per "
+          "iteration in us (median; min)\n")
+    print("| start | solver | run | iterations | time [ms] | per iteration [us] |")
+    print("|---|---|---|---|---|---|")
+    for key in times:
+        start, name, run, _ = key
+        med, lo = _stats(times[key])
+        it = iters[key]
+        print(f"| {start} | {name} | {run} | {it} | {med:.2f}; {lo:.2f} | {med * 1e3 / it:.1f}; {lo * 1e3 / it:.1f} |")
+
+    def ratio(a, b, per_iter=False):
+        (ma, la), (mb, lb) = _stats(times[a]), _stats(times[b])
+        if per_iter:
+            ma, la, mb, lb = ma / iters[a], la / iters[a], mb / iters[b], lb / iters[b]
+        return f"{ma / mb:.1f}x; {la / lb:.1f}x"
+
+    print("\nRatios Crocoddyl / finger_lq (of medians; of minima)\n")
+    print("| start | finger_lq | per iteration | to 1e-9 | to its stop, Crocoddyl tuned | to its stop, Crocoddyl tight |")
+    print("|---|---|---|---|---|---|")
+    for start in problems:
+        c9 = (start, "Crocoddyl", "to 1e-9", plan[start]["k_croc"])
+        for build in ("generic", "native"):
+            for mode in ("robust", "ddp"):
+                f9 = (start, f"finger_lq {mode} {build}", "to 1e-9", plan[start][f"k_{mode}"])
+                fs = (start, f"finger_lq {mode} {build}", "stop", None)
+                print(f"| {start} | {mode} {build} | {ratio(c9, f9, True)} | {ratio(c9, f9)} | "
+                      f"{ratio((start, 'Crocoddyl tuned', 'stop', None), fs)} | "
+                      f"{ratio((start, 'Crocoddyl tight', 'stop', None), fs)} |")
+    if args.n6:
+        c = ("n=6", "Crocoddyl", "20 iterations", 20)
+        for build in ("generic", "native"):
+            print(f"| n = 6 | robust {build} | {ratio(c, ('n=6', f'finger_lq robust {build}', '20 iterations', 20), True)} "
+                  "| | | |")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--bench", default="build/ilqr/benchmarks/bench_ilqr", help="path of the bench_ilqr binary")
@@ -177,7 +335,14 @@ def main():
     ap.add_argument("--reps", type=int, default=5)
     ap.add_argument("--skip-numpy", action="store_true")
     ap.add_argument("--croc-threads", type=int, default=1, help="Crocoddyl's ShootingProblem.nthreads")
+    ap.add_argument("--peer", help="folder of benchmarks/peer/build.sh's programs: the like-for-like comparison")
+    ap.add_argument("--rounds", type=int, default=7, help="--peer: interleaved rounds")
+    ap.add_argument("--n6", action="store_true", help="--peer: also n = 6 per iteration")
     args = ap.parse_args()
+    if args.peer:
+        if args.reps == 5:  # --reps' default is the older comparison's
+            args.reps = 3
+        return peer_compare(args)
     n, N, dt, r = args.n, args.N, 1e-3, 1e-4
     x0, target, lengths, masses = paper_problem(n)
 
