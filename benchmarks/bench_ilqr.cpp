@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <utility>
 #include <vector>
 
@@ -64,16 +65,27 @@ int peer_solves(bool second, IlqrMode mode, int max_iterations, int reps) {
   s.mode = mode;
   if (max_iterations >= 0) s.max_iterations = max_iterations;
   Ilqr<N> solver(model, QuadraticCost<2 * N, N>::terminal_and_effort(P.target, 1e-4), 1e-3, 500, s);
-  std::vector<double> ms;
+  std::vector<double> ms, cpu;
+  // This thread's CPU time besides the wall time: on the loaded shared machine it leaves out the time the
+  // solve waits for a core.
+  auto cpu_ms = [] {
+    timespec t;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+  };
   for (int r = 0; r < reps; ++r) {
+    const double c0 = cpu_ms();
     const auto t0 = std::chrono::steady_clock::now();
     solver.solve(P.x0);
     ms.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3);
+    cpu.push_back(cpu_ms() - c0);
   }
   const auto& res = solver.result();
   std::printf("iters=%d backward_passes=%zu cost=%.17e converged=%d times_ms=", res.iterations, res.trace.size(),
               res.cost, res.converged());
   for (std::size_t i = 0; i < ms.size(); ++i) std::printf(i ? ",%.6f" : "%.6f", ms[i]);
+  std::printf(" cpu_ms=");
+  for (std::size_t i = 0; i < cpu.size(); ++i) std::printf(i ? ",%.6f" : "%.6f", cpu[i]);
   std::printf(" history=");
   for (std::size_t i = 0; i < res.cost_history.size(); ++i) std::printf(i ? ",%.17e" : "%.17e", res.cost_history[i]);
   std::printf("\n");

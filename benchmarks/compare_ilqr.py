@@ -185,7 +185,7 @@ def _run_kv(cmd):
     """One key=value line from a peer program; lists (comma-separated) become lists of floats."""
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
     fields = dict(kv.split("=", 1) for kv in out.split())
-    return {k: [float(x) for x in v.split(",")] if "," in v or k in ("times_ms", "history") else float(v)
+    return {k: [float(x) for x in v.split(",")] if "," in v or k in ("times_ms", "cpu_ms", "history") else float(v)
             for k, v in fields.items()}
 
 
@@ -277,13 +277,15 @@ def peer_compare(args):
                             [fl[build], "--peer", "6", "paper", "robust", "20", str(args.reps)]))
         configs.append((("n=6", "Crocoddyl", "20 iterations", 20),
                         [croc, "--solve", "6", "paper", str(NEVER), "20", str(args.reps)]))
-    times = {key: [] for key, _ in configs}
+    times = {key: [] for key, _ in configs}  # wall time [ms]
+    cpus = {key: [] for key, _ in configs}  # the solving thread's CPU time [ms]
     iters = {}
     loads = []
     for rnd in range(args.rounds):
         for key, cmd in configs:
             r = _run_kv(cmd)
             times[key] += r["times_ms"]
+            cpus[key] += r["cpu_ms"]
             # a capped run's iterations are its cap; a stop's, the solver's count
             iters[key] = key[3] if key[3] is not None else int(r["iters"])
         loads.append(os.getloadavg()[0])
@@ -292,23 +294,28 @@ def peer_compare(args):
     print(f"\nload at the end {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}; 1-min load after each round: "
           + " ".join(f"{x:.1f}" for x in loads))
 
-    print(f"\n{args.rounds} rounds x {args.reps} solves per configuration; times in ms (median; min), per "
-          "iteration in us (median; min)\n")
-    print("| start | solver | run | iterations | time [ms] | per iteration [us] |")
-    print("|---|---|---|---|---|---|")
+    print(f"\n{args.rounds} rounds x {args.reps} solves per configuration; (median; min) of all solves; wall "
+          "time and the solving thread's CPU time\n")
+    print("| start | solver | run | iterations | wall [ms] | per iteration, wall [us] | CPU [ms] | per iteration, CPU [us] |")
+    print("|---|---|---|---|---|---|---|---|")
     for key in times:
         start, name, run, _ = key
         med, lo = _stats(times[key])
+        cmed, clo = _stats(cpus[key])
         it = iters[key]
-        print(f"| {start} | {name} | {run} | {it} | {med:.2f}; {lo:.2f} | {med * 1e3 / it:.1f}; {lo * 1e3 / it:.1f} |")
+        print(f"| {start} | {name} | {run} | {it} | {med:.2f}; {lo:.2f} | {med * 1e3 / it:.1f}; {lo * 1e3 / it:.1f} | "
+              f"{cmed:.2f}; {clo:.2f} | {cmed * 1e3 / it:.1f}; {clo * 1e3 / it:.1f} |")
 
     def ratio(a, b, per_iter=False):
-        (ma, la), (mb, lb) = _stats(times[a]), _stats(times[b])
+        return _ratio(times, a, b, per_iter) + " (CPU " + _ratio(cpus, a, b, per_iter) + ")"
+
+    def _ratio(table, a, b, per_iter):
+        (ma, la), (mb, lb) = _stats(table[a]), _stats(table[b])
         if per_iter:
             ma, la, mb, lb = ma / iters[a], la / iters[a], mb / iters[b], lb / iters[b]
         return f"{ma / mb:.1f}x; {la / lb:.1f}x"
 
-    print("\nRatios Crocoddyl / finger_lq (of medians; of minima)\n")
+    print("\nRatios Crocoddyl / finger_lq, wall time (of medians; of minima), then CPU time\n")
     print("| start | finger_lq | per iteration | to 1e-9 | to its stop, Crocoddyl tuned | to its stop, Crocoddyl tight |")
     print("|---|---|---|---|---|---|")
     for start in problems:

@@ -24,8 +24,15 @@ for p in dict.fromkeys(os.path.join(p, "cmeel.prefix") for p in paths):
 PY
 )
 inc=() lib=()
-for p in "${prefixes[@]}"; do inc+=(-I"$p/include"); lib+=(-L"$p/lib" -Wl,-rpath,"$p/lib"); done
+for p in "${prefixes[@]}"; do
+  inc+=(-I"$p/include")
+  [ -d "$p/include/pinocchio/deprecated" ] && inc+=(-I"$p/include/pinocchio/deprecated")  # pin 4's old paths
+  lib+=(-L"$p/lib" -Wl,-rpath,"$p/lib")
+done
 g++ -std=c++17 -O3 -DNDEBUG -DPINOCCHIO_ENABLE_COMPATIBILITY_WITH_VERSION_2 -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION \
   -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS \
-  -DBOOST_FUSION_INVOKE_MAX_ARITY=12 "${inc[@]}" -I/usr/include/eigen3 benchmarks/peer/croc_explicit_euler.cpp \
-  -o build/peer/croc_explicit_euler "${lib[@]}" -lcrocoddyl -lpinocchio_default -lboost_filesystem -lboost_serialization -fopenmp
+  -DBOOST_FUSION_INVOKE_MAX_ARITY=12 "${inc[@]}" -I/usr/include/eigen3 -c benchmarks/peer/croc_explicit_euler.cpp \
+  -o build/peer/croc_explicit_euler.o
+# DT_RPATH (not RUNPATH), so that libcrocoddyl finds pin's libraries in the other prefix too.
+g++ build/peer/croc_explicit_euler.o -o build/peer/croc_explicit_euler -Wl,--disable-new-dtags "${lib[@]}" \
+  -lcrocoddyl -lpinocchio_default -lboost_filesystem -lboost_serialization -fopenmp

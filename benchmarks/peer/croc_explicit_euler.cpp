@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <memory>
 #include <vector>
 
@@ -160,6 +161,13 @@ Peer peer(const Setup& s) {
   return p;
 }
 
+//! This thread's CPU time [ms]: on the loaded shared machine it leaves out the time the solve waits for a core.
+double thread_cpu_ms() {
+  timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec * 1e3 + t.tv_nsec * 1e-6;
+}
+
 //! The cost after each iteration (Crocoddyl calls its callbacks once per iteration, after the step).
 struct History : crocoddyl::CallbackAbstract {
   std::vector<double> costs;
@@ -173,22 +181,29 @@ int solve(int n, bool second, double th_stop, int max_iter, int reps) {
   solver.set_th_stop(th_stop);
   solver.set_reg_min(1e-20);
   const std::vector<Eigen::VectorXd> xs(horizon + 1, s.x0), us(horizon, Eigen::VectorXd::Zero(n));
-  std::vector<double> ms;
+  std::vector<double> ms, cpu;
   for (int r = 0; r < reps; ++r) {
+    const double c0 = thread_cpu_ms();
     const auto t0 = std::chrono::steady_clock::now();
     solver.solve(xs, us, max_iter, false, 1e-20);
     ms.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3);
+    cpu.push_back(thread_cpu_ms() - c0);
   }
-  const std::size_t iters = solver.get_iter();
   const double cost = solver.get_cost(), stop = solver.get_stop();
   // Once more with the history callback (outside the timed solves). The initial rollout's cost first:
-  // zero torque from rest stays at rest, so it is the terminal cost of x0.
+  // zero torque from rest stays at rest, so it is the terminal cost of x0. The iterations are the
+  // callback's calls (one per backward pass and step): get_iter() is one less when th_stop ends the
+  // solve (it returns from inside its last iteration).
   auto history = std::make_shared<History>();
   history->costs.push_back(0.5 * (s.x0 - s.target).squaredNorm());
   solver.setCallbacks({history});
   solver.solve(xs, us, max_iter, false, 1e-20);
-  std::printf("iters=%zu cost=%.17e stop=%.3e times_ms=", iters, cost, stop);
+  if (solver.get_cost() != cost) std::fprintf(stderr, "croc_explicit_euler: the solves differ\n");
+  std::printf("iters=%zu get_iter=%zu cost=%.17e stop=%.3e times_ms=", history->costs.size() - 1, solver.get_iter(),
+              cost, stop);
   for (std::size_t i = 0; i < ms.size(); ++i) std::printf(i ? ",%.6f" : "%.6f", ms[i]);
+  std::printf(" cpu_ms=");
+  for (std::size_t i = 0; i < cpu.size(); ++i) std::printf(i ? ",%.6f" : "%.6f", cpu[i]);
   std::printf(" history=");
   for (std::size_t i = 0; i < history->costs.size(); ++i) std::printf(i ? ",%.17e" : "%.17e", history->costs[i]);
   std::printf("\n");
