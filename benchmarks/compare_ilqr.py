@@ -250,10 +250,23 @@ def peer_compare(args):
             k = _first_within(r["history"], J_star)
             print(f"  {name}: stops after {int(r['iters'])} iterations, cost {r['cost']:.12e} "
                   f"({r['cost'] / J_star - 1:.1e} above J*), within 1e-9 of J* at iteration {k}")
-        plan[start] = {"J*": J_star, "runs": runs,
-                       "k_robust": _first_within(runs["finger_lq robust"]["history"], J_star),
-                       "k_ddp": _first_within(runs["finger_lq ddp"]["history"], J_star),
-                       "k_croc": _first_within(runs["Crocoddyl tight"]["history"], J_star)}
+        # The iteration limit that ends within 1e-9 of J*: from the history's index upwards (finger_lq's
+        # history indexes the steps taken; an end-game Newton trial rejected at alpha = 1 is a loop
+        # iteration without a step, and the limit counts loop iterations).
+        def cap(cmd, k):
+            while True:
+                r = _run_kv(cmd(k))
+                if r["cost"] <= J_star * (1 + 1e-9):
+                    return k
+                k += 1
+        plan[start] = {"J*": J_star, "runs": runs}
+        for mode in ("robust", "ddp"):
+            plan[start][f"k_{mode}"] = cap(lambda k: [fl["generic"], "--peer", "3", start, mode, str(k), "1"],
+                                           _first_within(runs[f"finger_lq {mode}"]["history"], J_star))
+        plan[start]["k_croc"] = cap(lambda k: [croc, "--solve", "3", start, str(NEVER), str(k), "1"],
+                                    _first_within(runs["Crocoddyl tight"]["history"], J_star))
+        print(f"  iteration limits that end within 1e-9: finger_lq robust {plan[start]['k_robust']}, ddp "
+              f"{plan[start]['k_ddp']}; Crocoddyl {plan[start]['k_croc']}")
 
     # The timed configurations: (label, command); all interleaved round by round.
     configs = []
@@ -279,15 +292,17 @@ def peer_compare(args):
                         [croc, "--solve", "6", "paper", str(NEVER), "20", str(args.reps)]))
     times = {key: [] for key, _ in configs}  # wall time [ms]
     cpus = {key: [] for key, _ in configs}  # the solving thread's CPU time [ms]
-    iters = {}
+    iters, steps = {}, {}
     loads = []
     for rnd in range(args.rounds):
         for key, cmd in configs:
             r = _run_kv(cmd)
             times[key] += r["times_ms"]
             cpus[key] += r["cpu_ms"]
-            # a capped run's iterations are its cap; a stop's, the solver's count
-            iters[key] = key[3] if key[3] is not None else int(r["iters"])
+            # per iteration: over finger_lq's backward passes (bench_ilqr's convention: every one, the
+            # last, converged or capped, one included), over Crocoddyl's iterations (one backward pass each)
+            iters[key] = int(r.get("backward_passes", r["iters"]))
+            steps[key] = int(r["iters"])
         loads.append(os.getloadavg()[0])
         print(f"round {rnd + 1}/{args.rounds} done, load {loads[-1]:.2f}", flush=True)
     load1 = os.getloadavg()
@@ -296,14 +311,14 @@ def peer_compare(args):
 
     print(f"\n{args.rounds} rounds x {args.reps} solves per configuration; (median; min) of all solves; wall "
           "time and the solving thread's CPU time\n")
-    print("| start | solver | run | iterations | wall [ms] | per iteration, wall [us] | CPU [ms] | per iteration, CPU [us] |")
+    print("| start | solver | run | iterations (backward passes) | wall [ms] | per iteration, wall [us] | CPU [ms] | per iteration, CPU [us] |")
     print("|---|---|---|---|---|---|---|---|")
     for key in times:
         start, name, run, _ = key
         med, lo = _stats(times[key])
         cmed, clo = _stats(cpus[key])
         it = iters[key]
-        print(f"| {start} | {name} | {run} | {it} | {med:.2f}; {lo:.2f} | {med * 1e3 / it:.1f}; {lo * 1e3 / it:.1f} | "
+        print(f"| {start} | {name} | {run} | {steps[key]} ({it}) | {med:.2f}; {lo:.2f} | {med * 1e3 / it:.1f}; {lo * 1e3 / it:.1f} | "
               f"{cmed:.2f}; {clo:.2f} | {cmed * 1e3 / it:.1f}; {clo * 1e3 / it:.1f} |")
 
     def ratio(a, b, per_iter=False):

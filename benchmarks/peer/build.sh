@@ -29,7 +29,7 @@ for p in "${prefixes[@]}"; do
   [ -d "$p/include/pinocchio/deprecated" ] && inc+=(-I"$p/include/pinocchio/deprecated")  # pin 4's old paths
   lib+=(-L"$p/lib" -Wl,-rpath,"$p/lib")
 done
-g++ -std=c++17 -O3 -DNDEBUG -DPINOCCHIO_ENABLE_COMPATIBILITY_WITH_VERSION_2 -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION \
+g++ -std=c++17 -O3 -DNDEBUG -Wno-deprecated-declarations -DPINOCCHIO_ENABLE_COMPATIBILITY_WITH_VERSION_2 -DPINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION \
   -DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30 -DBOOST_MPL_CFG_NO_PREPROCESSED_HEADERS \
   -DBOOST_FUSION_INVOKE_MAX_ARITY=12 "${inc[@]}" -I/usr/include/eigen3 -c benchmarks/peer/croc_explicit_euler.cpp \
   -o build/peer/croc_explicit_euler.o
