@@ -311,14 +311,16 @@ def peer_compare(args):
 
     print(f"\n{args.rounds} rounds x {args.reps} solves per configuration; (median; min) of all solves; wall "
           "time and the solving thread's CPU time\n")
-    print("| start | solver | run | iterations (backward passes) | wall [ms] | per iteration, wall [us] | CPU [ms] | per iteration, CPU [us] |")
+    print("| start | solver | run | iterations (backward passes) | wall [ms] | per iteration, wall [us] | "
+          "CPU [ms] | per iteration, CPU [us] |")
     print("|---|---|---|---|---|---|---|---|")
     for key in times:
         start, name, run, _ = key
         med, lo = _stats(times[key])
         cmed, clo = _stats(cpus[key])
         it = iters[key]
-        print(f"| {start} | {name} | {run} | {steps[key]} ({it}) | {med:.2f}; {lo:.2f} | {med * 1e3 / it:.1f}; {lo * 1e3 / it:.1f} | "
+        print(f"| {start} | {name} | {run} | {steps[key]} ({it}) | {med:.2f}; {lo:.2f} | "
+              f"{med * 1e3 / it:.1f}; {lo * 1e3 / it:.1f} | "
               f"{cmed:.2f}; {clo:.2f} | {cmed * 1e3 / it:.1f}; {clo * 1e3 / it:.1f} |")
 
     def ratio(a, b, per_iter=False):
@@ -331,7 +333,8 @@ def peer_compare(args):
         return f"{ma / mb:.1f}x; {la / lb:.1f}x"
 
     print("\nRatios Crocoddyl / finger_lq, wall time (of medians; of minima), then CPU time\n")
-    print("| start | finger_lq | per iteration | to 1e-9 | to its stop, Crocoddyl tuned | to its stop, Crocoddyl tight |")
+    print("| start | finger_lq | per iteration | to 1e-9 | to its stop, Crocoddyl tuned | "
+          "to its stop, Crocoddyl tight |")
     print("|---|---|---|---|---|---|")
     for start in problems:
         c9 = (start, "Crocoddyl", "to 1e-9", plan[start]["k_croc"])
@@ -345,7 +348,8 @@ def peer_compare(args):
     if args.n6:
         c = ("n=6", "Crocoddyl", "20 iterations", 20)
         for build in ("generic", "native"):
-            print(f"| n = 6 | robust {build} | {ratio(c, ('n=6', f'finger_lq robust {build}', '20 iterations', 20), True)} "
+            f6 = ("n=6", f"finger_lq robust {build}", "20 iterations", 20)
+            print(f"| n = 6 | robust {build} | {ratio(c, f6, True)} "
                   "| | | |")
 
 

@@ -1,5 +1,5 @@
 // The Crocoddyl side of compare_ilqr.py: Crocoddyl 3.2.1's SolverDDP on finger_lq's free-phase problem,
-// the SAME discrete problem as bench_ilqr --peer (issue 16): Figures, never assertions.
+// the SAME discrete problem as bench_ilqr --peer (issue 16). Figures, never assertions.
 //
 //   x_{k+1} = x_k + dt F(x_k, u_k)       explicit Euler, as finger_lq's EulerChainModel (eq. 8)
 //   J = sum_k 1/2 dt r |u_k|^2 + 1/2 |x_N - x*|^2     quadratic_cost.hpp's terminal_and_effort, r = 1e-4
@@ -145,12 +145,11 @@ Peer peer(const Setup& s) {
   const std::size_t nu = actuation->get_nu();
   // Running: 1/2 r |u|^2 per second (the integrated model multiplies by dt); terminal 1/2 |x - x*|^2.
   auto running = std::make_shared<CostModelSum>(p.state, nu);
-  running->addCost("effort", std::make_shared<CostModelResidual>(p.state, std::make_shared<ResidualModelControl>(p.state, nu)),
-                   effort);
+  auto effort_residual = std::make_shared<ResidualModelControl>(p.state, nu);
+  running->addCost("effort", std::make_shared<CostModelResidual>(p.state, effort_residual), effort);
   auto terminal = std::make_shared<CostModelSum>(p.state, nu);
-  terminal->addCost("target",
-                    std::make_shared<CostModelResidual>(p.state, std::make_shared<ResidualModelState>(p.state, s.target, nu)),
-                    1.0);
+  auto target_residual = std::make_shared<ResidualModelState>(p.state, s.target, nu);
+  terminal->addCost("target", std::make_shared<CostModelResidual>(p.state, target_residual), 1.0);
   auto run_model = std::make_shared<ExplicitEuler>(
       std::make_shared<DifferentialActionModelFreeFwdDynamics>(p.state, actuation, running), dt);
   auto term_model = std::make_shared<ExplicitEuler>(
