@@ -89,7 +89,9 @@ if(FINGER_LQ_INSTANTIATE)
   endforeach()
 endif()
 # After the instantiation files, so that no unity group starts with a run_task file (see above).
-target_sources(finger_lq PRIVATE task/run_task_3.cpp task/run_task_dynamic.cpp)
+# lagged_task.cpp (the task with the actuator lag) is its own unit, in no group: with the extern templates it compiles
+# only the task's glue, and the paper's groups do not see the lagged engine.
+target_sources(finger_lq PRIVATE task/run_task_3.cpp task/run_task_dynamic.cpp task/lagged_task.cpp)
 target_link_libraries(finger_lq PUBLIC finger_lq_base)
 
 # finger_lq_io: the front ends' shared, non-template code (YAML task files in, CSV/summary out).

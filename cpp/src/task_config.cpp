@@ -203,7 +203,9 @@ void TaskConfig::validate() const {
   // The memory the run needs, bounded before it starts (1e7 steps asked for ~17 GB and ended in
   // std::bad_alloc): per step, the free phase keeps ~6 matrices of (2n)^2 (linearisation, gains, value
   // Hessians) and the simulation and the series ~200 numbers; 8 bytes each.
-  const double per_step_bytes = 8.0 * (6.0 * 4.0 * double(n) * double(n) + 200.0);
+  // With the actuator lag the free phase's state is z (3n) instead of x (2n).
+  const double nx = (actuator_time_constant > 0 ? 3.0 : 2.0) * double(n);
+  const double per_step_bytes = 8.0 * (6.0 * nx * nx + 200.0);
   const double need_bytes = per_step_bytes * (t_final / dt);
   constexpr double kMaxTaskBytes = 2.0 * 1024 * 1024 * 1024;
   detail::require(need_bytes <= kMaxTaskBytes,
@@ -225,6 +227,17 @@ void TaskConfig::validate() const {
                       detail::fmt(actuator_delay),
                   "actuator.delay");
   on_grid(actuator_delay, "actuator.delay");
+  detail::require(std::isfinite(actuator_time_constant) && actuator_time_constant >= 0,
+                  "task: actuator.time_constant must be finite and >= 0 [s], got " + detail::fmt(actuator_time_constant),
+                  "actuator.time_constant");
+  if (actuator_time_constant > 0) {
+    // The designs discretise the lag by explicit Euler (control/lagged_model.hpp), which diverges at dt >= 2T.
+    detail::require(dt < 2 * actuator_time_constant,
+                    "task: actuator.time_constant must be 0 (no lag) or > timing.dt / 2 = " + detail::fmt(dt / 2) +
+                        " s (the designs' Euler step of the lag diverges at dt >= 2T), got " +
+                        detail::fmt(actuator_time_constant) + " s",
+                    "actuator.time_constant");
+  }
   // "On the grid" is relative to dt, so times far below one step passed it as step 0 (the fuzzer
   // found t_contact = 1e-9 s with dt = 1 s): each phase needs at least one controller step.
   detail::require(step_of(t_contact) >= 1,

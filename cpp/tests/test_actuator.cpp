@@ -13,6 +13,8 @@
 #include "finger_lq/model/constraint.hpp"
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/model/numdiff.hpp"
+#include "finger_lq/sim/delayed_policy.hpp"
+#include "finger_lq/sim/lagged_policy.hpp"
 #include "support/allocation_counter.hpp"
 #include "support/dense_lq_oracle.hpp"
 #include "test_utils.hpp"
@@ -375,4 +377,47 @@ TEST_CASE("LaggedControllerAfterTheHorizonAndWithoutAllocation") {
   }
   CHECK(window.made() == 0);
   CHECK(acc.allFinite());
+}
+
+TEST_CASE("LaggedPolicyIsTheExactSampleOfTheLagAndAllocatesNothing") {
+  // A constant command u from tau_0: the continuous lag gives tau(t) = u + (tau_0 - u) exp(-t / T), and the
+  // wrapper's update is its exact sample, so tau_k = u + (tau_0 - u) exp(-k dt / T) up to the rounding of k
+  // multiply-adds (1e-13 of the torque scale 1 N m over 200 steps). The controller sees z = (x, tau_k).
+  const Scalar T = 0.04, dt = 1e-3;
+  const Vec<3> u(0.3, -0.2, 0.1), tau0(-0.1, 0.05, 0.0);
+  Vec<9> seen = Vec<9>::Zero();
+  auto p = make_lagged<3>(
+      [&](const Vec<9>& z, Scalar, int) {
+        seen = z;
+        return Command<3>{u, 7};
+      },
+      T, dt, tau0);
+  CHECK(p.gain() == doctest::Approx(1 - std::exp(-dt / T)).epsilon(1e-15));
+  const Vec<6> x = (Vec<6>() << 1, 2, 3, 4, 5, 6).finished();
+  for (int k = 0; k < 200; ++k) {
+    const Vec<3> expected = u + (tau0 - u) * std::exp(-k * dt / T);
+    const Command<3> c = p(x, k * dt, k);
+    CHECK((c.tau - expected).cwiseAbs().maxCoeff() <= 1e-13);
+    CHECK(c.controller == 7);
+    CHECK(seen.head<6>() == x);
+    CHECK(seen.tail<3>() == c.tau);  // the controller sees the torque applied in this period
+  }
+  // Composed with the delay (controller -> delay -> lag) and recording the command: no heap allocation per step.
+  std::vector<Vec<3>> commands(50, Vec<3>::Zero());
+  auto delayed = make_delayed<3>([&](const Vec<9>&, Scalar, int) { return Command<3>{u, 1}; }, 5, tau0, 0);
+  auto lagged = make_lagged<3>([&](const Vec<9>& z, Scalar t, int k) { return delayed(z, t, k); }, T, dt, tau0,
+                               &commands);
+  const long before = allocation_count();
+  for (int k = 0; k < 50; ++k) lagged(x, k * dt, k);
+  CHECK(allocation_count() - before == 0);
+  CHECK(commands[4] == tau0);  // the delay still holds the initial command
+  CHECK(commands[5] == u);
+  // Bad input names the field.
+  const auto any = [](const Vec<9>&, Scalar, int) { return Vec<3>(Vec<3>::Zero()); };
+  CHECK_THROWS_WITH_AS(make_lagged<3>(any, 0.0, dt, tau0), doctest::Contains("time_constant must be finite and > 0"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(make_lagged<3>(any, T, -1.0, tau0), doctest::Contains("dt must be finite and > 0"),
+                       InvalidArgument);
+  CHECK_THROWS_WITH_AS(make_lagged<3>(any, T, dt, Vec<3>::Constant(std::nan(""))), doctest::Contains("tau_start"),
+                       InvalidArgument);
 }

@@ -287,3 +287,88 @@ TEST_CASE("ACommandDelayHoldsTheStartTorqueThenAppliesEachCommandDLate") {
   c.actuator_delay = -0.001;
   CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("actuator.delay must lie in [0, t_final]"), InvalidArgument);
 }
+
+namespace {
+//! The paper's task with a 40 ms torque lag on every joint (issue 18): apps/paper.yaml with actuator.time_constant.
+const TaskResult& lagged_result() {
+  static const TaskResult r = [] {
+    TaskConfig c = TaskConfig::paper();
+    c.actuator_time_constant = 0.04;
+    return run_task(c);
+  }();
+  return r;
+}
+}  // namespace
+
+TEST_CASE("TheDesignReportsItsRelativeDegrees") {
+  // Definitions 1-2 on the paper's finger: sigma = r = 2 (section III.B); with the lag the command reaches the
+  // constraint one step later, r = 3 (docs/actuator_lag.md). Whole numbers: exact.
+  CHECK(paper_result().summary.relative_degree_sigma == std::vector<int>{2});
+  CHECK(paper_result().summary.relative_degree_r == std::vector<int>{2});
+  CHECK(lagged_result().summary.relative_degree_sigma == std::vector<int>{2});
+  CHECK(lagged_result().summary.relative_degree_r == std::vector<int>{3});
+  CHECK(lagged_result().summary.reduced_dim == 7);  // 3n - 2m
+}
+
+TEST_CASE("TheLaggedJointsFollowTheCommandThroughTheExactLag") {
+  // The series' torque is the actuator's state, its u columns the command: on every grid step
+  // tau_{k+1} = tau_k + (1 - exp(-dt/T)) (u_k - tau_k) (sim/lagged_policy.hpp), the same arithmetic up to the
+  // rounding of one multiply-add: 1e-12 of the torque scale.
+  const TaskResult& r = lagged_result();
+  const Scalar T = r.config.actuator_time_constant, dt = r.config.dt, g = -std::expm1(-dt / T);
+  const auto tau1 = column(r, "tau1_Nm"), u1 = column(r, "u1_Nm"), step = column(r, "step");
+  REQUIRE(r.columns.size() == paper_result().columns.size() + 3);  // u1..u3 after the paper's columns
+  const Scalar scale = r.series.middleCols(tau1, 3).cwiseAbs().maxCoeff();
+  REQUIRE(scale > 0);
+  int checked = 0;
+  for (Eigen::Index i = 0; i + 1 < r.series.rows(); ++i) {
+    if (r.series(i + 1, step) != r.series(i, step) + 1) continue;  // an event row in between: not one period apart
+    for (int j = 0; j < 3; ++j) {
+      const Scalar tau = r.series(i, tau1 + j), u = r.series(i, u1 + j);
+      CHECK(std::abs(r.series(i + 1, tau1 + j) - (tau + g * (u - tau))) <= 1e-12 * scale);
+    }
+    ++checked;
+  }
+  CHECK(checked > r.config.steps_total() / 2);
+  // The joints start at the torque held at rest (none in the paper's horizontal plane).
+  CHECK(r.series.row(0).segment<3>(tau1).isZero(0));
+}
+
+TEST_CASE("ThePaperTaskWithAFortyMillisecondLag") {
+  const TaskResult& r = lagged_result();
+  const TaskSummary& s = r.summary;
+  MESSAGE("T = 40 ms: ilqr " << to_string(s.ilqr_status) << " in " << s.ilqr_iterations << " (cost " << s.ilqr_cost
+                             << "), touchdown " << s.contact_time << " s, impulse " << s.impact_impulse
+                             << " N s, peak " << s.peak_lambda << " N, final lambda " << s.final_lambda
+                             << " N, posture " << s.final_posture_error_deg << " deg, pulling " << s.pulling_samples
+                             << ", loop rho " << s.loop_spectral_radius << ", " << s.outcome.failure());
+  CHECK(s.ilqr_converged());
+  CHECK(s.sim_status == SimStatus::Ok);
+  CHECK(s.loop_stable());
+}
+
+TEST_CASE("BadActuatorTimeConstantsNameTheKey") {
+  TaskConfig c = TaskConfig::paper();
+  for (Scalar T : {-0.01, std::nan("")}) {
+    c.actuator_time_constant = T;
+    CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("actuator.time_constant must be finite and >= 0"),
+                         InvalidArgument);
+  }
+  c.actuator_time_constant = 0.0005;  // dt = 1 ms = 2T: the designs' Euler step of the lag would not decay
+  try {
+    run_task(c);
+    FAIL("dt >= 2T ran");
+  } catch (const InvalidArgument& e) {
+    CHECK(std::string(e.what()).find("actuator.time_constant must be 0 (no lag) or > timing.dt / 2") !=
+          std::string::npos);
+    CHECK(e.field() == "actuator.time_constant");
+  }
+  c.actuator_time_constant = 0.02;
+  c.friction = 0.5;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("actuator.time_constant > 0 is for the frictionless line"),
+                       InvalidArgument);
+  c.friction = 0;
+  c.contact_switch = ContactSwitch::TouchdownOrTime;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("actuator.time_constant > 0 needs contact_phase.switch: time"),
+                       InvalidArgument);
+}

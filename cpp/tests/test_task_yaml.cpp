@@ -269,6 +269,7 @@ const char* const kEveryKeyChanged =
     "  friction: 0.6\n"
     "actuator:\n"
     "  delay: 0.004\n"
+    "  time_constant: 0.03\n"
     "start:\n"
     "  theta_deg: [100, 5, 6, 7]\n"
     "  thetadot_deg_s: [1, 2, 3, 4]\n"

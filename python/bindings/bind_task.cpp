@@ -217,6 +217,9 @@ void bind_task(nb::module_& m) {
       .def_rw("t_switch", &TaskConfig::t_switch, "switch to the constrained-LQ controller [s]")
       .def_rw("actuator_delay", &TaskConfig::actuator_delay,
               "transport delay of the command [s] (actuator.delay), a whole number of dt; 0 = none (the paper)")
+      .def_rw("actuator_time_constant", &TaskConfig::actuator_time_constant,
+              "time constant T of the joints' torque lag tau' = (u - tau) / T [s] (actuator.time_constant); 0 = none, "
+              "tau = u (the paper); else > dt / 2")
       .def_rw("t_final", &TaskConfig::t_final, "end of the task [s]")
       .def_rw("substeps", &TaskConfig::substeps, "RK4 substeps per controller period")
       .def_prop_rw(

@@ -13,6 +13,7 @@
 #include "finger_lq/control/zoh.hpp"
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
+#include "finger_lq/model/actuator.hpp"
 #include "finger_lq/model/chain_params.hpp"
 #include "finger_lq/sim/sim_settings.hpp"
 
@@ -138,6 +139,11 @@ struct TaskConfig {
   //! that keeps the start posture at rest (gravity). A whole number of timing.dt steps. 0 (the paper): none.
   //! The designs do not account for it (control/delayed_loop.hpp measures what it does to their loops).
   Scalar actuator_delay = 0;
+  //! [s] time constant T of the first-order lag of each joint's torque on its command, tau' = (u - tau) / T
+  //! (model/actuator.hpp). 0 (the paper): tau = u. > 0: the simulated joints get the lagged torque
+  //! (sim/lagged_policy.hpp), and the free-phase iLQR (LaggedChainModel) and the contact design
+  //! (design_lagged_constrained_lq) act on z = (theta, thetadot, tau); it must exceed timing.dt / 2.
+  Scalar actuator_time_constant = 0;
 
   // ---- start state
   VecX theta_start;     //!< [rad] (n); paper: (78.41, 28.04, 28.09) deg
@@ -220,8 +226,16 @@ struct TaskConfig {
   DesignWeights design_weights() const;
   int steps_total() const { return static_cast<int>(std::lround(t_final / dt)); }
   int step_of(Scalar t) const { return static_cast<int>(std::lround(t / dt)); }
-  //! actuator_delay in control periods.
-  int actuator_delay_steps() const { return step_of(actuator_delay); }
+  //! The actuator (actuator.time_constant, actuator.delay in control periods): the one place the task's keys
+  //! become the engine's ActuatorParams.
+  ActuatorParams actuator() const {
+    ActuatorParams a;
+    a.time_constant = actuator_time_constant;
+    a.delay_steps = step_of(actuator_delay);
+    return a;
+  }
+  //! actuator_delay in control periods (actuator().delay_steps).
+  int actuator_delay_steps() const { return actuator().delay_steps; }
 
   //! The reference problem (docs/reference_problem.md) with lambda_ref = 0.1, which Fig. 4 needs.
   static TaskConfig paper();

@@ -66,6 +66,9 @@ struct TaskSummary {
   Theta0Source theta0_source = Theta0Source::AsGiven;
   Scalar theta0_phi = nan;        //!< Phi at the theta0 used [m]
   int reduced_dim = 0;            //!< size of the reduced state xbar (eq. 21)
+  //! The relative degrees the design found, per constraint (Definitions 1-2): the constraint's sigma_i and the
+  //! control's r_i (the paper's finger: 2 and 2; with the actuator lag 2 and 3, docs/actuator_lag.md).
+  std::vector<int> relative_degree_sigma, relative_degree_r;
   int contact_horizon_steps = 0;  //!< N of Theorem 2
   //! The designed loop's spectral radius on the exact (ZOH) linear model, with the gain of the design's first step
   //! (LoopCheck): < 1 stable. `..._design_model`: the same on the design's own discrete model.

@@ -102,6 +102,15 @@ std::string timings_json(const TaskResult& r) {
   return o.str();
 }
 
+namespace {
+//! [2, 3] for the summary's lists of whole numbers.
+std::string int_list(const std::vector<int>& v) {
+  std::string o = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) o += (i ? ", " : "") + std::to_string(v[i]);
+  return o + "]";
+}
+}  // namespace
+
 std::string summary_json(const TaskResult& r) {
   const TaskSummary& s = r.summary;
   std::ostringstream o;
@@ -117,6 +126,8 @@ std::string summary_json(const TaskResult& r) {
     o << (i ? ", " : "") << json_num(s.theta0_used[i] * 180 / M_PI);
   o << "], \"theta0_source\": " << json_str(to_string(s.theta0_source))
     << ", \"theta0_phi_m\": " << json_num(s.theta0_phi) << ", \"reduced_state_size\": " << s.reduced_dim
+    << ", \"relative_degree_sigma\": " << int_list(s.relative_degree_sigma)
+    << ", \"relative_degree_r\": " << int_list(s.relative_degree_r)
     << ", \"horizon_steps\": " << s.contact_horizon_steps
     << ", \"lambda_ref_N\": " << (r.config.lambda_ref ? json_num(*r.config.lambda_ref) : "null")
     << ", \"discretisation\": " << json_str(to_string(r.config.contact_discretisation))

@@ -278,6 +278,13 @@ const std::vector<Key>& schema() {
                    c.actuator_delay = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return num17(c.actuator_delay); }});
+    k.push_back({"actuator", "time_constant", "s",
+                 "time constant T of the first-order lag of each joint's torque on its command, tau' = (u - tau) / T; "
+                 "the controllers then act on (theta, thetadot, tau); 0 = none, tau = u (the paper); else > timing.dt / 2",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.actuator_time_constant = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.actuator_time_constant); }});
     // start
     k.push_back({"start", "theta_deg", "deg",
                  "start posture (n), at rest unless thetadot_deg_s is given; must be on the free side",

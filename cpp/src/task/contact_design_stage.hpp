@@ -39,10 +39,14 @@ ConstrainedLqSettings contact_lq_settings(const TaskSetting<N>& s, int m, int k_
 
 //! The summary's design fields of a contact design (theta0_phi is the caller's: it depends on the constraint),
 //! and the design-time stability check (design.stability_check: error refuses an unstable loop in one line).
-template <int N, int M>
-void record_contact_design(const ConstrainedLqDesign<N, M>& design, const TaskConfig& cfg, int n, TaskSummary& sum) {
+//! `Design` is a ConstrainedLqDesign or, with the actuator lag, a LaggedConstrainedLqDesign (its state z starts with
+//! theta as x does; `projected` is its chain linearisation's).
+template <class Design>
+void record_contact_design(const Design& design, const TaskConfig& cfg, int n, TaskSummary& sum, bool projected) {
   sum.theta0_used = design.linearisation.x0.head(n);
-  sum.theta0_source = design.linearisation.projected ? Theta0Source::Projected : Theta0Source::AsGiven;
+  sum.theta0_source = projected ? Theta0Source::Projected : Theta0Source::AsGiven;
+  sum.relative_degree_sigma = design.realisation.degrees.sigma;
+  sum.relative_degree_r = design.realisation.degrees.r;
   sum.reduced_dim = design.reduced_dim();
   sum.contact_horizon_steps = design.horizon();
   sum.loop_spectral_radius = design.loop.spectral_radius;
@@ -67,7 +71,7 @@ ContactStage<N> design_contact(const TaskSetting<N>& s, StageReporter& report, T
       "task: no contact controller (Theorem 2) for this finger (model.*), posture (contact_phase.theta0_deg) and "
       "weights (contact_phase.r1, r2, qf): ",
       [&] { return design_constrained_lq(s.chain, s.surface, theta0, Vec<1>(cfg.lambda0), lq); });
-  record_contact_design(design, cfg, s.n, sum);
+  record_contact_design(design, cfg, s.n, sum, design.linearisation.projected);
   sum.theta0_phi = design.linearisation.phi[0];
   ConstrainedLqController<N, 1> controller(design);
   return {std::move(design), std::move(controller), k_start};

@@ -30,6 +30,27 @@ class PenaltySum final : public RunningPenalty<NX> {
   const RunningPenalty<NX>* b_;
 };
 
+//! The summary's free-phase fields, the iLQR trace and its cost history from the plan (of x, or of z with the
+//! actuator lag: theta leads both).
+template <int N, int NX, int NU>
+void record_free_plan(const TaskSetting<N>& s, const IlqrResult<NX, NU>& plan, TaskResult& res) {
+  TaskSummary& sum = res.summary;
+  sum.ilqr_status = plan.status;
+  sum.ilqr_iterations = plan.iterations;
+  sum.ilqr_cost = plan.cost;
+  sum.ilqr_relative_gradient = plan.relative_gradient;
+  sum.plan_max_phi = -std::numeric_limits<Scalar>::infinity();
+  for (int k = 0; k < s.k_contact; ++k)
+    sum.plan_max_phi = std::max(sum.plan_max_phi, s.surface.value(s.chain.fingertip(plan.x[k].head(s.n)))[0]);
+  res.ilqr_cost_history = plan.cost_history;
+  res.trace_columns = trace_columns();
+  res.ilqr_trace.resize(static_cast<Eigen::Index>(plan.trace.size()),
+                        static_cast<Eigen::Index>(std::size(kTraceTable)));
+  for (std::size_t i = 0; i < plan.trace.size(); ++i)
+    for (std::size_t c = 0; c < std::size(kTraceTable); ++c)
+      res.ilqr_trace(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = kTraceTable[c].value(plan.trace[i]);
+}
+
 //! Plans t_contact / dt explicit-Euler steps from the start to x_target (the contact design's equilibrium
 //! state), with the surface-clearance penalty and the soft-landing term if the config enables them. Fills the summary's free-phase
 //! fields, the iLQR trace and its cost history; returns the plan's feedback law u_k - K_k (x - x_k).
@@ -64,21 +85,7 @@ FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const V
       "task: no free-phase plan (Theorem 1) for this finger (model.*), start (start.*) and weights (free_phase.*): ",
       [&]() -> const IlqrResult<state_dim(N), N>& { return solver.solve(s.x_start()); });
 
-  TaskSummary& sum = res.summary;
-  sum.ilqr_status = plan.status;
-  sum.ilqr_iterations = plan.iterations;
-  sum.ilqr_cost = plan.cost;
-  sum.ilqr_relative_gradient = plan.relative_gradient;
-  sum.plan_max_phi = -std::numeric_limits<Scalar>::infinity();
-  for (int k = 0; k < s.k_contact; ++k)
-    sum.plan_max_phi = std::max(sum.plan_max_phi, s.surface.value(s.chain.fingertip(plan.x[k].head(s.n)))[0]);
-  res.ilqr_cost_history = plan.cost_history;
-  res.trace_columns = trace_columns();
-  res.ilqr_trace.resize(static_cast<Eigen::Index>(plan.trace.size()),
-                        static_cast<Eigen::Index>(std::size(kTraceTable)));
-  for (std::size_t i = 0; i < plan.trace.size(); ++i)
-    for (std::size_t c = 0; c < std::size(kTraceTable); ++c)
-      res.ilqr_trace(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = kTraceTable[c].value(plan.trace[i]);
+  record_free_plan(s, plan, res);
   return FeedbackPolicy<state_dim(N), N>(plan);
 }
 

@@ -67,7 +67,7 @@ void run_friction_task(const TaskSetting<N>& s, StageReporter& report, TaskResul
         "task: no contact controller (Theorem 2, point contact) for this finger (model.*), posture "
         "(contact_phase.theta0_deg) and weights (contact_phase.r1, r2, qf): ",
         [&] { return design_point_contact_lq(s.chain, cfg.surface_normal, theta0, f0, lq); });
-    record_contact_design(design, cfg, s.n, sum);
+    record_contact_design(design, cfg, s.n, sum, design.linearisation.projected);
     sum.theta0_phi = s.surface.value(s.chain.fingertip(Vec<N>(sum.theta0_used)))[0];
     const ConstrainedLqController<N, 2> controller(design);
     sum.time_design_s = seconds_since(t0);

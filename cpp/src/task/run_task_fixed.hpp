@@ -6,6 +6,7 @@
 #include "contact_design_stage.hpp"
 #include "friction_stage.hpp"
 #include "free_phase_stage.hpp"
+#include "lagged_task.hpp"
 #include "simulation_stage.hpp"
 #include "summary_stage.hpp"
 #include "task_setting.hpp"
@@ -26,6 +27,20 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   res.config = cfg;
   const TaskSetting<N> setting(res.config);
   TaskSummary& sum = res.summary;
+  if (cfg.actuator_time_constant > 0) {  // the actuator lag (issue 18): its own stages, on z = (theta, thetadot, tau)
+    if (cfg.friction > 0)
+      throw InvalidArgument("task: actuator.time_constant > 0 is for the frictionless line (surface.friction 0): the "
+                            "friction task's design has no torque state",
+                            "actuator.time_constant");
+    if (cfg.contact_switch != ContactSwitch::Time)
+      throw InvalidArgument("task: actuator.time_constant > 0 needs contact_phase.switch: time (the touchdown-sensing "
+                            "law has no torque state)",
+                            "actuator.time_constant");
+    run_lagged_task(setting, report, res);
+    sum.time_total_s = seconds_since(t_start);
+    report("done", 1);
+    return res;
+  }
   if (cfg.friction > 0) {  // the point contact with friction (issue 19): its own design, simulation and summary
     if (cfg.contact_switch != ContactSwitch::Time)
       throw InvalidArgument("task: contact_phase.switch: touchdown_or_time is for the frictionless line (surface."

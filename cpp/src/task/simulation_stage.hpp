@@ -10,6 +10,17 @@
 
 namespace finger_lq::detail {
 
+//! The simulator's settings of the task's tap (timing.*, surface.restitution, surface.contact).
+inline SimSettings tap_sim_settings(const TaskConfig& cfg) {
+  SimSettings ss;
+  ss.dt = cfg.dt;
+  ss.substeps = cfg.substeps;
+  ss.t_final = cfg.t_final;
+  ss.restitution = cfg.restitution;
+  ss.contact_model = cfg.contact_model;
+  return ss;
+}
+
 //! Simulates the tap on the real surface (the modelled one shifted by surface_shift) from the start state.
 //! With contact sensing, `design_seconds` (if given) receives the wall time of the design at the touchdown.
 template <int N>
@@ -18,13 +29,7 @@ Trajectory<N, 1> simulate_tap(const TaskSetting<N>& s, const FeedbackPolicy<stat
                               double* design_seconds = nullptr) {
   report("simulation", 0.6);
   const TaskConfig& cfg = s.cfg;
-  SimSettings ss;
-  ss.dt = cfg.dt;
-  ss.substeps = cfg.substeps;
-  ss.t_final = cfg.t_final;
-  ss.restitution = cfg.restitution;
-  ss.contact_model = cfg.contact_model;
-  const HybridSimulator<N, 1> sim(s.chain, s.real_surface, ss);
+  const HybridSimulator<N, 1> sim(s.chain, s.real_surface, tap_sim_settings(cfg));
   // A long simulation reports every 1000 steps too (a caller may stop it there), whichever law runs.
   const auto report_step = [&](int k) {
     if (k > 0 && k % 1000 == 0) report("simulation", 0.6 + 0.35 * k / s.steps);

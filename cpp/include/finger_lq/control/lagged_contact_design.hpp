@@ -308,7 +308,7 @@ auto LaggedConstrainedLqController<N, M>::predicted_lambda(const Vec<Z>& z, cons
   return l;
 }
 
-// Explicit instantiations for (n, m) = (3, 1) and (Dynamic, Dynamic): declared extern here, defined once in the
+// Explicit instantiations for (n, m) = (3, 1), (Dynamic, Dynamic) and (Dynamic, 1) (the task): declared extern here, defined once in the
 // library (config.hpp, cpp/src/instantiate/).
 #define FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(EXTERN, N, M)                                    \
   EXTERN template LaggedDaeLinearisation<N, M> linearise_lagged_dae<N, M>(                       \
@@ -321,6 +321,7 @@ auto LaggedConstrainedLqController<N, M>::predicted_lambda(const Vec<Z>& z, cons
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(extern, 3, 1)
 FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(extern, Dynamic, Dynamic)
+FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(extern, Dynamic, 1)
 #endif
 
 }  // namespace finger_lq
