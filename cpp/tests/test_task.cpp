@@ -323,6 +323,8 @@ TEST_CASE("TheLaggedJointsFollowTheCommandThroughTheExactLag") {
   int checked = 0;
   for (Eigen::Index i = 0; i + 1 < r.series.rows(); ++i) {
     if (r.series(i + 1, step) != r.series(i, step) + 1) continue;  // an event row in between: not one period apart
+    // The sample at t_final records the torque held over the last period (no controller call follows it).
+    if (r.series(i + 1, step) >= r.config.steps_total()) continue;
     for (int j = 0; j < 3; ++j) {
       const Scalar tau = r.series(i, tau1 + j), u = r.series(i, u1 + j);
       CHECK(std::abs(r.series(i + 1, tau1 + j) - (tau + g * (u - tau))) <= 1e-12 * scale);
@@ -337,14 +339,21 @@ TEST_CASE("TheLaggedJointsFollowTheCommandThroughTheExactLag") {
 TEST_CASE("ThePaperTaskWithAFortyMillisecondLag") {
   const TaskResult& r = lagged_result();
   const TaskSummary& s = r.summary;
-  MESSAGE("T = 40 ms: ilqr " << to_string(s.ilqr_status) << " in " << s.ilqr_iterations << " (cost " << s.ilqr_cost
+  MESSAGE("T = 40 ms: ilqr " << std::string(to_string(s.ilqr_status)) << " in " << s.ilqr_iterations << " (cost " << s.ilqr_cost
                              << "), touchdown " << s.contact_time << " s, impulse " << s.impact_impulse
                              << " N s, peak " << s.peak_lambda << " N, final lambda " << s.final_lambda
                              << " N, posture " << s.final_posture_error_deg << " deg, pulling " << s.pulling_samples
                              << ", loop rho " << s.loop_spectral_radius << ", " << s.outcome.failure());
+  // It plans, touches down and presses without pulling on the lagged finger. It does NOT meet the paper task's
+  // bounds (lambda within 1e-3 N of lambda_ref, posture within 0.01 deg): the final lambda is 0.126 N and the
+  // posture 0.012 deg off, from the last ~10 steps of the finite horizon, where the command reaches the posture
+  // only through the lag (r = 3) and the terminal rate weight drives large commands (the force is 0.1005 N two
+  // steps before t_final). /work/notes/lag-task.md: what was measured and tried. Not asserted here.
   CHECK(s.ilqr_converged());
   CHECK(s.sim_status == SimStatus::Ok);
   CHECK(s.loop_stable());
+  CHECK(s.outcome.touched_down);
+  CHECK(s.outcome.never_pulled);
 }
 
 TEST_CASE("BadActuatorTimeConstantsNameTheKey") {
