@@ -13,6 +13,7 @@ As a command (``finger_lq-study`` or ``python -m finger_lq.studies``)::
     finger_lq-study surface-uncertainty [--samples 200] [--seed 1] [--offset-mm 3] [--start-sigma-deg 2] ...
     finger_lq-study surface-strategies [--samples 200] [--seed 1] ...  (issue 15's strategies on those samples)
     finger_lq-study force-direction [--config apps/paper.yaml] [--out DIR]
+    finger_lq-study neuromuscular [--config apps/paper.yaml] [--out DIR]  (the sweep across lags and delays)
 
 each writes its CSV and its plot (PNG) into DIR.
 """
@@ -565,6 +566,122 @@ def plot_force_direction(table: dict, fig=None):
     return fig
 
 
+# --------------------------------------------------------------------------- neuromuscular switching time
+# Issue 18, item 6: the switching-time sweep across the actuator's lag (actuator.time_constant) and command
+# delay (actuator.delay).
+NEUROMUSCULAR_TIME_CONSTANTS_MS = (0, 10, 20, 40, 60)
+NEUROMUSCULAR_DELAYS_MS = (0, 20)
+NEUROMUSCULAR_LEADS_MS = tuple(range(0, 201, 10))
+NEUROMUSCULAR_COLUMNS = ["case", "time_constant_ms", "delay_ms"] + SWEEP_COLUMNS + ["force_overshoot_N"]
+NEUROMUSCULAR_SUMMARY_COLUMNS = [
+    "time_constant_ms", "delay_ms", "leads", "successes", "lead_min_impulse_ms", "min_impact_impulse_Ns",
+    "success_at_min_impulse", "lead_min_overshoot_ms", "min_force_overshoot_N", "success_at_min_overshoot",
+]
+
+
+def neuromuscular_row(config: TaskConfig, time_constants_ms, delays_ms, leads_ms, case: int):
+    """The switching-time row (switching_row) of the task with actuator.time_constant = time_constants_ms[i],
+    actuator.delay = delays_ms[j] and the switch leads_ms[l] before the planned contact, for
+    case = (i * len(delays_ms) + j) * len(leads_ms) + l; adds force_overshoot_N = peak lambda - the force target."""
+    case = int(case)
+    nl, nd = len(leads_ms), len(delays_ms)
+    i, rest = divmod(case, nd * nl)
+    j, l = divmod(rest, nl)
+    c = copy.copy(config)
+    c.actuator_time_constant = float(time_constants_ms[i]) * 1e-3
+    c.actuator_delay = float(delays_ms[j]) * 1e-3
+    row = switching_row(c, float(leads_ms[l]))
+    target = c.lambda_ref if c.lambda_ref is not None else c.lambda0
+    return {"case": float(case), "time_constant_ms": float(time_constants_ms[i]), "delay_ms": float(delays_ms[j]),
+            **row, "force_overshoot_N": row["peak_lambda_N"] - target}
+
+
+def neuromuscular_study(config: TaskConfig | None = None, time_constants_ms=NEUROMUSCULAR_TIME_CONSTANTS_MS,
+                        delays_ms=NEUROMUSCULAR_DELAYS_MS, leads_ms=NEUROMUSCULAR_LEADS_MS,
+                        out="neuromuscular_switching.csv", workers: int | None = None, progress=True,
+                        scheduler=None) -> dict:
+    """The switching-time sweep (leads_ms before the planned contact) for every (lag T, delay) setting: one row
+    per (T, delay, lead) in `out` (CSV, resumable), keyed by `case` (neuromuscular_row). Returns
+    read_sweep(out, NEUROMUSCULAR_COLUMNS, "case")."""
+    config = config or TaskConfig.paper()
+    out = Path(out)
+    cases = [float(i) for i in range(len(time_constants_ms) * len(delays_ms) * len(leads_ms))]
+    row_of = functools.partial(neuromuscular_row, config, tuple(time_constants_ms), tuple(delays_ms),
+                               tuple(leads_ms))
+    _run_rows(cases, row_of, out, NEUROMUSCULAR_COLUMNS, "case", workers, progress, "neuromuscular study", scheduler)
+    return read_sweep(out, NEUROMUSCULAR_COLUMNS, "case")
+
+
+def _settings(table: dict):
+    """The (T, delay) settings of a neuromuscular table, in order, with each one's row mask (sorted by lead)."""
+    pairs = sorted(set(zip(table["time_constant_ms"].tolist(), table["delay_ms"].tolist())), key=lambda p: (p[1], p[0]))
+    return [(T, d, (table["time_constant_ms"] == T) & (table["delay_ms"] == d)) for T, d in pairs]
+
+
+def summarise_neuromuscular(table: dict) -> list:
+    """Per (T, delay) setting: how many leads succeed, the lead that minimises the impact impulse and the one that
+    minimises the force overshoot (over the leads with a touchdown; ties: the shortest lead), and whether the task
+    succeeds there. A list of dicts (NEUROMUSCULAR_SUMMARY_COLUMNS)."""
+    rows = []
+    for T, d, sel in _settings(table):
+        lead = table["lead_ms"][sel]
+        out = {"time_constant_ms": T, "delay_ms": d, "leads": int(sel.sum()), "successes": int(table["success"][sel].sum())}
+        for key, name, best in (("impact_impulse_Ns", "impulse", "min_impact_impulse_Ns"),
+                                ("force_overshoot_N", "overshoot", "min_force_overshoot_N")):
+            y = table[key][sel]
+            finite = np.flatnonzero(np.isfinite(y))
+            k = int(finite[np.argmin(y[finite])]) if finite.size else None  # argmin: the first (shortest) of ties
+            out[f"lead_min_{name}_ms"] = math.nan if k is None else float(lead[k])
+            out[best] = math.nan if k is None else float(y[k])
+            out[f"success_at_min_{name}"] = 0 if k is None else int(table["success"][sel][k])
+        rows.append(out)
+    return rows
+
+
+def write_neuromuscular_summary(rows: list, path) -> Path:
+    """The summary rows as a CSV (NEUROMUSCULAR_SUMMARY_COLUMNS), written whole."""
+    path = Path(path)
+    with path.open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=NEUROMUSCULAR_SUMMARY_COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in r.items()})
+    return path
+
+
+def plot_neuromuscular(table: dict, fig=None, paper_lead_ms: float = 150.0):
+    """Impact impulse and force overshoot against the switch lead, one curve per (T, delay) setting (colour: T;
+    solid: no delay, dashed: the delay), failed leads as crosses, the human figures and the paper's 150 ms marked."""
+    from .plot import _pyplot
+
+    plt = _pyplot()
+    fig = fig or plt.figure(figsize=(11, 4.5))
+    ax1, ax2 = fig.subplots(1, 2)
+    Ts = sorted(set(table["time_constant_ms"].tolist()))
+    for T, d, sel in _settings(table):
+        colour = f"C{Ts.index(T)}"
+        ls = "-" if d == 0 else "--"
+        lead, ok = table["lead_ms"][sel], table["success"][sel] == 1
+        for ax, key, scale in ((ax1, "impact_impulse_Ns", 1e3), (ax2, "force_overshoot_N", 1e3)):
+            y = table[key][sel] * scale
+            ax.plot(lead, y, ls, color=colour, lw=1.2, marker="o" if d == 0 else "s", ms=3,
+                    label=f"T = {T:g} ms, delay {d:g} ms")
+            if (~ok).any():
+                ax.plot(lead[~ok], y[~ok], "x", color=colour, ms=7)
+    for ax in (ax1, ax2):
+        for name, ms in HUMAN_MARKERS_MS.items():
+            ax.axvline(ms, color="0.5", ls=":", lw=1)
+            ax.text(ms, 1.0, f" {name}", rotation=90, va="top", ha="right", fontsize="xx-small", color="0.4",
+                    transform=ax.get_xaxis_transform())
+        ax.axvline(paper_lead_ms, color="k", ls="--", lw=0.8)
+        ax.set_xlabel("switch before planned contact [ms]")
+    ax1.set_ylabel("impact impulse [mN s]")
+    ax2.set_ylabel("force overshoot: peak lambda - lambda_ref [mN]")
+    ax2.legend(fontsize="xx-small", ncol=2, loc="best")
+    fig.suptitle("Switching time across the neuromuscular lag T and delay (x: task failed; dashed black: paper 150 ms)")
+    return fig
+
+
 # --------------------------------------------------------------------------- command line
 def main(argv=None) -> int:
     """finger_lq-study: run a study of a task file and write its CSV and plot."""
@@ -595,6 +712,8 @@ def main(argv=None) -> int:
     st.add_argument("--seed", type=int, default=1)
     st.add_argument("--offset-mm", type=float, default=3.0, help="surface offset range +/- [mm]")
     st.add_argument("--start-sigma-deg", type=float, default=2.0)
+    sub.add_parser("neuromuscular", parents=[common],
+                   help="the switching-time sweep for lags T in 0, 10, 20, 40, 60 ms and delays 0, 20 ms (issue 18)")
     sub.add_parser("force-direction", parents=[common],
                    help="the force directed -60..60 deg off the normal for mu in 0.3, 0.5, 1.0 (friction)")
     a = ap.parse_args(argv)
@@ -621,6 +740,15 @@ def main(argv=None) -> int:
             write_strategy_summary(rows, out / "surface_uncertainty_strategies_summary.csv")
             fig = plot_strategies(table)
             summary = "; ".join(f"{r['strategy']}: {r['meets_must_show']}" for r in rows)
+        elif a.study == "neuromuscular":
+            csv_path = out / "neuromuscular_switching.csv"
+            table = neuromuscular_study(config, out=csv_path, workers=a.workers, progress=not a.quiet,
+                                        scheduler=a.scheduler)
+            rows = summarise_neuromuscular(table)
+            write_neuromuscular_summary(rows, out / "neuromuscular_switching_summary.csv")
+            fig = plot_neuromuscular(table)
+            summary = "; ".join(f"T {r['time_constant_ms']:g} ms, delay {r['delay_ms']:g} ms: {r['successes']}/"
+                                f"{r['leads']} succeed" for r in rows)
         elif a.study == "force-direction":
             csv_path = out / "force_direction.csv"
             table = force_direction_study(config, out=csv_path, workers=a.workers, progress=not a.quiet,
