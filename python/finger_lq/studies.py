@@ -676,7 +676,10 @@ def plot_neuromuscular(table: dict, fig=None, paper_lead_ms: float = 150.0):
         ax.axvline(paper_lead_ms, color="k", ls="--", lw=0.8)
         ax.set_xlabel("switch before planned contact [ms]")
     ax1.set_ylabel("impact impulse [mN s]")
-    ax2.set_ylabel("force overshoot: peak lambda - lambda_ref [mN]")
+    # Symmetric log: the settings whose loop diverges (lag and delay together) reach 1e8 mN; the others stay below 50.
+    ax2.set_yscale("symlog", linthresh=1.0)
+    ax2.set_ylim(bottom=-1.0)
+    ax2.set_ylabel("force overshoot: peak lambda - lambda_ref [mN] (symlog)")
     ax2.legend(fontsize="xx-small", ncol=2, loc="best")
     fig.suptitle("Switching time across the neuromuscular lag T and delay (x: task failed; dashed black: paper 150 ms)")
     return fig
