@@ -24,6 +24,7 @@
 #include "finger_lq/control/discrete_model.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/lagged_contact_design.hpp"
+#include "finger_lq/control/lagged_ilqr.hpp"
 #include "finger_lq/control/lagged_model.hpp"
 #include "finger_lq/control/lagged_penalty.hpp"
 #include "finger_lq/control/point_contact_design.hpp"
@@ -35,6 +36,7 @@
 
 #include "finger_lq/sim/command.hpp"
 #include "finger_lq/sim/delayed_policy.hpp"
+#include "finger_lq/sim/lagged_policy.hpp"
 #include "finger_lq/sim/friction_simulator.hpp"
 #include "finger_lq/sim/hybrid_simulator.hpp"
 
