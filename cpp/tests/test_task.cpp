@@ -348,7 +348,7 @@ TEST_CASE("ThePaperTaskWithAFortyMillisecondLag") {
   // bounds (lambda within 1e-3 N of lambda_ref, posture within 0.01 deg): the final lambda is 0.126 N and the
   // posture 0.012 deg off, from the last ~10 steps of the finite horizon, where the command reaches the posture
   // only through the lag (r = 3) and the terminal rate weight drives large commands (the force is 0.1005 N two
-  // steps before t_final). /work/notes/lag-task.md: what was measured and tried. Not asserted here.
+  // steps before t_final). docs/actuator_lag.md says what was measured and tried. Not asserted here.
   CHECK(s.ilqr_converged());
   CHECK(s.sim_status == SimStatus::Ok);
   CHECK(s.loop_stable());
