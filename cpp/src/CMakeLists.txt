@@ -91,9 +91,10 @@ if(FINGER_LQ_INSTANTIATE)
   endforeach()
 endif()
 # After the instantiation files, so that no unity group starts with a run_task file (see above).
-# lagged_task.cpp (the task with the actuator lag) is its own unit, in no group: with the extern templates it compiles
-# only the task's glue, and the paper's groups do not see the lagged engine.
-target_sources(finger_lq PRIVATE task/run_task_3.cpp task/run_task_dynamic.cpp task/lagged_task.cpp)
+# lagged_task_*.cpp (the task with the actuator lag, one unit per size) are in no group: with the extern templates
+# they compile only the task's glue, and the paper's groups do not see the lagged engine.
+target_sources(finger_lq PRIVATE task/run_task_3.cpp task/run_task_dynamic.cpp task/lagged_task_3.cpp
+  task/lagged_task_dynamic.cpp)
 # The setup-time decompositions (SVD, LU, eigen-solvers: the realisation, the steady state, the weight checks)
 # in one unit, with or without the instantiation files: each file compiles the same Eigen decompositions, and
 # the sanitizer build (FINGER_LQ_INSTANTIATE=OFF), where ASan multiplies their cost, compiled them file by file.

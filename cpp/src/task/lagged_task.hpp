@@ -1,7 +1,8 @@
 #pragma once
-// run_task's stages with the actuator lag (actuator.time_constant > 0, issue 18): declared here, defined and
-// instantiated once in lagged_task.cpp, so that run_task_3.cpp and run_task_dynamic.cpp (and the paper's engine
-// groups they belong to) do not compile the lagged model, its iLQR or its contact design.
+// run_task's stages with the actuator lag (actuator.time_constant > 0, issue 18): declared here, defined in
+// lagged_task_stages.hpp and instantiated once per size (lagged_task_3.cpp, lagged_task_dynamic.cpp), so that
+// run_task_3.cpp and run_task_dynamic.cpp (and the paper's engine groups they belong to) do not compile the lagged
+// model, its iLQR or its contact design.
 #include "finger_lq/task_result.hpp"
 #include "task_setting.hpp"
 

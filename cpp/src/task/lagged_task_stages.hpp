@@ -1,4 +1,7 @@
-// run_task's stages with the actuator lag (lagged_task.hpp), for n = 3 and Dynamic.
+#pragma once
+// run_task's stages with the actuator lag (lagged_task.hpp): defined here, instantiated once per size in
+// lagged_task_3.cpp and lagged_task_dynamic.cpp. Two units rather than one, so that the two sizes compile side by
+// side: the sanitizer build (header-only, under ASan) spent most of its stage on the one unit holding both.
 #include "lagged_task.hpp"
 
 #include <chrono>
@@ -188,8 +191,5 @@ void run_lagged_task(const TaskSetting<N>& s, StageReporter& report, TaskResult&
   summarise(s, traj, res);
   append_commands<N>(s.n, commands, res);
 }
-
-template void run_lagged_task<3>(const TaskSetting<3>&, StageReporter&, TaskResult&);
-template void run_lagged_task<Dynamic>(const TaskSetting<Dynamic>&, StageReporter&, TaskResult&);
 
 }  // namespace finger_lq::detail
