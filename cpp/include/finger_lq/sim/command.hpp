@@ -22,6 +22,16 @@ template <class T>
 struct is_command : std::false_type {};
 template <int N>
 struct is_command<Command<N>> : std::true_type {};
+
+//! A policy's return value as a Command<N>: a Command passes through, a plain Vec<N> gets controller id 0.
+//! The one conversion the policy wrappers (DelayedPolicy, LaggedPolicy) share.
+template <int N, class R>
+Command<N> as_command(R&& r) {
+  if constexpr (is_command<std::decay_t<R>>::value)
+    return std::forward<R>(r);
+  else
+    return Command<N>{Vec<N>(std::forward<R>(r)), 0};
+}
 }  // namespace detail
 
 //! The first step k with k dt >= t_switch (t_switch = 0.35 s, dt = 1 ms: k = 350). A t_switch

@@ -40,7 +40,7 @@ class DelayedPolicy {
     // slot has not been written since reset(): it still holds the initial command.
     const std::size_t size = fifo_.size();
     const std::size_t in = static_cast<std::size_t>(k) % size;
-    fifo_[in] = as_command(policy_(x, t, k));
+    fifo_[in] = detail::as_command<N>(policy_(x, t, k));
     return fifo_[(in + 1) % size];
   }
 
@@ -53,14 +53,6 @@ class DelayedPolicy {
   int delay_steps() const { return delay_; }
 
  private:
-  template <class R>
-  static Command<N> as_command(R&& r) {
-    if constexpr (detail::is_command<std::decay_t<R>>::value)
-      return std::forward<R>(r);
-    else
-      return Command<N>{Vec<N>(std::forward<R>(r)), 0};
-  }
-
   Policy policy_;
   int delay_;
   std::vector<Command<N>> fifo_;

@@ -60,7 +60,7 @@ class LaggedPolicy {
     const Eigen::Index n = tau_.size();
     z_.head(2 * n) = x;
     z_.tail(n) = tau_;
-    Command<N> c = as_command(policy_(static_cast<const Vec<Z>&>(z_), t, k));
+    Command<N> c = detail::as_command<N>(policy_(static_cast<const Vec<Z>&>(z_), t, k));
     if (commands_ && k >= 0 && static_cast<std::size_t>(k) < commands_->size())
       (*commands_)[static_cast<std::size_t>(k)] = c.tau;
     std::swap(c.tau, tau_);  // c.tau = tau_k (applied now), tau_ = u_k
@@ -80,14 +80,6 @@ class LaggedPolicy {
   Scalar gain() const { return gain_; }
 
  private:
-  template <class R>
-  static Command<N> as_command(R&& r) {
-    if constexpr (detail::is_command<std::decay_t<R>>::value)
-      return std::forward<R>(r);
-    else
-      return Command<N>{Vec<N>(std::forward<R>(r)), 0};
-  }
-
   Policy policy_;
   std::vector<Vec<N>>* commands_;
   Scalar gain_ = 0;
