@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <string>
 #include <system_error>
 
 #include "finger_lq/errors.hpp"
@@ -33,6 +34,15 @@ int fail(int code, const std::string& message) {
   return code;
 }
 
+//! `value` printed with `format`, or "n/a" where it is not finite: a run that never touched down or ended early
+//! has no contact time, impulse or final force, and "nan" would read like a measurement.
+std::string number(double value, const char* format) {
+  if (!std::isfinite(value)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, format, value);
+  return buf;
+}
+
 void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
   const auto& s = r.summary;
   std::printf("free phase (iLQR): %s after %d iterations, cost %.6g\n", to_string(s.ilqr_status), s.ilqr_iterations,
@@ -47,10 +57,11 @@ void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
     std::printf(
         "WARNING: the contact design's closed loop is unstable on the linear model (spectral radius %.6f >= 1)\n",
         s.loop_spectral_radius);
-  std::printf("simulation: %s; contact at %.6f s, impulse %.4g N s\n", to_string(s.sim_status), s.contact_time,
-              s.impact_impulse);
-  std::printf("final: lambda %.6f N (peak %.6f N), posture error %.4g deg, torque jump at switch %.4g N m\n",
-              s.final_lambda, s.peak_lambda, s.final_posture_error_deg, s.torque_jump_at_switch);
+  std::printf("simulation: %s; contact at %s s, impulse %s N s\n", to_string(s.sim_status),
+              number(s.contact_time, "%.6f").c_str(), number(s.impact_impulse, "%.4g").c_str());
+  std::printf("final: lambda %s N (peak %s N), posture error %s deg, torque jump at switch %s N m\n",
+              number(s.final_lambda, "%.6f").c_str(), number(s.peak_lambda, "%.6f").c_str(),
+              number(s.final_posture_error_deg, "%.4g").c_str(), number(s.torque_jump_at_switch, "%.4g").c_str());
   if (s.pulling_samples > 0)
     std::printf("WARNING: the fingertip pulled on the surface (lambda < 0) in %d samples from t = %.4f s\n",
                 s.pulling_samples, s.first_pull_time);

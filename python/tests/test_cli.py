@@ -131,6 +131,16 @@ def test_a_failed_tap_is_exit_3_with_results_written(tmp_path):
     assert (out / "series.csv").exists() and (out / "task.yaml").exists()
 
 
+def test_a_run_without_a_final_force_prints_na_not_nan(tmp_path):
+    # No contact, so no final force: the console says n/a where a number would be (summary.json writes null).
+    cfg = write_config(tmp_path, "surface: {shift: 0.5}\n")
+    r = run(["--config", str(cfg), "--out", str(tmp_path / "out")])
+    assert r.returncode == 3, r.stderr
+    final = next(line for line in r.stdout.splitlines() if line.startswith("final:"))
+    assert "lambda n/a N" in final and "nan" not in r.stdout.lower()
+    assert json.loads((tmp_path / "out" / "summary.json").read_text())["simulation"]["final_lambda_N"] is None
+
+
 def test_the_success_tolerances_are_task_keys(tmp_path):
     # The paper's tap ends ~2e-4 N off lambda_ref: a tolerance below that fails it on the force alone.
     cfg = write_config(tmp_path, "success: {lambda_tolerance: 1.0e-5}\n")
