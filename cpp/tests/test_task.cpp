@@ -237,7 +237,11 @@ TEST_CASE("ValidLookingConfigsTheEngineCannotServeAreRefusedByKey") {
   c.chain.lengths *= 1e-3;
   c.chain.com_offsets *= 1e-3;
   cases.push_back({"model.", c});
-  for (const auto& [expected, config] : cases) {
+  for (const auto& kase : cases) {
+    // Named references, not a structured binding: INFO captures `expected` in a lambda, which C++17 does not allow
+    // for a structured binding (clang refuses it; the sanitizer build uses clang).
+    const std::string& expected = kase.first;
+    const TaskConfig& config = kase.second;
     INFO("expected: " << expected);
     try {
       const TaskResult r = run_task(config);
