@@ -40,15 +40,17 @@ std::string invalid_argument_field(Fn&& fn) {
 }
 
 //! The paper's finger on its surface with the weights of eq. 54, through a lag of time constant T.
-LaggedConstrainedLqDesign<3, 1> lagged_paper_design(double T, double lambda_ref = -1, int horizon = 100) {
+LaggedConstrainedLqDesign<3, 1> lagged_paper_design(double T, double lambda_ref = -1, int horizon = 100,
+                                                    const LaggedTerminalWeights& terminal = {}) {
   auto s = ConstrainedLqSettings::paper(3, 1, 1e-3, horizon);
   if (lambda_ref >= 0) s.lambda_ref = VecX::Constant(1, lambda_ref);
   return design_lagged_constrained_lq(Chain<3>(ChainParams::paper()), Constraint<1>::paper_surface(), paper_theta0(),
-                                      Vec<1>(0.1), ActuatorParams::lag(T), s);
+                                      Vec<1>(0.1), ActuatorParams::lag(T), s, terminal);
 }
 
 //! A 4-link chain (run-time sizes) against a tilted line, with a state cost and references, through a lag.
-LaggedConstrainedLqDesign<Dynamic, Dynamic> lagged_chain4_design(double T, int horizon = 80) {
+LaggedConstrainedLqDesign<Dynamic, Dynamic> lagged_chain4_design(double T, int horizon = 80,
+                                                                 const LaggedTerminalWeights& terminal = {}) {
   const Chain<Dynamic> chain(ChainParams::uniform(4));
   VecX theta0(4);
   theta0 << 50 * kDeg, 30 * kDeg, 20 * kDeg, 25 * kDeg;
@@ -68,7 +70,8 @@ LaggedConstrainedLqDesign<Dynamic, Dynamic> lagged_chain4_design(double T, int h
   s.x_ref = x0 + 0.01 * random_vector(8, -1, 1);
   s.lambda_ref = VecX::Constant(1, 0.25);
   s.u_ref = 0.01 * random_vector(4, -1, 1);
-  return design_lagged_constrained_lq(chain, line, theta0, VecX::Constant(1, 0.2), ActuatorParams::lag(T), s);
+  return design_lagged_constrained_lq(chain, line, theta0, VecX::Constant(1, 0.2), ActuatorParams::lag(T), s,
+                                      terminal);
 }
 
 }  // namespace
@@ -316,6 +319,52 @@ TEST_CASE("Theorem2EqualsDenseQpForTheLaggedFinger") {
   SUBCASE("4-link chain with a state cost, T = 20 ms") {
     check_lagged_against_dense(lagged_chain4_design(0.02), 1e-8, 1e-2);
   }
+  // The terminal terms of LaggedTerminalWeights (docs/actuator_lag.md, "Rest at t_final"): the oracle carries
+  // them independently (Qf's torque block through settings.Qf, the last step's force as one more least-squares
+  // block from its own multiplier elimination), so the same bounds test the stitched sweep. at_rest() is the
+  // task's; 10 and 1e3 are far from the unit weights, the second well above the posture weight Qf = I.
+  SUBCASE("T = 40 ms, lambda_ref = 0.1, at rest at t_final") {
+    check_lagged_against_dense(lagged_paper_design(0.04, 0.1, 100, LaggedTerminalWeights::at_rest()), 1e-5, 1e-2);
+  }
+  SUBCASE("T = 40 ms, lambda_ref = 0.1, heavy terminal terms") {
+    check_lagged_against_dense(lagged_paper_design(0.04, 0.1, 100, LaggedTerminalWeights{10, 1e3}), 1e-5, 1e-2);
+  }
+  SUBCASE("4-link chain with a state cost, T = 20 ms, at rest at t_final") {
+    check_lagged_against_dense(lagged_chain4_design(0.02, 80, LaggedTerminalWeights::at_rest()), 1e-8, 1e-2);
+  }
+}
+
+TEST_CASE("LaggedTerminalTermsReachTheProblem") {
+  // none() is eq. 18 as before, bit for bit; the weights land in Qf's torque block and in P_last; a horizon of
+  // one step is the last step alone; bad weights name their field.
+  const auto d0 = lagged_paper_design(0.04, 0.1, 20);
+  const auto dn = lagged_paper_design(0.04, 0.1, 20, LaggedTerminalWeights::none());
+  CHECK(d0.riccati.Kx.front() == dn.riccati.Kx.front());
+  CHECK(d0.riccati.feedforward.back() == dn.riccati.feedforward.back());
+  CHECK(d0.P_last.cwiseAbs().maxCoeff() == 0.0);
+  const auto dr = lagged_paper_design(0.04, 0.1, 20, LaggedTerminalWeights{2, 3});
+  CHECK(dr.settings.Qf.bottomRightCorner(3, 3) == 2 * MatX::Identity(3, 3));
+  CHECK(dr.settings.Qf.topLeftCorner(6, 6) == d0.settings.Qf.topLeftCorner(6, 6));
+  CHECK(dr.P_last == 3 * MatX::Identity(1, 1));
+  CHECK(dr.horizon() == 20);
+  CHECK(dr.riccati.S.size() == 21);
+  CHECK(dr.riccati.v.size() == 21);
+  CHECK(dr.riccati.c.size() == 21);
+  // The steps before the last see the last step's value function as their terminal one; so S_N is Qbar_f as ever.
+  CHECK(dr.riccati.S.back() == dr.cost.Qbar_f);
+  const auto d1 = lagged_paper_design(0.04, 0.1, 1, LaggedTerminalWeights::at_rest());
+  CHECK(d1.horizon() == 1);
+  check_lagged_against_dense(d1, 1e-5, 1e-2);
+  auto s = ConstrainedLqSettings::paper(3, 1, 1e-3, 5);
+  const Chain<3> chain(ChainParams::paper());
+  const auto surface = Constraint<1>::paper_surface();
+  const auto field = [&](LaggedTerminalWeights w) {
+    return invalid_argument_field([&] {
+      design_lagged_constrained_lq(chain, surface, paper_theta0(), Vec<1>(0.1), ActuatorParams::lag(0.04), s, w);
+    });
+  };
+  CHECK(field(LaggedTerminalWeights{-1, 0}) == "terminal.torque");
+  CHECK(field(LaggedTerminalWeights{0, std::nan("")}) == "terminal.force");
 }
 
 TEST_CASE("LaggedPredictedCostIsTheOptimalCost") {
@@ -326,6 +375,12 @@ TEST_CASE("LaggedPredictedCostIsTheOptimalCost") {
   const double optimum = solve_dense(p, z_init).cost;
   INFO("predicted " << d.predicted_cost(z_init) << ", dense " << optimum);
   CHECK(std::abs(d.predicted_cost(z_init) - optimum) <= 1e-9 * optimum);  // Q > 0: well conditioned
+  // With the terminal terms: the stitched sweep's c_0 carries the last step's force constant.
+  const auto dr = lagged_chain4_design(0.02, 80, LaggedTerminalWeights::at_rest());
+  const DenseProblem pr = dense_problem(dr);
+  const double opt_r = solve_dense(pr, z_init).cost;
+  INFO("at rest: predicted " << dr.predicted_cost(z_init) << ", dense " << opt_r);
+  CHECK(std::abs(dr.predicted_cost(z_init) - opt_r) <= 1e-9 * opt_r);
 }
 
 TEST_CASE("LaggedDesignOptionsReachTheAugmentedProblem") {

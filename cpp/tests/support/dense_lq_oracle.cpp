@@ -25,6 +25,7 @@ double full_cost(const DenseProblem& p, const std::vector<VecX>& x, const std::v
   for (int k = 0; k < p.N; ++k) {
     const VecX ex = x[k] - p.x_ref, el = l[k] - p.lambda_ref, eu = u[k] - p.u_ref;
     J += 0.5 * (ex.dot(p.Q * ex) + el.dot(p.P * el) + eu.dot(p.R * eu));
+    if (k == p.N - 1 && p.P_last.size()) J += 0.5 * el.dot(p.P_last * el);
   }
   const VecX ef = x[p.N] - p.x_star;
   return J + 0.5 * ef.dot(p.Qf * ef);
@@ -54,7 +55,9 @@ DenseSolution solve_dense(const DenseProblem& p, const VecX& x_init) {
   const MatX Lx = -G.solve(DA * p.A), Lu = -G.solve(DA * p.B);  // delta lambda = Lx dx + Lu du
   const MatX Ac = p.A + p.C * Lx, Bc = p.B + p.C * Lu;
   const MatX sQ = psd_sqrt(p.Q), sQf = psd_sqrt(p.Qf), sP = psd_sqrt(p.P), sR = psd_sqrt(p.R);
-  const Eigen::Index nu = p.N * n, rows = p.N * (s + m + n) + s;
+  const bool last_force = p.P_last.size() > 0;
+  const MatX sPl = last_force ? psd_sqrt(p.P_last) : MatX();
+  const Eigen::Index nu = p.N * n, rows = p.N * (s + m + n) + s + (last_force ? m : 0);
   MatX Mx = MatX::Zero(s, nu);  // d(delta x_k)/dU
   VecX ax = x_init - p.x0;      // delta x_k at U = 0
   MatX M = MatX::Zero(rows, nu);
@@ -72,6 +75,11 @@ DenseSolution solve_dense(const DenseProblem& p, const VecX& x_init) {
     M.middleRows(row, n) = sR * Mu;
     r0.segment(row, n) = sR * (p.u0 - p.u_ref);
     row += n;
+    if (last_force && k == p.N - 1) {  // the multiplier of the last step once more, with weight P_last
+      M.middleRows(row, m) = sPl * (Lx * Mx + Lu * Mu);
+      r0.segment(row, m) = sPl * (p.lambda0 + Lx * ax - p.lambda_ref);
+      row += m;
+    }
     Mx = (Ac * Mx + Bc * Mu).eval();
     ax = (Ac * ax).eval();
   }

@@ -7,6 +7,7 @@
 #include <doctest/doctest.h>
 
 #include <functional>
+#include <type_traits>
 #include <vector>
 
 #include "finger_lq/fwd.hpp"
@@ -25,6 +26,9 @@ struct DenseProblem {
   VecX x0, u0, lambda0;  // equilibrium
   MatX Q, Qf, P, R;
   VecX x_star, x_ref, lambda_ref, u_ref;
+  //! Extra weight on the multiplier of the last step, 1/2 (lambda_{N-1} - lambda_ref)^T P_last (..) (m x m);
+  //! empty: none. The lagged design's terminal force term (LaggedTerminalWeights::force).
+  MatX P_last;
   int N = 0;
 };
 struct DenseSolution {
@@ -83,6 +87,12 @@ void check_identities(const Design& d) {
                                    re.T_equilibrated_condition, re.reduced_dim});
 }
 
+//! The design's extra weight on lambda_{N-1} (LaggedConstrainedLqDesign::P_last), empty for a design without one.
+template <class Design, class = void>
+struct HasLastForceWeight : std::false_type {};
+template <class Design>
+struct HasLastForceWeight<Design, std::void_t<decltype(std::declval<const Design&>().P_last)>> : std::true_type {};
+
 //! The dense problem of a design: its linearisation (A, B, C, D, x0, u0, lambda0) and its weights, in full coordinates
 //! (ConstrainedLqDesign, and LaggedConstrainedLqDesign with z = (x, tau)).
 template <class Design>
@@ -107,6 +117,9 @@ DenseProblem dense_problem(const Design& d) {
   p.lambda_ref = s.lambda_ref.size() ? s.lambda_ref : VecX::Zero(m);
   p.u_ref = s.u_ref.size() ? s.u_ref : VecX::Zero(n);
   p.N = s.horizon;
+  if constexpr (HasLastForceWeight<Design>::value) {
+    if (d.P_last.size() && d.P_last.cwiseAbs().maxCoeff() > 0) p.P_last = d.P_last;
+  }
   return p;
 }
 

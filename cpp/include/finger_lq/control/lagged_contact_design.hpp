@@ -13,8 +13,12 @@
 //! state are the general ones (Gamma and T built from the sigma_i found); the reduced continuous model and its
 //! ZOH (reduce_continuous) hold for the lag as well, because D_z is still a constraint on positions.
 //!
-//! The cost is eq. 18 in z with the given chain weights: the torque state carries no state weight
-//! (Q_z = blkdiag(Q, 0), Qf_z = blkdiag(Qf, 0)) and R weights the command.
+//! The cost is eq. 18 in z with the given chain weights: the torque state carries no stage weight
+//! (Q_z = blkdiag(Q, 0)) and R weights the command. The terminal terms of LaggedTerminalWeights (none by default)
+//! add the actuator at rest to eq. 18's terminal cost: a weight on tau_N - tau0 (Qf_z = blkdiag(Qf, w_tau I)) and
+//! one on the force of the last control period, lambda_{N-1} - lambda_ref (P of step N-1 becomes P + w_lambda I).
+//! docs/actuator_lag.md, "Rest at t_final", derives them and why the paper's task with T = 40 ms needs them.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -26,6 +30,31 @@
 #include "finger_lq/model/actuator.hpp"
 
 namespace finger_lq {
+
+//! Terminal terms of the lagged design (docs/actuator_lag.md, "Rest at t_final"). With the lag the command of the
+//! last step, u_{N-1}, reaches only tau_N, and the force of the last period, lambda_{N-1} = lambda0 + Dbar zbar_{N-1}
+//! (Ebar = 0), is the force the finger holds at t_final; eq. 18 weights neither beyond the stage weights, so a
+//! finite-horizon design that must stop the joints at t_N (Qf) buys the stop with the last torque change and lets
+//! the force go. Both are zero in none() (eq. 18 as for the chain); at_rest() is what the task uses.
+struct LaggedTerminalWeights {
+  Scalar torque = 0;  //!< w_tau [1/(N m)^2]: 1/2 w_tau |tau_N - tau0|^2 (Qf's torque block), >= 0
+  Scalar force = 0;   //!< w_lambda [1/N^2]: 1/2 w_lambda |lambda_{N-1} - lambda_ref|^2 (added to P at k = N-1), >= 0
+
+  static LaggedTerminalWeights none() { return {}; }
+  //! Unit weights, like eq. 54's Qf = I: the paper's task with T = 40 ms gives the same final force and posture to
+  //! 1e-5 N and 1e-4 deg for each weight anywhere in [1e-2, 1e4] (docs/actuator_lag.md), so 1 sits two decades
+  //! inside that plateau.
+  static LaggedTerminalWeights at_rest() { return {1, 1}; }
+  //! Throws InvalidArgument naming terminal.torque or terminal.force unless finite and >= 0.
+  void validate() const {
+    detail::require(std::isfinite(torque) && torque >= 0,
+                    "LaggedTerminalWeights: torque must be finite and >= 0, got " + detail::fmt(torque),
+                    "terminal.torque");
+    detail::require(std::isfinite(force) && force >= 0,
+                    "LaggedTerminalWeights: force must be finite and >= 0, got " + detail::fmt(force),
+                    "terminal.force");
+  }
+};
 
 //! The linearised DAE with the lag (docs/actuator_lag.md) and the equilibrium it was taken at.
 template <int N, int M>
@@ -60,6 +89,8 @@ template <int N, int M>
 struct LaggedConstrainedLqDesign {
   ConstrainedLqSettings settings;              //!< the weights used, in z: Q, Qf (3n x 3n), x_star, x_ref (3n)
   ActuatorParams actuator;                     //!< the lag (T > 0)
+  LaggedTerminalWeights terminal;              //!< the terminal terms used (Qf's torque block is in settings.Qf)
+  MatX P_last;                                 //!< the extra weight on lambda_{N-1}: terminal.force I (m x m)
   LaggedDaeLinearisation<N, M> linearisation;  //!< the augmented eqs. 19-20
   DaeRealisation realisation;                  //!< eqs. 21-22 (sigma_i = 2, r_i = 3, Ebar = 0)
   ReducedCost cost;                            //!< eq. 23
@@ -149,30 +180,35 @@ class LaggedConstrainedLqController {
 
 //! Designs the regulator of Theorem 2 for the lagged finger at (theta0 [rad] (n), 0, tau0, lambda0 [N] (m)).
 //! `settings` are the chain's (Q, Qf 2n x 2n, x_star, x_ref 2n: ConstrainedLqSettings::validate(n, m)); the design
-//! pads them to z (header note). Throws InvalidArgument naming the field (time_constant, delay_steps, the
-//! settings'), NumericalError for a rank-deficient constraint Jacobian or a singular realisation.
+//! pads them to z (header note), with the terminal terms of `terminal`. Throws InvalidArgument naming the field
+//! (time_constant, delay_steps, terminal.*, the settings'), NumericalError for a rank-deficient constraint Jacobian
+//! or a singular realisation.
 template <int N, int M>
 LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq(const Chain<N>& chain, const Constraint<M>& constraint,
                                                              const no_deduce<Vec<N>>& theta0,
                                                              const no_deduce<Vec<M>>& lambda0,
                                                              const ActuatorParams& actuator,
-                                                             const ConstrainedLqSettings& settings);
+                                                             const ConstrainedLqSettings& settings,
+                                                             const LaggedTerminalWeights& terminal = {});
 
 namespace detail {
-//! The chain's settings in z = (x, tau): Q, Qf padded with a zero torque block, x_star with tau0, x_ref with 0.
-inline ConstrainedLqSettings lagged_settings(const ConstrainedLqSettings& s, const VecX& tau0) {
+//! The chain's settings in z = (x, tau): Q padded with a zero torque block, Qf with torque_weight I (0: none),
+//! x_star with tau0, x_ref with 0.
+inline ConstrainedLqSettings lagged_settings(const ConstrainedLqSettings& s, const VecX& tau0,
+                                             Scalar torque_weight = 0) {
   const Eigen::Index n = tau0.size();
   ConstrainedLqSettings z = s;
-  auto pad = [n](const MatX& X) {
+  auto pad = [n](const MatX& X, Scalar w) {
     MatX Z = MatX::Zero(X.rows() + n, X.cols() + n);
     Z.topLeftCorner(X.rows(), X.cols()) = X;
+    Z.bottomRightCorner(n, n).diagonal().setConstant(w);
     return Z;
   };
-  z.Q = pad(s.Q);
-  z.Qf = pad(s.Qf);
+  z.Q = pad(s.Q, 0);
+  z.Qf = pad(s.Qf, torque_weight);
   if (s.x_star.size()) {
     z.x_star.resize(s.x_star.size() + n);
-    z.x_star << s.x_star, tau0;  // no weight on tau: its target only documents "stay at tau0"
+    z.x_star << s.x_star, tau0;  // the torque's terminal target: rest (weighted only by torque_weight)
   }
   if (s.x_ref.size()) {
     z.x_ref.resize(s.x_ref.size() + n);
@@ -183,6 +219,39 @@ inline ConstrainedLqSettings lagged_settings(const ConstrainedLqSettings& s, con
     z.u_ref_at_equilibrium = false;
   }
   return z;
+}
+
+//! The backward sweep of Theorem 2 with the multiplier of the last step weighted by P + P_last (m x m):
+//! lambda_{N-1} = lambda0 + Dbar zbar_{N-1} when Ebar = 0, so the extra term is a state cost of step N-1,
+//! 1/2 zbar^T Dbar^T P_last Dbar zbar + zbar^T Dbar^T P_last (lambda0 - lambda_ref) + 1/2 |.|^2_{P_last}: one step
+//! of eqs. 25-29 with (Qbar, calQ, xbar0, stage constant) so augmented from S_N, v_N, then the N - 1 steps before it
+//! from that step's S, v, c as their terminal value (docs/actuator_lag.md, "Rest at t_final").
+inline RiccatiSequence solve_riccati_last_force(const MatX& Abar, const MatX& Bbar, const ReducedCost& c,
+                                                const MatX& Dbar, const MatX& P_last, const VecX& dlambda, int N) {
+  ReducedCost last = c;
+  const MatX DtP = Dbar.transpose() * P_last;
+  const MatX Qadd = 0.5 * (DtP * Dbar + (DtP * Dbar).transpose());
+  last.Qbar += Qadd;
+  last.calQ += Qadd;  // Pbar = Dbar^T P Ebar = 0 (Ebar = 0): calQ = Qbar
+  last.xbar0 += DtP * dlambda;
+  last.stage_constant += 0.5 * dlambda.dot(P_last * dlambda);
+  const RiccatiSequence tail = solve_riccati(Abar, Bbar, last, 1);
+  if (N == 1) return tail;
+  ReducedCost head = c;
+  head.Qbar_f = tail.S[0];
+  head.v_N = tail.v[0];
+  head.terminal_constant = tail.c[0];
+  RiccatiSequence r = solve_riccati(Abar, Bbar, head, N - 1);
+  r.S.back() = tail.S[0];  // S_{N-1}, v_{N-1}, c_{N-1}: the tail's (the same values), then S_N, v_N, c_N
+  r.S.push_back(tail.S[1]);
+  r.v.push_back(tail.v[1]);
+  r.c.push_back(tail.c[1]);
+  r.K.push_back(tail.K[0]);
+  r.Kv.push_back(tail.Kv[0]);
+  r.Ku.push_back(tail.Ku[0]);
+  r.Kx.push_back(tail.Kx[0]);
+  r.feedforward.push_back(tail.feedforward[0]);
+  return r;
 }
 }  // namespace detail
 
@@ -241,14 +310,19 @@ LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq(const Chain<N>& cha
                                                              const no_deduce<Vec<N>>& theta0,
                                                              const no_deduce<Vec<M>>& lambda0,
                                                              const ActuatorParams& actuator,
-                                                             const ConstrainedLqSettings& settings) {
+                                                             const ConstrainedLqSettings& settings,
+                                                             const LaggedTerminalWeights& terminal) {
   detail::require_lag(actuator, "design_lagged_constrained_lq");
   settings.validate(chain.dof(), constraint.count());
+  terminal.validate();
   LaggedConstrainedLqDesign<N, M> d;
   d.actuator = actuator;
+  d.terminal = terminal;
   d.linearisation = linearise_lagged_dae(chain, constraint, theta0, lambda0, actuator, settings.linearisation);
   const auto& lin = d.linearisation;
-  d.settings = detail::lagged_settings(settings, VecX(lin.u0));
+  d.settings = detail::lagged_settings(settings, VecX(lin.u0), terminal.torque);
+  const Eigen::Index m = constraint.count();
+  d.P_last = terminal.force * MatX::Identity(m, m);
   d.realisation = realise_dae(lin.A, lin.B, lin.C, lin.D, settings.realisation);
   d.continuous = reduce_continuous(d.realisation, lin.F_x, lin.F_u, lin.dt);
   if (settings.discretisation == Discretisation::ZeroOrderHold) {  // eq. 21 with the exact reduced model
@@ -256,8 +330,14 @@ LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq(const Chain<N>& cha
     d.realisation.Bbar = d.continuous.exact.B;
   }
   d.cost = reduce_cost(d.realisation, lin.x0, lin.lambda0, lin.u0, d.settings);
-  d.riccati = solve_riccati(d.realisation.Abar, d.realisation.Bbar, d.cost, settings.horizon);
-  if (settings.steady_state)
+  if (terminal.force > 0) {
+    const VecX dl = d.settings.lambda_ref.size() ? VecX(VecX(lin.lambda0) - d.settings.lambda_ref) : VecX(lin.lambda0);
+    d.riccati = detail::solve_riccati_last_force(d.realisation.Abar, d.realisation.Bbar, d.cost, d.realisation.Dbar,
+                                                 d.P_last, dl, settings.horizon);
+  } else {
+    d.riccati = solve_riccati(d.realisation.Abar, d.realisation.Bbar, d.cost, settings.horizon);
+  }
+  if (settings.steady_state)  // the DARE of the stage cost alone: the law after the horizon is unchanged
     d.steady_state = solve_steady_state(d.realisation.Abar, d.realisation.Bbar, d.cost, settings.dare_max_iterations,
                                         settings.dare_tolerance);
   d.loop = check_loop(d.riccati.Kx.front(), d.realisation.Abar, d.realisation.Bbar, d.continuous.exact);
@@ -316,7 +396,7 @@ auto LaggedConstrainedLqController<N, M>::predicted_lambda(const Vec<Z>& z, cons
       const ActuatorParams&, const LinearisationSettings&);                                      \
   EXTERN template LaggedConstrainedLqDesign<N, M> design_lagged_constrained_lq<N, M>(            \
       const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&, \
-      const ActuatorParams&, const ConstrainedLqSettings&);                                      \
+      const ActuatorParams&, const ConstrainedLqSettings&, const LaggedTerminalWeights&);        \
   EXTERN template class LaggedConstrainedLqController<N, M>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_LAGGED_CONTACT_INSTANTIATIONS(extern, 3, 1)
