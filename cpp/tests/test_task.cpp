@@ -344,16 +344,42 @@ TEST_CASE("ThePaperTaskWithAFortyMillisecondLag") {
                              << " N s, peak " << s.peak_lambda << " N, final lambda " << s.final_lambda
                              << " N, posture " << s.final_posture_error_deg << " deg, pulling " << s.pulling_samples
                              << ", loop rho " << s.loop_spectral_radius << ", " << s.outcome.failure());
-  // It plans, touches down and presses without pulling on the lagged finger. It does NOT meet the paper task's
-  // bounds (lambda within 1e-3 N of lambda_ref, posture within 0.01 deg): the final lambda is 0.126 N and the
-  // posture 0.012 deg off, from the last ~10 steps of the finite horizon, where the command reaches the posture
-  // only through the lag (r = 3) and the terminal rate weight drives large commands (the force is 0.1005 N two
-  // steps before t_final). docs/actuator_lag.md says what was measured and tried. Not asserted here.
+  // It plans, touches down and presses without pulling on the lagged finger; the paper task's bounds are
+  // ThePaperTaskWithAFortyMillisecondLagCompletes below.
   CHECK(s.ilqr_converged());
   CHECK(s.sim_status == SimStatus::Ok);
   CHECK(s.loop_stable());
   CHECK(s.outcome.touched_down);
   CHECK(s.outcome.never_pulled);
+}
+
+TEST_CASE("ThePaperTaskWithAFortyMillisecondLagCompletes") {
+  // Issue 18's must-show: with T = 40 ms the paper's task meets the bounds PaperTaskReachesThePostureAndTheForce
+  // holds the T = 0 task to. It needs the lagged design's terminal terms (LaggedTerminalWeights::at_rest(),
+  // docs/actuator_lag.md "Rest at t_final"); without them it ends at 0.126 N and 0.012 deg.
+  const TaskResult& r = lagged_result();
+  const TaskSummary& s = r.summary;
+  INFO("final lambda " << s.final_lambda << " N, posture error " << s.final_posture_error_deg << " deg, pulling "
+                       << s.pulling_samples);
+  CHECK(r.ok());
+  // Force: the issue's bound, 1e-3 N (1 %) of lambda_ref = 0.1 N, the README's for T = 0. Measured 6e-5 N off: the
+  // last period's force weight holds it, and what is left is the design's linear model against the RK4 plant and
+  // the lag's Euler gain dt/T against its exact sample (3e-4 relative), both well inside 1e-3.
+  CHECK(std::abs(s.final_lambda - 0.1) < 1e-3);
+  // Posture: the issue's bound, 0.01 deg, as for T = 0. Measured 0.0019 deg (T = 0: 0.0012 deg): the terminal cost
+  // Qf = I against the command cost leaves ~2e-3 deg at 600 ms; 0.01 deg is 5x that.
+  CHECK(s.final_posture_error_deg < 0.01);
+  // No pulling: the fingertip presses (lambda > 0) on every contact sample from touchdown to t_final. A sign:
+  // exact. The lowest force is 0.099 N.
+  CHECK(s.pulling_samples == 0);
+  const auto lam = column(r, "lambda_N"), phase = column(r, "phase");
+  int contact = 0;
+  for (Eigen::Index i = 0; i < r.series.rows(); ++i) {
+    if (r.series(i, phase) != 1) continue;
+    ++contact;
+    CHECK(r.series(i, lam) > 0);
+  }
+  CHECK(contact > 100);  // touchdown at 387 ms: ~210 contact samples
 }
 
 TEST_CASE("BadActuatorTimeConstantsNameTheKey") {

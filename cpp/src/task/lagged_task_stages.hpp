@@ -29,7 +29,8 @@ using Clock = std::chrono::steady_clock;
 double lag_seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 //! The lagged contact design of Theorem 2 at (theta0, 0, tau0, lambda0) with the task's weights (the chain's,
-//! padded with a zero torque block: control/lagged_contact_design.hpp).
+//! padded to z: control/lagged_contact_design.hpp) and the actuator at rest at t_final (LaggedTerminalWeights::
+//! at_rest(): the torque and the last period's force weighted at the end; docs/actuator_lag.md, "Rest at t_final").
 template <int N>
 LaggedConstrainedLqDesign<N, 1> design_lagged_contact(const TaskSetting<N>& s, StageReporter& report,
                                                       TaskSummary& sum) {
@@ -42,7 +43,10 @@ LaggedConstrainedLqDesign<N, 1> design_lagged_contact(const TaskSetting<N>& s, S
   auto design = report.as_input_error(
       "task: no contact controller (Theorem 2) for this finger (model.*) with the actuator lag "
       "(actuator.time_constant), posture (contact_phase.theta0_deg) and weights (contact_phase.r1, r2, qf): ",
-      [&] { return design_lagged_constrained_lq(s.chain, s.surface, theta0, Vec<1>(cfg.lambda0), lag, lq); });
+      [&] {
+        return design_lagged_constrained_lq(s.chain, s.surface, theta0, Vec<1>(cfg.lambda0), lag, lq,
+                                            LaggedTerminalWeights::at_rest());
+      });
   record_contact_design(design, cfg, s.n, sum, design.linearisation.base.projected);
   sum.theta0_phi = design.linearisation.base.phi[0];
   return design;
