@@ -28,6 +28,7 @@ add_library(finger_lq STATIC
   control/zoh.cpp
   control/dae_realisation.cpp
   control/relative_degree.cpp
+  control/lagged_contact_design.cpp
   task/run_task.cpp)
 add_library(finger_lq::finger_lq ALIAS finger_lq)
 foreach(lib finger_lq_base finger_lq)
@@ -101,7 +102,8 @@ target_sources(finger_lq PRIVATE task/run_task_3.cpp task/run_task_dynamic.cpp t
 set_target_properties(finger_lq PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 set_source_files_properties(
   model/singular_values.cpp control/constrained_lq.cpp control/constrained_lq_rollout.cpp
-  control/delayed_loop.cpp control/dae_realisation.cpp control/relative_degree.cpp task/run_task.cpp
+  control/delayed_loop.cpp control/dae_realisation.cpp control/relative_degree.cpp
+  control/lagged_contact_design.cpp task/run_task.cpp
   PROPERTIES UNITY_GROUP decompositions)
 target_link_libraries(finger_lq PUBLIC finger_lq_base)
 
