@@ -71,6 +71,15 @@ int main() {
     const auto d = design_lagged_constrained_lq(chain, surface, theta0, lambda0, a, s);
     print_design_row(T == 0.01 ? "T = 10 ms" : "T = 40 ms", ns / 1e3, d.realisation, d.loop, d.steady_state.status);
   }
+  {  // the task's design: with the terminal terms that bring the lagged finger to rest at t_final (one extra step)
+    const ActuatorParams a = ActuatorParams::lag(0.04);
+    const auto w = LaggedTerminalWeights::at_rest();
+    const double ns = median_ns_per_call(
+        [&] { do_not_optimize(design_lagged_constrained_lq(chain, surface, theta0, lambda0, a, s, w).riccati.S[0]); },
+        9);
+    const auto d = design_lagged_constrained_lq(chain, surface, theta0, lambda0, a, s, w);
+    print_design_row("T = 40 ms, at_rest", ns / 1e3, d.realisation, d.loop, d.steady_state.status);
+  }
 
   std::printf(
       "\n| free-phase iLQR (robust, N = 500) | iterations | solve [ms] | per iteration [us] | cost |\n"
