@@ -108,12 +108,23 @@ def _drop_partial_last_line(path: Path):
             f.truncate(data.rfind(b"\n") + 1)
 
 
+def _cell(v):
+    """A value as a CSV cell: floats in full precision (repr), a value the task did not define (NaN: a rise time
+    without a rise, a final force without contact) as an empty cell, the CSV convention for a missing value, so
+    that no "nan" text reaches a result file (pandas and _read_rows read it back as NaN)."""
+    if isinstance(v, float):
+        return "" if math.isnan(v) else repr(v)
+    return v
+
+
 def _read_rows(path: Path):
     if not path.exists():
         return []
     with path.open(newline="") as f:
         rows = list(csv.DictReader(f))
-    return [{k: float(v) for k, v in row.items()} for row in rows if row.get("success") not in (None, "")]
+    # An empty cell is a value the task did not define (no touchdown: no rise time; see _cell).
+    return [{k: float(v) if v != "" else math.nan for k, v in row.items()}
+            for row in rows if row.get("success") not in (None, "")]
 
 
 def read_sweep(path, columns=SWEEP_COLUMNS, key="lead_ms") -> dict:
@@ -179,7 +190,7 @@ def _run_rows(keys, row_of, out: Path, columns, key_column: str, workers, progre
                 f.flush()
             for row in _completed_rows(row_of, todo, workers, scheduler):
                 # Rows are written here, by this thread only: no lock needed.
-                w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in row.items()})
+                w.writerow({k: _cell(v) for k, v in row.items()})
                 f.flush()
                 os.fsync(f.fileno())
                 if bar is not None:
@@ -436,7 +447,7 @@ def summarise_strategies(table: dict) -> list:
 def write_strategy_summary(rows: list, path) -> Path:
     """Writes summarise_strategies' rows as a CSV (numbers to 4 significant digits)."""
     path = Path(path)
-    fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else v  # noqa: E731
+    fmt = lambda v: ("" if math.isnan(v) else f"{v:.4g}") if isinstance(v, float) else v  # noqa: E731
     with path.open("w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=STRATEGY_SUMMARY_COLUMNS)
         w.writeheader()
@@ -645,7 +656,7 @@ def write_neuromuscular_summary(rows: list, path) -> Path:
         w = csv.DictWriter(f, fieldnames=NEUROMUSCULAR_SUMMARY_COLUMNS)
         w.writeheader()
         for r in rows:
-            w.writerow({k: repr(v) if isinstance(v, float) else v for k, v in r.items()})
+            w.writerow({k: _cell(v) for k, v in r.items()})
     return path
 
 

@@ -194,3 +194,18 @@ def test_strategy_config_sets_the_keys_of_issue_15():
     assert c.approach_speed == studies.APPROACH_SPEED_M_S and c.landing_weight == studies.LANDING_WEIGHT
     paper = studies.strategy_config(fl.TaskConfig.paper(), "fixed_switch")
     assert paper.contact_switch == fl.ContactSwitch.time and paper.approach_speed == 0 and paper.landing_weight == 0
+
+
+def test_an_undefined_value_is_an_empty_cell_and_reads_back_as_nan(tmp_path):
+    # A task that never touches down has no rise time: the table holds an empty cell (the CSV convention for a
+    # missing value), never the text "nan", and the study reads it back as NaN. Rows come from a stand-in task
+    # so that only the writer and the reader are under test.
+    def row_of(lead):
+        return {"lead_ms": lead, "lambda_rise_time_s": float("nan") if lead else 0.25, "success": 0}
+
+    out = tmp_path / "t.csv"
+    columns = ["lead_ms", "lambda_rise_time_s", "success"]
+    studies._run_rows([0.0, 10.0], row_of, out, columns, "lead_ms", 1, False, "test")
+    assert "nan" not in out.read_text().lower()
+    table = studies.read_sweep(out, columns)
+    assert table["lambda_rise_time_s"][0] == 0.25 and np.isnan(table["lambda_rise_time_s"][1])
