@@ -20,16 +20,12 @@ add_library(finger_lq_base STATIC
   control/surface_clearance_settings.cpp
   control/landing_speed_settings.cpp)
 # finger_lq (finger_lq::finger_lq): the whole engine and run_task. What a C++ controller links.
-add_library(finger_lq STATIC
-  model/singular_values.cpp
-  control/constrained_lq.cpp
-  control/constrained_lq_rollout.cpp
-  control/delayed_loop.cpp
-  control/zoh.cpp
-  control/dae_realisation.cpp
-  control/relative_degree.cpp
-  control/lagged_contact_design.cpp
-  task/run_task.cpp)
+# Its sources are added below, the instantiation files first: ninja starts ready jobs in the order of its
+# manifest, which is the order of a target's sources (a unity group where its first file is), so the longest
+# units come first and the short ones fill the cores at the end. Listed the other way round (the decompositions
+# first, the actuator group last), the actuator group, the longest single unit, started only when a core came
+# free (at 180 s of 437 s in a wheel build) and ran alone at the end, the setup stage's critical path.
+add_library(finger_lq STATIC)
 add_library(finger_lq::finger_lq ALIAS finger_lq)
 foreach(lib finger_lq_base finger_lq)
   target_include_directories(${lib} PUBLIC
@@ -50,7 +46,11 @@ foreach(lib finger_lq_base finger_lq)
 endforeach()
 if(FINGER_LQ_INSTANTIATE)
   target_sources(finger_lq_base PRIVATE instantiate/chain.cpp)
+  # Longest unit first (CPU seconds of a wheel build, GCC 12: actuator ~114, engine_3 ~78, engine_dynamic ~58;
+  # then friction_3 ~18 and, below, the decompositions ~54).
   target_sources(finger_lq PRIVATE
+    instantiate/actuator_3.cpp
+    instantiate/actuator_dynamic.cpp
     instantiate/dynamics_3.cpp
     instantiate/dynamics_dynamic.cpp
     instantiate/ilqr_3.cpp
@@ -62,9 +62,7 @@ if(FINGER_LQ_INSTANTIATE)
     instantiate/contact_3_2.cpp
     instantiate/contact_dynamic_dynamic.cpp
     instantiate/simulator_dynamic_dynamic.cpp
-    instantiate/friction_3.cpp
-    instantiate/actuator_3.cpp
-    instantiate/actuator_dynamic.cpp)
+    instantiate/friction_3.cpp)
   # Compiled as three translation units, one per size, rather than one per file (CMake's unity build,
   # in groups): an instantiation file compiles the model and the Eigen code it inlines again, so the
   # files of one size repeated most of each other's work. A group compiles it once: GCC 12 took 112 s
@@ -91,6 +89,17 @@ if(FINGER_LQ_INSTANTIATE)
     target_compile_definitions(${lib} PUBLIC FINGER_LQ_EXTERN_TEMPLATES=1)
   endforeach()
 endif()
+# The non-template engine code (the decompositions group, and the zoh's own unit), after the instantiation files.
+target_sources(finger_lq PRIVATE
+  model/singular_values.cpp
+  control/constrained_lq.cpp
+  control/constrained_lq_rollout.cpp
+  control/delayed_loop.cpp
+  control/zoh.cpp
+  control/dae_realisation.cpp
+  control/relative_degree.cpp
+  control/lagged_contact_design.cpp
+  task/run_task.cpp)
 # After the instantiation files, so that no unity group starts with a run_task file (see above).
 # lagged_task_*.cpp (the task with the actuator lag, one unit per size) are in no group: with the extern templates
 # they compile only the task's glue, and the paper's groups do not see the lagged engine.
