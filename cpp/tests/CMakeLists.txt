@@ -40,19 +40,26 @@ function(finger_lq_add_test name)
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 
-finger_lq_add_test(test_chain)
-finger_lq_add_test(test_dynamics)
-finger_lq_add_test(test_model_errors)
-finger_lq_add_test(test_constrained_lq finger_lq_contact_designs finger_lq_dense_oracle)
-finger_lq_add_test(test_actuator finger_lq_allocation_counter finger_lq_dense_oracle)
-finger_lq_add_test(test_lagged_ilqr finger_lq_allocation_counter)
+# The longest compiles first: ninja starts ready jobs in the order of its manifest, which is the order of the
+# targets here, so a long file listed last ran alone at the end (test_ilqr, ~46 CPU-s, started at 263 s of a 377 s
+# test build). CPU seconds of one core at -O1 (GCC 12): test_ilqr 46, test_no_malloc_ilqr 43,
+# test_no_malloc_long_chain 41, test_dynamics 33, test_lagged_ilqr 32, test_constrained_lq 26; the rest under 20.
+# Free-motion iLQR (Theorem 1).
+finger_lq_add_test(test_ilqr)
 # The real-time paths (model calls, the constrained LQ controller, the simulator's step loop, an
 # iLQR re-solve and its policy) make no heap allocation: counted by the replaced malloc, in the
 # library's own compiled code. Three files, so that the sizes they instantiate (n = 6, 12) compile
 # side by side: as one file it was the test build's longest pole (448 s of one core).
-finger_lq_add_test(test_no_malloc finger_lq_allocation_counter)
 finger_lq_add_test(test_no_malloc_ilqr finger_lq_allocation_counter)
 finger_lq_add_test(test_no_malloc_long_chain finger_lq_allocation_counter)
+finger_lq_add_test(test_no_malloc finger_lq_allocation_counter)
+finger_lq_add_test(test_dynamics)
+finger_lq_add_test(test_lagged_ilqr finger_lq_allocation_counter)
+finger_lq_add_test(test_constrained_lq finger_lq_contact_designs finger_lq_dense_oracle)
+finger_lq_add_test(test_ilqr_end_game)
+finger_lq_add_test(test_chain)
+finger_lq_add_test(test_model_errors)
+finger_lq_add_test(test_actuator finger_lq_allocation_counter finger_lq_dense_oracle)
 
 # The hybrid simulator.
 finger_lq_add_test(test_hybrid_simulator)
@@ -61,10 +68,6 @@ finger_lq_add_test(test_delay finger_lq_contact_designs finger_lq_allocation_cou
 
 # The point contact with friction: stick, slip, re-stick, lift-off (and no allocation in a step).
 finger_lq_add_test(test_friction finger_lq_allocation_counter)
-
-# Free-motion iLQR (Theorem 1).
-finger_lq_add_test(test_ilqr)
-finger_lq_add_test(test_ilqr_end_game)
 
 # The free-phase surface-clearance penalty and the iLQR with a running penalty.
 finger_lq_add_test(test_surface_clearance)
