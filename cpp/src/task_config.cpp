@@ -154,6 +154,28 @@ void TaskConfig::validate() const {
   detail::require(std::isfinite(lambda0), "task: contact_phase.lambda0 must be finite", "contact_phase.lambda0");
   detail::require(std::isfinite(friction) && friction >= 0,
                   "task: surface.friction must be finite and >= 0, got " + detail::fmt(friction), "surface.friction");
+  if (force_vector) {
+    // The vector form is the reference; the magnitude and angle keys must describe it. 1e-12 (relative for the
+    // magnitude, in rad for the angle): a file written by write_task_yaml carries all three at 17 digits, which
+    // re-read agree to a few ulp; any disagreement a person writes is far larger.
+    const Vec2 f = *force_vector;
+    detail::require(f.allFinite() && f[0] > 0,
+                    "task: contact_phase.force_vector_N must be finite with lambda_n > 0 (a force that pushes), got [" +
+                        detail::fmt(f[0]) + ", " + detail::fmt(f[1]) + "]",
+                    "contact_phase.force_vector_N");
+    detail::require(lambda_ref && std::abs(*lambda_ref - f.norm()) <= 1e-12 * f.norm(),
+                    "task: contact_phase.force_vector_N has magnitude " + detail::fmt(f.norm()) +
+                        " N but contact_phase.lambda_ref is " + (lambda_ref ? detail::fmt(*lambda_ref) : "null") +
+                        ": give one form of the force reference, or forms that agree",
+                    "contact_phase.force_vector_N");
+    const Scalar angle = std::atan2(f[1], f[0]);
+    detail::require(std::abs(force_angle - angle) <= 1e-12,
+                    "task: contact_phase.force_vector_N points " + detail::fmt(angle * 180 / M_PI) +
+                        " deg from the normal but contact_phase.force_angle_deg is " +
+                        detail::fmt(force_angle * 180 / M_PI) +
+                        ": give one form of the force reference, or forms that agree",
+                    "contact_phase.force_vector_N");
+  }
   detail::require(std::isfinite(force_angle) && std::abs(force_angle) < M_PI / 2,
                   "task: contact_phase.force_angle_deg must lie in (-90, 90) deg, got " +
                       detail::fmt(force_angle * 180 / M_PI),

@@ -295,6 +295,7 @@ const char* const kEveryKeyChanged =
     "  lambda0: 0.2\n"
     "  lambda_ref: 0.15\n"
     "  force_angle_deg: 15\n"
+    "  force_vector_N: [0.14488887394336025, 0.03882285676537811]\n"  // 0.15 N at 15 deg, to 1e-16
     "  r1: 0.002\n"
     "  r2: 0.0003\n"
     "  qf: 3\n"
@@ -380,6 +381,7 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(d.restitution == c.restitution);
   CHECK(d.friction == c.friction);
   CHECK(d.force_angle == c.force_angle);
+  CHECK(d.force_vector == c.force_vector);
   CHECK(d.theta_start == c.theta_start);
   CHECK(d.thetadot_start == c.thetadot_start);
   CHECK(d.dt == c.dt);
@@ -708,4 +710,50 @@ TEST_CASE("MessagesNameTheKeyTheUserWrote") {
   CHECK(has(error_of(tiny), "free_phase.r scaled to this finger (design.weights: finger_scaled) must be 0 or lie in"));
   CHECK(has(error_of(tiny), "design.weights: absolute uses the value as given"));
   CHECK_NOTHROW(io::load_task_yaml(tiny + "design: {weights: absolute}\n"));
+}
+
+TEST_CASE("TheForceReferenceIsAlsoAVector") {
+  // contact_phase.force_vector_N [lambda_n, lambda_t]: the reference itself; it sets the magnitude (lambda_ref) and
+  // the angle (force_angle_deg) that the file does not give, and those it does give must agree with it.
+  const std::string mu = "surface: {friction: 0.8}\n";
+  const TaskConfig v = io::load_task_yaml(mu + "contact_phase: {force_vector_N: [0.12, 0.09]}\n", "task.yaml");
+  REQUIRE(v.force_vector.has_value());
+  CHECK(v.force_target() == Vec2(0.12, 0.09));  // the vector as given, to the bit
+  // |(0.12, 0.09)| = 0.15 and atan2(0.09, 0.12) = 36.8699 deg, each to a few ulp of the sqrt and atan2 of the
+  // doubles 0.12 and 0.09 (1e-15 is ten times that).
+  REQUIRE(v.lambda_ref.has_value());
+  CHECK(std::abs(*v.lambda_ref - 0.15) <= 1e-15);
+  CHECK(std::abs(v.force_angle - std::atan2(0.09, 0.12)) <= 1e-15);
+  // Given alongside and agreeing (the magnitude and angle as write_task_yaml writes them): accepted, and the file
+  // written reads back to the same config.
+  const TaskConfig again = io::load_task_yaml(io::write_task_yaml(v), "task.yaml");
+  CHECK(again.force_vector == v.force_vector);
+  CHECK(again.lambda_ref == v.lambda_ref);
+  CHECK(again.force_angle == v.force_angle);
+  // Disagreeing with either, refused naming the vector.
+  const auto field_of = [](const std::string& text) {
+    try {
+      io::load_task_yaml(text, "task.yaml");
+    } catch (const InvalidArgument& e) {
+      return e.field();
+    }
+    return std::string();
+  };
+  CHECK(field_of(mu + "contact_phase: {force_vector_N: [0.12, 0.09], lambda_ref: 0.1}\n") ==
+        "contact_phase.force_vector_N");
+  CHECK(field_of(mu + "contact_phase: {force_vector_N: [0.12, 0.09], force_angle_deg: 20}\n") ==
+        "contact_phase.force_vector_N");
+  CHECK(field_of(mu + "contact_phase: {force_vector_N: [0.12, 0.09], lambda_ref: null}\n") ==
+        "contact_phase.force_vector_N");
+  CHECK(field_of(mu + "contact_phase: {force_vector_N: [0.12, 0.09], lambda_ref: 0.15}\n").empty());
+  CHECK(field_of(mu + "contact_phase: {force_vector_N: [-0.1, 0]}\n") == "contact_phase.force_vector_N");  // pulls
+  CHECK(field_of(mu + "contact_phase: {force_vector_N: [0.1, 0, 0]}\n") == "contact_phase.force_vector_N");
+  // A tangential force on the frictionless line: named by the angle key, as for the angle form.
+  CHECK(field_of("contact_phase: {force_vector_N: [0.1, 0.02]}\n") == "contact_phase.force_angle_deg");
+  // The normal-only vector on the frictionless line is the magnitude form (the paper's lambda_ref = 0.1).
+  const TaskConfig n = io::load_task_yaml("contact_phase: {force_vector_N: [0.1, 0]}\n", "task.yaml");
+  CHECK(n.lambda_ref == TaskConfig::paper().lambda_ref);
+  CHECK(n.force_angle == 0);
+  // null: the magnitude and angle form (the default).
+  CHECK(!io::load_task_yaml(mu + "contact_phase: {force_vector_N: null}\n", "task.yaml").force_vector.has_value());
 }

@@ -250,6 +250,25 @@ void bind_task(nb::module_& m) {
           "force_angle_deg", [](const TaskConfig& c) { return c.force_angle / kDeg; },
           [](TaskConfig& c, double v) { c.force_angle = v * kDeg; },
           "direction of the force from the surface normal [deg] (contact_phase.force_angle_deg); needs friction > 0")
+      .def_prop_rw(
+          "force_vector_N",
+          [](const TaskConfig& c) -> std::optional<std::vector<double>> {
+            if (!c.force_vector) return std::nullopt;
+            return std::vector<double>{(*c.force_vector)[0], (*c.force_vector)[1]};
+          },
+          [](TaskConfig& c, const std::optional<std::vector<double>>& v) {
+            if (!v) {
+              c.force_vector.reset();
+              return;
+            }
+            if (v->size() != 2)
+              throw InvalidArgument("TaskConfig: force_vector_N must have size 2 (lambda_n, lambda_t), got " +
+                                        std::to_string(v->size()),
+                                    "contact_phase.force_vector_N");
+            c.set_force_vector(Vec2((*v)[0], (*v)[1]));
+          },
+          "the force reference as a vector [lambda_n, lambda_t] [N] (contact_phase.force_vector_N); setting it sets "
+          "lambda_ref and force_angle_deg to its magnitude and direction; None = lambda_ref at force_angle_deg")
       .def_rw("contact_r1", &TaskConfig::contact_r1, "multiplier weight r1 of eq. 54")
       .def_rw("contact_r2", &TaskConfig::contact_r2, "torque weight r2 of eq. 54")
       .def_rw("contact_qf", &TaskConfig::contact_qf, "terminal weight of eq. 54")

@@ -57,6 +57,26 @@ def test_the_keys_round_trip_and_bad_values_name_themselves(tmp_path):
     assert e.value.field == "contact_phase.force_angle_deg"
 
 
+
+def test_the_force_reference_as_a_vector(tmp_path):
+    path = tmp_path / "v.yaml"
+    path.write_text("surface:\n  friction: 0.8\ncontact_phase:\n  force_vector_N: [0.12, 0.09]\n")
+    task = fl.load_task(str(path))
+    assert task.force_vector_N == [0.12, 0.09]  # as given, to the bit
+    # |(0.12, 0.09)| = 0.15 N at atan2(0.09, 0.12): a few ulp of sqrt and atan2 (1e-12 is far above them)
+    assert task.lambda_ref == pytest.approx(0.15, abs=1e-12)
+    assert task.force_angle_deg == pytest.approx(36.86989764584401, abs=1e-12)
+    c = fl.TaskConfig.paper()
+    c.friction = 0.8
+    c.force_vector_N = [0.09, 0.03]  # sets lambda_ref and the angle with it
+    assert c.lambda_ref == pytest.approx((0.09**2 + 0.03**2) ** 0.5, abs=1e-15)
+    c.lambda_ref = 0.1  # now disagreeing: refused, naming the vector
+    with pytest.raises(fl.InvalidArgument) as e:
+        fl.run_task(c)
+    assert e.value.field == "contact_phase.force_vector_N"
+    c.force_vector_N = None
+    assert c.force_vector_N is None
+
 def test_the_force_figures(directed, tmp_path):
     plot = pytest.importorskip("finger_lq.plot")
     pytest.importorskip("matplotlib")

@@ -180,6 +180,11 @@ struct TaskConfig {
   //! [rad] the direction of the force (lambda0's and lambda_ref's) from the surface normal, towards the tangent
   //! t = n turned by +90 deg (model/point_contact.hpp); anything but 0 needs friction > 0.
   Scalar force_angle = 0;
+  //! [N] the force reference as a vector (lambda_n, lambda_t) in the surface's frame (contact_phase.force_vector_N);
+  //! none: lambda_ref at force_angle. When given it is the reference (force_target()) and lambda_ref and force_angle
+  //! must be its magnitude and direction to 1e-12 (validate(); set_force_vector() sets all three; the YAML reader
+  //! fills those the file does not give).
+  std::optional<Vec2> force_vector;
   ContactHorizon contact_horizon = ContactHorizon::SwitchToEnd;
   TorqueReference contact_torque_reference = TorqueReference::Zero;  //!< what r2 weights (eq. 54: tau itself)
   //! Contact sensing (issue 15): the fixed switch at t_switch (the paper) or at the sensed touchdown if earlier.
@@ -205,8 +210,16 @@ struct TaskConfig {
   //! The force the contact phase is meant to hold [N]: lambda_ref, or lambda0 without one.
   Scalar lambda_target() const { return lambda_ref ? *lambda_ref : lambda0; }
   //! The force vector (lambda_n, lambda_t) [N] the contact phase holds with friction: lambda_target() at force_angle.
+  //! The vector form (force_vector) as given when there is one.
   Vec2 force_target() const {
+    if (force_vector) return *force_vector;
     return Vec2(lambda_target() * std::cos(force_angle), lambda_target() * std::sin(force_angle));
+  }
+  //! The force reference as a vector f [N]: force_vector = f, lambda_ref = |f|, force_angle = atan2(f_t, f_n).
+  void set_force_vector(const Vec2& f) {
+    force_vector = f;
+    lambda_ref = f.norm();
+    force_angle = std::atan2(f[1], f[0]);
   }
 
   int dof() const { return chain.dof(); }

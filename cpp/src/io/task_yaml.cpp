@@ -408,6 +408,17 @@ const std::vector<Key>& schema() {
                    c.force_angle = as_number(n, w, key) * kDeg;
                  },
                  [](const TaskConfig& c) { return shortest(c.force_angle, kDeg); }});
+    k.push_back({"contact_phase", "force_vector_N", "N",
+                 "the force reference as a vector [lambda_n, lambda_t] in the surface's frame (lambda_n > 0); sets "
+                 "lambda_ref and force_angle_deg, which given alongside must agree with it; null = lambda_ref at "
+                 "force_angle_deg",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   if (n.IsNull())
+                     c.force_vector.reset();
+                   else
+                     c.force_vector = as_vec2(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return c.force_vector ? list17(*c.force_vector) : std::string("null"); }});
     k.push_back({"contact_phase", "r1", "1/N^2", "multiplier weight r1 of eq. 54",
                  [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
                    c.contact_r1 = as_number(n, w, key);
@@ -610,6 +621,16 @@ TaskConfig parse(const YAML::Node& root, const std::string& source) {
   // At rest unless start.thetadot_deg_s is given, for any n (the default was the paper's 3 zeros).
   const YAML::Node start = root["start"];
   if (!(start && start.IsMap() && start["thetadot_deg_s"])) cfg.thetadot_start = VecX::Zero(cfg.chain.dof());
+  // contact_phase.force_vector_N sets the magnitude and the angle that the file does not give; those it gives must
+  // agree with it (validate()) and are kept as written, so that the file reads back to the same bits.
+  if (const std::optional<Vec2> force_vector = cfg.force_vector) {
+    const YAML::Node contact = root["contact_phase"];
+    const auto given = [&](const char* key) { return contact && contact.IsMap() && contact[key]; };
+    TaskConfig from_vector = cfg;
+    from_vector.set_force_vector(*force_vector);
+    if (!given("lambda_ref")) cfg.lambda_ref = from_vector.lambda_ref;
+    if (!given("force_angle_deg")) cfg.force_angle = from_vector.force_angle;
+  }
   // With preset uniform and n given, the paper's 3-joint postures no longer fit: say so by key.
   try {
     cfg.validate();
