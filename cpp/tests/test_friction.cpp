@@ -446,6 +446,32 @@ TEST_CASE("TheTaskWithFrictionReportsTheForceVector") {
   }
 }
 
+TEST_CASE("APullingReferenceLiftsOffInTheTask") {
+  // Issue 19's lift-off case through run_task: the paper's task with mu = 0.8 on a unilateral surface and a force
+  // reference that pulls (lambda_ref = -0.01 N). u0 = J^T f0 (lambda0 = 0.1 N) still brings the fingertip down,
+  // and the regulator, pulling it towards -0.01 N, takes lambda_n through 0: it lifts off and is reported.
+  TaskConfig cfg = TaskConfig::paper();
+  cfg.friction = 0.8;
+  cfg.contact_model = ContactModel::Unilateral;
+  cfg.lambda_ref = -0.01;
+  const TaskResult r = run_task(cfg);
+  const TaskSummary& s = r.summary;
+  REQUIRE(s.sim_status == SimStatus::Ok);
+  MESSAGE("pulling reference: touchdown at " << s.contact_time << " s, slips " << s.slip_events << ", sticks "
+                                             << s.stick_events << ", lift-offs " << s.liftoff_events);
+  CHECK(std::isfinite(s.contact_time));  // it touched down
+  CHECK(s.liftoff_events == 1);          // and lifted off, once
+  CHECK(!s.outcome.touched_down);        // free at t_final: reported as no contact at the end
+  CHECK(!r.ok());
+  CHECK(std::isnan(s.final_force[0]));  // no final contact force
+  // The series: in contact after the touchdown, free (mode 0) from the lift-off to the end, off the surface.
+  const Eigen::Index mode = r.series.cols() - 1;
+  int contact_rows = 0;
+  for (Eigen::Index i = 0; i < r.series.rows(); ++i) contact_rows += r.series(i, mode) != 0;
+  CHECK(contact_rows > 0);
+  CHECK(r.series(r.series.rows() - 1, mode) == 0);
+}
+
 TEST_CASE("AStepMakesNoHeapAllocation") {
   const Sim sim(paper_chain(), paper_surface(), 0.3, settings(0.05, true, ContactModel::Unilateral));
   FrictionTrajectory<3> tr;
