@@ -4,9 +4,10 @@
 # and runs them under ctest. Any report fails the run (halt_on_error, no recovery).
 #
 # clang rather than GCC: the same sanitizers (both compilers take them from LLVM's compiler-rt), at a
-# third of the compile. Measured on this machine, CPU seconds: run_task_dynamic.cpp under ASan + UBSan
-# at -O1, GCC 12 90 s and clang 50 s; the whole stage's build (library header-only and CI's four tests)
-# ~1530 s with GCC, ~490 s with clang. The release build, which CI holds to -Werror, stays on GCC.
+# lower compile cost. Measured on this machine: run_task_dynamic.cpp under ASan + UBSan at -O1, GCC 12
+# 90 CPU-s and clang 50 (with other builds running); on a clean clone, machine idle, this stage took
+# 310 s with GCC and CI's former four tests, 347 s with clang and the nine below. The release build,
+# which CI holds to -Werror, stays on GCC.
 #
 # The tests instantiate the engine from the headers (FINGER_LQ_INSTANTIATE=OFF): for the few tests run
 # here that is cheaper than compiling the library's every instantiation sanitized (measured: the
@@ -14,8 +15,8 @@
 # expensive to compile, so CI runs the ones that reach every engine path through the task and every line
 # of the I/O: the chain, the model errors, the task end to end (design, iLQR, simulator with impact and
 # contact, n = 3 and run-time n), the task loader and output folder; and, since clang made room for them
-# (~200 CPU-s more compile, ~30 s more run at -j2), the simulator's unilateral paths (lift-off, re-contact),
-# the friction contact, the touchdown sensing, other fingers, and the actuator lag with its dense oracle.
+# (~200 CPU-s more compile under clang, ~30 s more run at -j2), the simulator's unilateral paths (lift-off,
+# re-contact), the friction contact, the touchdown sensing, other fingers, and the actuator lag with its dense oracle.
 # `scripts/sanitizers.sh --all` builds and runs every test (the solver tests' own sizes and oracles, the
 # command delay, the no-allocation tests).
 set -euo pipefail

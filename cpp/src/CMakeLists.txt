@@ -22,9 +22,10 @@ add_library(finger_lq_base STATIC
 # finger_lq (finger_lq::finger_lq): the whole engine and run_task. What a C++ controller links.
 # Its sources are added below, the instantiation files first: ninja starts ready jobs in the order of its
 # manifest, which is the order of a target's sources (a unity group where its first file is), so the longest
-# units come first and the short ones fill the cores at the end. Listed the other way round (the decompositions
-# first, the actuator group last), the actuator group, the longest single unit, started only when a core came
-# free (at 180 s of 437 s in a wheel build) and ran alone at the end, the setup stage's critical path.
+# units come first and the short ones fill the cores at the end. Listed the other way round, the actuator group,
+# the longest single unit, started only when a core came free (at 180 s of 437 s in a wheel build with another
+# build on the machine) and ran alone at the end; on an idle machine the clean-clone setup stage took the same
+# time either way (190 s against 192 s), so this matters only when the cores are shared.
 add_library(finger_lq STATIC)
 add_library(finger_lq::finger_lq ALIAS finger_lq)
 foreach(lib finger_lq_base finger_lq)

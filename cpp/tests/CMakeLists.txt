@@ -42,7 +42,7 @@ endfunction()
 
 # The longest compiles first: ninja starts ready jobs in the order of its manifest, which is the order of the
 # targets here, so a long file listed last ran alone at the end (test_ilqr, ~46 CPU-s, started at 263 s of a 377 s
-# test build). CPU seconds of one core at -O1 (GCC 12): test_ilqr 46, test_no_malloc_ilqr 43,
+# test build at load ~5; on an idle machine the clean-clone tests stage took about the same either way). CPU seconds of one core at -O1 (GCC 12): test_ilqr 46, test_no_malloc_ilqr 43,
 # test_no_malloc_long_chain 41, test_dynamics 33, test_lagged_ilqr 32, test_constrained_lq 26; the rest under 20.
 # Free-motion iLQR (Theorem 1).
 finger_lq_add_test(test_ilqr)
