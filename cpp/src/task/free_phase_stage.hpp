@@ -51,6 +51,19 @@ void record_free_plan(const TaskSetting<N>& s, const IlqrResult<NX, NU>& plan, T
       res.ilqr_trace(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = kTraceTable[c].value(plan.trace[i]);
 }
 
+//! Gives the free-phase iLQR the running penalty the task asks for: the surface clearance, the landing speed, both
+//! (their sum) or none. The one choice for the paper's state x and the lagged z (lagged_task_stages.hpp).
+template <class Solver, int Z>
+void set_free_penalty(Solver& solver, const TaskConfig& cfg, const RunningPenalty<Z>* clearance,
+                      const RunningPenalty<Z>* landing, const RunningPenalty<Z>* both) {
+  if (cfg.free_clearance.enabled() && cfg.free_landing.enabled())
+    solver.set_running_penalty(both);
+  else if (cfg.free_clearance.enabled())
+    solver.set_running_penalty(clearance);
+  else if (cfg.free_landing.enabled())
+    solver.set_running_penalty(landing);
+}
+
 //! Plans t_contact / dt explicit-Euler steps from the start to x_target (the contact design's equilibrium
 //! state), with the surface-clearance penalty and the soft-landing term if the config enables them. Fills the summary's free-phase
 //! fields, the iLQR trace and its cost history; returns the plan's feedback law u_k - K_k (x - x_k).
@@ -71,12 +84,7 @@ FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const V
   const SurfaceClearance<N, 1> clearance(s.chain, s.surface, cfg.free_clearance, cfg.dt, s.k_contact);
   const LandingSpeed<N, 1> landing(s.chain, s.surface, cfg.free_landing);
   const PenaltySum<state_dim(N)> both(&clearance, &landing);
-  if (cfg.free_clearance.enabled() && cfg.free_landing.enabled())
-    solver.set_running_penalty(&both);
-  else if (cfg.free_clearance.enabled())
-    solver.set_running_penalty(&clearance);
-  else if (cfg.free_landing.enabled())
-    solver.set_running_penalty(&landing);
+  set_free_penalty(solver, cfg, &clearance, &landing, &both);
   // Each iteration reports progress, so that a caller can stop a long solve there (Python's Ctrl-C).
   solver.set_iteration_observer([&](int iteration, Scalar) {
     report("free-phase iLQR", 0.05 + 0.5 * iteration / std::max(1, cfg.free_max_iterations));

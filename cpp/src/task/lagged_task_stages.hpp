@@ -84,12 +84,7 @@ FeedbackPolicy<lagged_state_dim(N), N> plan_lagged_free_phase(const TaskSetting<
   const LandingSpeed<N, 1> landing(s.chain, s.surface, cfg.free_landing);
   const LaggedStatePenalty<N> lagged_clearance(clearance, n), lagged_landing(landing, n);
   const PenaltySum<Z> both(&lagged_clearance, &lagged_landing);
-  if (cfg.free_clearance.enabled() && cfg.free_landing.enabled())
-    solver.set_running_penalty(&both);
-  else if (cfg.free_clearance.enabled())
-    solver.set_running_penalty(&lagged_clearance);
-  else if (cfg.free_landing.enabled())
-    solver.set_running_penalty(&lagged_landing);
+  set_free_penalty(solver, cfg, &lagged_clearance, &lagged_landing, &both);
   solver.set_iteration_observer([&](int iteration, Scalar) {
     report("free-phase iLQR", 0.05 + 0.5 * iteration / std::max(1, cfg.free_max_iterations));
   });
@@ -113,9 +108,7 @@ Trajectory<N, 1> simulate_lagged_tap(const TaskSetting<N>& s, const FeedbackPoli
   report("simulation", 0.6);
   const TaskConfig& cfg = s.cfg;
   const HybridSimulator<N, 1> sim(s.chain, s.real_surface, tap_sim_settings(cfg));
-  const auto report_step = [&](int k) {
-    if (k > 0 && k % 1000 == 0) report("simulation", 0.6 + 0.35 * k / s.steps);
-  };
+  const auto report_step = simulation_progress(report, s.steps);
   auto policy = make_switched<N>(
       [&](const Vec<Z>& z, Scalar, int k) {
         report_step(k);

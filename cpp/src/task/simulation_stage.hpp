@@ -21,6 +21,14 @@ inline SimSettings tap_sim_settings(const TaskConfig& cfg) {
   return ss;
 }
 
+//! The simulation's progress report, called with each control step k: a long simulation reports every 1000 steps
+//! (a caller may stop it there), whichever law runs. Shared by the paper's tap and the lagged one.
+inline auto simulation_progress(StageReporter& report, int steps) {
+  return [&report, steps](int k) {
+    if (k > 0 && k % 1000 == 0) report("simulation", 0.6 + 0.35 * k / steps);
+  };
+}
+
 //! Simulates the tap on the real surface (the modelled one shifted by surface_shift) from the start state.
 //! With contact sensing, `design_seconds` (if given) receives the wall time of the design at the touchdown.
 template <int N>
@@ -30,10 +38,7 @@ Trajectory<N, 1> simulate_tap(const TaskSetting<N>& s, const FeedbackPolicy<stat
   report("simulation", 0.6);
   const TaskConfig& cfg = s.cfg;
   const HybridSimulator<N, 1> sim(s.chain, s.real_surface, tap_sim_settings(cfg));
-  // A long simulation reports every 1000 steps too (a caller may stop it there), whichever law runs.
-  const auto report_step = [&](int k) {
-    if (k > 0 && k % 1000 == 0) report("simulation", 0.6 + 0.35 * k / s.steps);
-  };
+  const auto report_step = simulation_progress(report, s.steps);
   auto policy = make_switched<N>(
       [&](const Vec<state_dim(N)>& x, Scalar, int k) {
         report_step(k);
