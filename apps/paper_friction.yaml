@@ -17,7 +17,11 @@ start:
 timing:
   dt: 0.001                     # s: controller period (N = 500 free steps)
   t_contact: 0.5                # s: the fingertip reaches the surface
-  t_switch: 0.35                # s: switch to the contact controller, before contact
+  # With friction the fingertip sticks where it lands, and the contact law (m = 2: the pinned fingertip) neither
+  # sees nor steers where that is; its u0 = J^T f0 pushes the fingertip sideways during the approach. So it takes
+  # over 10 ms before contact, when the plan has brought the fingertip within ~1 um of theta0's contact point:
+  # switched at the paper's 350 ms, the touchdown slides and sticks 12 um off, 0.014 deg from theta0 (README).
+  t_switch: 0.49                # s: switch to the contact controller, before contact
   t_final: 0.6                  # s
   substeps: 10                  # RK4 substeps per controller period
 free_phase:

@@ -381,8 +381,9 @@ TEST_CASE("ThePapersTaskWithFrictionProducesTheDirectedForce") {
   CHECK(mag_err <= 1e-3);
   CHECK(ratio < 1);
   CHECK(max_stick_drift(tr) <= 1e-9);
-  // Not asserted: issue 19 asks for the posture within 0.01 deg and no slip; this run slides at touchdown
-  // (the sticking impulse needs |P_t| / P_n > 0.8) and ends 0.014 deg off theta0 (the MESSAGE above).
+  // Not asserted: issue 19's posture within 0.01 deg and no slip. At the paper's switch this run slides at
+  // touchdown (the sticking impulse needs |P_t| / P_n > 0.8) and ends 0.014 deg off theta0 (the MESSAGE above);
+  // apps/paper_friction.yaml switches 10 ms before contact and meets them (python/tests/test_friction.py).
 }
 
 TEST_CASE("TheTaskWithFrictionReportsTheForceVector") {

@@ -47,7 +47,9 @@ SWEEP_COLUMNS = [
 
 
 def _force_direction_error_deg(result) -> float:
-    """Angle between the contact force just after touchdown and the surface normal [deg] (NaN: no contact)."""
+    """Angle between the contact force just after touchdown and its reference direction [deg] (NaN: no contact):
+    the surface normal, turned by contact_phase.force_angle_deg towards the tangent (friction; 0 on the
+    frictionless line, where the force lies along the normal by construction)."""
     phase = result.column("phase")
     idx = np.flatnonzero(phase == 1)
     if idx.size == 0:
@@ -55,9 +57,13 @@ def _force_direction_error_deg(result) -> float:
     i = idx[0]
     f = np.array([result.column("force_x_N")[i], result.column("force_y_N")[i]])
     n = np.asarray(result.config.surface_normal, dtype=float)
+    n = n / np.linalg.norm(n)
+    a = math.radians(result.config.force_angle_deg)
+    # The tangent is the normal turned by +90 deg (contact_phase.force_angle_deg's convention).
+    ref = math.cos(a) * n + math.sin(a) * np.array([-n[1], n[0]])
     if np.linalg.norm(f) == 0:
         return math.nan
-    c = float(np.clip(f @ n / (np.linalg.norm(f) * np.linalg.norm(n)), -1, 1))
+    c = float(np.clip(f @ ref / np.linalg.norm(f), -1, 1))
     return math.degrees(math.acos(c))
 
 
@@ -66,9 +72,17 @@ def _force_ok(result, config: TaskConfig, lambda_tol: float) -> bool:
     pulls. (Not result.ok: that also asks for the posture within the task's success tolerance, which a
     study weighs with its own tolerances, or not at all.)"""
     sim = result.summary["simulation"]
+    solvers_ok = result.summary["free_phase"]["converged"] and sim["status"] == "ok"
+    if "friction" in result.summary:
+        # With friction the force is a vector: all of it within lambda_tol of the reference vector (as run_task's
+        # outcome judges it); final_lambda_N is its normal part alone.
+        f = result.summary["friction"]
+        if any(v is None for v in f["final_force_N"]):
+            return False
+        error = float(np.linalg.norm(np.subtract(f["final_force_N"], f["force_ref_N"])))
+        return bool(solvers_ok and math.isfinite(error) and error <= lambda_tol and sim["pulling_samples"] == 0)
     final = sim["final_lambda_N"]
     target = config.lambda_ref if config.lambda_ref is not None else config.lambda0
-    solvers_ok = result.summary["free_phase"]["converged"] and sim["status"] == "ok"
     return bool(solvers_ok and final is not None and math.isfinite(final) and abs(final - target) <= lambda_tol
                 and sim["pulling_samples"] == 0)
 

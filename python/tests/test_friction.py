@@ -37,6 +37,53 @@ def test_the_summary_reports_the_force_vector(directed):
     assert directed.column("lambda_t_N")[-1] == f["final_force_N"][1]
 
 
+def test_the_shipped_friction_task_meets_issue_19s_bounds():
+    # apps/paper_friction.yaml (mu = 0.8, the force 20 deg off the normal, the contact law 10 ms before contact):
+    # issue 19's must-show. Bounds are the issue's: direction 0.5 deg, magnitude 1e-3 N, posture 0.01 deg, no slip.
+    task = fl.load_task(ROOT / "apps" / "paper_friction.yaml")
+    assert task.t_switch == pytest.approx(0.49, abs=1e-12)
+    r = fl.run_task(task)
+    f, sim = r.summary["friction"], r.summary["simulation"]
+    assert r.ok and r.summary["outcome"]["succeeded"]
+    assert f["direction_error_deg"] <= 0.5
+    assert f["magnitude_error_N"] <= 1e-3
+    assert sim["final_posture_error_deg"] <= 0.01
+    # No slip at all: the touchdown itself sticks (its impulse lies in the cone), so there is nothing to re-stick.
+    assert f["slip_events"] == 0 and f["stick_events"] == 0 and f["liftoff_events"] == 0
+    mode = r.column("contact_mode")
+    touching = np.flatnonzero(mode > 0)
+    assert touching.size > 0 and np.all(mode[touching[0]:] == 1)
+    assert f["max_cone_ratio"] < 1
+
+
+def test_a_late_switch_is_what_keeps_the_posture_with_friction():
+    # The reason the shipped file switches late: at the paper's switch (150 ms before contact) the same task lands
+    # sliding and sticks off theta0's contact point, past issue 19's 0.01 deg posture bound. This fails if a change
+    # makes the paper's switch meet the bound (then the shipped file's late switch needs revisiting).
+    task = fl.load_task(ROOT / "apps" / "paper_friction.yaml")
+    task.t_switch = 0.35
+    r = fl.run_task(task)
+    assert r.summary["friction"]["slip_events"] >= 1
+    assert r.summary["simulation"]["final_posture_error_deg"] > 0.01
+
+
+def test_the_switching_study_measures_the_direction_from_the_reference():
+    # The switching-time study's force_direction_error_deg is the force's angle just after touchdown from its
+    # reference direction (the normal turned by force_angle_deg), not from the normal: a sticking touchdown
+    # under the contact law pushes within a few degrees of the reference (20 deg off the normal here).
+    from finger_lq import studies
+
+    task = fl.load_task(ROOT / "apps" / "paper_friction.yaml")
+    row = studies.switching_row(task, 10.0)
+    assert row["t_switch_s"] == pytest.approx(0.49, abs=1e-12)
+    assert row["force_direction_error_deg"] < 5.0  # 1.5 deg measured; from the normal it would be ~18.5
+    assert row["success"] == 1
+    frictionless = studies.switching_row(fl.TaskConfig.paper(), 150.0)
+    # Along the normal by construction: only round-off, which acos turns from eps in the cosine into
+    # sqrt(2 eps) rad = 1.2e-6 deg.
+    assert frictionless["force_direction_error_deg"] <= 1e-5
+
+
 def test_without_friction_there_is_no_friction_block():
     r = fl.run_task(fl.TaskConfig.paper())
     assert "friction" not in r.summary
