@@ -63,7 +63,8 @@ if(FINGER_LQ_INSTANTIATE)
     instantiate/contact_3_2.cpp
     instantiate/contact_dynamic_dynamic.cpp
     instantiate/simulator_dynamic_dynamic.cpp
-    instantiate/friction_3.cpp)
+    instantiate/friction_3.cpp
+    instantiate/friction_dynamic.cpp)
   # Compiled as three translation units, one per size, rather than one per file (CMake's unity build,
   # in groups): an instantiation file compiles the model and the Eigen code it inlines again, so the
   # files of one size repeated most of each other's work. A group compiles it once: GCC 12 took 112 s
@@ -81,6 +82,7 @@ if(FINGER_LQ_INSTANTIATE)
     instantiate/simulator_dynamic_dynamic.cpp task/run_task_dynamic.cpp
     PROPERTIES UNITY_GROUP engine_dynamic)
   set_source_files_properties(instantiate/friction_3.cpp PROPERTIES UNITY_GROUP friction_3)
+  set_source_files_properties(instantiate/friction_dynamic.cpp PROPERTIES UNITY_GROUP friction_dynamic)
   # The actuator lag's models and contact design (issue 18), both sizes in one unit: small, and apart from the
   # paper's groups so that they do not grow.
   set_source_files_properties(instantiate/actuator_3.cpp instantiate/actuator_dynamic.cpp

@@ -84,6 +84,38 @@ def test_the_switching_study_measures_the_direction_from_the_reference():
     assert frictionless["force_direction_error_deg"] <= 1e-5
 
 
+def test_friction_runs_for_a_four_link_finger():
+    # The point contact for n != 3 (the run-time-sized engine): the paper's finger with its last link split in two
+    # (lengths 0.06, 0.06, 0.025, 0.025 m; the last mass halved onto the two ends), the new joint straight at theta0,
+    # so the fingertip's target is the paper's. The pinned fingertip leaves 2 (n - 2) = 4 reduced states.
+    task = fl.load_task(ROOT / "apps" / "paper_friction.yaml")
+    chain = fl.ChainParams.paper()
+    chain.lengths = np.array([0.06, 0.06, 0.025, 0.025])
+    chain.masses = np.array([0.05, 0.05, 0.015, 0.015])
+    chain.com_offsets = chain.lengths
+    chain.inertias = np.zeros(4)
+    task.chain = chain
+    task.theta_start_deg = np.array([78.41, 28.04, 28.09, 0.0])
+    task.thetadot_start_deg_s = np.zeros(4)
+    task.theta0_deg = np.array([60.0, 30.0, 36.86989764584401, 0.0])
+    r = fl.run_task(task)
+    f = r.summary["friction"]
+    assert r.summary["contact_design"]["reduced_state_size"] == 4
+    assert r.summary["outcome"]["succeeded"]  # touched down, held the force and the posture, never pulled
+    assert f["direction_error_deg"] <= 0.5 and f["magnitude_error_N"] <= 1e-3  # issue 19's force bounds
+    assert f["liftoff_events"] == 0
+    # Once stuck the fingertip stays on its stick point: after every contact substep the friction simulator
+    # projects the posture onto the pinned constraint (to 1e-13, SimSettings.projection_tolerance), so what is left
+    # is round-off (2.6e-15 m measured); 1e-9 m is issue 19's bound, as cpp/tests/test_friction.cpp asserts for n = 3.
+    mode = r.column("contact_mode")
+    stuck = np.flatnonzero(mode == 1)
+    assert stuck.size > 0 and np.all(mode[stuck[0]:] == 1)
+    tip = np.column_stack([r.column("tip_x_m"), r.column("tip_y_m")])[stuck[0]:]
+    assert np.abs(tip - tip[0]).max() <= 1e-9
+    # Not asserted: r.ok. The free phase's iLQR stops at its iteration limit for this redundant finger (its plan
+    # reaches the target: the tap succeeds), a convergence matter of the longer chains (issue 16), not friction's.
+
+
 def test_without_friction_there_is_no_friction_block():
     r = fl.run_task(fl.TaskConfig.paper())
     assert "friction" not in r.summary

@@ -50,119 +50,113 @@ void run_friction_task(const TaskSetting<N>& s, StageReporter& report, TaskResul
   };
   const TaskConfig& cfg = s.cfg;
   TaskSummary& sum = res.summary;
-  if constexpr (N == Dynamic) {
-    throw InvalidArgument(
-        "task: surface.friction > 0 needs the 3-link finger (model.n = 3), got n = " + std::to_string(s.n),
-        "surface.friction");
-  } else {
-    // ---- contact design: Theorem 2 for the fingertip held where theta0 puts it, about the force vector
-    auto t0 = clock::now();
-    report("contact design", 0);
-    const int k_start = contact_horizon_start(s);
-    ConstrainedLqSettings lq = contact_lq_settings(s, 2, k_start);  // r1 on each component of the force vector
-    const Vec2 f0(cfg.lambda0 * std::cos(cfg.force_angle), cfg.lambda0 * std::sin(cfg.force_angle));
-    lq.lambda_ref = cfg.lambda_ref ? VecX(cfg.force_target()) : VecX(VecX::Zero(2));
-    const Vec<N> theta0 = cfg.theta0;
-    const auto design = report.as_input_error(
-        "task: no contact controller (Theorem 2, point contact) for this finger (model.*), posture "
-        "(contact_phase.theta0_deg) and weights (contact_phase.r1, r2, qf): ",
-        [&] { return design_point_contact_lq(s.chain, cfg.surface_normal, theta0, f0, lq); });
-    record_contact_design(design, cfg, s.n, sum, design.linearisation.projected);
-    sum.theta0_phi = s.surface.value(s.chain.fingertip(Vec<N>(sum.theta0_used)))[0];
-    const ConstrainedLqController<N, 2> controller(design);
-    sum.time_design_s = seconds_since(t0);
+  // ---- contact design: Theorem 2 for the fingertip held where theta0 puts it, about the force vector
+  auto t0 = clock::now();
+  report("contact design", 0);
+  const int k_start = contact_horizon_start(s);
+  ConstrainedLqSettings lq = contact_lq_settings(s, 2, k_start);  // r1 on each component of the force vector
+  const Vec2 f0(cfg.lambda0 * std::cos(cfg.force_angle), cfg.lambda0 * std::sin(cfg.force_angle));
+  lq.lambda_ref = cfg.lambda_ref ? VecX(cfg.force_target()) : VecX(VecX::Zero(2));
+  const Vec<N> theta0 = cfg.theta0;
+  const auto design = report.as_input_error(
+      "task: no contact controller (Theorem 2, point contact) for this finger (model.*), posture "
+      "(contact_phase.theta0_deg) and weights (contact_phase.r1, r2, qf): ",
+      [&] { return design_point_contact_lq(s.chain, cfg.surface_normal, theta0, f0, lq); });
+  record_contact_design(design, cfg, s.n, sum, design.linearisation.projected);
+  sum.theta0_phi = s.surface.value(s.chain.fingertip(Vec<N>(sum.theta0_used)))[0];
+  const ConstrainedLqController<N, 2> controller(design);
+  sum.time_design_s = seconds_since(t0);
 
-    // ---- free phase: the paper's plan to theta0 (it does not see the friction)
-    t0 = clock::now();
-    const auto free_policy = plan_free_phase(s, Vec<state_dim(N)>(design.linearisation.x0), report, res);
-    sum.time_ilqr_s = seconds_since(t0);
+  // ---- free phase: the paper's plan to theta0 (it does not see the friction)
+  t0 = clock::now();
+  const auto free_policy = plan_free_phase(s, Vec<state_dim(N)>(design.linearisation.x0), report, res);
+  sum.time_ilqr_s = seconds_since(t0);
 
-    // ---- simulation on the real surface with friction
-    t0 = clock::now();
-    report("simulation", 0.6);
-    SimSettings ss;
-    ss.dt = cfg.dt;
-    ss.substeps = cfg.substeps;
-    ss.t_final = cfg.t_final;
-    ss.contact_model = cfg.contact_model;  // restitution stays 0: the friction simulator's impacts are plastic
-    const FrictionSimulator<N> sim(s.chain, s.real_surface, cfg.friction, ss);
-    auto policy = make_switched<N>(
-        [&](const Vec<state_dim(N)>& x, Scalar, int k) { return free_policy.feedback(x, k); },
-        [&](const Vec<state_dim(N)>& x, Scalar, int k) { return controller.compute(x, k - k_start); }, s.k_switch,
-        static_cast<int>(ControllerId::FreeIlqr), static_cast<int>(ControllerId::ContactLq));
-    FrictionTrajectory<N> traj;
-    sim.prepare(traj);
-    run_with_delay(s, sim, policy, traj);
-    sum.time_simulation_s = seconds_since(t0);
+  // ---- simulation on the real surface with friction
+  t0 = clock::now();
+  report("simulation", 0.6);
+  SimSettings ss;
+  ss.dt = cfg.dt;
+  ss.substeps = cfg.substeps;
+  ss.t_final = cfg.t_final;
+  ss.contact_model = cfg.contact_model;  // restitution stays 0: the friction simulator's impacts are plastic
+  const FrictionSimulator<N> sim(s.chain, s.real_surface, cfg.friction, ss);
+  auto policy = make_switched<N>(
+      [&](const Vec<state_dim(N)>& x, Scalar, int k) { return free_policy.feedback(x, k); },
+      [&](const Vec<state_dim(N)>& x, Scalar, int k) { return controller.compute(x, k - k_start); }, s.k_switch,
+      static_cast<int>(ControllerId::FreeIlqr), static_cast<int>(ControllerId::ContactLq));
+  FrictionTrajectory<N> traj;
+  sim.prepare(traj);
+  run_with_delay(s, sim, policy, traj);
+  sum.time_simulation_s = seconds_since(t0);
 
-    // ---- summary: the frictionless series' columns (lambda = lambda_n), then lambda_t and the mode
-    report("summary", 0.95);
-    sum.sim_status = traj.status;
-    res.columns = series_columns<N>(s.n);
-    const auto extra = friction_columns();
-    res.columns.insert(res.columns.end(), extra.begin(), extra.end());
-    const int rows = traj.status == SimStatus::Ok ? s.steps + 1 : traj.steps_completed + 1;
-    res.series.resize(rows, static_cast<Eigen::Index>(res.columns.size()));
-    const Eigen::Index base = static_cast<Eigen::Index>(res.columns.size() - extra.size());
-    const Vec2 normal = sim.normal();
-    for (int r = 0; r < rows; ++r) {
-      const auto& f = traj.samples[static_cast<std::size_t>(r)];
-      auto row = res.series.row(r);
-      fill_series_row(as_line_sample(f, normal), s.n, row);
-      row(base) = f.lambda[1];
-      row(base + 1) = static_cast<Scalar>(static_cast<int>(f.mode));  // 0 free, 1 stick, 2 slip
+  // ---- summary: the frictionless series' columns (lambda = lambda_n), then lambda_t and the mode
+  report("summary", 0.95);
+  sum.sim_status = traj.status;
+  res.columns = series_columns<N>(s.n);
+  const auto extra = friction_columns();
+  res.columns.insert(res.columns.end(), extra.begin(), extra.end());
+  const int rows = traj.status == SimStatus::Ok ? s.steps + 1 : traj.steps_completed + 1;
+  res.series.resize(rows, static_cast<Eigen::Index>(res.columns.size()));
+  const Eigen::Index base = static_cast<Eigen::Index>(res.columns.size() - extra.size());
+  const Vec2 normal = sim.normal();
+  for (int r = 0; r < rows; ++r) {
+    const auto& f = traj.samples[static_cast<std::size_t>(r)];
+    auto row = res.series.row(r);
+    fill_series_row(as_line_sample(f, normal), s.n, row);
+    row(base) = f.lambda[1];
+    row(base + 1) = static_cast<Scalar>(static_cast<int>(f.mode));  // 0 free, 1 stick, 2 slip
+  }
+  for (const auto& e : traj.events) {
+    if (e.kind == FrictionEventKind::Touchdown && std::isnan(sum.contact_time)) {
+      sum.contact_time = e.t;
+      sum.impact_impulse = e.impulse[0];
+      sum.approach_velocity = normal.dot(s.chain.jacobian(Vec<N>(e.theta)) * Vec<N>(e.thetadot_before));
     }
-    for (const auto& e : traj.events) {
-      if (e.kind == FrictionEventKind::Touchdown && std::isnan(sum.contact_time)) {
-        sum.contact_time = e.t;
-        sum.impact_impulse = e.impulse[0];
-        sum.approach_velocity = normal.dot(s.chain.jacobian(Vec<N>(e.theta)) * Vec<N>(e.thetadot_before));
-      }
+  }
+  sum.slip_events = 0;
+  for (const auto& e : traj.events)
+    sum.slip_events +=
+        e.kind == FrictionEventKind::Slip || (e.kind == FrictionEventKind::Touchdown && e.after == ContactMode::Slip);
+  sum.stick_events = traj.count(FrictionEventKind::Stick);
+  sum.liftoff_events = traj.count(FrictionEventKind::Liftoff);
+  sum.pulling_samples = 0;
+  Scalar peak = -std::numeric_limits<Scalar>::infinity(), ratio = 0;
+  bool any_contact = false;
+  for (int r = 0; r < rows; ++r) {
+    const auto& f = traj.samples[static_cast<std::size_t>(r)];
+    if (f.mode == ContactMode::Free) continue;
+    any_contact = true;
+    peak = std::max(peak, f.lambda[0]);
+    ratio = std::max(ratio, cone_ratio(f.lambda, cfg.friction));
+    if (f.pulling) {
+      if (sum.pulling_samples == 0) sum.first_pull_time = f.t;
+      ++sum.pulling_samples;
     }
-    sum.slip_events = 0;
-    for (const auto& e : traj.events)
-      sum.slip_events +=
-          e.kind == FrictionEventKind::Slip || (e.kind == FrictionEventKind::Touchdown && e.after == ContactMode::Slip);
-    sum.stick_events = traj.count(FrictionEventKind::Stick);
-    sum.liftoff_events = traj.count(FrictionEventKind::Liftoff);
-    sum.pulling_samples = 0;
-    Scalar peak = -std::numeric_limits<Scalar>::infinity(), ratio = 0;
-    bool any_contact = false;
-    for (int r = 0; r < rows; ++r) {
-      const auto& f = traj.samples[static_cast<std::size_t>(r)];
+  }
+  if (any_contact) sum.max_cone_ratio = ratio;
+  if (traj.status != SimStatus::Ok) return;
+  if (std::isfinite(peak)) sum.peak_lambda = peak;
+  const auto& last = traj.samples.back();
+  sum.final_posture_error_deg = (last.theta - theta0).cwiseAbs().maxCoeff() * 180 / M_PI;
+  if (last.mode != ContactMode::Free) {
+    sum.final_lambda = last.lambda[0];
+    sum.final_force = last.lambda;
+    sum.force_direction_error_deg = std::abs(force_direction(last.lambda) - cfg.force_angle) * 180 / M_PI;
+    sum.force_magnitude_error = std::abs(last.lambda.norm() - cfg.lambda_target());
+  }
+  if (s.k_switch >= 1 && s.k_switch <= s.steps)
+    sum.torque_jump_at_switch = (traj.samples[static_cast<std::size_t>(s.k_switch)].tau -
+                                 traj.samples[static_cast<std::size_t>(s.k_switch - 1)].tau)
+                                    .norm();
+  if (std::isfinite(sum.final_lambda) && sum.final_lambda > 0) {
+    Scalar t10 = TaskSummary::nan, t90 = TaskSummary::nan;
+    for (const auto& f : traj.samples) {
       if (f.mode == ContactMode::Free) continue;
-      any_contact = true;
-      peak = std::max(peak, f.lambda[0]);
-      ratio = std::max(ratio, cone_ratio(f.lambda, cfg.friction));
-      if (f.pulling) {
-        if (sum.pulling_samples == 0) sum.first_pull_time = f.t;
-        ++sum.pulling_samples;
-      }
+      if (std::isnan(t10) && f.lambda[0] >= 0.1 * sum.final_lambda) t10 = f.t;
+      if (std::isnan(t90) && f.lambda[0] >= 0.9 * sum.final_lambda) t90 = f.t;
     }
-    if (any_contact) sum.max_cone_ratio = ratio;
-    if (traj.status != SimStatus::Ok) return;
-    if (std::isfinite(peak)) sum.peak_lambda = peak;
-    const auto& last = traj.samples.back();
-    sum.final_posture_error_deg = (last.theta - theta0).cwiseAbs().maxCoeff() * 180 / M_PI;
-    if (last.mode != ContactMode::Free) {
-      sum.final_lambda = last.lambda[0];
-      sum.final_force = last.lambda;
-      sum.force_direction_error_deg = std::abs(force_direction(last.lambda) - cfg.force_angle) * 180 / M_PI;
-      sum.force_magnitude_error = std::abs(last.lambda.norm() - cfg.lambda_target());
-    }
-    if (s.k_switch >= 1 && s.k_switch <= s.steps)
-      sum.torque_jump_at_switch = (traj.samples[static_cast<std::size_t>(s.k_switch)].tau -
-                                   traj.samples[static_cast<std::size_t>(s.k_switch - 1)].tau)
-                                      .norm();
-    if (std::isfinite(sum.final_lambda) && sum.final_lambda > 0) {
-      Scalar t10 = TaskSummary::nan, t90 = TaskSummary::nan;
-      for (const auto& f : traj.samples) {
-        if (f.mode == ContactMode::Free) continue;
-        if (std::isnan(t10) && f.lambda[0] >= 0.1 * sum.final_lambda) t10 = f.t;
-        if (std::isnan(t90) && f.lambda[0] >= 0.9 * sum.final_lambda) t90 = f.t;
-      }
-      sum.lambda_rise_time = t90 - t10;
-    }
+    sum.lambda_rise_time = t90 - t10;
   }
 }
 

@@ -378,6 +378,7 @@ auto ConstrainedLqController<N, M>::predicted_lambda(const Vec<S>& x, const Vec<
 FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, 3, 1)
 FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, 3, 2)
 FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, Dynamic, 1)
+FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, Dynamic, 2)
 FINGER_LQ_CONSTRAINED_LQ_INSTANTIATIONS(extern, Dynamic, Dynamic)
 #endif
 

@@ -194,6 +194,7 @@ DaeLinearisation<N, M> linearise_dae(const Chain<N>& chain, const Constraint<M>&
 FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, 3, 1)
 FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, 3, 2)
 FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, Dynamic, 1)
+FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, Dynamic, 2)
 FINGER_LQ_LINEARISATION_INSTANTIATIONS(extern, Dynamic, Dynamic)
 #endif
 

@@ -30,6 +30,7 @@ ConstrainedLqDesign<N, 2> design_point_contact_lq(const Chain<N>& chain, const V
       const Chain<N>&, const Vec2&, const no_deduce<Vec<N>>&, const Vec2&, ConstrainedLqSettings);
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_POINT_CONTACT_DESIGN_INSTANTIATIONS(extern, 3)
+FINGER_LQ_POINT_CONTACT_DESIGN_INSTANTIATIONS(extern, Dynamic)
 #endif
 
 }  // namespace finger_lq

@@ -688,6 +688,7 @@ bool FrictionSimulator<N>::fill_sample(Scalar t, const State& st, const VecN& ta
 #define FINGER_LQ_FRICTION_SIMULATOR_INSTANTIATIONS(EXTERN, N) EXTERN template class FrictionSimulator<N>;
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_FRICTION_SIMULATOR_INSTANTIATIONS(extern, 3)
+FINGER_LQ_FRICTION_SIMULATOR_INSTANTIATIONS(extern, Dynamic)
 #endif
 
 }  // namespace finger_lq
