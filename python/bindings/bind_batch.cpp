@@ -1,6 +1,7 @@
 // Batched model evaluation for analysis and plotting: M, C, J, the fingertip and the free dynamics F with its
 // Jacobians for K states (rows of a (K, 2n) array) in one call, a loop over the rows in C++. Each row goes
-// through the very code of the per-state call (Chain.mass_matrix, free_dynamics, ...), so that row k of a
+// through the very code of the per-state call (Chain.mass_matrix, free_dynamics, ...) on the same engine (the
+// fixed-size one for n = 3, no heap allocation per row; else the run-time-sized one), so that row k of a
 // batched result equals the per-state result at row k bit for bit. Arrays come back C-ordered, (K, ...).
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
@@ -9,6 +10,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "bindings.hpp"
 #include "finger_lq/model/chain.hpp"
@@ -118,10 +120,13 @@ Array posture_batch(const ChainX& c, nb::handle x, const char* where, Eigen::Ind
   Out out(X.rows(), r, cols);
   {
     nb::gil_scoped_release release;
-    for (Eigen::Index k = 0; k < X.rows(); ++k) {
-      const VecX q = X.row(k).head(n).transpose();
-      out.set(k, finite_row(f(q), where, k));
-    }
+    on_paper_size(c, [&](const auto& chain) {
+      using V = typename std::decay_t<decltype(chain)>::VecN;
+      for (Eigen::Index k = 0; k < X.rows(); ++k) {
+        const V q = X.row(k).head(n).transpose();
+        out.set(k, finite_row(f(chain, q), where, k));
+      }
+    });
   }
   return out.release();
 }
@@ -138,7 +143,7 @@ void bind_batch(nb::module_& m) {
           "mass_matrix_batch",
           [](const ChainX& c, nb::handle x) {
             return posture_batch(c, x, "Chain.mass_matrix_batch", c.dof(), c.dof(),
-                                 [&](const VecX& q) { return MatX(c.mass_matrix(q)); });
+                                 [](const auto& chain, const auto& q) { return chain.mass_matrix(q); });
           },
           nb::arg("x"),
           (std::string("M(theta) for each row [kg m^2] (K, n, n), as Chain.mass_matrix row by row. ") + kStatesDoc)
@@ -147,7 +152,7 @@ void bind_batch(nb::module_& m) {
           "jacobian_batch",
           [](const ChainX& c, nb::handle x) {
             return posture_batch(c, x, "Chain.jacobian_batch", 2, c.dof(),
-                                 [&](const VecX& q) { return MatX(c.jacobian(q)); });
+                                 [](const auto& chain, const auto& q) { return chain.jacobian(q); });
           },
           nb::arg("x"),
           (std::string("J(theta) = dH/dtheta for each row [m/rad] (K, 2, n), as Chain.jacobian row by row. ") +
@@ -157,7 +162,7 @@ void bind_batch(nb::module_& m) {
           "fingertip_batch",
           [](const ChainX& c, nb::handle x) {
             return posture_batch(c, x, "Chain.fingertip_batch", 2, 0,
-                                 [&](const VecX& q) { return Vec2(c.fingertip(q)); });
+                                 [](const auto& chain, const auto& q) { return chain.fingertip(q); });
           },
           nb::arg("x"),
           (std::string("Fingertip p = H(theta) for each row [m] (K, 2), as Chain.fingertip row by row. ") + kStatesDoc)
@@ -172,10 +177,13 @@ void bind_batch(nb::module_& m) {
             Out out(X.rows(), n);
             {
               nb::gil_scoped_release release;
-              for (Eigen::Index k = 0; k < X.rows(); ++k) {
-                const VecX q = X.row(k).head(n).transpose(), qd = X.row(k).tail(n).transpose();
-                out.set(k, finite_row(VecX(c.coriolis(q, qd)), where, k));
-              }
+              on_paper_size(c, [&](const auto& chain) {
+                using V = typename std::decay_t<decltype(chain)>::VecN;
+                for (Eigen::Index k = 0; k < X.rows(); ++k) {
+                  const V q = X.row(k).head(n).transpose(), qd = X.row(k).tail(n).transpose();
+                  out.set(k, finite_row(chain.coriolis(q, qd), where, k));
+                }
+              });
             }
             return out.release();
           },
@@ -201,17 +209,23 @@ void bind_batch(nb::module_& m) {
         }
         {
           nb::gil_scoped_release release;
-          MatX A, B;
-          for (Eigen::Index k = 0; k < X.rows(); ++k) {
-            const VecX xk = X.row(k).transpose(), uk = U.row(k).transpose();
-            // The per-state free_dynamics binding's two calls, as it makes them.
-            xdot.set(
-                k, finite_row(VecX(jacobians ? free_dynamics(c, xk, uk, &A, &B) : free_dynamics(c, xk, uk)), where, k));
-            if (jacobians) {
-              Fx->set(k, A);
-              Fu->set(k, B);
+          on_paper_size(c, [&](const auto& chain) {
+            constexpr int N = std::decay_t<decltype(chain)>::Joints;
+            Mat<state_dim(N), state_dim(N)> A;
+            Mat<state_dim(N), N> B;
+            for (Eigen::Index k = 0; k < X.rows(); ++k) {
+              const Vec<state_dim(N)> xk = X.row(k).transpose();
+              const Vec<N> uk = U.row(k).transpose();
+              // The per-state free_dynamics binding's two calls, as it makes them, on the same engine.
+              if (jacobians) {
+                xdot.set(k, finite_row(free_dynamics(chain, xk, uk, &A, &B), where, k));
+                Fx->set(k, A);
+                Fu->set(k, B);
+              } else {
+                xdot.set(k, finite_row(free_dynamics(chain, xk, uk), where, k));
+              }
             }
-          }
+          });
         }
         return std::make_tuple(xdot.release(), Fx ? std::optional<Array>(Fx->release()) : std::nullopt,
                                Fu ? std::optional<Array>(Fu->release()) : std::nullopt);

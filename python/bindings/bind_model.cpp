@@ -67,7 +67,12 @@ void bind_model(nb::module_& m) {
           "fingertip",
           [](const ChainX& c, const VecX& q) {
             check_vector(q, c.dof(), "Chain.fingertip", "theta");
-            return finite_result(Vec2(c.fingertip(q)), "Chain.fingertip");
+            return finite_result(on_paper_size(c,
+                                               [&](const auto& ch) {
+                                                 using V = typename std::decay_t<decltype(ch)>::VecN;
+                                                 return Vec2(ch.fingertip(V(q)));
+                                               }),
+                                 "Chain.fingertip");
           },
           nb::arg("theta"), "Fingertip position p = H(theta) [m] (2,).")
       .def(
@@ -81,7 +86,12 @@ void bind_model(nb::module_& m) {
           "jacobian",
           [](const ChainX& c, const VecX& q) {
             check_vector(q, c.dof(), "Chain.jacobian", "theta");
-            return finite_result(MatX(c.jacobian(q)), "Chain.jacobian");
+            return finite_result(on_paper_size(c,
+                                               [&](const auto& ch) {
+                                                 using V = typename std::decay_t<decltype(ch)>::VecN;
+                                                 return MatX(ch.jacobian(V(q)));
+                                               }),
+                                 "Chain.jacobian");
           },
           nb::arg("theta"), "J = dH/dtheta (eq. 2) [m/rad] (2, n).")
       .def(
@@ -96,7 +106,12 @@ void bind_model(nb::module_& m) {
           "mass_matrix",
           [](const ChainX& c, const VecX& q) {
             check_vector(q, c.dof(), "Chain.mass_matrix", "theta");
-            return finite_result(MatX(c.mass_matrix(q)), "Chain.mass_matrix");
+            return finite_result(on_paper_size(c,
+                                               [&](const auto& ch) {
+                                                 using V = typename std::decay_t<decltype(ch)>::VecN;
+                                                 return MatX(ch.mass_matrix(V(q)));
+                                               }),
+                                 "Chain.mass_matrix");
           },
           nb::arg("theta"), "M(theta) [kg m^2] (n, n), eqs. 40-45 for the paper.")
       .def(
@@ -104,7 +119,12 @@ void bind_model(nb::module_& m) {
           [](const ChainX& c, const VecX& q, const VecX& qd) {
             check_vector(q, c.dof(), "Chain.coriolis", "theta");
             check_vector(qd, c.dof(), "Chain.coriolis", "thetadot");
-            return finite_result(VecX(c.coriolis(q, qd)), "Chain.coriolis");
+            return finite_result(on_paper_size(c,
+                                               [&](const auto& ch) {
+                                                 using V = typename std::decay_t<decltype(ch)>::VecN;
+                                                 return VecX(ch.coriolis(V(q), V(qd)));
+                                               }),
+                                 "Chain.coriolis");
           },
           nb::arg("theta"), nb::arg("thetadot"), "C(theta, thetadot) [N m] (n,), eqs. 46-48 for the paper.")
       .def(
@@ -179,8 +199,18 @@ void bind_model(nb::module_& m) {
         check_state(c, x, u, "free_dynamics");
         MatX Fx, Fu;
         nb::gil_scoped_release release;
-        VecX xdot =
-            finite_result(VecX(jacobians ? free_dynamics(c, x, u, &Fx, &Fu) : free_dynamics(c, x, u)), "free_dynamics");
+        VecX xdot = finite_result(on_paper_size(c,
+                                                [&](const auto& ch) {
+                                                  constexpr int N = std::decay_t<decltype(ch)>::Joints;
+                                                  if (!jacobians) return VecX(free_dynamics(ch, x, u));
+                                                  Mat<state_dim(N), state_dim(N)> A;
+                                                  Mat<state_dim(N), N> B;
+                                                  VecX out = free_dynamics(ch, x, u, &A, &B);
+                                                  Fx = A;
+                                                  Fu = B;
+                                                  return out;
+                                                }),
+                                  "free_dynamics");
         return std::make_tuple(xdot, jacobians ? std::optional<MatX>(Fx) : std::nullopt,
                                jacobians ? std::optional<MatX>(Fu) : std::nullopt);
       },

@@ -4,8 +4,11 @@
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
 
+#include <type_traits>
+
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
+#include "finger_lq/model/chain.hpp"
 
 namespace finger_lq::python {
 
@@ -34,6 +37,16 @@ T finite_result(T value, const char* where) {
   if (!value.allFinite())
     throw NumericalError(std::string(where) + ": the result is not finite (an input too large for double arithmetic?)");
   return value;
+}
+
+//! Calls f(chain) with the fixed-size chain for the paper's size n = 3 (Chain<3>: the engine's fixed-size kernels,
+//! no heap allocation per evaluation) and with `c` itself otherwise (issue 17, item 1: the engine chosen inside,
+//! invisible to the caller). f is generic in the chain type, converts its inputs with the chain's VecN, and returns
+//! the same type for both (or nothing). Building the Chain<3> copies the parameters: once per call.
+template <class F>
+decltype(auto) on_paper_size(const Chain<Dynamic>& c, F&& f) {
+  if (c.dof() == 3) return f(Chain<3>(c.params()));
+  return f(c);
 }
 
 }  // namespace finger_lq::python

@@ -130,3 +130,34 @@ def test_a_non_finite_result_names_the_row():
     x[2, :3] = 1e308  # finite input whose angle sums overflow (as the per-state calls' finite_result)
     with pytest.raises(fl.NumericalError, match="at row 2 is not finite"):
         chain.fingertip_batch(x)
+
+
+def _paper_closed_form(theta):
+    """The paper's finger in numpy, independently of the engine: point masses m_i at the link ends, absolute angles
+    phi_i = theta_1 + ... + theta_i; p_i = sum_{j <= i} l_j (cos phi_j, sin phi_j); J_i = dp_i/dtheta and
+    M = sum_i m_i J_i^T J_i (eqs. 40-45)."""
+    lengths, masses = np.array([0.06, 0.06, 0.05]), np.array([0.05, 0.05, 0.03])
+    phi = np.cumsum(theta)
+    M = np.zeros((3, 3))
+    for i in range(3):
+        J = np.zeros((2, 3))
+        for j in range(i + 1):  # link j's end moves with every joint k <= j
+            d = lengths[j] * np.array([-np.sin(phi[j]), np.cos(phi[j])])
+            J[:, : j + 1] += d[:, None]
+        M += masses[i] * J.T @ J
+    tip = np.array([np.sum(lengths * np.cos(phi)), np.sum(lengths * np.sin(phi))])
+    return M, J, tip
+
+
+def test_the_fixed_size_engine_for_n3_agrees_with_the_closed_form():
+    # n = 3 runs the fixed-size engine (issue 17, item 1); its M, J and fingertip against numpy's closed form.
+    # Both are a few dozen flops on O(1) numbers (M ~ 1e-3 kg m^2, l ~ 0.06 m): agreement to 1e-15 absolute
+    # (a few units of round-off of the largest entries, 2.2e-16 * 1e-2 * ~10 operations) says they are the same
+    # model; a wrong mass, length or angle convention is off by > 1e-5.
+    chain, x = _chain(3), _states(3)
+    M, J, p = chain.mass_matrix_batch(x), chain.jacobian_batch(x), chain.fingertip_batch(x)
+    for k in range(K):
+        Mk, Jk, pk = _paper_closed_form(x[k, :3])
+        np.testing.assert_allclose(M[k], Mk, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(J[k], Jk, rtol=0, atol=1e-15)
+        np.testing.assert_allclose(p[k], pk, rtol=0, atol=1e-15)
