@@ -12,6 +12,7 @@ nanobind_add_module(_core NB_STATIC
   bind_sim.cpp
   bind_ilqr.cpp
   bind_constrained_lq.cpp
+  bind_lagged.cpp
   bind_task.cpp)
 target_link_libraries(_core PRIVATE finger_lq::finger_lq finger_lq_io)
 # One translation unit for the bind files (CMake's unity build): each of them parsed nanobind, Eigen

@@ -20,6 +20,7 @@ void bind_batch(nb::module_& m);
 void bind_sim(nb::module_& m);
 void bind_ilqr(nb::module_& m);
 void bind_constrained_lq(nb::module_& m);
+void bind_lagged(nb::module_& m);
 void bind_task(nb::module_& m);
 
 //! Throws InvalidArgument "<where>: <field> must have size n, got k" / "... must be finite".

@@ -14,5 +14,6 @@ NB_MODULE(_core, m) {
   finger_lq::python::bind_sim(m);
   finger_lq::python::bind_ilqr(m);
   finger_lq::python::bind_constrained_lq(m);
+  finger_lq::python::bind_lagged(m);
   finger_lq::python::bind_task(m);
 }

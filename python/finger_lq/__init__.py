@@ -75,6 +75,15 @@ from ._core import (  # noqa: F401,E402
     realise_dae,
     relative_degrees,
 )
+# Theorem 2 for the finger with a first-order torque lag (docs/actuator_lag.md): state z = (theta, thetadot, tau).
+from ._core import (  # noqa: F401,E402
+    ActuatorParams,
+    LaggedConstrainedLqController,
+    LaggedConstrainedLqDesign,
+    LaggedDaeLinearisation,
+    LaggedTerminalWeights,
+    design_lagged_constrained_lq,
+)
 # The tapping task (section IV): config -> run -> result, the task files, and the paper's figures.
 from ._core import (  # noqa: F401,E402
     ContactHorizon,
