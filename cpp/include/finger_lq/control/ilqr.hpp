@@ -135,6 +135,17 @@ class IlqrSolver {
     return run(x0);
   }
 
+  //! Re-plans the tail of the last solution from a measured state (receding horizon, issue 15 item 4): steps
+  //! 0..k0-1 stay as they are, x_{k0} = `x_k0`, and u_{k0}..u_{N-1} are optimised towards the same terminal cost at
+  //! step N (a shrinking horizon; the running cost and the penalty see the absolute step k, so the clearance ramp
+  //! keeps its clock). Warm start: the last solution's feedback law u_k - K_k (x - x_k) rolled out from x_k0, so
+  //! the re-plan's cost is never above that law's (robust and ddp accept only decreasing steps). At most
+  //! `max_iterations` (<= settings().max_iterations, for which the trace is reserved) iterations, for real-time
+  //! use: IterationLimit is then the usual status. The result's cost, history and trace are the tail's,
+  //! sum_{k >= k0} running + terminal (tail_cost). Allocation-free for fixed sizes, as resolve(). If the warm
+  //! rollout blows up, the status is NonFinite and the nominal and its gains are left as they were.
+  const Result& resolve_from(int k0, const VecS& x_k0, int max_iterations);
+
   const Result& result() const { return result_; }
 
   //! The total discrete cost of a trajectory (N+1 states, N controls).
@@ -142,6 +153,14 @@ class IlqrSolver {
     Scalar J = cost_.terminal(x[N_]);
     for (int k = 0; k < N_; ++k) J += running(x[k], u[k], k);
     return J;
+  }
+  //! The cost of its tail from step k0 (0 <= k0 <= N): sum_{k = k0}^{N-1} running(x_k, u_k, k) + terminal(x_N),
+  //! what resolve_from(k0, ...) minimises, summed in the order of the solver's rollouts (so that it is their J
+  //! bit for bit for the same trajectory).
+  Scalar tail_cost(int k0, const std::vector<VecS>& x, const std::vector<VecU>& u) const {
+    Scalar J = 0;
+    for (int k = k0; k < N_; ++k) J += running(x[k], u[k], k);
+    return J + cost_.terminal(x[N_]);
   }
 
  private:
@@ -294,6 +313,18 @@ class IlqrSolver {
 
   // --- Helpers ---
 
+  //! The candidate (ws_.x_new, u_new) becomes the nominal: whole arrays swapped, or from k0_ on in a tail re-plan
+  //! (the fixed head stays in the result; element swaps of Eigen objects move no heap memory).
+  void swap_candidate() {
+    if (k0_ == 0) {
+      std::swap(result_.x, ws_.x_new);
+      std::swap(result_.u, ws_.u_new);
+      return;
+    }
+    for (int k = k0_; k <= N_; ++k) result_.x[k].swap(ws_.x_new[k]);
+    for (int k = k0_; k < N_; ++k) result_.u[k].swap(ws_.u_new[k]);
+  }
+
   void allocate();
   void reserve_history() {
     result_.cost_history.reserve(settings_.max_iterations + 2);
@@ -318,7 +349,7 @@ class IlqrSolver {
   }
 
   bool allFinite_AB() const {
-    for (int k = 0; k < N_; ++k)
+    for (int k = k0_; k < N_; ++k)
       if (!ws_.A[k].allFinite() || !ws_.B[k].allFinite()) return false;
     return true;
   }
@@ -334,6 +365,9 @@ class IlqrSolver {
   bool q_zero_ = false;                          // Q == 0 (the paper's free phase): its terms are skipped
   const RunningPenalty<NX>* penalty_ = nullptr;  // optional extra running cost (not owned)
   IterationObserver observer_;                   // optional, called once per iteration
+  // resolve_from: the first optimised step (0 in every other solve) and the feedback warm start; both reset after it
+  int k0_ = 0;
+  bool feedback_warm_ = false;
 
   Result result_;  // the nominal trajectory lives here
   Workspace ws_;   // every other buffer a solve writes (ilqr_workspace.hpp)
@@ -389,6 +423,34 @@ auto IlqrSolver<Model>::solve(const VecS& x0, const ControlSequence& u_init) -> 
 }
 
 template <class Model>
+auto IlqrSolver<Model>::resolve_from(int k0, const VecS& x_k0, int max_iterations) -> const Result& {
+  if (!(k0 >= 0 && k0 < N_))
+    throw InvalidArgument("IlqrSolver::resolve_from: k0 must lie in [0, N - 1] = [0, " + std::to_string(N_ - 1) +
+                              "], got " + std::to_string(k0),
+                          "k0");
+  if (!(max_iterations >= 0 && max_iterations <= settings_.max_iterations))
+    throw InvalidArgument("IlqrSolver::resolve_from: max_iterations must lie in [0, settings.max_iterations = " +
+                              std::to_string(settings_.max_iterations) + "] (the trace is reserved for it), got " +
+                              std::to_string(max_iterations),
+                          "max_iterations");
+  check_x0(x_k0);
+  // The tail's settings for this call only, restored however it ends (an observer may throw).
+  struct Restore {
+    IlqrSolver& s;
+    int max_iterations;
+    ~Restore() {
+      s.settings_.max_iterations = max_iterations;
+      s.k0_ = 0;
+      s.feedback_warm_ = false;
+    }
+  } restore{*this, settings_.max_iterations};
+  settings_.max_iterations = max_iterations;
+  k0_ = k0;
+  feedback_warm_ = true;
+  return run(x_k0);
+}
+
+template <class Model>
 auto IlqrSolver<Model>::running(const VecS& x, const VecU& u, int k) const -> Scalar {
   // Q == 0 (the paper's free phase): skip its nx x nx product (adds exact zeros otherwise).
   Scalar c =
@@ -440,13 +502,27 @@ auto IlqrSolver<Model>::start(const VecS& x0) -> Scalar {
   result_.iterations = 0;
   result_.cost_history.clear();
   result_.trace.clear();
-  if (has_bounds_)
-    for (auto& u : result_.u) u = clamp(u);
-  for (auto& kk : result_.k) kk.setZero();
-  for (auto& K : result_.K) K.setZero();
-  const Scalar J = rollout_nominal(x0);
-  result_.cost_history.push_back(J);
-  result_.cost = J;
+  Scalar J;
+  if (feedback_warm_) {
+    // resolve_from: the last solution's feedback law from x0 (alpha = 0: no feedforward step), taken as the nominal
+    // unless it blows up (then the old nominal and its gains stay, and run() reports NonFinite).
+    J = rollout_feedback(x0, 0);
+    result_.cost_history.push_back(J);
+    result_.cost = J;
+    if (!std::isfinite(J)) return J;
+    swap_candidate();
+    ws_.derivatives_current = true;  // the rollout's A_k, B_k are the new nominal's
+  } else {
+    if (has_bounds_)
+      for (auto& u : result_.u) u = clamp(u);
+    J = rollout_nominal(x0);
+    result_.cost_history.push_back(J);
+    result_.cost = J;
+  }
+  for (int k = k0_; k < N_; ++k) {
+    result_.k[k].setZero();
+    result_.K[k].setZero();
+  }
   ws_.gradient_norm = ws_.relative_gradient = std::numeric_limits<Scalar>::quiet_NaN();
   return J;
 }
@@ -598,7 +674,7 @@ auto IlqrSolver<Model>::stopping_criteria(bool small_step, Scalar J, Scalar nois
 template <class Model>
 auto IlqrSolver<Model>::round_off(Scalar J) const -> Scalar {
   // A predicted reduction below this cannot be told from noise by comparing costs.
-  return std::numeric_limits<Scalar>::epsilon() * std::sqrt(Scalar(N_ + 1)) * std::abs(J);
+  return std::numeric_limits<Scalar>::epsilon() * std::sqrt(Scalar(N_ - k0_ + 1)) * std::abs(J);
 }
 
 template <class Model>
@@ -624,8 +700,7 @@ auto IlqrSolver<Model>::try_step(const VecS& x0, Scalar J, Scalar noise, int tri
 template <class Model>
 auto IlqrSolver<Model>::accept_step(Scalar& J, Scalar J_new, IlqrIteration& info) -> bool {
   const Scalar change = J - J_new;
-  std::swap(result_.x, ws_.x_new);
-  std::swap(result_.u, ws_.u_new);
+  swap_candidate();
   ws_.derivatives_current = true;  // the rollout's A_k, B_k are the new nominal's
   const bool small_step = info.step == 1 && std::abs(change) <= settings_.cost_tolerance * std::abs(J_new);
   J = J_new;

@@ -14,7 +14,7 @@ namespace finger_lq {
 template <class Model>
 auto IlqrSolver<Model>::adjoint_gradient() -> void {
   begin_costate();
-  for (int k = N_ - 1; k >= 0; --k) costate_node(k, ws_.A[k], ws_.B[k], penalty_derivatives(result_.x[k], k));
+  for (int k = N_ - 1; k >= k0_; --k) costate_node(k, ws_.A[k], ws_.B[k], penalty_derivatives(result_.x[k], k));
   end_costate();
 }
 
@@ -61,7 +61,7 @@ template <class Model>
 auto IlqrSolver<Model>::backward_paper() -> bool {
   Workspace& w = ws_;
   begin_backward();
-  for (int k = N_ - 1; k >= 0; --k) {
+  for (int k = N_ - 1; k >= k0_; --k) {
     const MatSS& A = w.A[k];
     const MatSU& B = w.B[k];
     const bool penalty = penalty_derivatives(result_.x[k], k);
@@ -106,7 +106,7 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
   const bool exact = mu == 0 && !has_bounds_;
   begin_backward();
   w.dV1 = w.dV2 = 0;
-  for (int k = N_ - 1; k >= 0; --k) {
+  for (int k = N_ - 1; k >= k0_; --k) {
     const MatSS& A = w.A[k];
     const MatSU& B = w.B[k];
     const bool penalty = penalty_derivatives(result_.x[k], k);

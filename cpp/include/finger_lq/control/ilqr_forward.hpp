@@ -12,9 +12,9 @@ namespace finger_lq {
 template <class Model>
 auto IlqrSolver<Model>::rollout_nominal(const VecS& x0) -> Scalar {
   Workspace& w = ws_;
-  result_.x[0] = x0;
+  result_.x[k0_] = x0;
   Scalar J = 0;
-  for (int k = 0; k < N_; ++k) {
+  for (int k = k0_; k < N_; ++k) {
     model_.step(result_.x[k], result_.u[k], dt_, result_.x[k + 1], &w.A[k], &w.B[k]);
     J += running(result_.x[k], result_.u[k], k);
   }
@@ -24,7 +24,7 @@ auto IlqrSolver<Model>::rollout_nominal(const VecS& x0) -> Scalar {
 
 template <class Model>
 auto IlqrSolver<Model>::linearize() -> void {
-  for (int k = 0; k < N_; ++k) model_.step(result_.x[k], result_.u[k], dt_, ws_.tmp_s, &ws_.A[k], &ws_.B[k]);
+  for (int k = k0_; k < N_; ++k) model_.step(result_.x[k], result_.u[k], dt_, ws_.tmp_s, &ws_.A[k], &ws_.B[k]);
   ws_.derivatives_current = true;
 }
 
@@ -32,9 +32,9 @@ template <class Model>
 auto IlqrSolver<Model>::rollout_feedback(const VecS& x0, Scalar alpha) -> Scalar {
   Workspace& w = ws_;
   w.derivatives_current = false;  // A_k, B_k now belong to the candidate, not the nominal
-  w.x_new[0] = x0;
+  w.x_new[k0_] = x0;
   Scalar J = 0;
-  for (int k = 0; k < N_; ++k) {
+  for (int k = k0_; k < N_; ++k) {
     w.tmp_s = w.x_new[k] - result_.x[k];
     w.u_new[k] = result_.u[k] + alpha * result_.k[k];
     w.u_new[k].noalias() -= result_.K[k] * w.tmp_s;
@@ -49,9 +49,9 @@ auto IlqrSolver<Model>::rollout_feedback(const VecS& x0, Scalar alpha) -> Scalar
 template <class Model>
 auto IlqrSolver<Model>::forward_paper(const VecS& x0) -> Scalar {
   Workspace& w = ws_;
-  w.dx[0].setZero();
+  w.dx[k0_].setZero();
   Scalar pred = 0;  // change of the quadratic model, J_lin(du) - J(0)
-  for (int k = 0; k < N_; ++k) {
+  for (int k = k0_; k < N_; ++k) {
     w.du = result_.k[k];
     w.du.noalias() -= result_.K[k] * w.dx[k];
     w.u_new[k] = result_.u[k] + w.du;
@@ -69,9 +69,9 @@ auto IlqrSolver<Model>::forward_paper(const VecS& x0) -> Scalar {
   // The open-loop rollout writes the new nominal's A_k, B_k (as rollout_feedback does); the
   // linearised propagation above was the last use of the old ones.
   w.derivatives_current = false;
-  w.x_new[0] = x0;
+  w.x_new[k0_] = x0;
   Scalar J = 0;
-  for (int k = 0; k < N_; ++k) {
+  for (int k = k0_; k < N_; ++k) {
     model_.step(w.x_new[k], w.u_new[k], dt_, w.x_new[k + 1], &w.A[k], &w.B[k]);
     J += running(w.x_new[k], w.u_new[k], k);
   }
