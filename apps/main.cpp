@@ -68,6 +68,13 @@ void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
   std::printf("tap: %s\n", s.outcome.succeeded()
                                ? "succeeded (touched down, held the force and the posture, never pulled)"
                                : ("did not succeed: " + s.outcome.failure()).c_str());
+  if (r.config.free_replan_every > 0)
+    std::printf("free-phase MPC: %d re-plans every %d periods (<= %d iterations each, %d in all, %d failed); "
+                "re-plan time p50 %s us, p99 %s us, max %s us against the %s us control period\n",
+                s.mpc_replans, r.config.free_replan_every, r.config.free_replan_iterations,
+                s.mpc_replan_iterations, s.mpc_failed_replans, number(s.time_replan_p50_s * 1e6, "%.1f").c_str(),
+                number(s.time_replan_p99_s * 1e6, "%.1f").c_str(), number(s.time_replan_max_s * 1e6, "%.1f").c_str(),
+                number(r.config.dt * 1e6, "%.0f").c_str());
   std::printf("time: %.1f ms (design %.1f, iLQR %.1f, simulation %.1f)\n", s.time_total_s * 1e3, s.time_design_s * 1e3,
               s.time_ilqr_s * 1e3, s.time_simulation_s * 1e3);
   std::printf("wrote %s/series.csv, ilqr_trace.csv, summary.json, task.yaml, timings.json\n", out_dir.c_str());

@@ -209,6 +209,16 @@ void TaskConfig::validate() const {
                   "task: free_phase.max_iterations must lie in [1, 100000] (its trace is reserved up front), got " +
                       std::to_string(free_max_iterations),
                   "free_phase.max_iterations");
+  detail::require(free_replan_every >= 0,
+                  "task: free_phase.replan_every must be >= 0 control periods (0 = off), got " +
+                      std::to_string(free_replan_every),
+                  "free_phase.replan_every");
+  // The cap on max_iterations only where re-plans run, so that a short plan's config stays valid without re-planning.
+  detail::require(free_replan_iterations >= 1 &&
+                      (free_replan_every == 0 || free_replan_iterations <= free_max_iterations),
+                  "task: free_phase.replan_iterations must lie in [1, free_phase.max_iterations = " +
+                      std::to_string(free_max_iterations) + "], got " + std::to_string(free_replan_iterations),
+                  "free_phase.replan_iterations");
   detail::require(t_contact < t_final,
                   "task: timing.t_contact (" + detail::fmt(t_contact) + " s) must be before timing.t_final (" +
                       detail::fmt(t_final) + " s)",

@@ -79,6 +79,10 @@ finger_lq_add_test(test_sensing)
 finger_lq_add_test(test_zoh)
 # Designs for any finger: the finger-scaled weights, fingers of other sizes on the paper's task.
 finger_lq_add_test(test_fingers)
+# Receding-horizon re-planning of the free phase (issue 15, item 4): the iLQR's tail re-solve, no allocation in it,
+# and the task's re-planning law (run_task_fixed for both sizes: the task's own headers, cpp/src).
+finger_lq_add_test(test_mpc finger_lq_allocation_counter)
+target_include_directories(test_mpc PRIVATE ${PROJECT_SOURCE_DIR}/cpp/src)
 
 # An outside C++ project finds the installed package and links finger_lq::finger_lq.
 add_test(NAME test_install_consumer

@@ -98,6 +98,17 @@ TEST_CASE("WrongTypesAndSizesAreNamed") {
   CHECK(has(error_of("model: {n: 4}\n"), "model.n: is only for model.preset: uniform"));
 }
 
+TEST_CASE("BadReplanningKeysAreNamed") {
+  CHECK(has(error_of("free_phase: {replan_every: -1}\n"), "free_phase.replan_every must be >= 0"));
+  CHECK(has(error_of("free_phase: {replan_every: 2.5}\n"), "free_phase.replan_every: expected a whole number"));
+  CHECK(has(error_of("free_phase: {replan_every: 10, replan_iterations: 0}\n"),
+            "free_phase.replan_iterations must lie in [1, free_phase.max_iterations = 200]"));
+  CHECK(has(error_of("free_phase: {max_iterations: 5, replan_every: 1, replan_iterations: 6}\n"),
+            "free_phase.replan_iterations must lie in [1, free_phase.max_iterations = 5]"));
+  CHECK(error_of("free_phase: {replan_every: 10, replan_iterations: 3}\n") == "no error");
+  CHECK(error_of("free_phase: {max_iterations: 1}\n") == "no error");  // no re-plans: the cap is not checked
+}
+
 TEST_CASE("SwitchOutsideTheTaskAndStartThroughTheSurfaceAreRejected") {
   CHECK(has(error_of("timing: {t_switch: 0.55}\n"), "timing.t_switch must lie in [0, t_contact]"));
   CHECK(has(error_of("timing: {t_switch: -0.1}\n"), "timing.t_switch must lie in [0, t_contact]"));
@@ -289,6 +300,8 @@ const char* const kEveryKeyChanged =
     "  clearance_ramp: 0.1\n"
     "  landing_weight: 0.5\n"
     "  landing_band: 0.002\n"
+    "  replan_every: 7\n"
+    "  replan_iterations: 3\n"
     "contact_phase:\n"
     "  theta0_deg: [85, 1, 2, 3]\n"
     "  project_theta0: true\n"
@@ -398,6 +411,8 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(d.free_clearance.ramp == c.free_clearance.ramp);
   CHECK(d.free_landing.weight == c.free_landing.weight);
   CHECK(d.free_landing.band == c.free_landing.band);
+  CHECK(d.free_replan_every == c.free_replan_every);
+  CHECK(d.free_replan_iterations == c.free_replan_iterations);
   CHECK(d.theta0 == c.theta0);
   CHECK(d.project_theta0 == c.project_theta0);
   CHECK(d.lambda0 == c.lambda0);
@@ -418,6 +433,8 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(c.dof() == 4);
   CHECK(c.contact_model == ContactModel::Unilateral);
   CHECK(c.free_mode == IlqrMode::Ddp);
+  CHECK(c.free_replan_every == 7);
+  CHECK(c.free_replan_iterations == 3);
   CHECK(c.contact_horizon == ContactHorizon::PaperWindow);
   CHECK(c.contact_torque_reference == TorqueReference::Zero);
   CHECK(c.weight_scaling == WeightScaling::Absolute);

@@ -243,6 +243,10 @@ void bind_task(nb::module_& m) {
       .def_prop_rw(
           "landing_band", [](const TaskConfig& c) { return c.free_landing.band; },
           [](TaskConfig& c, double v) { c.free_landing.band = v; }, "soft-landing band [m]")
+      .def_rw("replan_every", &TaskConfig::free_replan_every,
+              "re-plan the free phase from the measured state every this many control periods (0 = off, the paper)")
+      .def_rw("replan_iterations", &TaskConfig::free_replan_iterations,
+              "iteration cap of one re-plan, in [1, free_max_iterations]")
       .def_rw("project_theta0", &TaskConfig::project_theta0, "project theta0 onto Phi = 0 before linearising")
       .def_rw("lambda0", &TaskConfig::lambda0, "equilibrium multiplier [N]")
       .def_rw("lambda_ref", &TaskConfig::lambda_ref, "force reference [N]; None = the printed eq. 54")

@@ -105,6 +105,28 @@ def test_bad_config_in_code_is_value_error():
         c.theta0_deg = np.array([60.0, np.nan, 30.0])
 
 
+def test_replanning_from_python_reports_its_replans_and_names_bad_keys(paper):
+    # Issue 15 item 4: free_phase.replan_every / replan_iterations as TaskConfig attributes; the summary gains the
+    # free_phase_mpc block (only then: the paper's summary has none) and timings.json the re-plans' wall times.
+    assert "free_phase_mpc" not in paper.summary and paper.timings["replan_s"]["count"] == 0
+    c = fl.TaskConfig.paper()
+    c.replan_every, c.replan_iterations = 10, 2
+    r = fl.run_task(c)
+    assert r.ok
+    m = r.summary["free_phase_mpc"]
+    assert (m["replan_every"], m["replan_iterations"], m["replans"], m["failed_replans"]) == (10, 2, 34, 0)
+    t = r.timings["replan_s"]
+    assert t["count"] == 34 and 0 < t["p50"] <= t["p99"] <= t["max"] and t["control_period"] == 1e-3
+    for attr, value, field in (("replan_every", -1, "free_phase.replan_every"),
+                               ("replan_iterations", 0, "free_phase.replan_iterations")):
+        bad = fl.TaskConfig.paper()
+        bad.replan_every = 10
+        setattr(bad, attr, value)
+        with pytest.raises(fl.InvalidArgument) as e:
+            fl.run_task(bad)
+        assert e.value.field == field and field in str(e.value)
+
+
 def test_figures_have_the_papers_axes_and_markers(paper, tmp_path):
     pytest.importorskip("matplotlib")
     import matplotlib

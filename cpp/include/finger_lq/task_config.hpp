@@ -168,6 +168,13 @@ struct TaskConfig {
   //! The soft landing (issue 15, item 3; not in the paper; weight 0 = off): a running term on the fingertip's
   //! speed towards the surface within a band of it (landing_speed.hpp).
   LandingSpeedSettings free_landing;
+  //! Receding-horizon re-planning (issue 15, item 4; not in the paper): every this many control periods the
+  //! simulation's free law re-solves the plan's iLQR from the measured state towards the modelled contact at
+  //! t_contact (free_phase_mpc.hpp). 0 (the paper): the plan's feedback law throughout.
+  int free_replan_every = 0;
+  //! The iteration cap of one re-plan (real-time iteration: each iteration is a backward and a forward pass over the
+  //! remaining steps), in [1, free_max_iterations].
+  int free_replan_iterations = 2;
 
   // ---- contact phase (Theorem 2, eq. 54)
   VecX theta0;                             //!< constrained equilibrium [rad] (n); paper: (60, 30, 36.8699) deg

@@ -96,6 +96,13 @@ struct TaskSummary {
   int slip_events = 0;                     //!< the contact started to slide (stick -> slip, or a sliding touchdown)
   int stick_events = 0;                    //!< a slide stopped and stuck again
   int liftoff_events = 0;                  //!< lift-offs (unilateral)
+  // receding-horizon re-planning of the free phase (free_phase.replan_every > 0; 0 and NaN otherwise)
+  int mpc_replans = 0;            //!< re-plans in the simulation (from the measured state, every replan_every steps)
+  int mpc_replan_iterations = 0;  //!< iLQR iterations they took in all
+  int mpc_failed_replans = 0;     //!< re-plans whose warm-start rollout blew up (the previous law was kept)
+  //! Wall time of one re-plan [s]: median, 99th percentile (nearest rank) and max, against the control period
+  //! timing.dt (timings.json "replan_s").
+  Scalar time_replan_p50_s = nan, time_replan_p99_s = nan, time_replan_max_s = nan;
   // cost of each stage [s]
   Scalar time_design_s = 0, time_ilqr_s = 0, time_simulation_s = 0, time_total_s = 0;
   //! With contact sensing: the wall time of the contact design at the sensed touchdown [s] (NaN: none), inside

@@ -88,6 +88,10 @@ std::string timings_json(const TaskResult& r) {
   o << "  \"stages_s\": {\"contact_design\": " << json_num(s.time_design_s) << ", \"ilqr\": " << json_num(s.time_ilqr_s)
     << ", \"simulation\": " << json_num(s.time_simulation_s) << ", \"total\": " << json_num(s.time_total_s) << "},\n";
   o << "  \"touchdown_design_s\": " << json_num(s.time_touchdown_design_s) << ",\n";
+  // The free phase's re-plans (free_phase.replan_every > 0; nulls otherwise): their wall time, beside the period.
+  o << "  \"replan_s\": {\"count\": " << s.mpc_replans << ", \"p50\": " << json_num(s.time_replan_p50_s)
+    << ", \"p99\": " << json_num(s.time_replan_p99_s) << ", \"max\": " << json_num(s.time_replan_max_s)
+    << ", \"control_period\": " << json_num(r.config.dt) << "},\n";
   o << "  \"ilqr_iterations_s\": {";
   bool first = true;
   for (std::size_t c = 0; c < r.trace_columns.size(); ++c) {
@@ -121,6 +125,13 @@ std::string summary_json(const TaskResult& r) {
     << ", \"converged\": " << (s.ilqr_converged() ? "true" : "false") << ", \"iterations\": " << s.ilqr_iterations
     << ", \"cost\": " << json_num(s.ilqr_cost) << ", \"relative_gradient\": " << json_num(s.ilqr_relative_gradient)
     << ", \"plan_max_phi_m\": " << json_num(s.plan_max_phi) << "},\n";
+  // Only with re-planning, so that the paper's summary.json keeps its bytes; the re-plans' wall times are in
+  // timings.json ("replan_s"), the one file that differs between runs of the same config.
+  if (r.config.free_replan_every > 0)
+    o << "  \"free_phase_mpc\": {\"replan_every\": " << r.config.free_replan_every
+      << ", \"replan_iterations\": " << r.config.free_replan_iterations << ", \"replans\": " << s.mpc_replans
+      << ", \"iterations\": " << s.mpc_replan_iterations << ", \"failed_replans\": " << s.mpc_failed_replans
+      << "},\n";
   o << "  \"contact_design\": {\"theta0_deg\": [";
   for (Eigen::Index i = 0; i < s.theta0_used.size(); ++i)
     o << (i ? ", " : "") << json_num(s.theta0_used[i] * 180 / M_PI);

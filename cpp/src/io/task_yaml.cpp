@@ -374,6 +374,19 @@ const std::vector<Key>& schema() {
                    c.free_landing.band = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return num17(c.free_landing.band); }});
+    k.push_back({"free_phase", "replan_every", "-",
+                 "not in the paper: receding-horizon re-planning, the free phase's iLQR re-solved from the measured "
+                 "state every this many control periods towards the modelled contact at t_contact (0 = off)",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_replan_every = as_int(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return std::to_string(c.free_replan_every); }});
+    k.push_back({"free_phase", "replan_iterations", "-",
+                 "iteration cap of one re-plan (real-time iteration), in [1, max_iterations]",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_replan_iterations = as_int(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return std::to_string(c.free_replan_iterations); }});
     // contact phase
     k.push_back({"contact_phase", "theta0_deg", "deg",
                  "constrained equilibrium posture (n); the paper prints 37 for the last",

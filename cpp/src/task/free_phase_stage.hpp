@@ -64,27 +64,54 @@ void set_free_penalty(Solver& solver, const TaskConfig& cfg, const RunningPenalt
     solver.set_running_penalty(landing);
 }
 
-//! Plans t_contact / dt explicit-Euler steps from the start to x_target (the contact design's equilibrium
-//! state), with the surface-clearance penalty and the soft-landing term if the config enables them. Fills the summary's free-phase
-//! fields, the iLQR trace and its cost history; returns the plan's feedback law u_k - K_k (x - x_k).
+//! Eq. 53 with the weights scaled to this finger (design.weights; exactly eq. 53's for the paper's finger).
 template <int N>
-FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const Vec<state_dim(N)>& x_target,
-                                                StageReporter& report, TaskResult& res) {
-  report("free-phase iLQR", 0.05);
-  const TaskConfig& cfg = s.cfg;
-  using Model = EulerChainModel<N>;
-  // Eq. 53 with the weights scaled to this finger (design.weights; exactly eq. 53's for the paper's finger).
-  const DesignWeights w = cfg.design_weights();
+QuadraticCost<state_dim(N), N> free_phase_cost(const TaskSetting<N>& s, const Vec<state_dim(N)>& x_target) {
+  const DesignWeights w = s.cfg.design_weights();
   auto cost = QuadraticCost<state_dim(N), N>::terminal_and_effort(x_target, w.free_r, w.free_qf_angle);
   cost.Qf.bottomRightCorner(s.n, s.n) = w.free_qf_rate * Mat<N, N>::Identity(s.n, s.n);
+  return cost;
+}
+
+inline IlqrSettings free_phase_settings(const TaskConfig& cfg) {
   IlqrSettings settings;
   settings.mode = cfg.free_mode;
   settings.max_iterations = cfg.free_max_iterations;
-  IlqrSolver<Model> solver(Model(s.chain), cost, cfg.dt, s.k_contact, settings);
-  const SurfaceClearance<N, 1> clearance(s.chain, s.surface, cfg.free_clearance, cfg.dt, s.k_contact);
-  const LandingSpeed<N, 1> landing(s.chain, s.surface, cfg.free_landing);
-  const PenaltySum<state_dim(N)> both(&clearance, &landing);
-  set_free_penalty(solver, cfg, &clearance, &landing, &both);
+  return settings;
+}
+
+//! The free phase's problem: t_contact / dt explicit-Euler steps towards x_target (the contact design's equilibrium
+//! state), with the surface-clearance penalty and the soft-landing term if the config enables them. The solver and
+//! the penalties it points to live together (not copyable), so that the re-planning of the free phase
+//! (free_phase_mpc.hpp) can keep solving the plan's problem during the simulation.
+template <int N>
+struct FreePhaseProblem {
+  using Model = EulerChainModel<N>;
+  FreePhaseProblem(const TaskSetting<N>& s, const Vec<state_dim(N)>& x_target)
+      : solver(Model(s.chain), free_phase_cost(s, x_target), s.cfg.dt, s.k_contact, free_phase_settings(s.cfg)),
+        clearance(s.chain, s.surface, s.cfg.free_clearance, s.cfg.dt, s.k_contact),
+        landing(s.chain, s.surface, s.cfg.free_landing),
+        both(&clearance, &landing) {
+    set_free_penalty(solver, s.cfg, &clearance, &landing, &both);
+  }
+  FreePhaseProblem(const FreePhaseProblem&) = delete;
+  FreePhaseProblem& operator=(const FreePhaseProblem&) = delete;
+
+  IlqrSolver<Model> solver;
+  const SurfaceClearance<N, 1> clearance;
+  const LandingSpeed<N, 1> landing;
+  const PenaltySum<state_dim(N)> both;
+};
+
+//! Plans the free phase of `problem` (FreePhaseProblem) from the start. Fills the summary's free-phase fields, the
+//! iLQR trace and its cost history; returns the plan's feedback law u_k - K_k (x - x_k). The plan stays in
+//! problem.solver.
+template <int N>
+FeedbackPolicy<state_dim(N), N> plan_free_phase(FreePhaseProblem<N>& problem, const TaskSetting<N>& s,
+                                                StageReporter& report, TaskResult& res) {
+  report("free-phase iLQR", 0.05);
+  const TaskConfig& cfg = s.cfg;
+  auto& solver = problem.solver;
   // Each iteration reports progress, so that a caller can stop a long solve there (Python's Ctrl-C).
   solver.set_iteration_observer([&](int iteration, Scalar) {
     report("free-phase iLQR", 0.05 + 0.5 * iteration / std::max(1, cfg.free_max_iterations));
@@ -95,6 +122,14 @@ FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const V
 
   record_free_plan(s, plan, res);
   return FeedbackPolicy<state_dim(N), N>(plan);
+}
+
+//! plan_free_phase with a problem of its own, towards x_target.
+template <int N>
+FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const Vec<state_dim(N)>& x_target,
+                                                StageReporter& report, TaskResult& res) {
+  FreePhaseProblem<N> problem(s, x_target);
+  return plan_free_phase(problem, s, report, res);
 }
 
 }  // namespace finger_lq::detail

@@ -5,6 +5,7 @@
 
 #include "contact_design_stage.hpp"
 #include "friction_stage.hpp"
+#include "free_phase_mpc.hpp"
 #include "free_phase_stage.hpp"
 #include "lagged_task.hpp"
 #include "simulation_stage.hpp"
@@ -27,6 +28,11 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   res.config = cfg;
   const TaskSetting<N> setting(res.config);
   TaskSummary& sum = res.summary;
+  if (cfg.free_replan_every > 0 && (cfg.actuator_time_constant > 0 || cfg.friction > 0))
+    throw InvalidArgument("task: free_phase.replan_every > 0 is for the frictionless line without actuator lag "
+                          "(surface.friction 0, actuator.time_constant 0): the friction and lagged tasks do not "
+                          "re-plan",
+                          "free_phase.replan_every");
   if (cfg.actuator_time_constant > 0) {  // the actuator lag (issue 18): its own stages, on z = (theta, thetadot, tau)
     if (cfg.friction > 0)
       throw InvalidArgument("task: actuator.time_constant > 0 is for the frictionless line (surface.friction 0): the "
@@ -57,11 +63,19 @@ TaskResult run_task_fixed(const TaskConfig& cfg, const TaskProgress& progress) {
   sum.time_design_s = seconds_since(t0);
 
   t0 = clock::now();
-  const auto free_policy = plan_free_phase(setting, contact.design.linearisation.x0, report, res);
+  FreePhaseProblem<N> free_problem(setting, contact.design.linearisation.x0);
+  const auto free_policy = plan_free_phase(free_problem, setting, report, res);
   sum.time_ilqr_s = seconds_since(t0);
 
   t0 = clock::now();
-  const Trajectory<N, 1> traj = simulate_tap(setting, free_policy, contact, report, &sum.time_touchdown_design_s);
+  Trajectory<N, 1> traj;
+  if (cfg.free_replan_every > 0) {  // receding-horizon re-planning from the plan (issue 15, item 4)
+    FreePhaseMpc<N> mpc(free_problem.solver, cfg.free_replan_every, cfg.free_replan_iterations);
+    traj = simulate_tap(setting, mpc, contact, report, &sum.time_touchdown_design_s);
+    mpc.record(sum);
+  } else {
+    traj = simulate_tap(setting, free_policy, contact, report, &sum.time_touchdown_design_s);
+  }
   sum.time_simulation_s = seconds_since(t0);
 
   report("summary", 0.95);

@@ -31,10 +31,11 @@ inline auto simulation_progress(StageReporter& report, int steps) {
 
 //! Simulates the tap on the real surface (the modelled one shifted by surface_shift) from the start state.
 //! With contact sensing, `design_seconds` (if given) receives the wall time of the design at the touchdown.
-template <int N>
-Trajectory<N, 1> simulate_tap(const TaskSetting<N>& s, const FeedbackPolicy<state_dim(N), N>& free_policy,
-                              const ContactStage<N>& contact, StageReporter& report,
-                              double* design_seconds = nullptr) {
+//! `free_policy`: the free phase's law, feedback(x, k) -> torque: the plan's FeedbackPolicy, or its re-planning
+//! (FreePhaseMpc, free_phase_mpc.hpp), called once per control step until the switch.
+template <int N, class FreeLaw>
+Trajectory<N, 1> simulate_tap(const TaskSetting<N>& s, FreeLaw& free_policy, const ContactStage<N>& contact,
+                              StageReporter& report, double* design_seconds = nullptr) {
   report("simulation", 0.6);
   const TaskConfig& cfg = s.cfg;
   const HybridSimulator<N, 1> sim(s.chain, s.real_surface, tap_sim_settings(cfg));
