@@ -141,9 +141,12 @@ class IlqrSolver {
   //! keeps its clock). Warm start: the last solution's feedback law u_k - K_k (x - x_k) rolled out from x_k0, so
   //! the re-plan's cost is never above that law's (robust and ddp accept only decreasing steps). At most
   //! `max_iterations` (<= settings().max_iterations, for which the trace is reserved) iterations, for real-time
-  //! use: IterationLimit is then the usual status. The result's cost, history and trace are the tail's,
-  //! sum_{k >= k0} running + terminal (tail_cost). Allocation-free for fixed sizes, as resolve(). If the warm
-  //! rollout blows up, the status is NonFinite and the nominal and its gains are left as they were.
+  //! use: IterationLimit is then the usual status, and a call of m iterations makes m backward passes, not m + 1:
+  //! the gains K_k it returns are those of the last backward pass, with which the last step's feedback rollout ran
+  //! (real-time iteration's law; a converged call's gains are at its trajectory, as in solve()). The result's cost,
+  //! history and trace are the tail's, sum_{k >= k0} running + terminal (tail_cost). Allocation-free for fixed
+  //! sizes, as resolve(). If the warm rollout blows up, the status is NonFinite and the nominal and its gains are
+  //! left as they were.
   const Result& resolve_from(int k0, const VecS& x_k0, int max_iterations);
 
   const Result& result() const { return result_; }
@@ -312,6 +315,10 @@ class IlqrSolver {
   Scalar forward_paper(const VecS& x0);
 
   // --- Helpers ---
+
+  //! resolve_from stops at its iteration cap without the backward pass at the last step's trajectory (its gains are
+  //! the previous pass's); every other solve makes that pass (its stopping test needs it).
+  bool last_pass_skipped(int iter) const { return feedback_warm_ && iter > 0 && iter >= settings_.max_iterations; }
 
   //! The candidate (ws_.x_new, u_new) becomes the nominal: whole arrays swapped, or from k0_ on in a tail re-plan
   //! (the fixed head stays in the result; element swaps of Eigen objects move no heap memory).
@@ -532,6 +539,7 @@ auto IlqrSolver<Model>::run_paper(const VecS& x0, Scalar J) -> const Result& {
   using clock = std::chrono::steady_clock;
   bool small_step = false;  // the last full step changed J by <= cost_tolerance * J
   for (int iter = 0;; ++iter) {
+    if (last_pass_skipped(iter)) return finish(IlqrStatus::IterationLimit);
     IlqrIteration info;
     if (!begin_iteration(iter, J, info)) return finish(IlqrStatus::NonFinite);
     // Backward recursion (eqs. 11-16); it computes the gradient as it goes.
@@ -578,6 +586,7 @@ auto IlqrSolver<Model>::run_regularised(const VecS& x0, Scalar J) -> const Resul
   bool second_order = settings_.mode == IlqrMode::Ddp;
   Scalar last_change = std::numeric_limits<Scalar>::infinity();  // the previous accepted reduction
   for (int iter = 0;; ++iter) {
+    if (last_pass_skipped(iter)) return finish(IlqrStatus::IterationLimit);
     IlqrIteration info;
     if (!begin_iteration(iter, J, info)) return finish(IlqrStatus::NonFinite);
     auto t0 = clock::now();
