@@ -174,7 +174,7 @@ struct TaskConfig {
   int free_replan_every = 0;
   //! The iteration cap of one re-plan (real-time iteration: each iteration is a backward and a forward pass over the
   //! remaining steps), in [1, free_max_iterations].
-  int free_replan_iterations = 2;
+  int free_replan_iterations = 1;
 
   // ---- contact phase (Theorem 2, eq. 54)
   VecX theta0;                             //!< constrained equilibrium [rad] (n); paper: (60, 30, 36.8699) deg
