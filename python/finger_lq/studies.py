@@ -335,8 +335,8 @@ def plot_surface_uncertainty(table: dict, fig=None):
 
 # --------------------------------------------------------------------------- surface uncertainty: strategies
 # The strategies of issue 15 run on the same samples (uncertainty_row's draws): what each changes in the task.
-# Their settings are this study's choices (README "Surface uncertainty: strategies"); "mpc" is issue 15's item 4,
-# not built here, and has no settings: its rows are left out and its summary row says so.
+# Their settings are this study's choices (README "Surface uncertainty: strategies"). New strategies go at the end of
+# STRATEGIES: a row's case is its strategy's index times the samples plus the sample, so the committed rows stay valid.
 # The approach servo's normal speed: ~1.2 mN s of impulse on the paper's finger, and a surface 3 mm farther than
 # modelled still touched by ~550 ms (0.02 m/s touches it at ~540 ms without the soft landing, ~640 ms with it).
 APPROACH_SPEED_M_S = 0.03
@@ -345,13 +345,19 @@ APPROACH_SPEED_M_S = 0.03
 # from 0.067 to 0.018 m/s.
 LANDING_WEIGHT = 1e-4
 LANDING_BAND_M = 4e-3  # free_phase.landing_band: the study's +/- 3 mm and a margin
-STRATEGIES = ("fixed_switch", "sensing", "sensing_approach", "soft_landing", "mpc", "combined")
+# The free phase re-planned from the measured state (free_phase.replan_every, replan_iterations): every 10 control
+# periods, one iteration each, the shipped default (real-time iteration; BENCHMARKS.md "Free-phase re-planning").
+MPC_REPLAN_EVERY = 10
+MPC_REPLAN_ITERATIONS = 1
+STRATEGIES = ("fixed_switch", "sensing", "sensing_approach", "soft_landing", "mpc", "combined",
+              "mpc_sensing_approach")
 STRATEGY_LABELS = {
     "fixed_switch": "the paper's fixed switch (t_switch)", "sensing": "contact sensing (touchdown_or_time)",
     "sensing_approach": "sensing + approach servo", "soft_landing": "soft landing (free phase)",
-    "mpc": "MPC (issue 15 item 4)", "combined": "sensing + approach servo + soft landing",
+    "mpc": "MPC re-planning (fixed switch)", "combined": "sensing + approach servo + soft landing",
+    "mpc_sensing_approach": "MPC + sensing + approach servo",
 }
-BUILT_STRATEGIES = tuple(s for s in STRATEGIES if s != "mpc")
+BUILT_STRATEGIES = STRATEGIES
 
 
 def strategy_config(config: TaskConfig, strategy: str) -> TaskConfig:
@@ -361,10 +367,13 @@ def strategy_config(config: TaskConfig, strategy: str) -> TaskConfig:
     if strategy not in BUILT_STRATEGIES:
         raise ValueError(f"strategy: expected one of {', '.join(BUILT_STRATEGIES)}, got {strategy!r}")
     c = copy.copy(config)
-    if strategy in ("sensing", "sensing_approach", "combined"):
+    if strategy in ("sensing", "sensing_approach", "combined", "mpc_sensing_approach"):
         c.contact_switch = ContactSwitch.touchdown_or_time
-    if strategy in ("sensing_approach", "combined"):
+    if strategy in ("sensing_approach", "combined", "mpc_sensing_approach"):
         c.approach_speed = APPROACH_SPEED_M_S
+    if strategy in ("mpc", "mpc_sensing_approach"):
+        c.replan_every = MPC_REPLAN_EVERY
+        c.replan_iterations = MPC_REPLAN_ITERATIONS
     if strategy in ("soft_landing", "combined"):
         c.landing_weight = LANDING_WEIGHT
         c.landing_band = LANDING_BAND_M
@@ -423,7 +432,7 @@ def summarise_strategies(table: dict) -> list:
         row = {"strategy": name, "label": STRATEGY_LABELS[name], "built": int(name in BUILT_STRATEGIES)}
         if not sel.any():
             rows.append({**row, **{k: "" for k in STRATEGY_SUMMARY_COLUMNS if k not in row},
-                         "samples": 0, "meets_must_show": "not built" if name == "mpc" else "not run"})
+                         "samples": 0, "meets_must_show": "not run"})
             continue
         off = table["surface_offset_m"][sel]
         near, far, within = off < -1e-3, off > 1e-3, np.abs(off) <= 1e-3

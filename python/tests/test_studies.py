@@ -181,11 +181,32 @@ def test_strategies_share_the_samples_and_sensing_removes_the_press(tmp_path):
     assert np.all(table["peak_lambda_N"][sensed][near] <= 0.15)
     rows = studies.summarise_strategies(table)
     assert [r["strategy"] for r in rows] == list(studies.STRATEGIES)
-    assert next(r for r in rows if r["strategy"] == "mpc")["meets_must_show"] == "not built"
+    assert next(r for r in rows if r["strategy"] == "mpc")["meets_must_show"] == "not run"  # not in this table
     path = studies.write_strategy_summary(rows, tmp_path / "summary.csv")
     assert path.read_text().splitlines()[0].split(",") == studies.STRATEGY_SUMMARY_COLUMNS
     with pytest.raises(ValueError, match="strategies"):
-        studies.surface_uncertainty_strategies(samples=1, out=tmp_path / "x.csv", strategies=("mpc",))
+        studies.surface_uncertainty_strategies(samples=1, out=tmp_path / "x.csv", strategies=("replanning",))
+
+
+def test_the_mpc_strategies_replan_on_the_same_samples(tmp_path):
+    # Issue 15 item 4 in the study: the mpc rows (strategy index 4, after the four before it) and MPC with sensing and
+    # the approach servo (index 6, appended so that the committed rows keep their cases) run the same draws, re-plan
+    # the free phase (their configs carry the keys); MPC with sensing holds the force without pulling on both samples
+    # (sample 0 within 1 mm of the modelled surface, sample 1 1.0 mm nearer).
+    table = studies.surface_uncertainty_strategies(samples=2, seed=1, out=tmp_path / "s.csv", workers=2,
+                                                   progress=False, strategies=("mpc", "mpc_sensing_approach"))
+    assert sorted(table["case"]) == [8, 9, 12, 13]
+    mpc, both = table["strategy"] == 4, table["strategy"] == 6
+    assert np.array_equal(table["surface_offset_m"][mpc], table["surface_offset_m"][both])
+    assert np.all(table["force_success"][both] == 1) and np.all(table["pulling_samples"][both] == 0)
+    c = studies.strategy_config(fl.TaskConfig.paper(), "mpc_sensing_approach")
+    assert c.replan_every == studies.MPC_REPLAN_EVERY and c.replan_iterations == studies.MPC_REPLAN_ITERATIONS
+    assert c.contact_switch == fl.ContactSwitch.touchdown_or_time and c.approach_speed == studies.APPROACH_SPEED_M_S
+    r = fl.run_task(c)
+    assert r.summary["free_phase_mpc"]["replans"] >= 1
+    t = r.timings["replan_s"]
+    assert t["count"] == r.summary["free_phase_mpc"]["replans"] and 0 < t["p50"] <= t["p99"] <= t["max"]
+    assert t["control_period"] == c.dt
 
 
 def test_strategy_config_sets_the_keys_of_issue_15():
@@ -194,6 +215,7 @@ def test_strategy_config_sets_the_keys_of_issue_15():
     assert c.approach_speed == studies.APPROACH_SPEED_M_S and c.landing_weight == studies.LANDING_WEIGHT
     paper = studies.strategy_config(fl.TaskConfig.paper(), "fixed_switch")
     assert paper.contact_switch == fl.ContactSwitch.time and paper.approach_speed == 0 and paper.landing_weight == 0
+    assert paper.replan_every == 0
 
 
 def test_an_undefined_value_is_an_empty_cell_and_reads_back_as_nan(tmp_path):
