@@ -176,6 +176,39 @@ TEST_CASE("AReplanMakesNoHeapAllocation") {
   CHECK(std::isfinite(J));
 }
 
+TEST_CASE("TheTasksReplanningLawMakesNoHeapAllocationPerStep") {
+  // The simulation's free law with re-planning (FreePhaseMpc, as run_task builds it from the paper task), called at
+  // every control step up to the switch from states off the plan: each due step re-plans and records its wall time
+  // into buffers sized at construction. Nothing allocates (the paper task's n = 3, the library's compiled solver).
+  const TaskConfig cfg = TaskConfig::paper();
+  const detail::TaskSetting<3> s(cfg);
+  const TaskProgress progress;
+  detail::StageReporter report(progress);
+  TaskResult res;
+  const Vec<6> target = test::at_rest(test::paper_theta0());
+  detail::FreePhaseProblem<3> problem(s, target);
+  detail::plan_free_phase(problem, s, report, res);
+  detail::FreePhaseMpc<3> mpc(problem.solver, 10, 1);
+  const std::vector<Vec<6>> plan_x = problem.solver.result().x;  // copied outside the guard
+  Vec<6> x;
+  double acc = 0;
+  const long before = test::allocation_count();
+  for (int k = 0; k < s.k_switch; ++k) {
+    x = plan_x[static_cast<std::size_t>(k)];
+    x[0] += 1e-4;  // 0.006 deg off the plan
+    acc += mpc.feedback(x, k).sum();
+  }
+  CHECK(test::allocation_count() - before == 0);
+  CHECK(mpc.replans() == 34);  // k = 10, 20, ..., 340
+  CHECK(mpc.failed() == 0);
+  CHECK(std::isfinite(acc));
+  TaskSummary sum;
+  mpc.record(sum);
+  CHECK(sum.mpc_replans == 34);
+  CHECK(sum.time_replan_p50_s <= sum.time_replan_p99_s);
+  CHECK(sum.time_replan_p99_s <= sum.time_replan_max_s);
+}
+
 TEST_CASE("BadResolveArgumentsAreNamed") {
   PaperFreePhase p;
   p.solver.solve(p.x0);
