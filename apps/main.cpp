@@ -69,7 +69,7 @@ void print_summary(const finger_lq::TaskResult& r, const std::string& out_dir) {
                                ? "succeeded (touched down, held the force and the posture, never pulled)"
                                : ("did not succeed: " + s.outcome.failure()).c_str());
   if (r.config.free_replan_every > 0)
-    std::printf("free-phase MPC: %d re-plans every %d periods (<= %d iterations each, %d in all, %d failed); "
+    std::printf("free-phase MPC: %d re-plans every %d periods (at most %d iteration(s) each, %d in all, %d failed); "
                 "re-plan time p50 %s us, p99 %s us, max %s us against the %s us control period\n",
                 s.mpc_replans, r.config.free_replan_every, r.config.free_replan_iterations,
                 s.mpc_replan_iterations, s.mpc_failed_replans, number(s.time_replan_p50_s * 1e6, "%.1f").c_str(),
