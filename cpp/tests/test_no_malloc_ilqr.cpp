@@ -4,6 +4,7 @@
 // code (n = 3) and in the size this file instantiates (n = 6).
 #include <cmath>
 
+#include "finger_lq/control/clearance_lagrangian.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
 #include "finger_lq/model/dynamics.hpp"
@@ -45,4 +46,27 @@ TEST_CASE("FeedbackPolicyMakesNoHeapAllocation") {
   }
   CHECK(test::allocation_count() - before == 0);
   CHECK(std::isfinite(acc));
+}
+
+// The clearance's augmented Lagrangian (clearance_lagrangian.hpp): its multipliers are sized once, so a second
+// outer loop - every inner solve, every multiplier and penalty update - allocates nothing (n = 3, the library's).
+TEST_CASE("ClearanceOuterLoopMakesNoHeapAllocation") {
+  const Chain<3> chain(ChainParams::paper());
+  const EulerChainModel<3> model(chain);
+  const Vec<6> x0 = (Vec<6>() << 78.41 * kDeg, 28.04 * kDeg, 28.09 * kDeg, 0, 0, 0).finished();
+  const Vec<6> target = (Vec<6>() << 60 * kDeg, 30 * kDeg, 36.8699 * kDeg, 0, 0, 0).finished();
+  Ilqr<3> solver(model, QuadraticCost<6, 3>::terminal_and_effort(target, 1e-4), 1e-3, 500);
+  ClearanceLagrangian<3, 1> al(chain, Constraint<1>::paper_surface(), SurfaceClearanceSettings{1e3, 5e-4, 0.15}, {},
+                               1e-3, 500);
+  solver.set_running_penalty(&al);
+  int solves = 0;
+  const auto count = [&](const IlqrResult<6, 3>&, const ClearanceLagrangianOutcome&) { ++solves; };
+  const ClearanceLagrangianOutcome first = solve_with_clearance(solver, al, x0, count);
+  REQUIRE(first.satisfied);
+  REQUIRE(first.updates >= 1);  // the loop ran its updates
+  const long before = test::allocation_count();
+  const ClearanceLagrangianOutcome again = solve_with_clearance(solver, al, x0, count);
+  CHECK(test::allocation_count() - before == 0);
+  CHECK(again.inner_iterations == first.inner_iterations);  // the same loop, from zero controls again
+  CHECK(solves == first.inner_solves + again.inner_solves);
 }

@@ -1,10 +1,14 @@
 // The free-phase surface-clearance penalty (surface_clearance.hpp) and the iLQR with a running
 // penalty: its derivatives against central differences, the solver's cost and stationarity against
-// the test's own rollout and adjoint, and the planned swing of the paper's task staying off the surface.
+// the test's own rollout and adjoint, and the planned swing of the paper's task staying off the surface; the
+// clearance as a constraint (clearance_lagrangian.hpp): the margin kept to its tolerance, a KKT point by the
+// test's own adjoint, inner solves that never increase their cost, settings validated.
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "finger_lq/control/clearance_lagrangian.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/surface_clearance.hpp"
 #include "test_utils.hpp"
@@ -193,4 +197,163 @@ TEST_CASE("ClearanceSettingsAreValidated") {
   }
   const auto bad_ramp = [&] { return SurfaceClearance<3, 1>(P.chain, P.surface, {1, 1e-3, -2}, P.dt, P.N); };
   CHECK_THROWS_WITH_AS(bad_ramp(), doctest::Contains("clearance_ramp"), InvalidArgument);
+}
+
+// ---- The clearance as a constraint: the augmented Lagrangian (clearance_lagrangian.hpp) on the paper's task
+// (margin 0.5 mm, ramp 0.15 s, as apps/paper.yaml).
+namespace {
+struct ConstrainedFreePhase {
+  PenalisedFreePhase P;  // the finger, the cost, the test's own Phi and rollout
+  SurfaceClearanceSettings clearance{1e3, 5e-4, 0.15};
+  ClearanceLagrangianSettings settings;  // the defaults: tolerance 1e-8 m
+  ClearanceLagrangian<3, 1> al{P.chain, P.surface, clearance, settings, P.dt, P.N};
+  // Written from the formula c_k = Phi + margin_k, not from the class.
+  double c(const Vec<6>& x, int k) const { return P.phi(x) + 5e-4 * std::min(1.0, (P.N - k) * P.dt / 0.15); }
+  Vec<3> dc_dtheta(const Vec<6>& x) const {  // d p_x / d theta_i = -sum_{j >= i} l_j sin(theta_1 + ... + theta_j)
+    const double l[3] = {0.06, 0.06, 0.05};
+    Vec<3> d = Vec<3>::Zero();
+    double ph = 0, sn[3];
+    for (int j = 0; j < 3; ++j) ph += x[j], sn[j] = std::sin(ph);
+    for (int i = 0; i < 3; ++i)
+      for (int j = i; j < 3; ++j) d[i] -= l[j] * sn[j];
+    return d;
+  }
+};
+
+struct ConstrainedSolve {
+  ConstrainedFreePhase F;
+  IlqrResult<6, 3> plan;
+  ClearanceLagrangianOutcome outcome;
+  std::vector<std::vector<double>> histories;  // every inner solve's cost history
+  double cost53 = 0;                           // eq. 53 at the plan
+  ConstrainedSolve() {
+    Ilqr<3> solver(F.P.model, F.P.cost, F.P.dt, F.P.N);
+    solver.set_running_penalty(&F.al);
+    outcome = solve_with_clearance(solver, F.al, F.P.x0, [&](const IlqrResult<6, 3>& r, const ClearanceLagrangianOutcome&) {
+      histories.push_back(r.cost_history);
+    });
+    plan = solver.result();
+    solver.set_running_penalty(nullptr);
+    cost53 = solver.total_cost(plan.x, plan.u);
+  }
+};
+const ConstrainedSolve& constrained() {
+  static const ConstrainedSolve s;
+  return s;
+}
+}  // namespace
+
+TEST_CASE("AugmentedLagrangianKeepsTheMarginToItsTolerance") {
+  const ConstrainedSolve& S = constrained();
+  const auto& o = S.outcome;
+  MESSAGE("augmented Lagrangian: " << o.inner_iterations << " inner iterations in " << o.inner_solves
+                                   << " solves, max c " << o.max_violation << " m, rho " << o.penalty
+                                   << ", J " << S.cost53);
+  REQUIRE(o.satisfied);
+  CHECK(o.last_status == IlqrStatus::Converged);
+  // The outer loop stops only once max_k c_k <= tolerance (1e-8 m); the test's own c_k agrees with the class's to
+  // round-off of a fingertip position (~1e-17 m), so 1e-8 m holds for it too.
+  double worst = -1;
+  for (int k = 0; k < S.F.P.N; ++k) worst = std::max(worst, S.F.c(S.plan.x[k], k));
+  CHECK(worst <= S.F.settings.tolerance);
+  CHECK(worst == doctest::Approx(o.max_violation).epsilon(1e-6));
+  // And the swing is no longer the penalty's: that one passes the margin by ~0.6 um (solved() above, w = 1e4 and
+  // margin 1 mm, is another problem; the paper task's penalty leaves 6.4e-7 m: BENCHMARKS.md). Here, the touch
+  // point sits on the margin: the worst node within the tolerance of 0 from below or above.
+  CHECK(worst >= -S.F.settings.tolerance);
+  // The last inner solve ended at the solver's own tolerances (tight), on target to 1 mdeg.
+  for (int i = 0; i < 3; ++i) CHECK(std::abs(S.plan.x.back()[i] - S.F.P.target[i]) / deg <= 1e-3);
+}
+
+TEST_CASE("AugmentedLagrangianPlanIsAKktPointOfTheConstrainedProblem") {
+  const ConstrainedSolve& S = constrained();
+  const ConstrainedFreePhase& F = S.F;
+  const auto& x = S.plan.x;
+  const int N = F.P.N;
+  const double rho = F.al.penalty(), tol = F.settings.tolerance;
+  // The multipliers of min J s.t. c_k <= 0 at the plan, per second: nu_k = max(0, lambda_k + rho c_k) (the last
+  // inner solve's stationarity holds with these; the discrete ones are dt nu_k). Non-negative by construction.
+  std::vector<double> nu(N);
+  int active = 0;
+  double band = 0;
+  for (int k = 0; k < N; ++k) {
+    nu[k] = std::max(0.0, F.al.multipliers()[k] + rho * F.c(x[k], k));
+    CHECK(nu[k] >= 0);
+    if (nu[k] > 0) {
+      ++active;
+      band = std::max(band, F.al.multipliers()[k] / rho);
+      // Complementarity: nu_k > 0 only where lambda_k + rho c_k > 0, i.e. c_k > -lambda_k / rho; checked below
+      // that this band is inside the tolerance, so a multiplier is positive only where the constraint is active.
+      CHECK(F.c(x[k], k) > -F.al.multipliers()[k] / rho);
+      CHECK(std::abs(F.c(x[k], k)) <= tol);
+    }
+  }
+  MESSAGE("active nodes " << active << ", lambda / rho band " << band << " m");
+  CHECK(active >= 1);  // the touch point: the constraint matters (eq. 53 alone passes 2.3 mm through)
+  CHECK(band <= tol);
+  // Stationarity with the test's own adjoint: p_N = x_N - x*, p_k = (I + dt F_x)^T p_{k+1} + dt nu_k grad c_k;
+  // dL/du_k = dt r u_k + dt F_u^T p_{k+1}.
+  Vec<6> p = x[N] - F.P.target;
+  double gmax = 0, scale = 0;
+  for (int k = N - 1; k >= 0; --k) {
+    Mat<6, 6> Fx;
+    Mat<6, 3> Fu;
+    free_dynamics(F.P.chain, x[k], S.plan.u[k], &Fx, &Fu);
+    const Vec<3> a = F.P.dt * F.P.r * S.plan.u[k], b = F.P.dt * Fu.transpose() * p;
+    scale = std::max({scale, a.lpNorm<Eigen::Infinity>(), b.lpNorm<Eigen::Infinity>()});
+    gmax = std::max(gmax, (a + b).lpNorm<Eigen::Infinity>());
+    p = p + F.P.dt * Fx.transpose() * p;
+    p.head<3>() += F.P.dt * nu[k] * F.dc_dtheta(x[k]);
+  }
+  INFO("independent |dL/du|_inf " << gmax << ", scale " << scale);
+  // As for the penalised solve above: the costate is known to ~1e-5 relative at this optimum; 1e-3 is 100x that.
+  CHECK(gmax <= 1e-3 * scale);
+  // Without the multipliers the plan is not stationary for J alone: the constraint is doing work.
+  Vec<6> q = x[N] - F.P.target;
+  double g0 = 0;
+  for (int k = N - 1; k >= 0; --k) {
+    Mat<6, 6> Fx;
+    Mat<6, 3> Fu;
+    free_dynamics(F.P.chain, x[k], S.plan.u[k], &Fx, &Fu);
+    g0 = std::max(g0, (F.P.dt * F.P.r * S.plan.u[k] + F.P.dt * Fu.transpose() * q).lpNorm<Eigen::Infinity>());
+    q = q + F.P.dt * Fx.transpose() * q;
+  }
+  CHECK(g0 > 10 * gmax);
+}
+
+TEST_CASE("AugmentedLagrangianInnerSolvesNeverIncreaseTheirCost") {
+  const ConstrainedSolve& S = constrained();
+  REQUIRE(S.histories.size() == static_cast<std::size_t>(S.outcome.inner_solves));
+  // Robust mode's line search accepts only steps with J_new <= J: exact, not a tolerance.
+  for (const auto& h : S.histories)
+    for (std::size_t i = 1; i < h.size(); ++i) CHECK(h[i] <= h[i - 1]);
+  // The constrained optimum costs more than the penalty's (which passes the margin) and more than eq. 53's own
+  // optimum (2.3 mm through the surface), but not much: 1.0721e-9 against 1.0715e-9 and 1.0673e-9 (BENCHMARKS.md).
+  PenalisedFreePhase P;
+  Ilqr<3> unconstrained(P.model, P.cost, P.dt, P.N);
+  const double J_free = unconstrained.solve(P.x0).cost;
+  CHECK(S.cost53 > J_free);
+  CHECK(S.cost53 < 1.01 * J_free);
+}
+
+TEST_CASE("AugmentedLagrangianSettingsAreValidated") {
+  ConstrainedFreePhase F;
+  const auto make = [&](ClearanceLagrangianSettings s) {
+    return ClearanceLagrangian<3, 1>(F.P.chain, F.P.surface, F.clearance, s, F.P.dt, F.P.N);
+  };
+  ClearanceLagrangianSettings s;
+  s.tolerance = 0;
+  CHECK_THROWS_WITH_AS(make(s), doctest::Contains("free_phase.clearance_tolerance"), InvalidArgument);
+  s = {};
+  s.tolerance = NAN;
+  CHECK_THROWS_WITH_AS(make(s), doctest::Contains("free_phase.clearance_tolerance"), InvalidArgument);
+  s = {};
+  s.penalty_factor = 1;
+  CHECK_THROWS_WITH_AS(make(s), doctest::Contains("penalty_factor"), InvalidArgument);
+  s = {};
+  s.shrink = 1;
+  CHECK_THROWS_WITH_AS(make(s), doctest::Contains("shrink"), InvalidArgument);
+  s = {};
+  s.penalty_init = -1;
+  CHECK_THROWS_WITH_AS(make(s), doctest::Contains("penalty_init"), InvalidArgument);
 }
