@@ -23,10 +23,14 @@ free_phase:
   qf: 1.0
   max_iterations: 200
   # Not in the paper: eq. 53's optimum swings ~2.3 mm through the surface at 0.29-0.47 s and would
-  # touch it before the switch; this one-sided penalty keeps the plan 0.5 mm clear until the last 0.15 s.
-  clearance_weight: 1.0e3       # 1/(s m^2); 0 = eq. 53 alone
+  # touch it before the switch; the plan keeps 0.5 mm clear until the last 0.15 s, as the constraint
+  # Phi + margin <= 0 (augmented Lagrangian, to 1e-8 m; `clearance_method: penalty` is the one-sided
+  # penalty of weight clearance_weight instead, which passes the margin by ~0.6 um).
+  clearance_weight: 1.0e3       # 1/(s m^2); 0 = eq. 53 alone (with the constraint: only > 0 counts)
   clearance_margin: 0.0005      # m
   clearance_ramp: 0.15          # s
+  clearance_method: augmented_lagrangian
+  clearance_tolerance: 1.0e-8   # m
 contact_phase:
   theta0_deg: [60, 30, 36.86989764584401]  # acos(-0.6) - 90 deg: on the surface; the paper prints 37 (0.09 mm off)
   lambda0: 0.1                  # N

@@ -16,7 +16,7 @@ TaskConfig TaskConfig::paper() {
   c.theta_start = (VecX(3) << 78.41, 28.04, 28.09).finished() * deg;
   c.thetadot_start = VecX::Zero(3);
   c.theta0 = (VecX(3) << 60.0 * deg, 30.0 * deg, std::acos(Scalar(-0.6)) - M_PI / 2).finished();
-  c.free_clearance.weight = 1e3;  // with the margin: the plan stays 2.7 um clear in 25 iterations
+  c.free_clearance.weight = 1e3;  // on; the constraint (free_clearance_method's default) keeps the margin to 1e-8 m
   c.free_clearance.margin = 5e-4;
   c.free_clearance.ramp = 0.15;
   return c;
@@ -197,6 +197,10 @@ void TaskConfig::validate() const {
   detail::require(substeps >= 1 && substeps <= 10000,
                   "task: timing.substeps must lie in [1, 10000], got " + std::to_string(substeps), "timing.substeps");
   free_clearance.validate("task");
+  detail::require(std::isfinite(free_clearance_tolerance) && free_clearance_tolerance > 0,
+                  "task: free_phase.clearance_tolerance must be > 0 and finite, got " +
+                      detail::fmt(free_clearance_tolerance),
+                  "free_phase.clearance_tolerance");
   free_landing.validate("task");
   detail::require(std::isfinite(approach_speed) && approach_speed >= 0,
                   "task: contact_phase.approach_speed must be >= 0 and finite, got " + detail::fmt(approach_speed),

@@ -63,6 +63,32 @@ TEST_CASE("PaperTaskReachesThePostureAndTheForce") {
   CHECK(s.impact_impulse > 0);
 }
 
+// The paper task's clearance is the constraint (free_phase.clearance_method: augmented_lagrangian, the default): the
+// plan keeps the margin to free_phase.clearance_tolerance, in fewer iterations than the penalty, whose plan passes
+// the margin by ~0.6 um; both taps succeed.
+TEST_CASE("PaperTaskKeepsTheMarginWithTheLagrangian") {
+  const TaskResult& r = paper_result();
+  const TaskSummary& s = r.summary;
+  REQUIRE(r.config.free_clearance_method == ClearanceMethod::AugmentedLagrangian);
+  MESSAGE("augmented Lagrangian: " << s.ilqr_iterations << " iterations, " << s.clearance_inner_solves
+                                   << " solves, max (Phi + margin) " << s.plan_max_clearance_violation << " m");
+  CHECK(s.ilqr_converged());
+  CHECK(s.plan_max_clearance_violation <= r.config.free_clearance_tolerance);  // the outer loop's stopping test
+  CHECK(s.clearance_updates >= 1);
+  CHECK(s.clearance_inner_solves == s.clearance_updates + 1);
+  // One trace row per inner iteration and one per solve's final (stopping) backward pass.
+  CHECK(r.ilqr_trace.rows() >= s.ilqr_iterations + s.clearance_inner_solves);
+  TaskConfig c = TaskConfig::paper();
+  c.free_clearance_method = ClearanceMethod::Penalty;
+  const TaskResult p = run_task(c);
+  MESSAGE("penalty: " << p.summary.ilqr_iterations << " iterations");
+  REQUIRE(p.ok());
+  CHECK(std::isnan(p.summary.plan_max_clearance_violation));  // not reported: the summary as before
+  CHECK(s.ilqr_iterations < p.summary.ilqr_iterations);
+  CHECK(p.summary.outcome.succeeded());
+  CHECK(s.outcome.succeeded());
+}
+
 TEST_CASE("EverySeriesColumnHoldsWhatItsNameSays") {
   // One table names the columns and fills them (cpp/src/task/series_table.hpp); this recomputes each derived
   // column from the state columns of the same row, so a column filled from the wrong field fails here.
@@ -133,6 +159,9 @@ TEST_CASE("BadConfigIsInvalidArgumentNamingTheKey") {
   c = TaskConfig::paper();
   c.free_clearance.ramp = 0;
   CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("free_phase.clearance_ramp"), InvalidArgument);
+  c = TaskConfig::paper();
+  c.free_clearance_tolerance = -1e-9;
+  CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("free_phase.clearance_tolerance"), InvalidArgument);
   c = TaskConfig::paper();
   c.theta_start = (VecX(3) << 60, 30, 30).finished() * deg;
   CHECK_THROWS_WITH_AS(run_task(c), doctest::Contains("through the surface"), InvalidArgument);

@@ -287,6 +287,8 @@ const char* const kEveryKeyChanged =
     "  clearance_weight: 500\n"
     "  clearance_margin: 0.0004\n"
     "  clearance_ramp: 0.1\n"
+    "  clearance_method: penalty\n"
+    "  clearance_tolerance: 2e-09\n"
     "  landing_weight: 0.5\n"
     "  landing_band: 0.002\n"
     "contact_phase:\n"
@@ -396,6 +398,8 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(d.free_clearance.weight == c.free_clearance.weight);
   CHECK(d.free_clearance.margin == c.free_clearance.margin);
   CHECK(d.free_clearance.ramp == c.free_clearance.ramp);
+  CHECK(d.free_clearance_method == c.free_clearance_method);
+  CHECK(d.free_clearance_tolerance == c.free_clearance_tolerance);
   CHECK(d.free_landing.weight == c.free_landing.weight);
   CHECK(d.free_landing.band == c.free_landing.band);
   CHECK(d.theta0 == c.theta0);
@@ -425,6 +429,8 @@ TEST_CASE("EveryKeyRoundTripsAwayFromItsDefault") {
   CHECK(c.stability_check == StabilityCheck::Error);
   CHECK(c.surface_shift == 0.0007);
   CHECK(c.free_clearance.margin == 0.0004);
+  CHECK(c.free_clearance_method == ClearanceMethod::Penalty);
+  CHECK(c.free_clearance_tolerance == 2e-9);
   CHECK(c.success_posture_tolerance == 0.25 * M_PI / 180);
 }
 
@@ -466,6 +472,10 @@ TEST_CASE("EnumKeysUseTheirNamesTables") {
       "free_phase", "mode", names_of(kIlqrModes), [](const TaskConfig& c) { return c.free_mode; },
       std::vector<IlqrMode>(std::begin(kIlqrModes), std::end(kIlqrModes)));
   check_enum(
+      "free_phase", "clearance_method", names_of(kClearanceMethods),
+      [](const TaskConfig& c) { return c.free_clearance_method; },
+      std::vector<ClearanceMethod>(std::begin(kClearanceMethods), std::end(kClearanceMethods)));
+  check_enum(
       "contact_phase", "torque_reference", names_of(kTorqueReferences),
       [](const TaskConfig& c) { return c.contact_torque_reference; },
       std::vector<TorqueReference>(std::begin(kTorqueReferences), std::end(kTorqueReferences)));
@@ -487,6 +497,7 @@ TEST_CASE("EnumKeysUseTheirNamesTables") {
   CHECK(d.contact_model == kContactModels[0]);
   CHECK(d.contact_horizon == kContactHorizons[0]);
   CHECK(d.free_mode == kIlqrModes[0]);
+  CHECK(d.free_clearance_method == kClearanceMethods[0]);
   CHECK(d.model_preset == kModelPresets[0]);
   CHECK(d.contact_torque_reference == kTorqueReferences[0]);
   CHECK(d.weight_scaling == kWeightScalings[0]);

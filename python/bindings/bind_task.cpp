@@ -121,6 +121,13 @@ void bind_task(nb::module_& m) {
                          value == ContactSwitch::Time ? "at t_switch, the paper's (default)"
                                                       : "at a sensed touchdown if before t_switch, about the equilibrium there");
 
+  nb::enum_<ClearanceMethod> clearance_method(m, "ClearanceMethod",
+                                              "How the free phase keeps its clearance (free_phase.clearance_method).");
+  for (ClearanceMethod value : kClearanceMethods)
+    clearance_method.value(to_string(value), value,
+                           value == ClearanceMethod::Penalty ? "the running penalty of clearance_weight"
+                                                             : "the constraint, by an augmented Lagrangian (default)");
+
   nb::enum_<WeightScaling> scaling(m, "WeightScaling", "How the task's design weights are read (design.weights).");
   for (WeightScaling value : kWeightScalings)
     scaling.value(to_string(value), value,
@@ -237,6 +244,12 @@ void bind_task(nb::module_& m) {
       .def_prop_rw(
           "clearance_ramp", [](const TaskConfig& c) { return c.free_clearance.ramp; },
           [](TaskConfig& c, double v) { c.free_clearance.ramp = v; }, "[s]")
+      .def_prop_rw(
+          "clearance_method", [](const TaskConfig& c) { return c.free_clearance_method; },
+          strict_enum_setter<ClearanceMethod>(&TaskConfig::free_clearance_method, "clearance_method"),
+          "ClearanceMethod: the constraint by an augmented Lagrangian (default) or the penalty")
+      .def_rw("clearance_tolerance", &TaskConfig::free_clearance_tolerance,
+              "[m] augmented_lagrangian: the plan may pass the margin by at most this")
       .def_prop_rw(
           "landing_weight", [](const TaskConfig& c) { return c.free_landing.weight; },
           [](TaskConfig& c, double v) { c.free_landing.weight = v; }, "soft-landing weight [s/m^2]; 0 = off")

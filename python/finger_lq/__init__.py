@@ -77,6 +77,7 @@ from ._core import (  # noqa: F401,E402
 )
 # The tapping task (section IV): config -> run -> result, the task files, and the paper's figures.
 from ._core import (  # noqa: F401,E402
+    ClearanceMethod,
     ContactHorizon,
     ContactSwitch,
     Discretisation,

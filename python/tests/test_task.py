@@ -83,6 +83,19 @@ def test_progress_callback_and_schema():
     assert "`free_phase.clearance_weight`" in fl.task_schema()
 
 
+def test_clearance_method_is_a_task_field():
+    # The paper task keeps its margin as a constraint (free_phase.clearance_method, default augmented_lagrangian) to
+    # free_phase.clearance_tolerance; the penalty's summary has no such field (it is as before).
+    c = fl.TaskConfig.paper()
+    assert c.clearance_method == fl.ClearanceMethod.augmented_lagrangian and c.clearance_tolerance == 1e-8
+    free = fl.run_task(c).summary["free_phase"]
+    assert free["plan_max_clearance_violation_m"] <= 1e-8 and free["clearance_updates"] >= 1
+    c.clearance_method = fl.ClearanceMethod.penalty
+    assert "plan_max_clearance_violation_m" not in fl.run_task(c).summary["free_phase"]
+    with pytest.raises(TypeError, match="clearance_method: expected a ClearanceMethod"):
+        c.clearance_method = "penalty"
+
+
 @pytest.mark.parametrize(
     "text, message",
     [

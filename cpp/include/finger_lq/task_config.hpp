@@ -165,6 +165,11 @@ struct TaskConfig {
   //! eq. 53 alone). The paper's task needs it: eq. 53's optimum passes ~2.3 mm through the
   //! surface at 0.29-0.47 s (surface_clearance.hpp). paper() turns it on.
   SurfaceClearanceSettings free_clearance;
+  //! How the clearance is kept (free_phase.clearance_method): the constraint Phi + margin_k <= 0 by an augmented
+  //! Lagrangian (the default; clearance_weight > 0 only turns it on) or the penalty (clearance_weight is its w).
+  ClearanceMethod free_clearance_method = ClearanceMethod::AugmentedLagrangian;
+  //! [m] augmented_lagrangian: the plan may pass the margin by at most this (clearance_lagrangian.hpp).
+  Scalar free_clearance_tolerance = 1e-8;
   //! The soft landing (issue 15, item 3; not in the paper; weight 0 = off): a running term on the fingertip's
   //! speed towards the surface within a band of it (landing_speed.hpp).
   LandingSpeedSettings free_landing;

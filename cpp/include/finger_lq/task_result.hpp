@@ -61,6 +61,11 @@ struct TaskSummary {
   Scalar ilqr_cost = nan;  //!< final cost of eq. 53
   Scalar ilqr_relative_gradient = nan;
   Scalar plan_max_phi = nan;  //!< max Phi of the planned free swing before t_contact [m] (> 0: through the surface)
+  //! free_phase.clearance_method augmented_lagrangian (NaN otherwise): max_k (Phi + margin_k) of the plan [m]
+  //! (<= free_phase.clearance_tolerance: the margin kept), and the outer loop's multiplier updates and inner solves.
+  Scalar plan_max_clearance_violation = nan;
+  int clearance_updates = 0;
+  int clearance_inner_solves = 0;
   // contact design
   VecX theta0_used;  //!< equilibrium posture the controllers used [rad] (n)
   Theta0Source theta0_source = Theta0Source::AsGiven;

@@ -120,7 +120,13 @@ std::string summary_json(const TaskResult& r) {
   o << "  \"free_phase\": {\"status\": " << json_str(to_string(s.ilqr_status))
     << ", \"converged\": " << (s.ilqr_converged() ? "true" : "false") << ", \"iterations\": " << s.ilqr_iterations
     << ", \"cost\": " << json_num(s.ilqr_cost) << ", \"relative_gradient\": " << json_num(s.ilqr_relative_gradient)
-    << ", \"plan_max_phi_m\": " << json_num(s.plan_max_phi) << "},\n";
+    << ", \"plan_max_phi_m\": " << json_num(s.plan_max_phi);
+  // Only with the augmented Lagrangian: the penalty's summary stays as it was.
+  if (std::isfinite(s.plan_max_clearance_violation))
+    o << ", \"plan_max_clearance_violation_m\": " << json_num(s.plan_max_clearance_violation)
+      << ", \"clearance_updates\": " << s.clearance_updates
+      << ", \"clearance_inner_solves\": " << s.clearance_inner_solves;
+  o << "},\n";
   o << "  \"contact_design\": {\"theta0_deg\": [";
   for (Eigen::Index i = 0; i < s.theta0_used.size(); ++i)
     o << (i ? ", " : "") << json_num(s.theta0_used[i] * 180 / M_PI);

@@ -344,13 +344,14 @@ const std::vector<Key>& schema() {
                  },
                  [](const TaskConfig& c) { return std::to_string(c.free_max_iterations); }});
     k.push_back({"free_phase", "clearance_weight", "1/(s m^2)",
-                 "not in the paper: running penalty 1/2 dt w max(0, Phi + margin)^2 that keeps the planned swing off "
-                 "the surface (0 = off: eq. 53 alone, whose optimum passes through it)",
+                 "not in the paper: > 0 keeps the planned swing off the surface (0 = off: eq. 53 alone, whose optimum "
+                 "passes through it); with clearance_method penalty, the w of the running penalty 1/2 dt w "
+                 "max(0, Phi + margin)^2",
                  [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
                    c.free_clearance.weight = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return num17(c.free_clearance.weight); }});
-    k.push_back({"free_phase", "clearance_margin", "m", "distance the clearance penalty keeps from the surface",
+    k.push_back({"free_phase", "clearance_margin", "m", "distance the clearance keeps from the surface",
                  [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
                    c.free_clearance.margin = as_number(n, w, key);
                  },
@@ -362,6 +363,17 @@ const std::vector<Key>& schema() {
                    c.free_clearance.ramp = as_number(n, w, key);
                  },
                  [](const TaskConfig& c) { return num17(c.free_clearance.ramp); }});
+    k.push_back(enum_key("free_phase", "clearance_method",
+                         "not in the paper: augmented_lagrangian (the constraint Phi + margin <= 0, held to "
+                         "clearance_tolerance by multipliers; clearance_weight > 0 only turns it on) or penalty (the "
+                         "running penalty of clearance_weight)",
+                         &TaskConfig::free_clearance_method, kClearanceMethods));
+    k.push_back({"free_phase", "clearance_tolerance", "m",
+                 "augmented_lagrangian: the plan may pass the margin by at most this",
+                 [](const YAML::Node& n, const std::string& w, const std::string& key, TaskConfig& c) {
+                   c.free_clearance_tolerance = as_number(n, w, key);
+                 },
+                 [](const TaskConfig& c) { return num17(c.free_clearance_tolerance); }});
     k.push_back({"free_phase", "landing_weight", "s/m^2",
                  "not in the paper: soft landing, running term 1/2 dt w sigma(Phi) max(0, Phidot)^2 on the fingertip's "
                  "speed towards the surface, sigma 1 within landing_band of it, fading to 0 at twice that (0 = off)",

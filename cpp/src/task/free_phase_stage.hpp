@@ -2,7 +2,9 @@
 // run_task's second stage: the free-phase plan of Theorem 1 (eq. 53) towards the contact equilibrium.
 #include <algorithm>
 #include <limits>
+#include <vector>
 
+#include "finger_lq/control/clearance_lagrangian.hpp"
 #include "finger_lq/control/discrete_model.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
@@ -30,25 +32,77 @@ class PenaltySum final : public RunningPenalty<NX> {
   const RunningPenalty<NX>* b_;
 };
 
+//! What the augmented Lagrangian's outer loop adds to one solve's record: every inner solve's trace (one after the
+//! other, numbered on) and cost history, their iterations, and the cost without the clearance term.
+struct FreePhaseOuter {
+  std::vector<IlqrIteration> trace;
+  std::vector<Scalar> cost_history;
+  int iterations = 0;
+  Scalar cost = 0;
+  ClearanceLagrangianOutcome outcome;
+};
+
 //! The summary's free-phase fields, the iLQR trace and its cost history from the plan (of x, or of z with the
-//! actuator lag: theta leads both).
+//! actuator lag: theta leads both); `outer`: the augmented Lagrangian's, whose traces and iterations replace the plan's.
 template <int N, int NX, int NU>
-void record_free_plan(const TaskSetting<N>& s, const IlqrResult<NX, NU>& plan, TaskResult& res) {
+void record_free_plan(const TaskSetting<N>& s, const IlqrResult<NX, NU>& plan, TaskResult& res,
+                      const FreePhaseOuter* outer = nullptr) {
   TaskSummary& sum = res.summary;
   sum.ilqr_status = plan.status;
-  sum.ilqr_iterations = plan.iterations;
-  sum.ilqr_cost = plan.cost;
+  sum.ilqr_iterations = outer ? outer->iterations : plan.iterations;
+  sum.ilqr_cost = outer ? outer->cost : plan.cost;
   sum.ilqr_relative_gradient = plan.relative_gradient;
   sum.plan_max_phi = -std::numeric_limits<Scalar>::infinity();
   for (int k = 0; k < s.k_contact; ++k)
     sum.plan_max_phi = std::max(sum.plan_max_phi, s.surface.value(s.chain.fingertip(plan.x[k].head(s.n)))[0]);
-  res.ilqr_cost_history = plan.cost_history;
+  if (outer) {
+    sum.plan_max_clearance_violation = outer->outcome.max_violation;
+    sum.clearance_updates = outer->outcome.updates;
+    sum.clearance_inner_solves = outer->outcome.inner_solves;
+    // The constraint not met within the outer loop's updates: the plan is not the one asked for.
+    if (!outer->outcome.satisfied && plan.status == IlqrStatus::Converged) sum.ilqr_status = IlqrStatus::IterationLimit;
+  }
+  const std::vector<IlqrIteration>& trace = outer ? outer->trace : plan.trace;
+  res.ilqr_cost_history = outer ? outer->cost_history : plan.cost_history;
   res.trace_columns = trace_columns();
-  res.ilqr_trace.resize(static_cast<Eigen::Index>(plan.trace.size()),
-                        static_cast<Eigen::Index>(std::size(kTraceTable)));
-  for (std::size_t i = 0; i < plan.trace.size(); ++i)
+  res.ilqr_trace.resize(static_cast<Eigen::Index>(trace.size()), static_cast<Eigen::Index>(std::size(kTraceTable)));
+  for (std::size_t i = 0; i < trace.size(); ++i)
     for (std::size_t c = 0; c < std::size(kTraceTable); ++c)
-      res.ilqr_trace(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = kTraceTable[c].value(plan.trace[i]);
+      res.ilqr_trace(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = kTraceTable[c].value(trace[i]);
+}
+
+//! The free phase's clearance by the augmented Lagrangian (clearance_lagrangian.hpp) on a state of size Z whose head
+//! is theta: the outer loop around `solver` from x0, with the landing term beside it if on. `loose`: whether the
+//! solves before the constraint holds may stop early (ClearanceLagrangianSettings::loose_cost_tolerance). Fills
+//! `outer`; returns the plan (the last inner solve's).
+template <int N, class Model, int Z = Model::NX>
+const IlqrResult<Z, Model::NU>& solve_free_with_lagrangian(IlqrSolver<Model>& solver, const TaskSetting<N>& s,
+                                                            const Vec<Z>& x0, const RunningPenalty<Z>* landing,
+                                                            FreePhaseOuter& outer, bool loose = true) {
+  const TaskConfig& cfg = s.cfg;
+  ClearanceLagrangianSettings st;
+  st.tolerance = cfg.free_clearance_tolerance;
+  if (!loose) st.loose_cost_tolerance = 0;
+  ClearanceLagrangian<N, 1, Z> al(s.chain, s.surface, cfg.free_clearance, st, cfg.dt, s.k_contact);
+  const PenaltySum<Z> al_and_landing(&al, landing);
+  solver.set_running_penalty(cfg.free_landing.enabled() ? static_cast<const RunningPenalty<Z>*>(&al_and_landing)
+                                                        : &al);
+  outer.outcome = solve_with_clearance(
+      solver, al, x0, [&](const IlqrResult<Z, Model::NU>& r, const ClearanceLagrangianOutcome&) {
+        const int first = outer.trace.empty() ? 0 : outer.trace.back().iteration + 1;
+        for (IlqrIteration it : r.trace) {
+          it.iteration += first;
+          outer.trace.push_back(it);
+        }
+        outer.cost_history.insert(outer.cost_history.end(), r.cost_history.begin(), r.cost_history.end());
+      });
+  outer.iterations = outer.outcome.inner_iterations;
+  // The cost of eq. 53 (and the landing term) at the plan, without the clearance's multiplier term.
+  solver.set_running_penalty(cfg.free_landing.enabled() ? landing : nullptr);
+  const auto& plan = solver.result();
+  outer.cost = solver.total_cost(plan.x, plan.u);
+  solver.set_running_penalty(nullptr);
+  return plan;
 }
 
 //! Gives the free-phase iLQR the running penalty the task asks for: the surface clearance, the landing speed, both
@@ -56,6 +110,8 @@ void record_free_plan(const TaskSetting<N>& s, const IlqrResult<NX, NU>& plan, T
 template <class Solver, int Z>
 void set_free_penalty(Solver& solver, const TaskConfig& cfg, const RunningPenalty<Z>* clearance,
                       const RunningPenalty<Z>* landing, const RunningPenalty<Z>* both) {
+  // The augmented Lagrangian sets its own (solve_free_with_lagrangian).
+  if (cfg.free_clearance.enabled() && cfg.free_clearance_method == ClearanceMethod::AugmentedLagrangian) return;
   if (cfg.free_clearance.enabled() && cfg.free_landing.enabled())
     solver.set_running_penalty(both);
   else if (cfg.free_clearance.enabled())
@@ -89,11 +145,17 @@ FeedbackPolicy<state_dim(N), N> plan_free_phase(const TaskSetting<N>& s, const V
   solver.set_iteration_observer([&](int iteration, Scalar) {
     report("free-phase iLQR", 0.05 + 0.5 * iteration / std::max(1, cfg.free_max_iterations));
   });
+  const bool lagrangian =
+      cfg.free_clearance.enabled() && cfg.free_clearance_method == ClearanceMethod::AugmentedLagrangian;
+  FreePhaseOuter outer;
   const auto& plan = report.as_input_error(
       "task: no free-phase plan (Theorem 1) for this finger (model.*), start (start.*) and weights (free_phase.*): ",
-      [&]() -> const IlqrResult<state_dim(N), N>& { return solver.solve(s.x_start()); });
+      [&]() -> const IlqrResult<state_dim(N), N>& {
+        if (lagrangian) return solve_free_with_lagrangian(solver, s, s.x_start(), &landing, outer);
+        return solver.solve(s.x_start());
+      });
 
-  record_free_plan(s, plan, res);
+  record_free_plan(s, plan, res, lagrangian ? &outer : nullptr);
   return FeedbackPolicy<state_dim(N), N>(plan);
 }
 
