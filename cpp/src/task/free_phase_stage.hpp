@@ -72,17 +72,15 @@ void record_free_plan(const TaskSetting<N>& s, const IlqrResult<NX, NU>& plan, T
 }
 
 //! The free phase's clearance by the augmented Lagrangian (clearance_lagrangian.hpp) on a state of size Z whose head
-//! is theta: the outer loop around `solver` from x0, with the landing term beside it if on. `loose`: whether the
-//! solves before the constraint holds may stop early (ClearanceLagrangianSettings::loose_cost_tolerance). Fills
-//! `outer`; returns the plan (the last inner solve's).
+//! is theta: the outer loop around `solver` from x0, with the landing term beside it if on. Fills `outer`; returns
+//! the plan (the last inner solve's).
 template <int N, class Model, int Z = Model::NX>
 const IlqrResult<Z, Model::NU>& solve_free_with_lagrangian(IlqrSolver<Model>& solver, const TaskSetting<N>& s,
                                                             const Vec<Z>& x0, const RunningPenalty<Z>* landing,
-                                                            FreePhaseOuter& outer, bool loose = true) {
+                                                            FreePhaseOuter& outer) {
   const TaskConfig& cfg = s.cfg;
   ClearanceLagrangianSettings st;
   st.tolerance = cfg.free_clearance_tolerance;
-  if (!loose) st.loose_cost_tolerance = 0;
   ClearanceLagrangian<N, 1, Z> al(s.chain, s.surface, cfg.free_clearance, st, cfg.dt, s.k_contact);
   const PenaltySum<Z> al_and_landing(&al, landing);
   solver.set_running_penalty(cfg.free_landing.enabled() ? static_cast<const RunningPenalty<Z>*>(&al_and_landing)

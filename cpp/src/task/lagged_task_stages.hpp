@@ -97,10 +97,7 @@ FeedbackPolicy<lagged_state_dim(N), N> plan_lagged_free_phase(const TaskSetting<
       "task: no free-phase plan (Theorem 1) for this finger (model.*) with the actuator lag (actuator.time_constant), "
       "start (start.*) and weights (free_phase.*): ",
       [&]() -> const IlqrResult<Z, N>& {
-        // Every inner solve tight: on the 40 ms lag the constraint binds at the last two steps with multipliers ~20x
-        // the paper task's, and a loose solve at rho = 1e6 crawled to the iteration limit (480 iterations, not
-        // converged); tight, the loop converges in 73 (the penalty: 9, passing the margin; notes/clear16.md).
-        if (lagrangian) return solve_free_with_lagrangian(solver, s, z_start, &lagged_landing, outer, false);
+        if (lagrangian) return solve_free_with_lagrangian(solver, s, z_start, &lagged_landing, outer);
         return solver.solve(z_start);
       });
   record_free_plan(s, plan, res, lagrangian ? &outer : nullptr);

@@ -49,14 +49,16 @@
 namespace finger_lq {
 
 //! The outer loop's settings (only `tolerance` is a task key: free_phase.clearance_tolerance). The defaults were
-//! chosen on the paper's task (BENCHMARKS.md: 24 inner iterations in 5 solves, the constraint binding at one touch
-//! point, 365 ms, and the last step; a grid of rho_0 1e-6..1e3, factors 1e1..1e7, loose tolerances 1e-3..1e-8,
-//! shrink 0.1..0.9 and penalty_max 1e3..1e12 gave 23 at best, most 24-33). rho_0 = 1 is softer than the penalty's
-//! w = 1e3 (the first solve's plan passes the margin by ~6 um, not 0.6 um) and rho then jumps by 1e3 while the
-//! multipliers carry the force; a stiffer start backtracks longer while the touch point is found.
+//! chosen on the paper's task, where the constraint binds at one touch point (365 ms) and at the last step
+//! (BENCHMARKS.md): 20 inner iterations in 4 solves (13, 2, 2, 3). A grid of rho_0 1e-6..1e3, factors 1e1..1e7,
+//! loose tolerances 1e-3..1e-8, shrink 0.1..0.9 and penalty_max 1e3..1e12 gave 19-33; rho_0 = 300 gave 20 for every
+//! factor 1e3..3e4 (150: 19-21, 200: 26, 500: 22-24, 1: 24). rho_0 = 300, below the penalty's w = 1e3, lets the
+//! first solve pass the margin by ~1 um while it finds the touch point; rho then jumps by 1e3 while the
+//! multipliers carry the force. With the 40 ms actuator lag: 22 iterations in 6 solves (rho_0 = 1 had needed 480,
+//! a loose solve at rho = 1e6 crawling to the iteration limit).
 struct ClearanceLagrangianSettings {
   Scalar tolerance = 1e-8;             //!< m: the plan may violate c_k <= 0 by at most this
-  Scalar penalty_init = 1;             //!< rho of the first solve [1/(s m^2)] (the penalty's weight unit)
+  Scalar penalty_init = 300;           //!< rho of the first solve [1/(s m^2)] (the penalty's weight unit)
   Scalar penalty_factor = 1e3;         //!< rho grows by this when the violation did not shrink enough, > 1
   Scalar penalty_max = 1e8;            //!< rho stops growing here [1/(s m^2)]
   Scalar shrink = 0.1;                 //!< the violation must fall below shrink times the last, in (0, 1)
