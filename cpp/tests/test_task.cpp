@@ -78,6 +78,8 @@ TEST_CASE("PaperTaskKeepsTheMarginWithTheLagrangian") {
   CHECK(s.clearance_inner_solves == s.clearance_updates + 1);
   // One trace row per inner iteration and one per solve's final (stopping) backward pass.
   CHECK(r.ilqr_trace.rows() >= s.ilqr_iterations + s.clearance_inner_solves);
+  // The cost history is the last inner solve's: robust mode's, never increasing (exact: the line search's test).
+  for (std::size_t i = 1; i < r.ilqr_cost_history.size(); ++i) CHECK(r.ilqr_cost_history[i] <= r.ilqr_cost_history[i - 1]);
   TaskConfig c = TaskConfig::paper();
   c.free_clearance_method = ClearanceMethod::Penalty;
   const TaskResult p = run_task(c);

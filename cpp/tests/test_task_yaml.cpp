@@ -95,6 +95,10 @@ TEST_CASE("WrongTypesAndSizesAreNamed") {
   CHECK(has(error_of("timing: {dt: 0}\n"), "timing.dt must be > 0"));
   CHECK(has(error_of("timing: {dt: .nan}\n"), "timing.dt: expected a finite number"));
   CHECK(has(error_of("free_phase: {mode: fastest}\n"), "free_phase.mode: expected one of robust, paper, ddp"));
+  CHECK(has(error_of("free_phase: {clearance_method: barrier}\n"),
+            "free_phase.clearance_method: expected one of augmented_lagrangian, penalty, got 'barrier'"));
+  CHECK(has(error_of("free_phase: {clearance_tolerance: 0}\n"), "free_phase.clearance_tolerance must be > 0"));
+  CHECK(has(error_of("free_phase: {clearance_tolerance: -1e-9}\n"), "free_phase.clearance_tolerance must be > 0"));
   CHECK(has(error_of("model: {n: 4}\n"), "model.n: is only for model.preset: uniform"));
 }
 

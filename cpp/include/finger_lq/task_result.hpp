@@ -117,7 +117,8 @@ struct TaskResult {
   MatX series;  //!< (rows x columns)
   std::vector<std::string> trace_columns;
   MatX ilqr_trace;                        //!< per-iteration iLQR trace (iterations x trace_columns)
-  std::vector<Scalar> ilqr_cost_history;  //!< cost before the first and after every iteration
+  std::vector<Scalar> ilqr_cost_history;  //!< cost before the first and after every iteration (the clearance's
+                                          //!< augmented Lagrangian: of its last inner solve)
   TaskSummary summary;
   //! The tap succeeded (TaskOutcome) and the solvers did their part.
   bool ok() const {

@@ -33,10 +33,11 @@ class PenaltySum final : public RunningPenalty<NX> {
 };
 
 //! What the augmented Lagrangian's outer loop adds to one solve's record: every inner solve's trace (one after the
-//! other, numbered on) and cost history, their iterations, and the cost without the clearance term.
+//! other, numbered on), their iterations, and the cost without the clearance term. The cost history stays the last
+//! solve's: each solve's own is non-increasing (robust mode), but a new multiplier or penalty changes the cost being
+//! minimised, so the chained histories would rise between solves.
 struct FreePhaseOuter {
   std::vector<IlqrIteration> trace;
-  std::vector<Scalar> cost_history;
   int iterations = 0;
   Scalar cost = 0;
   ClearanceLagrangianOutcome outcome;
@@ -63,7 +64,7 @@ void record_free_plan(const TaskSetting<N>& s, const IlqrResult<NX, NU>& plan, T
     if (!outer->outcome.satisfied && plan.status == IlqrStatus::Converged) sum.ilqr_status = IlqrStatus::IterationLimit;
   }
   const std::vector<IlqrIteration>& trace = outer ? outer->trace : plan.trace;
-  res.ilqr_cost_history = outer ? outer->cost_history : plan.cost_history;
+  res.ilqr_cost_history = plan.cost_history;
   res.trace_columns = trace_columns();
   res.ilqr_trace.resize(static_cast<Eigen::Index>(trace.size()), static_cast<Eigen::Index>(std::size(kTraceTable)));
   for (std::size_t i = 0; i < trace.size(); ++i)
@@ -92,7 +93,6 @@ const IlqrResult<Z, Model::NU>& solve_free_with_lagrangian(IlqrSolver<Model>& so
           it.iteration += first;
           outer.trace.push_back(it);
         }
-        outer.cost_history.insert(outer.cost_history.end(), r.cost_history.begin(), r.cost_history.end());
       });
   outer.iterations = outer.outcome.inner_iterations;
   // The cost of eq. 53 (and the landing term) at the plan, without the clearance's multiplier term.
