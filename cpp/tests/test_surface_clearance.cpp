@@ -336,6 +336,41 @@ TEST_CASE("AugmentedLagrangianInnerSolvesNeverIncreaseTheirCost") {
   CHECK(S.cost53 < 1.01 * J_free);
 }
 
+TEST_CASE("StifferPenaltiesConvergeToTheLagrangianPlan") {
+  // An independent solve: the penalty of surface_clearance.hpp with a growing weight w. Its optimum violates the
+  // margin by s = nu / w at the touch point (the penalty's force w s stands in for the multiplier nu), so the
+  // plan approaches the constrained one at the rate 1/w, and w times the violation is the multiplier itself.
+  const ConstrainedSolve& S = constrained();
+  const ConstrainedFreePhase& F = S.F;
+  double nu_max = 0, u_max = 0;
+  for (int k = 0; k < F.P.N; ++k) {
+    nu_max = std::max(nu_max, std::max(0.0, F.al.multipliers()[k] + F.al.penalty() * F.c(S.plan.x[k], k)));
+    u_max = std::max(u_max, S.plan.u[k].lpNorm<Eigen::Infinity>());
+  }
+  double du[2] = {0, 0};
+  const double w[2] = {1e5, 1e6};
+  for (int i = 0; i < 2; ++i) {
+    const SurfaceClearance<3, 1> pen(F.P.chain, F.P.surface, SurfaceClearanceSettings{w[i], 5e-4, 0.15}, F.P.dt,
+                                     F.P.N);
+    Ilqr<3> solver(F.P.model, F.P.cost, F.P.dt, F.P.N);
+    solver.set_running_penalty(&pen);
+    const auto& r = solver.solve(F.P.x0);
+    REQUIRE(r.converged());
+    double worst = -1;
+    for (int k = 0; k < F.P.N; ++k) {
+      worst = std::max(worst, F.c(r.x[k], k));
+      du[i] = std::max(du[i], (r.u[k] - S.plan.u[k]).lpNorm<Eigen::Infinity>());
+    }
+    MESSAGE("penalty w = " << w[i] << ": " << r.iterations << " iterations, max c " << worst << " m, w max c "
+                           << w[i] * worst << " against nu " << nu_max << ", max |u - u_AL| " << du[i]);
+    // w s = nu to first order in 1/w: measured 1.681e-3 and 1.690e-3 against 1.691e-3; 2 % covers the O(1/w) term.
+    CHECK(w[i] * worst == doctest::Approx(nu_max).epsilon(0.02));
+  }
+  // The controls converge at the rate 1/w (measured ratio 0.100): ten times the weight, a tenth of the gap, to 20 %.
+  CHECK(du[1] / du[0] == doctest::Approx(0.1).epsilon(0.2));
+  CHECK(du[1] <= 1e-3 * u_max);  // measured 3.9e-6 of 1.07e-2 N m
+}
+
 TEST_CASE("AugmentedLagrangianSettingsAreValidated") {
   ConstrainedFreePhase F;
   const auto make = [&](ClearanceLagrangianSettings s) {
