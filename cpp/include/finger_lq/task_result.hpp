@@ -61,6 +61,11 @@ struct TaskSummary {
   Scalar ilqr_cost = nan;  //!< final cost of eq. 53
   Scalar ilqr_relative_gradient = nan;
   Scalar plan_max_phi = nan;  //!< max Phi of the planned free swing before t_contact [m] (> 0: through the surface)
+  //! free_phase.clearance_method augmented_lagrangian (NaN otherwise): max_k (Phi + margin_k) of the plan [m]
+  //! (<= free_phase.clearance_tolerance: the margin kept), and the outer loop's multiplier updates and inner solves.
+  Scalar plan_max_clearance_violation = nan;
+  int clearance_updates = 0;
+  int clearance_inner_solves = 0;
   // contact design
   VecX theta0_used;  //!< equilibrium posture the controllers used [rad] (n)
   Theta0Source theta0_source = Theta0Source::AsGiven;
@@ -119,7 +124,8 @@ struct TaskResult {
   MatX series;  //!< (rows x columns)
   std::vector<std::string> trace_columns;
   MatX ilqr_trace;                        //!< per-iteration iLQR trace (iterations x trace_columns)
-  std::vector<Scalar> ilqr_cost_history;  //!< cost before the first and after every iteration
+  std::vector<Scalar> ilqr_cost_history;  //!< cost before the first and after every iteration (the clearance's
+                                          //!< augmented Lagrangian: of its last inner solve)
   TaskSummary summary;
   //! The tap succeeded (TaskOutcome) and the solvers did their part.
   bool ok() const {

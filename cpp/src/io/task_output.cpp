@@ -124,7 +124,13 @@ std::string summary_json(const TaskResult& r) {
   o << "  \"free_phase\": {\"status\": " << json_str(to_string(s.ilqr_status))
     << ", \"converged\": " << (s.ilqr_converged() ? "true" : "false") << ", \"iterations\": " << s.ilqr_iterations
     << ", \"cost\": " << json_num(s.ilqr_cost) << ", \"relative_gradient\": " << json_num(s.ilqr_relative_gradient)
-    << ", \"plan_max_phi_m\": " << json_num(s.plan_max_phi) << "},\n";
+    << ", \"plan_max_phi_m\": " << json_num(s.plan_max_phi);
+  // Only with the augmented Lagrangian: the penalty's summary stays as it was.
+  if (std::isfinite(s.plan_max_clearance_violation))
+    o << ", \"plan_max_clearance_violation_m\": " << json_num(s.plan_max_clearance_violation)
+      << ", \"clearance_updates\": " << s.clearance_updates
+      << ", \"clearance_inner_solves\": " << s.clearance_inner_solves;
+  o << "},\n";
   // Only with re-planning, so that the paper's summary.json keeps its bytes; the re-plans' wall times are in
   // timings.json ("replan_s"), the one file that differs between runs of the same config.
   if (r.config.free_replan_every > 0)

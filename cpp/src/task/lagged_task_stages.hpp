@@ -90,11 +90,17 @@ FeedbackPolicy<lagged_state_dim(N), N> plan_lagged_free_phase(const TaskSetting<
   });
   Vec<Z> z_start(3 * n);
   z_start << s.x_start(), tau_start;
+  const bool lagrangian =
+      cfg.free_clearance.enabled() && cfg.free_clearance_method == ClearanceMethod::AugmentedLagrangian;
+  FreePhaseOuter outer;
   const auto& plan = report.as_input_error(
       "task: no free-phase plan (Theorem 1) for this finger (model.*) with the actuator lag (actuator.time_constant), "
       "start (start.*) and weights (free_phase.*): ",
-      [&]() -> const IlqrResult<Z, N>& { return solver.solve(z_start); });
-  record_free_plan(s, plan, res);
+      [&]() -> const IlqrResult<Z, N>& {
+        if (lagrangian) return solve_free_with_lagrangian(solver, s, z_start, &lagged_landing, outer);
+        return solver.solve(z_start);
+      });
+  record_free_plan(s, plan, res, lagrangian ? &outer : nullptr);
   return FeedbackPolicy<Z, N>(plan);
 }
 
