@@ -72,20 +72,27 @@ void record_free_plan(const TaskSetting<N>& s, const IlqrResult<NX, NU>& plan, T
       res.ilqr_trace(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(c)) = kTraceTable[c].value(trace[i]);
 }
 
+//! The outer loop's settings from the task (free_phase.clearance_tolerance; the rest are the method's defaults).
+inline ClearanceLagrangianSettings clearance_lagrangian_settings(const TaskConfig& cfg) {
+  ClearanceLagrangianSettings st;
+  st.tolerance = cfg.free_clearance_tolerance;
+  return st;
+}
+
 //! The free phase's clearance by the augmented Lagrangian (clearance_lagrangian.hpp) on a state of size Z whose head
-//! is theta: the outer loop around `solver` from x0, with the landing term beside it if on. Fills `outer`; returns
-//! the plan (the last inner solve's).
+//! is theta: the outer loop of `al` around `solver` from x0, with the landing term beside it if on (`al_and_landing`
+//! their sum; both owned by the caller). Fills `outer`; returns the plan (the last inner solve's). It leaves the
+//! solver with the augmented term at its final multipliers and penalty (and the landing term), so that a re-plan
+//! (free_phase_mpc.hpp) solves the plan's own constrained problem; `al` must outlive those re-plans.
 template <int N, class Model, int Z = Model::NX>
 const IlqrResult<Z, Model::NU>& solve_free_with_lagrangian(IlqrSolver<Model>& solver, const TaskSetting<N>& s,
                                                             const Vec<Z>& x0, const RunningPenalty<Z>* landing,
+                                                            ClearanceLagrangian<N, 1, Z>& al,
+                                                            const RunningPenalty<Z>* al_and_landing,
                                                             FreePhaseOuter& outer) {
   const TaskConfig& cfg = s.cfg;
-  ClearanceLagrangianSettings st;
-  st.tolerance = cfg.free_clearance_tolerance;
-  ClearanceLagrangian<N, 1, Z> al(s.chain, s.surface, cfg.free_clearance, st, cfg.dt, s.k_contact);
-  const PenaltySum<Z> al_and_landing(&al, landing);
-  solver.set_running_penalty(cfg.free_landing.enabled() ? static_cast<const RunningPenalty<Z>*>(&al_and_landing)
-                                                        : &al);
+  const RunningPenalty<Z>* constrained = cfg.free_landing.enabled() ? al_and_landing : &al;
+  solver.set_running_penalty(constrained);
   outer.outcome = solve_with_clearance(
       solver, al, x0, [&](const IlqrResult<Z, Model::NU>& r, const ClearanceLagrangianOutcome&) {
         const int first = outer.trace.empty() ? 0 : outer.trace.back().iteration + 1;
@@ -99,6 +106,20 @@ const IlqrResult<Z, Model::NU>& solve_free_with_lagrangian(IlqrSolver<Model>& so
   solver.set_running_penalty(cfg.free_landing.enabled() ? landing : nullptr);
   const auto& plan = solver.result();
   outer.cost = solver.total_cost(plan.x, plan.u);
+  solver.set_running_penalty(constrained);
+  return plan;
+}
+
+//! solve_free_with_lagrangian with an outer loop of its own, which ends with the call: the solver is left without
+//! a running penalty (nothing re-plans with it).
+template <int N, class Model, int Z = Model::NX>
+const IlqrResult<Z, Model::NU>& solve_free_with_lagrangian(IlqrSolver<Model>& solver, const TaskSetting<N>& s,
+                                                            const Vec<Z>& x0, const RunningPenalty<Z>* landing,
+                                                            FreePhaseOuter& outer) {
+  ClearanceLagrangian<N, 1, Z> al(s.chain, s.surface, s.cfg.free_clearance, clearance_lagrangian_settings(s.cfg),
+                                  s.cfg.dt, s.k_contact);
+  const PenaltySum<Z> al_and_landing(&al, landing);
+  const auto& plan = solve_free_with_lagrangian(solver, s, x0, landing, al, &al_and_landing, outer);
   solver.set_running_penalty(nullptr);
   return plan;
 }
@@ -135,9 +156,10 @@ inline IlqrSettings free_phase_settings(const TaskConfig& cfg) {
 }
 
 //! The free phase's problem: t_contact / dt explicit-Euler steps towards x_target (the contact design's equilibrium
-//! state), with the surface-clearance penalty and the soft-landing term if the config enables them. The solver and
-//! the penalties it points to live together (not copyable), so that the re-planning of the free phase
-//! (free_phase_mpc.hpp) can keep solving the plan's problem during the simulation.
+//! state), with the surface clearance (as a penalty, or as a constraint by the augmented Lagrangian) and the
+//! soft-landing term if the config enables them. The solver and the penalties it points to live together (not
+//! copyable), so that the re-planning of the free phase (free_phase_mpc.hpp) can keep solving the plan's problem,
+//! the constraint's final multipliers included, during the simulation.
 template <int N>
 struct FreePhaseProblem {
   using Model = EulerChainModel<N>;
@@ -145,7 +167,10 @@ struct FreePhaseProblem {
       : solver(Model(s.chain), free_phase_cost(s, x_target), s.cfg.dt, s.k_contact, free_phase_settings(s.cfg)),
         clearance(s.chain, s.surface, s.cfg.free_clearance, s.cfg.dt, s.k_contact),
         landing(s.chain, s.surface, s.cfg.free_landing),
-        both(&clearance, &landing) {
+        both(&clearance, &landing),
+        lagrangian(s.chain, s.surface, s.cfg.free_clearance, clearance_lagrangian_settings(s.cfg), s.cfg.dt,
+                   s.k_contact),
+        lagrangian_and_landing(&lagrangian, &landing) {
     set_free_penalty(solver, s.cfg, &clearance, &landing, &both);
   }
   FreePhaseProblem(const FreePhaseProblem&) = delete;
@@ -155,6 +180,8 @@ struct FreePhaseProblem {
   const SurfaceClearance<N, 1> clearance;
   const LandingSpeed<N, 1> landing;
   const PenaltySum<state_dim(N)> both;
+  ClearanceLagrangian<N, 1, state_dim(N)> lagrangian;  // its multipliers: the plan's, kept for the re-plans
+  const PenaltySum<state_dim(N)> lagrangian_and_landing;
 };
 
 //! Plans the free phase of `problem` (FreePhaseProblem) from the start. Fills the summary's free-phase fields, the
@@ -176,7 +203,9 @@ FeedbackPolicy<state_dim(N), N> plan_free_phase(FreePhaseProblem<N>& problem, co
   const auto& plan = report.as_input_error(
       "task: no free-phase plan (Theorem 1) for this finger (model.*), start (start.*) and weights (free_phase.*): ",
       [&]() -> const IlqrResult<state_dim(N), N>& {
-        if (lagrangian) return solve_free_with_lagrangian(solver, s, s.x_start(), &landing, outer);
+        if (lagrangian)
+          return solve_free_with_lagrangian(solver, s, s.x_start(), &problem.landing, problem.lagrangian,
+                                            &problem.lagrangian_and_landing, outer);
         return solver.solve(s.x_start());
       });
 
