@@ -14,6 +14,7 @@
 #include "contact_design_stage.hpp"
 #include "free_phase_stage.hpp"
 #include "series_table.hpp"
+#include "summary_stage.hpp"
 #include "task_setting.hpp"
 
 namespace finger_lq::detail {
@@ -145,19 +146,7 @@ void run_friction_task(const TaskSetting<N>& s, StageReporter& report, TaskResul
     sum.force_direction_error_deg = std::abs(force_direction(last.lambda) - cfg.force_angle) * 180 / M_PI;
     sum.force_magnitude_error = std::abs(last.lambda.norm() - cfg.lambda_target());
   }
-  if (s.k_switch >= 1 && s.k_switch <= s.steps)
-    sum.torque_jump_at_switch = (traj.samples[static_cast<std::size_t>(s.k_switch)].tau -
-                                 traj.samples[static_cast<std::size_t>(s.k_switch - 1)].tau)
-                                    .norm();
-  if (std::isfinite(sum.final_lambda) && sum.final_lambda > 0) {
-    Scalar t10 = TaskSummary::nan, t90 = TaskSummary::nan;
-    for (const auto& f : traj.samples) {
-      if (f.mode == ContactMode::Free) continue;
-      if (std::isnan(t10) && f.lambda[0] >= 0.1 * sum.final_lambda) t10 = f.t;
-      if (std::isnan(t90) && f.lambda[0] >= 0.9 * sum.final_lambda) t90 = f.t;
-    }
-    sum.lambda_rise_time = t90 - t10;
-  }
+  record_switch_and_rise(s, traj.samples, [](const auto& f) { return f.mode != ContactMode::Free; }, sum);
 }
 
 }  // namespace finger_lq::detail
