@@ -47,11 +47,30 @@ void reverse_cumulative_sum(const In& x, Out& y) {
 //! Whole rows, then whole columns: each element sees the same additions in the same order as
 //! element-wise running sums, but as n - 1 vector additions per pass (column-major columns are
 //! contiguous), not n^2 scalar ones through memory.
+//! For a fixed size the two passes are fused column by column, right to left, in registers: each
+//! column's suffix sum (the row pass) plus the finished column to its right (the column pass),
+//! stored once. In place, the row pass's scalar stores were read back by the column pass's 16-byte
+//! loads, a failed store-to-load forwarding that took 80 % of this function and 16 % of an n = 3
+//! iLQR solve (perf, generic -O3 build). Every element sees the same additions in the same order,
+//! so the result is bit for bit the two-pass one.
 template <class MatT>
 void congruence_with_cumsum(MatT& X) {
-  const Eigen::Index n = static_size(X);
-  for (Eigen::Index i = n - 2; i >= 0; --i) X.row(i) += X.row(i + 1);
-  for (Eigen::Index j = n - 2; j >= 0; --j) X.col(j) += X.col(j + 1);
+  constexpr int R = MatT::RowsAtCompileTime;
+  if constexpr (R == Eigen::Dynamic) {
+    const Eigen::Index n = X.rows();
+    for (Eigen::Index i = n - 2; i >= 0; --i) X.row(i) += X.row(i + 1);
+    for (Eigen::Index j = n - 2; j >= 0; --j) X.col(j) += X.col(j + 1);
+  } else {
+    Scalar right[R];  // the finished column j + 1
+    for (int j = R - 1; j >= 0; --j) {
+      Scalar down = 0;  // the row pass: suffix sum of column j from the bottom
+      for (int i = R - 1; i >= 0; --i) {
+        down = (i == R - 1) ? X(i, j) : X(i, j) + down;
+        right[i] = (j == R - 1) ? down : down + right[i];
+      }
+      for (int i = 0; i < R; ++i) X(i, j) = right[i];
+    }
+  }
 }
 }  // namespace detail
 
