@@ -10,6 +10,7 @@ nanobind_add_module(_core NB_STATIC
   bind_model.cpp
   bind_batch.cpp
   bind_sim.cpp
+  bind_free_terms.cpp
   bind_ilqr.cpp
   bind_constrained_lq.cpp
   bind_lagged.cpp

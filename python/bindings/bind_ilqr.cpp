@@ -1,11 +1,14 @@
 // Binds the free-motion iLQR (control/ilqr.hpp) and its feedback policy for run-time n:
 // IlqrMode, IlqrStatus, IlqrSettings, QuadraticCost, IlqrIteration, IlqrResult, Ilqr, IlqrPolicy.
+// Ilqr also takes the task's free-phase terms (bind_free_terms.cpp): the surface clearance as a
+// penalty or as a constraint (the augmented Lagrangian's outer loop), and the landing speed.
 // Trajectories cross as numpy arrays: x (N+1, 2n), u (N, n), K (N, n, 2n), k (N, n).
 // `Ilqr` runs the fixed-size engine (Ilqr<3>, compiled into the library) for a 3-link chain and the
 // run-time-sized one otherwise, chosen at construction: the caller sees one class either way.
 #include <nanobind/eigen/dense.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/optional.h>
+#include <nanobind/stl/pair.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/vector.h>
 
@@ -15,8 +18,11 @@
 #include <utility>
 
 #include "bindings.hpp"
+#include "finger_lq/control/clearance_lagrangian.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/ilqr_policy.hpp"
+#include "finger_lq/control/landing_speed.hpp"
+#include "finger_lq/control/surface_clearance.hpp"
 #include "native_policy.hpp"
 #include "repr.hpp"
 
@@ -106,13 +112,59 @@ QuadraticCost<6, 3> as_fixed(const CostX& c) {
   return f;
 }
 
+// The surface of a free-phase term: one line (m = 1), as the task's.
+Constraint<1> line_surface(const Constraint<Dynamic>& k, const char* where) {
+  detail::require(k.count() == 1,
+                  std::string(where) + ": surface must be one line (Constraint.line, m = 1), got m = " +
+                      std::to_string(k.count()),
+                  "surface");
+  return Constraint<1>(k.jacobian(), k.offset());
+}
+
+// The free-phase terms of one engine (N = 3 or Dynamic), owned beside its solver: the clearance penalty, the
+// landing term and their sum; the solver is given the one that is on (as the task's set_free_penalty).
+template <int N>
+struct FreeTerms {
+  static constexpr int NX = state_dim(N);
+  std::unique_ptr<SurfaceClearance<N, 1>> clearance;
+  std::unique_ptr<LandingSpeed<N, 1>> landing;
+  std::unique_ptr<PenaltySum<NX>> both;
+  const RunningPenalty<NX>* active() {
+    both.reset();
+    if (clearance && landing) {
+      both = std::make_unique<PenaltySum<NX>>(clearance.get(), landing.get());
+      return both.get();
+    }
+    if (clearance) return clearance.get();
+    return landing.get();
+  }
+};
+
 // A solver bound to Python: the n = 3 engine for a 3-link chain, else the run-time-sized one. Each keeps
 // its own copy of the chain (the model holds one). visit() hands the one in use to a generic lambda.
 struct PySolver {
   std::unique_ptr<Solver3> fixed;
   std::unique_ptr<SolverX> dynamic;
+  ChainParams params;  // for the free-phase terms' own chain
+  FreeTerms<3> terms3;
+  FreeTerms<Dynamic> termsX;
+  template <class Solver>
+  auto& terms() {
+    if constexpr (std::is_same_v<Solver, Solver3>)
+      return terms3;
+    else
+      return termsX;
+  }
+  template <class Solver>
+  static auto chain_for(const ChainParams& p) {
+    if constexpr (std::is_same_v<Solver, Solver3>)
+      return Chain<3>(p);
+    else
+      return ChainX(p);
+  }
   PySolver(const ChainX& chain, const CostX& cost, double dt, int horizon, const IlqrSettings& s,
-           const std::string& engine) {
+           const std::string& engine)
+      : params(chain.params()) {
     detail::require(engine == "auto" || engine == "dynamic",
                     "Ilqr: engine must be 'auto' or 'dynamic', got '" + engine + "'", "engine");
     const Eigen::Index nx = 2 * chain.dof(), nu = chain.dof();
@@ -295,6 +347,95 @@ void bind_ilqr(nb::module_& m) {
           },
           nb::arg("lower"), nb::arg("upper"), "Box bounds lower <= u_k <= upper [N m] (n,) each.")
       .def("clear_control_bounds", [](PySolver& s) { s.visit([](auto& sv) { sv.clear_control_bounds(); }); })
+      .def(
+          "set_surface_clearance",
+          [](PySolver& s, const Constraint<Dynamic>& surface, const SurfaceClearanceSettings& settings) {
+            s.visit([&](auto& sv) {
+              using Solver = std::decay_t<decltype(sv)>;
+              auto& t = s.terms<Solver>();
+              const Constraint<1> line = line_surface(surface, "Ilqr.set_surface_clearance");
+              t.clearance.reset();
+              if (settings.enabled())
+                t.clearance = std::make_unique<SurfaceClearance<Solver::NU, 1>>(
+                    PySolver::chain_for<Solver>(s.params), line, settings, sv.dt(), sv.horizon());
+              else
+                settings.validate("Ilqr.set_surface_clearance");
+              sv.set_running_penalty(t.active());
+            });
+          },
+          nb::arg("surface"), nb::arg("settings"),
+          "Adds the clearance penalty dt w/2 max(0, Phi + margin_k)^2 to the running cost (the task's\n"
+          "free_phase.clearance_method: penalty); weight 0 removes it. surface: one line (Constraint.line).")
+      .def(
+          "set_landing_speed",
+          [](PySolver& s, const Constraint<Dynamic>& surface, const LandingSpeedSettings& settings) {
+            s.visit([&](auto& sv) {
+              using Solver = std::decay_t<decltype(sv)>;
+              auto& t = s.terms<Solver>();
+              const Constraint<1> line = line_surface(surface, "Ilqr.set_landing_speed");
+              t.landing.reset();
+              if (settings.enabled())
+                t.landing = std::make_unique<LandingSpeed<Solver::NU, 1>>(PySolver::chain_for<Solver>(s.params),
+                                                                                line, settings);
+              else
+                settings.validate("Ilqr.set_landing_speed");
+              sv.set_running_penalty(t.active());
+            });
+          },
+          nb::arg("surface"), nb::arg("settings"),
+          "Adds the soft-landing term (the task's free_phase.landing_weight, landing_band); weight 0 removes it.")
+      .def(
+          "clear_running_terms",
+          [](PySolver& s) {
+            s.visit([&](auto& sv) {
+              auto& t = s.terms<std::decay_t<decltype(sv)>>();
+              t.clearance.reset();
+              t.landing.reset();
+              sv.set_running_penalty(t.active());
+            });
+          },
+          "Removes the clearance penalty and the landing term: eq. 9's cost alone.")
+      .def(
+          "solve_with_clearance",
+          [](PySolver& s, const VecX& x0, const Constraint<Dynamic>& surface, const SurfaceClearanceSettings& clearance,
+             const ClearanceLagrangianSettings& settings) {
+            return s.visit([&](auto& sv) {
+              using Solver = std::decay_t<decltype(sv)>;
+              constexpr int N = Solver::NU;
+              using VecS = typename Solver::VecS;
+              const char* where = "Ilqr.solve_with_clearance";
+              check_vector(x0, sv.nx(), where, "x0");
+              const Constraint<1> line = line_surface(surface, where);
+              detail::require(clearance.enabled(),
+                              std::string(where) + ": clearance.weight must be > 0 (it turns the constraint on), got " +
+                                  detail::fmt(clearance.weight),
+                              "clearance.weight");
+              auto& t = s.terms<Solver>();
+              // The augmented term replaces the clearance penalty for this solve; the landing term stays beside it.
+              ClearanceLagrangian<N, 1, Solver::NX> al(PySolver::chain_for<Solver>(s.params), line, clearance,
+                                                       settings, sv.dt(), sv.horizon());
+              const PenaltySum<Solver::NX> al_and_landing(&al, t.landing.get());
+              const RunningPenalty<Solver::NX>* before = sv.running_penalty();
+              sv.set_running_penalty(t.landing ? static_cast<const RunningPenalty<Solver::NX>*>(&al_and_landing)
+                                               : &al);
+              const VecS start = x0;
+              ClearanceLagrangianOutcome out;
+              try {
+                nb::gil_scoped_release release;
+                out = finger_lq::solve_with_clearance(sv, al, start, [](const auto&, const auto&) {});
+              } catch (...) {
+                sv.set_running_penalty(before);
+                throw;
+              }
+              sv.set_running_penalty(before);
+              return std::make_pair(as_dynamic(sv.result()), out);
+            });
+          },
+          nb::arg("x0"), nb::arg("surface"), nb::arg("clearance"),
+          nb::arg("settings") = ClearanceLagrangianSettings(),
+          "Solves from x0 (zero torque) with the clearance as the constraint Phi(H(theta_k)) + margin_k <= 0, by the\n"
+          "augmented Lagrangian's outer loop (the task's free_phase.clearance_method: augmented_lagrangian), the\n"
+          "landing term beside it if set. Returns (IlqrResult of the last inner solve, ClearanceLagrangianOutcome).")
       .def_prop_rw(
           "settings", [](const PySolver& s) { return s.visit([](const auto& sv) { return sv.settings(); }); },
           [](PySolver& s, const IlqrSettings& st) { s.visit([&](auto& sv) { sv.set_settings(st); }); })

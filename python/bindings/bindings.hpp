@@ -18,6 +18,7 @@ void bind_errors(nb::module_& m);
 void bind_model(nb::module_& m);
 void bind_batch(nb::module_& m);
 void bind_sim(nb::module_& m);
+void bind_free_terms(nb::module_& m);
 void bind_ilqr(nb::module_& m);
 void bind_constrained_lq(nb::module_& m);
 void bind_lagged(nb::module_& m);

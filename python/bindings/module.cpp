@@ -12,6 +12,7 @@ NB_MODULE(_core, m) {
   finger_lq::python::bind_model(m);
   finger_lq::python::bind_batch(m);
   finger_lq::python::bind_sim(m);
+  finger_lq::python::bind_free_terms(m);  // before bind_ilqr: Ilqr's default arguments use its types
   finger_lq::python::bind_ilqr(m);
   finger_lq::python::bind_constrained_lq(m);
   finger_lq::python::bind_lagged(m);

@@ -39,8 +39,13 @@ from ._core import (  # noqa: F401,E402
     simulate,
     switch_step,
 )
-# Free-motion iLQR (Theorem 1) and its feedback policy u = u_k - K_k (x - x_k).
+# Free-motion iLQR (Theorem 1) and its feedback policy u = u_k - K_k (x - x_k); the free phase's extra terms
+# (the surface clearance as a penalty or a constraint, the landing speed).
 from ._core import (  # noqa: F401,E402
+    ClearanceLagrangianOutcome,
+    ClearanceLagrangianSettings,
+    LandingSpeedSettings,
+    SurfaceClearanceSettings,
     Ilqr,
     IlqrIteration,
     IlqrMode,

@@ -16,12 +16,14 @@ START = np.array([78.41, 28.04, 28.09]) * DEG
 SERIES = ("theta", "thetadot", "tau", "lambda_", "tip", "tip_velocity", "phi", "phidot", "force")
 
 
-def task_laws(cfg, engine="auto"):
+def task_laws(cfg, engine="auto", free_terms=True):
     """The laws of run_task's simulation as cpp/src/task/ builds them, from Python: the contact design of eq. 54
     over the steps from t_switch (contact_design_stage.hpp) and the free-phase plan of eq. 53 towards its
-    equilibrium over the steps to t_contact (free_phase_stage.hpp), without the clearance penalty (Python's Ilqr
-    has none: cfg.clearance_weight must be 0). The paper finger's weights are its design weights (no scaling)."""
-    assert cfg.clearance_weight == 0 and cfg.landing_weight == 0
+    equilibrium over the steps to t_contact (free_phase_stage.hpp), here without the clearance and landing terms
+    (cfg.clearance_weight and landing_weight must be 0; test_free_terms.py plans with them: free_terms=False
+    leaves the plan out). The paper finger's weights are its design weights (no scaling)."""
+    if free_terms:
+        assert cfg.clearance_weight == 0 and cfg.landing_weight == 0
     _, theta_start, _, theta0 = cfg.__getstate__()  # the angles in radians as the task holds them (no degree trip)
     chain = fl.Chain(cfg.chain)
     surface = fl.Constraint.line(cfg.surface_normal, cfg.surface_offset)
@@ -40,7 +42,7 @@ def task_laws(cfg, engine="auto"):
     settings = fl.IlqrSettings()
     settings.mode, settings.max_iterations = cfg.free_mode, cfg.free_max_iterations
     x0 = np.r_[theta_start, np.zeros(3)]
-    plan = fl.Ilqr(chain, cost, cfg.dt, k_contact, settings, engine=engine).solve(x0)
+    plan = fl.Ilqr(chain, cost, cfg.dt, k_contact, settings, engine=engine).solve(x0) if free_terms else None
     s = fl.SimSettings()
     s.dt, s.substeps, s.t_final, s.restitution, s.contact_model = (cfg.dt, cfg.substeps, cfg.t_final, cfg.restitution,
                                                                    cfg.contact_model)

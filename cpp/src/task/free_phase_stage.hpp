@@ -16,22 +16,6 @@
 
 namespace finger_lq::detail {
 
-//! The sum of the free phase's running penalties that are on (the solver takes one).
-template <int NX>
-class PenaltySum final : public RunningPenalty<NX> {
- public:
-  PenaltySum(const RunningPenalty<NX>* a, const RunningPenalty<NX>* b) : a_(a), b_(b) {}
-  Scalar value(const Vec<NX>& x, int k) const override { return a_->value(x, k) + b_->value(x, k); }
-  void accumulate(const Vec<NX>& x, int k, Scalar scale, Vec<NX>& g, Mat<NX, NX>& H) const override {
-    a_->accumulate(x, k, scale, g, H);
-    b_->accumulate(x, k, scale, g, H);
-  }
-
- private:
-  const RunningPenalty<NX>* a_;
-  const RunningPenalty<NX>* b_;
-};
-
 //! What the augmented Lagrangian's outer loop adds to one solve's record: every inner solve's trace (one after the
 //! other, numbered on), their iterations, and the cost without the clearance term. The cost history stays the last
 //! solve's: each solve's own is non-increasing (robust mode), but a new multiplier or penalty changes the cost being

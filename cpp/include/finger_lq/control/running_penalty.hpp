@@ -19,4 +19,21 @@ class RunningPenalty {
   virtual void accumulate(const Vec<NX>& x, int k, Scalar scale, Vec<NX>& g, Mat<NX, NX>& H) const = 0;
 };
 
+//! The sum of two running penalties (the solver takes one), e.g. the surface clearance and the
+//! landing speed. Holds pointers: both must outlive it.
+template <int NX>
+class PenaltySum final : public RunningPenalty<NX> {
+ public:
+  PenaltySum(const RunningPenalty<NX>* a, const RunningPenalty<NX>* b) : a_(a), b_(b) {}
+  Scalar value(const Vec<NX>& x, int k) const override { return a_->value(x, k) + b_->value(x, k); }
+  void accumulate(const Vec<NX>& x, int k, Scalar scale, Vec<NX>& g, Mat<NX, NX>& H) const override {
+    a_->accumulate(x, k, scale, g, H);
+    b_->accumulate(x, k, scale, g, H);
+  }
+
+ private:
+  const RunningPenalty<NX>* a_;
+  const RunningPenalty<NX>* b_;
+};
+
 }  // namespace finger_lq
