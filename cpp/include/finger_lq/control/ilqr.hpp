@@ -304,10 +304,14 @@ class IlqrSolver {
   void linearize();
 
   //! Rollout with feedback: u = clamp(u_k + alpha k_k - K_k (x - x_k)) into ws_.x_new, ws_.u_new.
-  //! It also writes A_k, B_k of the candidate: the backward pass and the gradient no longer need
-  //! the nominal's, and an accepted candidate is the next nominal, so the next iteration skips its
-  //! linearisation (the value part of the dynamics, most of a step's cost, is then shared).
-  Scalar rollout_feedback(const VecS& x0, Scalar alpha);
+  //! With `derivatives` it also writes A_k, B_k of the candidate: the backward pass and the gradient
+  //! no longer need the nominal's, and an accepted candidate is the next nominal, so the next
+  //! iteration skips its linearisation (the value part of the dynamics, most of a step's cost, is
+  //! then shared). The line search asks for them on its first trial only: after a rejected full
+  //! step the trials are mostly rejected too (the paper task's backtracking iterations take 3-21),
+  //! and an accepted short step is linearised once by the next iteration instead. The states are
+  //! the same either way (the dynamics' value does not depend on the Jacobians being asked for).
+  Scalar rollout_feedback(const VecS& x0, Scalar alpha, bool derivatives = true);
 
   //! Paper mode forward pass: du_k = -K dx_k + k_k on the linearised system (eqs. 8, 10), then
   //! u <- u + du and an open-loop nonlinear rollout into ws_.x_new. Sets ws_.expected to the reduction
@@ -518,7 +522,7 @@ auto IlqrSolver<Model>::start(const VecS& x0) -> Scalar {
     result_.cost = J;
     if (!std::isfinite(J)) return J;
     swap_candidate();
-    ws_.derivatives_current = true;  // the rollout's A_k, B_k are the new nominal's
+    ws_.derivatives_current = ws_.candidate_derivatives;  // the rollout's A_k, B_k are the new nominal's
   } else {
     if (has_bounds_)
       for (auto& u : result_.u) u = clamp(u);
@@ -692,7 +696,7 @@ auto IlqrSolver<Model>::try_step(const VecS& x0, Scalar J, Scalar noise, int tri
   const IlqrSettings& st = settings_;
   Scalar alpha = 1, J_new = 0;
   for (int ls = 0; ls < trials; ++ls, alpha *= st.line_search_factor) {
-    J_new = rollout_feedback(x0, alpha);
+    J_new = rollout_feedback(x0, alpha, ls == 0);
     info.line_search_trials = ls + 1;
     const Scalar expected = -(alpha * ws_.dV1 + alpha * alpha * ws_.dV2);
     const Scalar actual = J - J_new;
@@ -710,7 +714,7 @@ template <class Model>
 auto IlqrSolver<Model>::accept_step(Scalar& J, Scalar J_new, IlqrIteration& info) -> bool {
   const Scalar change = J - J_new;
   swap_candidate();
-  ws_.derivatives_current = true;  // the rollout's A_k, B_k are the new nominal's
+  ws_.derivatives_current = ws_.candidate_derivatives;  // then the rollout's A_k, B_k are the new nominal's
   const bool small_step = info.step == 1 && std::abs(change) <= settings_.cost_tolerance * std::abs(J_new);
   J = J_new;
   ++result_.iterations;

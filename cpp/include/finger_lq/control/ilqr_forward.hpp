@@ -2,7 +2,8 @@
 //! The iLQR's forward passes over the horizon (IlqrSolver members; ilqr.hpp includes this file, and
 //! declares them): the nominal's open-loop rollout, the feedback rollout of the line search (robust,
 //! ddp) and paper mode's step on the linearised system followed by its open-loop rollout (eqs. 8, 10).
-//! Every rollout writes A_k, B_k (eq. 8) of the trajectory it computes into the workspace.
+//! Every rollout writes A_k, B_k (eq. 8) of the trajectory it computes into the workspace (the feedback
+//! rollout when asked: the line search asks on its first trial only).
 #include <cmath>
 
 #include "finger_lq/control/ilqr.hpp"
@@ -29,9 +30,11 @@ auto IlqrSolver<Model>::linearize() -> void {
 }
 
 template <class Model>
-auto IlqrSolver<Model>::rollout_feedback(const VecS& x0, Scalar alpha) -> Scalar {
+auto IlqrSolver<Model>::rollout_feedback(const VecS& x0, Scalar alpha, bool derivatives) -> Scalar {
   Workspace& w = ws_;
-  w.derivatives_current = false;  // A_k, B_k now belong to the candidate, not the nominal
+  // A_k, B_k now belong to the candidate (or, without derivatives, to an earlier one), not the nominal.
+  w.derivatives_current = false;
+  w.candidate_derivatives = derivatives;
   w.x_new[k0_] = x0;
   Scalar J = 0;
   for (int k = k0_; k < N_; ++k) {
@@ -39,7 +42,8 @@ auto IlqrSolver<Model>::rollout_feedback(const VecS& x0, Scalar alpha) -> Scalar
     w.u_new[k] = result_.u[k] + alpha * result_.k[k];
     w.u_new[k].noalias() -= result_.K[k] * w.tmp_s;
     if (has_bounds_) w.u_new[k] = clamp(w.u_new[k]);
-    model_.step(w.x_new[k], w.u_new[k], dt_, w.x_new[k + 1], &w.A[k], &w.B[k]);
+    model_.step(w.x_new[k], w.u_new[k], dt_, w.x_new[k + 1], derivatives ? &w.A[k] : nullptr,
+                derivatives ? &w.B[k] : nullptr);
     J += running(w.x_new[k], w.u_new[k], k);
     if (!std::isfinite(J)) return J;
   }

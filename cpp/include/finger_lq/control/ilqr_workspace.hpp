@@ -37,6 +37,7 @@ struct IlqrWorkspace {
   std::vector<MatSS> A;              //!< df/dx (N, nx x nx): the nominal's, or the last candidate's
   std::vector<MatSU> B;              //!< df/du (N, nx x nu): likewise
   bool derivatives_current = false;  //!< A, B belong to the nominal (else to the last candidate)
+  bool candidate_derivatives = false;  //!< the last rollout_feedback wrote A, B of its candidate
 
   // Per-solve weights of eq. 9.
   MatSS dtQ;  //!< dt Q, the per-step state weight (nx x nx)
