@@ -52,6 +52,9 @@ finger_lq_add_test(test_ilqr)
 # side by side: as one file it was the test build's longest pole (448 s of one core).
 finger_lq_add_test(test_no_malloc_ilqr finger_lq_allocation_counter)
 finger_lq_add_test(test_no_malloc_long_chain finger_lq_allocation_counter)
+# The run-time-sized (Dynamic) engine's model calls, iLQR re-solve and simulator steps, in the library's
+# compiled Dynamic code, and their results against the fixed-size engine's (issue 17, item 1).
+finger_lq_add_test(test_no_malloc_dynamic finger_lq_allocation_counter)
 finger_lq_add_test(test_no_malloc finger_lq_allocation_counter)
 finger_lq_add_test(test_dynamics)
 finger_lq_add_test(test_lagged_ilqr finger_lq_allocation_counter)

@@ -26,14 +26,14 @@ struct BoxQp {
   Eigen::Array<bool, NU, 1> free;  //!< on return: entries not held at a bound (nu)
   Eigen::LLT<MatUU> llt;           //!< on return: factor of H on the free set, identity elsewhere
   MatUU Hfree;                     // (nu x nu)
-  VecU grad, dir, cand;            // (nu)
+  VecU grad, dir, cand, Hz;        // (nu)
   int iterations = 0;              //!< Newton iterations of the last solve
 
   void resize(Eigen::Index nu) {
     free = Eigen::Array<bool, NU, 1>::Constant(nu, true);
     llt = initialised_llt<MatUU>(nu);
     Hfree = MatUU::Zero(nu, nu);
-    grad = dir = cand = VecU::Zero(nu);
+    grad = dir = cand = Hz = VecU::Zero(nu);
   }
 
   //! Solves from the start d (in/out, projected into the box first). Returns false if H is not
@@ -49,7 +49,9 @@ struct BoxQp {
       if (!free.any()) break;
       for (Eigen::Index i = 0; i < n; ++i)
         if (!free[i]) grad[i] = 0;
-      dir = -llt.solve(grad);  // Newton step on the free set, zero on the clamped set
+      dir = grad;  // in place: for Dynamic sizes llt.solve's result would be a heap temporary
+      llt.solveInPlace(dir);
+      dir = -dir;  // Newton step on the free set, zero on the clamped set
       const Scalar sdotg = dir.dot(grad);
       if (!(sdotg < 0)) break;  // stationary on this face
       Scalar step = 1, vnew = val;
@@ -74,7 +76,10 @@ struct BoxQp {
   }
 
  private:
-  static Scalar value(const MatUU& H, const VecU& g, const VecU& z) { return z.dot(Scalar(0.5) * (H * z) + g); }
+  Scalar value(const MatUU& H, const VecU& g, const VecU& z) {
+    Hz.noalias() = H * z;  // the product evaluated here, not as a (Dynamic: heap) temporary
+    return z.dot(Scalar(0.5) * Hz + g);
+  }
   void update_free_set(const MatUU& H, const VecU& g, const VecU& lo, const VecU& hi, const VecU& d) {
     grad.noalias() = H * d;
     grad += g;

@@ -72,7 +72,8 @@ class EulerChainModel {
   //! thetaddot = M^-1 (u - C - G) is affine in u.
   void second_order(const VecS& x, const VecU& u, Scalar dt, const VecS& p, MatSS& Hxx, MatUS& Hux) const {
     const int n = chain_.dof();
-    free_dynamics_second_order(chain_, x, u, (dt * p.tail(n)).eval(), Hxx, Hux);
+    const JointVec<N> c = dt * p.tail(n);  // bounded for Dynamic: no heap temporary
+    free_dynamics_second_order(chain_, x, u, c, Hxx, Hux);
   }
 
  private:
@@ -119,7 +120,8 @@ class SemiImplicitEulerChainModel {
   //! so the acceleration's second derivatives are contracted with dt p_v + dt^2 p_q.
   void second_order(const VecS& x, const VecU& u, Scalar dt, const VecS& p, MatSS& Hxx, MatUS& Hux) const {
     const int n = chain_.dof();
-    free_dynamics_second_order(chain_, x, u, (dt * p.tail(n) + dt * dt * p.head(n)).eval(), Hxx, Hux);
+    const JointVec<N> c = dt * p.tail(n) + dt * dt * p.head(n);
+    free_dynamics_second_order(chain_, x, u, c, Hxx, Hux);
   }
 
  private:
@@ -133,7 +135,7 @@ template <int N>
 auto SemiImplicitEulerChainModel<N>::step(const VecS& x, const VecU& u, Scalar dt, VecS& x_next, MatSS* A,
                                           MatSU* B) const -> void {
   const int n = chain_.dof();
-  const VecS xdot = free_dynamics(chain_, x, u, A, B);
+  const StateVec<N> xdot = free_dynamics(chain_, x, u, A, B);
   x_next.resize(2 * n);
   x_next.tail(n) = x.tail(n) + dt * xdot.tail(n);
   x_next.head(n) = x.head(n) + dt * x_next.tail(n);

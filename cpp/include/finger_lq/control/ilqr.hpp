@@ -343,7 +343,8 @@ class IlqrSolver {
     if (!x0.allFinite()) detail::require_finite(x0, "IlqrSolver::solve", "x0");
   }
 
-  VecU clamp(const VecU& u) const { return u.cwiseMax(lower_).cwiseMin(upper_); }
+  //! An expression, evaluated where it is assigned (a returned VecU is a heap temporary for Dynamic sizes).
+  auto clamp(const VecU& u) const { return u.cwiseMax(lower_).cwiseMin(upper_); }
 
   void increase_mu(Scalar& mu, Scalar& dmu) const {
     dmu = std::max(dmu * settings_.reg_factor, settings_.reg_factor);
@@ -460,8 +461,7 @@ auto IlqrSolver<Model>::resolve_from(int k0, const VecS& x_k0, int max_iteration
 template <class Model>
 auto IlqrSolver<Model>::running(const VecS& x, const VecU& u, int k) const -> Scalar {
   // Q == 0 (the paper's free phase): skip its nx x nx product (adds exact zeros otherwise).
-  Scalar c =
-      q_zero_ ? Scalar(0.5) * dt_ * (u - cost_.u_ref).dot(cost_.R * (u - cost_.u_ref)) : cost_.running(x, u, dt_);
+  Scalar c = q_zero_ ? Scalar(0.5) * dt_ * detail::quadratic_form(cost_.R, u - cost_.u_ref) : cost_.running(x, u, dt_);
   if (penalty_) c += dt_ * penalty_->value(x, k);
   return c;
 }

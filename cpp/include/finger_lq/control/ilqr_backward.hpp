@@ -20,7 +20,8 @@ auto IlqrSolver<Model>::adjoint_gradient() -> void {
 
 template <class Model>
 auto IlqrSolver<Model>::begin_costate() -> void {
-  ws_.p.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
+  ws_.tmp_s = result_.x[N_] - cost_.x_target;  // evaluated first (Dynamic: else a heap temporary), as costate_node
+  ws_.p.noalias() = cost_.Qf * ws_.tmp_s;
   ws_.gmax = ws_.gscale = 0;
 }
 
@@ -35,7 +36,8 @@ template <class Model>
 auto IlqrSolver<Model>::costate_node(int k, const MatSS& A, const MatSU& B, bool penalty) -> void {
   Workspace& w = ws_;
   w.gu.noalias() = B.transpose() * w.p;
-  w.gr.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));
+  w.tmp_u = result_.u[k] - cost_.u_ref;  // evaluated first: for Dynamic sizes a product's operand expression
+  w.gr.noalias() = dt_ * (cost_.R * w.tmp_u);  // would be a heap temporary (issue 17); the same numbers
   w.gscale = std::max({w.gscale, w.gu.template lpNorm<Eigen::Infinity>(), w.gr.template lpNorm<Eigen::Infinity>()});
   w.gu += w.gr;
   if (has_bounds_) {
@@ -46,7 +48,10 @@ auto IlqrSolver<Model>::costate_node(int k, const MatSS& A, const MatSU& B, bool
   w.gmax = std::max(w.gmax, w.gu.template lpNorm<Eigen::Infinity>());
   w.gs.noalias() = A.transpose() * w.p;
   w.p = w.gs;
-  if (!q_zero_) w.p.noalias() += w.dtQ * (result_.x[k] - cost_.x_ref);
+  if (!q_zero_) {
+    w.tmp_s = result_.x[k] - cost_.x_ref;  // as tmp_u above
+    w.p.noalias() += w.dtQ * w.tmp_s;
+  }
   if (penalty) w.p += w.pg;
 }
 
@@ -74,19 +79,30 @@ auto IlqrSolver<Model>::backward_paper() -> bool {
     w.Qux.noalias() = B.transpose() * w.SA;  // B^T S_{k+1} A
     result_.K[k] = w.Qux;
     w.chol.solve_in_place(result_.K[k]);                              // K (eq. 11)
-    w.du.noalias() = dt_ * (cost_.R * (result_.u[k] - cost_.u_ref));  // R u_k
-    w.tmp_u.noalias() = B.transpose() * w.Vx;                         // B^T v_{k+1}
+    // Operands of products evaluated into workspace vectors first (w.tmp_u, w.gu, w.gs, w.Qxu are free
+    // here): for Dynamic sizes Eigen would make each a heap temporary (issue 17); the same numbers.
+    w.tmp_u = result_.u[k] - cost_.u_ref;
+    w.du.noalias() = dt_ * (cost_.R * w.tmp_u);  // R u_k
+    w.tmp_u.noalias() = B.transpose() * w.Vx;    // B^T v_{k+1}
+    w.gu = w.tmp_u;
     w.tmp_u += w.du;
     result_.k[k] = -w.tmp_u;
     w.chol.solve_in_place(result_.k[k]);  // -K_v v_{k+1} - K_u u_k (eqs. 10, 12, 13)
     // v_k = (A - B K)^T v_{k+1} - K^T R u_k + Q x_k (eq. 15)
     w.tmp_s.noalias() = A.transpose() * w.Vx;
-    w.tmp_s.noalias() -= result_.K[k].transpose() * (B.transpose() * w.Vx);
+    w.tmp_s.noalias() -= result_.K[k].transpose() * w.gu;
     w.tmp_s.noalias() -= result_.K[k].transpose() * w.du;
-    w.Vx.noalias() = w.tmp_s + dt_ * (cost_.Q * (result_.x[k] - cost_.x_ref));
+    if constexpr (NX == Eigen::Dynamic) {
+      w.gs = result_.x[k] - cost_.x_ref;
+      w.Vx.noalias() = dt_ * (cost_.Q * w.gs);
+      w.Vx += w.tmp_s;
+    } else {
+      w.Vx.noalias() = w.tmp_s + dt_ * (cost_.Q * (result_.x[k] - cost_.x_ref));
+    }
     // S_k = A^T S_{k+1} (A - B K) + Q (eq. 14), symmetrised against round-off
     w.Qxx.noalias() = A.transpose() * w.SA;
-    w.Qxx.noalias() -= (A.transpose() * w.SB) * result_.K[k];
+    w.Qxu.noalias() = A.transpose() * w.SB;
+    w.Qxx.noalias() -= w.Qxu * result_.K[k];
     w.Vxx = Scalar(0.5) * (w.Qxx + w.Qxx.transpose()) + dt_ * cost_.Q;
     if (penalty) {  // the penalty's share of Q x_k and Q (eqs. 14-15)
       w.Vx += w.pg;
@@ -113,7 +129,10 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     costate_node(k, A, B, penalty);
     // Q-function derivatives (Tassa 2012, eq. 5; Gauss-Newton drops the f_xx terms)
     w.Qx.noalias() = A.transpose() * w.Vx;
-    if (!q_zero_) w.Qx.noalias() += w.dtQ * (result_.x[k] - cost_.x_ref);
+    if (!q_zero_) {
+      w.tmp_s = result_.x[k] - cost_.x_ref;  // as in costate_node
+      w.Qx.noalias() += w.dtQ * w.tmp_s;
+    }
     w.Qu.noalias() = B.transpose() * w.Vx;
     w.du = result_.u[k] - cost_.u_ref;
     w.Qu.noalias() += w.dtR * w.du;
@@ -165,7 +184,8 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     }
     if (!kff.allFinite() || !K.allFinite()) return false;
     w.dV1 += kff.dot(w.Qu);
-    w.dV2 += Scalar(0.5) * kff.dot(w.Quu * kff);
+    w.tmp_u.noalias() = w.Quu * kff;  // not a temporary inside the dot (Dynamic: the heap)
+    w.dV2 += Scalar(0.5) * kff.dot(w.tmp_u);
     if (exact) {
       w.Vx = w.Qx;
       w.Vx.noalias() -= K.transpose() * w.Qu;

@@ -55,16 +55,22 @@ auto IlqrSolver<Model>::forward_paper(const VecS& x0) -> Scalar {
     w.du = result_.k[k];
     w.du.noalias() -= result_.K[k] * w.dx[k];
     w.u_new[k] = result_.u[k] + w.du;
-    w.tmp_s.noalias() = cost_.Q * (result_.x[k] - cost_.x_ref);
-    w.tmp_u.noalias() = cost_.R * (result_.u[k] - cost_.u_ref);
-    pred += dt_ * (w.tmp_s.dot(w.dx[k]) + Scalar(0.5) * w.dx[k].dot(cost_.Q * w.dx[k]) + w.tmp_u.dot(w.du) +
-                   Scalar(0.5) * w.du.dot(cost_.R * w.du));
-    if (penalty_derivatives(result_.x[k], k)) pred += w.pg.dot(w.dx[k]) + Scalar(0.5) * w.dx[k].dot(w.pH * w.dx[k]);
+    // Operands evaluated into workspace vectors (w.gs, w.gr are free here) and the quadratic forms by
+    // detail::quadratic_form: for Dynamic sizes no heap temporary (issue 17); for fixed ones the same numbers.
+    w.gs = result_.x[k] - cost_.x_ref;
+    w.gr = result_.u[k] - cost_.u_ref;
+    w.tmp_s.noalias() = cost_.Q * w.gs;
+    w.tmp_u.noalias() = cost_.R * w.gr;
+    pred += dt_ * (w.tmp_s.dot(w.dx[k]) + Scalar(0.5) * detail::quadratic_form(cost_.Q, w.dx[k]) +
+                   w.tmp_u.dot(w.du) + Scalar(0.5) * detail::quadratic_form(cost_.R, w.du));
+    if (penalty_derivatives(result_.x[k], k))
+      pred += w.pg.dot(w.dx[k]) + Scalar(0.5) * detail::quadratic_form(w.pH, w.dx[k]);
     w.dx[k + 1].noalias() = w.A[k] * w.dx[k];
     w.dx[k + 1].noalias() += w.B[k] * w.du;
   }
-  w.tmp_s.noalias() = cost_.Qf * (result_.x[N_] - cost_.x_target);
-  pred += w.tmp_s.dot(w.dx[N_]) + Scalar(0.5) * w.dx[N_].dot(cost_.Qf * w.dx[N_]);
+  w.gs = result_.x[N_] - cost_.x_target;
+  w.tmp_s.noalias() = cost_.Qf * w.gs;
+  pred += w.tmp_s.dot(w.dx[N_]) + Scalar(0.5) * detail::quadratic_form(cost_.Qf, w.dx[N_]);
   w.expected = -pred;
   // The open-loop rollout writes the new nominal's A_k, B_k (as rollout_feedback does); the
   // linearised propagation above was the last use of the old ones.

@@ -19,6 +19,23 @@
 
 namespace finger_lq {
 
+namespace detail {
+//! a^T W a for a square W and a vector (expression) a. For fixed sizes Eigen's a.dot(W * a), as the
+//! fixed-size engine always computed it; for run-time sizes a loop over W's columns, sum_j a_j (W_j . a),
+//! the same products in another order (a few ulps of |a|^2 |W| apart), because the product W * a inside
+//! a dot is a heap temporary for Dynamic sizes (issue 17: the Dynamic engine's solves allocate nothing).
+template <class MatW, class VecA>
+Scalar quadratic_form(const MatW& W, const VecA& a) {
+  if constexpr (MatW::RowsAtCompileTime != Eigen::Dynamic && VecA::RowsAtCompileTime != Eigen::Dynamic) {
+    return a.dot(W * a);
+  } else {
+    Scalar s = 0;
+    for (Eigen::Index j = 0; j < W.cols(); ++j) s += a.coeff(j) * W.col(j).dot(a);
+    return s;
+  }
+}
+}  // namespace detail
+
 //! Quadratic running and terminal cost for a state of size NX and a control of size NU
 //! (either may be Dynamic).
 template <int NX, int NU>
@@ -70,15 +87,23 @@ struct QuadraticCost {
 
   //! One running term 1/2 dt [(x - x_ref)^T Q (x - x_ref) + (u - u_ref)^T R (u - u_ref)].
   Scalar running(const VecS& x, const VecU& u, Scalar dt) const {
-    const VecS dx = x - x_ref;
-    const VecU du = u - u_ref;
-    return Scalar(0.5) * dt * (dx.dot(Q * dx) + du.dot(R * du));
+    if constexpr (NX == Eigen::Dynamic || NU == Eigen::Dynamic) {  // no heap temporary (detail::quadratic_form)
+      return Scalar(0.5) * dt * (detail::quadratic_form(Q, x - x_ref) + detail::quadratic_form(R, u - u_ref));
+    } else {
+      const VecS dx = x - x_ref;
+      const VecU du = u - u_ref;
+      return Scalar(0.5) * dt * (dx.dot(Q * dx) + du.dot(R * du));
+    }
   }
 
   //! The terminal term 1/2 (x - x*)^T Qf (x - x*).
   Scalar terminal(const VecS& x) const {
-    const VecS dx = x - x_target;
-    return Scalar(0.5) * dx.dot(Qf * dx);
+    if constexpr (NX == Eigen::Dynamic) {
+      return Scalar(0.5) * detail::quadratic_form(Qf, x - x_target);
+    } else {
+      const VecS dx = x - x_target;
+      return Scalar(0.5) * dx.dot(Qf * dx);
+    }
   }
 
  private:

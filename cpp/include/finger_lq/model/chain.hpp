@@ -9,6 +9,8 @@
 //! quantities are M = L^T Mabs L, C = L^T Cabs, G = L^T Gabs, where multiplying by L^T is a
 //! reverse cumulative sum. For point masses at the distal ends and n = 3 these are eqs. 40-51
 //! (with the M11 correction of docs/reference_problem.md).
+#include <string>
+
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain_params.hpp"
@@ -62,10 +64,15 @@ class Chain {
  public:
   static constexpr int Joints = N;
   static constexpr int States = state_dim(N);
-  using VecN = Vec<N>;
-  using MatN = Mat<N, N>;
-  using Mat2N = Mat<2, N>;
-  using Positions = Mat<2, plus_one(N)>;
+  //! The results' types: Vec<N>, Mat<N, N>, ... for a fixed N; for N = Dynamic, the same run-time sizes
+  //! bounded by kMaxDynamicJoints (fwd.hpp), on the stack, so that no evaluation allocates.
+  using VecN = JointVec<N>;
+  using MatN = BoundedMat<N, N, max_joints(N), max_joints(N)>;
+  using Mat2N = BoundedMat<2, N, 2, max_joints(N)>;
+  using Positions = BoundedMat<2, plus_one(N), 2, plus_one(max_joints(N))>;
+  //! How vector arguments are taken: const Vec<N>& (fixed N), an Eigen::Ref (Dynamic: any VecX,
+  //! bounded vector or segment binds without a copy).
+  using ArgN = VecIn<N>;
 
   //! Validates `params` (InvalidArgument names the field) and its size against N.
   explicit Chain(const ChainParams& params);
@@ -79,18 +86,18 @@ class Chain {
   struct LinkTrig {
     VecN c, s;
   };
-  LinkTrig link_trig(const VecN& theta) const;
+  LinkTrig link_trig(const ArgN& theta) const;
 
   // ---------------------------------------------------------------- kinematics
 
   //! Absolute link angles phi_i = theta_1 + ... + theta_i [rad] (n).
-  VecN absolute_angles(const VecN& theta) const;
+  VecN absolute_angles(const ArgN& theta) const;
 
   //! Base, every joint and the fingertip in the plane [m] (2 x n+1); column 0 is the base (0, 0).
-  Positions joint_positions(const VecN& theta) const;
+  Positions joint_positions(const ArgN& theta) const;
 
   //! Fingertip position p = H(theta) [m] (2).
-  Vec2 fingertip(const VecN& theta) const { return fingertip(link_trig(theta)); }
+  Vec2 fingertip(const ArgN& theta) const { return fingertip(link_trig(theta)); }
   Vec2 fingertip(const LinkTrig& t) const {
     Vec2 p = Vec2::Zero();
     for (int i = 0; i < dof(); ++i) p += lengths_[i] * Vec2(t.c[i], t.s[i]);
@@ -98,63 +105,69 @@ class Chain {
   }
 
   //! J(theta) = dH/dtheta (eq. 2) [m/rad] (2 x n).
-  Mat2N jacobian(const VecN& theta) const { return jacobian(link_trig(theta)); }
+  Mat2N jacobian(const ArgN& theta) const { return jacobian(link_trig(theta)); }
   Mat2N jacobian(const LinkTrig& t) const;
 
   //! Jdot(theta, thetadot) thetadot: the velocity-product part of the fingertip acceleration [m/s^2] (2).
-  Vec2 jacobian_dot_times_velocity(const VecN& theta, const VecN& thetadot) const {
+  Vec2 jacobian_dot_times_velocity(const ArgN& theta, const ArgN& thetadot) const {
     return jacobian_dot_times_velocity(link_trig(theta), thetadot);
   }
-  Vec2 jacobian_dot_times_velocity(const LinkTrig& t, const VecN& thetadot) const;
+  Vec2 jacobian_dot_times_velocity(const LinkTrig& t, const ArgN& thetadot) const;
 
   // ---------------------------------------------------------------- dynamics (eq. 1)
 
   //! Inertia matrix M(theta) [kg m^2] (n x n), symmetric positive definite (eqs. 40-45 for the paper).
-  MatN mass_matrix(const VecN& theta) const { return mass_matrix(link_trig(theta)); }
+  MatN mass_matrix(const ArgN& theta) const { return mass_matrix(link_trig(theta)); }
   MatN mass_matrix(const LinkTrig& t) const;
 
   //! Centripetal and Coriolis torques C(theta, thetadot) [N m] (n) (eqs. 46-48 for the paper).
-  VecN coriolis(const VecN& theta, const VecN& thetadot) const { return coriolis(link_trig(theta), thetadot); }
-  VecN coriolis(const LinkTrig& t, const VecN& thetadot) const;
+  VecN coriolis(const ArgN& theta, const ArgN& thetadot) const { return coriolis(link_trig(theta), thetadot); }
+  VecN coriolis(const LinkTrig& t, const ArgN& thetadot) const;
 
   //! Gravity torques G(theta) [N m] (n); zero for the paper's horizontal plane.
-  VecN gravity(const VecN& theta) const;
+  VecN gravity(const ArgN& theta) const;
   VecN gravity(const LinkTrig& t) const;
 
   //! C(theta, thetadot) + G(theta) [N m] (n).
-  VecN nonlinear_effects(const VecN& theta, const VecN& thetadot) const {
+  VecN nonlinear_effects(const ArgN& theta, const ArgN& thetadot) const {
     return nonlinear_effects(link_trig(theta), thetadot);
   }
-  VecN nonlinear_effects(const LinkTrig& t, const VecN& thetadot) const { return coriolis(t, thetadot) + gravity(t); }
+  VecN nonlinear_effects(const LinkTrig& t, const ArgN& thetadot) const { return coriolis(t, thetadot) + gravity(t); }
 
   //! J(theta)^T f: joint torques balancing a force f [N] applied by the fingertip (n).
-  VecN tip_force_torque(const VecN& theta, const Vec2& f) const { return jacobian(theta).transpose() * f; }
+  VecN tip_force_torque(const ArgN& theta, const Vec2& f) const { return jacobian(theta).transpose() * f; }
   VecN tip_force_torque(const LinkTrig& t, const Vec2& f) const { return jacobian(t).transpose() * f; }
 
   //! Inverse dynamics tau = M thetaddot + C + G + J^T f [N m] (n), where f is the force the
   //! fingertip applies to the environment (eq. 4 with f of eq. 5).
-  VecN inverse_dynamics(const VecN& theta, const VecN& thetadot, const VecN& thetaddot,
+  VecN inverse_dynamics(const ArgN& theta, const ArgN& thetadot, const ArgN& thetaddot,
                         const Vec2& tip_force = Vec2::Zero()) const {
     check(thetaddot, "thetaddot");
     return mass_matrix(theta) * thetaddot + nonlinear_effects(theta, thetadot) + tip_force_torque(theta, tip_force);
   }
 
   //! Partial derivatives of inverse_dynamics with respect to theta and thetadot (n x n each),
-  //! holding thetaddot and the tip force fixed. Either output may be null.
-  void inverse_dynamics_derivatives(const VecN& theta, const VecN& thetadot, const VecN& thetaddot,
-                                    const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const {
+  //! holding thetaddot and the tip force fixed. Either output may be null (the first only as a typed
+  //! null pointer: the outputs' matrix type MatT is deduced from it, any Eigen matrix the size fits,
+  //! Mat<N, N> or, for the engine's own calls, the bounded MatN).
+  template <class MatT>
+  void inverse_dynamics_derivatives(const ArgN& theta, const ArgN& thetadot, const ArgN& thetaddot,
+                                    const Vec2& tip_force, MatT* dtau_dtheta, no_deduce<MatT>* dtau_dthetadot) const {
     inverse_dynamics_derivatives(link_trig(theta), thetadot, thetaddot, tip_force, dtau_dtheta, dtau_dthetadot);
   }
-  void inverse_dynamics_derivatives(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot,
-                                    const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const;
+  template <class MatT>
+  void inverse_dynamics_derivatives(const LinkTrig& t, const ArgN& thetadot, const ArgN& thetaddot,
+                                    const Vec2& tip_force, MatT* dtau_dtheta, no_deduce<MatT>* dtau_dthetadot) const;
 
   //! D = d(M(theta) v)/dtheta (n x n) for a fixed v: how the inertia matrix times a vector turns
   //! with the posture. With v = M^-1 c it gives the cross terms of the forward dynamics' second
   //! derivatives (free_dynamics_second_order).
-  void mass_matrix_product_derivative(const VecN& theta, const VecN& v, MatN& D) const {
+  template <class MatT>
+  void mass_matrix_product_derivative(const ArgN& theta, const ArgN& v, MatT& D) const {
     mass_matrix_product_derivative(link_trig(theta), v, D);
   }
-  void mass_matrix_product_derivative(const LinkTrig& t, const VecN& v, MatN& D) const;
+  template <class MatT>
+  void mass_matrix_product_derivative(const LinkTrig& t, const ArgN& v, MatT& D) const;
 
   //! Second derivatives of the scalar mu^T tau(theta, thetadot) of inverse_dynamics, holding
   //! thetaddot, the tip force and mu fixed: H_qq = d2/dtheta2, H_qv = d2/dtheta dthetadot (rows
@@ -165,20 +178,22 @@ class Chain {
   //! and tip-force terms, with mt = L mu and at = L thetaddot. A sum of functions of angle differences
   //! has zero row sums in its phi-Hessian, so only the off-diagonal entries are formed; the
   //! joint-space Hessians are L^T H L (a two-dimensional reverse cumulative sum).
-  void inverse_dynamics_hessian(const VecN& theta, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force,
-                                const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const {
+  template <class MatT>
+  void inverse_dynamics_hessian(const ArgN& theta, const ArgN& thetadot, const ArgN& thetaddot, const Vec2& tip_force,
+                                const ArgN& mu, MatT& H_qq, MatT& H_qv, MatT& H_vv) const {
     inverse_dynamics_hessian(link_trig(theta), thetadot, thetaddot, tip_force, mu, H_qq, H_qv, H_vv);
   }
-  void inverse_dynamics_hessian(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot, const Vec2& tip_force,
-                                const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const;
+  template <class MatT>
+  void inverse_dynamics_hessian(const LinkTrig& t, const ArgN& thetadot, const ArgN& thetaddot, const Vec2& tip_force,
+                                const ArgN& mu, MatT& H_qq, MatT& H_qv, MatT& H_vv) const;
 
   //! Kinetic energy 1/2 thetadot^T M thetadot [J].
-  Scalar kinetic_energy(const VecN& theta, const VecN& thetadot) const {
+  Scalar kinetic_energy(const ArgN& theta, const ArgN& thetadot) const {
     return Scalar(0.5) * thetadot.dot(mass_matrix(theta) * thetadot);
   }
 
   //! Gravitational potential energy -sum_i m_i g . c_i [J] (zero without gravity).
-  Scalar potential_energy(const VecN& theta) const;
+  Scalar potential_energy(const ArgN& theta) const;
 
  private:
   template <class V>
@@ -199,6 +214,11 @@ template <int N>
 Chain<N>::Chain(const ChainParams& params) : params_(params) {
   params_.validate();
   if (N != Dynamic) detail::require_size(params_.dof(), N, "Chain", "params.lengths");
+  if (N == Dynamic && params_.dof() > kMaxDynamicJoints)  // before any bounded member is sized
+    throw InvalidArgument("Chain: params.lengths must have at most kMaxDynamicJoints = " +
+                              std::to_string(kMaxDynamicJoints) + " links for a run-time-sized chain, got " +
+                              std::to_string(params_.dof()),
+                          "params.lengths");
   const int n = params_.dof();
   lengths_ = params_.lengths;
   h_.setZero(n, n);
@@ -218,7 +238,7 @@ Chain<N>::Chain(const ChainParams& params) : params_(params) {
 }
 
 template <int N>
-auto Chain<N>::link_trig(const VecN& theta) const -> LinkTrig {
+auto Chain<N>::link_trig(const ArgN& theta) const -> LinkTrig {
   check(theta, "theta");
   LinkTrig t{VecN(dof()), VecN(dof())};
   Scalar phi = 0;
@@ -231,7 +251,7 @@ auto Chain<N>::link_trig(const VecN& theta) const -> LinkTrig {
 }
 
 template <int N>
-auto Chain<N>::absolute_angles(const VecN& theta) const -> VecN {
+auto Chain<N>::absolute_angles(const ArgN& theta) const -> VecN {
   check(theta, "theta");
   VecN phi(dof());
   detail::cumulative_sum(theta, phi);
@@ -239,7 +259,7 @@ auto Chain<N>::absolute_angles(const VecN& theta) const -> VecN {
 }
 
 template <int N>
-auto Chain<N>::joint_positions(const VecN& theta) const -> Positions {
+auto Chain<N>::joint_positions(const ArgN& theta) const -> Positions {
   const VecN phi = absolute_angles(theta);
   Positions P(2, dof() + 1);
   P.col(0).setZero();
@@ -259,7 +279,7 @@ auto Chain<N>::jacobian(const LinkTrig& t) const -> Mat2N {
 }
 
 template <int N>
-auto Chain<N>::jacobian_dot_times_velocity(const LinkTrig& t, const VecN& thetadot) const -> Vec2 {
+auto Chain<N>::jacobian_dot_times_velocity(const LinkTrig& t, const ArgN& thetadot) const -> Vec2 {
   check(thetadot, "thetadot");
   Vec2 a = Vec2::Zero();
   Scalar w = 0;
@@ -281,7 +301,7 @@ auto Chain<N>::mass_matrix(const LinkTrig& t) const -> MatN {
 }
 
 template <int N>
-auto Chain<N>::coriolis(const LinkTrig& t, const VecN& thetadot) const -> VecN {
+auto Chain<N>::coriolis(const LinkTrig& t, const ArgN& thetadot) const -> VecN {
   check(thetadot, "thetadot");
   const VecN &cs = t.c, &sn = t.s;
   VecN w(dof()), out(dof());
@@ -297,7 +317,7 @@ auto Chain<N>::coriolis(const LinkTrig& t, const VecN& thetadot) const -> VecN {
 }
 
 template <int N>
-auto Chain<N>::gravity(const VecN& theta) const -> VecN {
+auto Chain<N>::gravity(const ArgN& theta) const -> VecN {
   if (params_.gravity.isZero(0)) {  // the paper's horizontal plane: skip the trigonometry
     check(theta, "theta");
     return VecN::Zero(dof());
@@ -320,9 +340,10 @@ auto Chain<N>::gravity(const LinkTrig& t) const -> VecN {
 }
 
 template <int N>
-auto Chain<N>::inverse_dynamics_derivatives(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot,
-                                            const Vec2& tip_force, MatN* dtau_dtheta, MatN* dtau_dthetadot) const
-    -> void {
+template <class MatT>
+auto Chain<N>::inverse_dynamics_derivatives(const LinkTrig& t, const ArgN& thetadot, const ArgN& thetaddot,
+                                            const Vec2& tip_force, MatT* dtau_dtheta,
+                                            no_deduce<MatT>* dtau_dthetadot) const -> void {
   check(thetadot, "thetadot");
   check(thetaddot, "thetaddot");
   const int n = dof();
@@ -331,8 +352,8 @@ auto Chain<N>::inverse_dynamics_derivatives(const LinkTrig& t, const VecN& theta
   detail::cumulative_sum(thetadot, w);
   detail::cumulative_sum(thetaddot, a);
   // One sweep over the pairs (j, m) for both outputs: they share sin(phi_j - phi_m).
-  MatN* Dq = dtau_dtheta;
-  MatN* Dv = dtau_dthetadot;
+  MatT* Dq = dtau_dtheta;
+  MatT* Dv = dtau_dthetadot;
   if (Dq) Dq->resize(n, n);
   if (Dv) Dv->resize(n, n);
   for (int j = 0; j < n; ++j) {
@@ -357,7 +378,8 @@ auto Chain<N>::inverse_dynamics_derivatives(const LinkTrig& t, const VecN& theta
 }
 
 template <int N>
-auto Chain<N>::mass_matrix_product_derivative(const LinkTrig& t, const VecN& v, MatN& D) const -> void {
+template <class MatT>
+auto Chain<N>::mass_matrix_product_derivative(const LinkTrig& t, const ArgN& v, MatT& D) const -> void {
   check(v, "v");
   const int n = dof();
   const VecN &c = t.c, &s = t.s;
@@ -376,8 +398,9 @@ auto Chain<N>::mass_matrix_product_derivative(const LinkTrig& t, const VecN& v, 
 }
 
 template <int N>
-auto Chain<N>::inverse_dynamics_hessian(const LinkTrig& t, const VecN& thetadot, const VecN& thetaddot,
-                                        const Vec2& tip_force, const VecN& mu, MatN& H_qq, MatN& H_qv, MatN& H_vv) const
+template <class MatT>
+auto Chain<N>::inverse_dynamics_hessian(const LinkTrig& t, const ArgN& thetadot, const ArgN& thetaddot,
+                                        const Vec2& tip_force, const ArgN& mu, MatT& H_qq, MatT& H_qv, MatT& H_vv) const
     -> void {
   check(thetadot, "thetadot");
   check(thetaddot, "thetaddot");
@@ -416,7 +439,7 @@ auto Chain<N>::inverse_dynamics_hessian(const LinkTrig& t, const VecN& thetadot,
 }
 
 template <int N>
-auto Chain<N>::potential_energy(const VecN& theta) const -> Scalar {
+auto Chain<N>::potential_energy(const ArgN& theta) const -> Scalar {
   const VecN phi = absolute_angles(theta);
   Scalar v = 0;
   for (int j = 0; j < dof(); ++j) v -= lever_sum_[j] * Vec2(std::cos(phi[j]), std::sin(phi[j])).dot(params_.gravity);

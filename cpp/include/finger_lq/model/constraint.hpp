@@ -21,15 +21,20 @@ template <int M>
 class Constraint {
  public:
   static constexpr int Count = M;
-  using VecM = Vec<M>;
-  using MatM2 = Mat<M, 2>;
+  //! The results' types: Vec<M>, Mat<M, 2> for a fixed M; for M = Dynamic the same run-time sizes bounded
+  //! by 2 (a planar fingertip has at most two independent constraints), on the stack (fwd.hpp).
+  using VecM = ConstraintVec<M>;
+  using MatM2 = BoundedMat<M, 2, max_constraints(M), 2>;
 
   //! General affine constraint: `normal` (m x 2) of full row rank, `offset` (m).
-  Constraint(const MatM2& normal, const VecM& offset) : normal_(normal), offset_(offset) {
-    detail::require(normal_.rows() >= 1 && normal_.rows() <= 2,
+  Constraint(const Mat<M, 2>& normal, const Vec<M>& offset) {
+    // Checked before they are stored: the bounded members hold at most two rows.
+    detail::require(normal.rows() >= 1 && normal.rows() <= 2,
                     "Constraint: normal must have 1 or 2 rows (m constraints on a planar fingertip), got " +
-                        std::to_string(normal_.rows()));
-    detail::require_size(offset_.size(), normal_.rows(), "Constraint", "offset");
+                        std::to_string(normal.rows()));
+    detail::require_size(offset.size(), normal.rows(), "Constraint", "offset");
+    normal_ = normal;
+    offset_ = offset;
     detail::require_finite(normal_, "Constraint", "normal");
     detail::require_finite(offset_, "Constraint", "offset");
     for (Eigen::Index i = 0; i < normal_.rows(); ++i)
@@ -48,9 +53,9 @@ class Constraint {
     detail::require(std::isfinite(offset), "Constraint::line: offset must be finite, got " + detail::fmt(offset));
     const Scalar len = normal.norm();
     detail::require(len > 0, "Constraint::line: normal must be non-zero, got (0, 0)");
-    MatM2 N(1, 2);
+    Mat<M, 2> N(1, 2);
     N.row(0) = normal.transpose() / len;
-    VecM b(1);
+    Vec<M> b(1);
     b[0] = offset / len;
     return Constraint(N, b);
   }
@@ -59,7 +64,7 @@ class Constraint {
   static Constraint pinned(const Vec2& point) {
     static_assert(M == 2 || M == Dynamic, "Constraint::pinned has m = 2");
     detail::require_finite(point, "Constraint::pinned", "point");
-    return Constraint(MatM2::Identity(2, 2), point);
+    return Constraint(Mat<M, 2>::Identity(2, 2), point);
   }
 
   //! The paper's surface (eq. 52): the line x = 0, Phi(p) = p_x.

@@ -18,12 +18,29 @@
 namespace finger_lq {
 
 //! J_Phi = dPhi/dp J(theta) (m x n): the constraint Jacobian in joint space.
+//! The m x n constraint-space matrix type (bounded for Dynamic sizes: fwd.hpp).
+template <int M, int N>
+using ConstraintJointMat = BoundedMat<M, N, max_constraints(M), max_joints(N)>;
+//! Its transpose's type, n x m.
 template <int N, int M>
-Mat<M, N> constraint_jacobian(const Chain<N>& chain, const Constraint<M>& constraint, const no_deduce<Vec<N>>& theta) {
+using JointConstraintMat = BoundedMat<N, M, max_joints(N), max_constraints(M)>;
+
+template <int N, int M>
+ConstraintJointMat<M, N> constraint_jacobian(const Chain<N>& chain, const Constraint<M>& constraint,
+                                             const VecIn<N>& theta) {
   return constraint.jacobian() * chain.jacobian(theta);
 }
 
 namespace detail {
+
+//! The SPD solver of the free dynamics for M(theta): SmallSpdSolver<N> for a fixed N (the closed form
+//! for n <= 3); for N = Dynamic its run-time counterpart BoundedSpdSolver (the same closed form for a
+//! run-time n <= 3, else SpdFactor), in the bounded storage of Chain<Dynamic>'s matrices.
+template <int N>
+using InertiaSolver = std::conditional_t<N == Dynamic, BoundedSpdSolver<kMaxDynamicJoints>, SmallSpdSolver<N>>;
+//! Eigen's LLT of M(theta) (the contact dynamics), bounded likewise.
+template <int N>
+using InertiaLlt = Eigen::LLT<typename Chain<N>::MatN>;
 
 //! Fills F_x = [0 I; -M^-1 dtau/dtheta, -M^-1 dtau/dthetadot] and F_u = [0; M^-1] from the
 //! inverse-dynamics derivatives at the solved acceleration (implicit function theorem), by
@@ -32,12 +49,13 @@ namespace detail {
 //! dynamics: their design's dense-QP test sits at the edge of its conditioning, so they keep
 //! Eigen's round-off; see test_constrained_lq).
 template <int N, class Factor>
-void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::LinkTrig& trig, const Vec<N>& qd,
-                                const Vec<N>& qdd, const Vec2& tip_force, const Factor& chol,
+void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::LinkTrig& trig,
+                                const typename Chain<N>::VecN& qd, const typename Chain<N>::VecN& qdd,
+                                const Vec2& tip_force, const Factor& chol,
                                 Mat<state_dim(N), state_dim(N)>* F_x, Mat<state_dim(N), N>* F_u) {
   const int n = chain.dof();
   if (F_x) {
-    Mat<N, N> d_q(n, n), d_qd(n, n);
+    typename Chain<N>::MatN d_q(n, n), d_qd(n, n);
     chain.inverse_dynamics_derivatives(trig, qd, qdd, tip_force, &d_q, &d_qd);
     F_x->resize(2 * n, 2 * n);
     F_x->topLeftCorner(n, n).setZero();
@@ -48,10 +66,17 @@ void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::
   if (F_u) {
     F_u->resize(2 * n, n);
     F_u->topRows(n).setZero();
-    if constexpr (std::is_same_v<Factor, SpdInverse<N>>)
+    if constexpr (std::is_same_v<Factor, SpdInverse<N>>) {
       F_u->bottomRows(n) = chol.matrix_inverse();  // already at hand
-    else
-      F_u->bottomRows(n) = chol.solve(Mat<N, N>::Identity(n, n));
+    } else if constexpr (std::is_same_v<Factor, BoundedSpdSolver<kMaxDynamicJoints>>) {
+      typename Chain<N>::MatN Minv(n, n);
+      if (chol.inverse_at_hand())
+        chol.inverse(Minv);
+      else
+        Minv = chol.solve(Chain<N>::MatN::Identity(n, n));
+      F_u->bottomRows(n) = Minv;
+    } else
+      F_u->bottomRows(n) = chol.solve(Chain<N>::MatN::Identity(n, n));
   }
 }
 
@@ -67,18 +92,20 @@ void check_state(const Chain<N>& chain, Eigen::Index x_size, Eigen::Index u_size
 
 //! Free forward dynamics xdot = F(x, u) (eq. 6): thetaddot = M^-1 (u - C - G).
 //! x = (theta, thetadot) [rad, rad/s] (2n), u = tau [N m] (n).
+//! For N = Dynamic the result and every temporary are bounded (fwd.hpp): no heap allocation when the
+//! Jacobians' matrices already have their sizes.
 template <int N>
-Vec<state_dim(N)> free_dynamics(const Chain<N>& chain, const no_deduce<Vec<state_dim(N)>>& x,
-                                const no_deduce<Vec<N>>& u, Mat<state_dim(N), state_dim(N)>* F_x = nullptr,
-                                Mat<state_dim(N), N>* F_u = nullptr) {
+StateVec<N> free_dynamics(const Chain<N>& chain, const VecIn<state_dim(N)>& x, const VecIn<N>& u,
+                          Mat<state_dim(N), state_dim(N)>* F_x = nullptr, Mat<state_dim(N), N>* F_u = nullptr) {
+  using VecN = typename Chain<N>::VecN;
   detail::check_state(chain, x.size(), u.size(), "free_dynamics");
   const int n = chain.dof();
-  const Vec<N> q = x.head(n), qd = x.tail(n);
-  const auto trig = chain.link_trig(q);                   // once for M, C, G and the Jacobians
-  const SmallSpdSolver<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
-  const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
+  const VecN q = x.head(n), qd = x.tail(n);
+  const auto trig = chain.link_trig(q);                           // once for M, C, G and the Jacobians
+  const detail::InertiaSolver<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const VecN qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
   detail::forward_dynamics_jacobians(chain, trig, qd, qdd, Vec2::Zero().eval(), chol, F_x, F_u);
-  Vec<state_dim(N)> xdot(2 * n);
+  StateVec<N> xdot(2 * n);
   xdot << qd, qdd;
   return xdot;
 }
@@ -92,24 +119,26 @@ Vec<state_dim(N)> free_dynamics(const Chain<N>& chain, const no_deduce<Vec<state
 //!   H_xx = -d2(mu^T tau)/dx2 + [Z^T D_x; 0] + [Z^T D_x; 0]^T,   H_ux = [-Z, 0],
 //! since d thetaddot/dx = -M^-1 D_x, d thetaddot/du = M^-1 and tau is linear in thetaddot.
 template <int N>
-void free_dynamics_second_order(const Chain<N>& chain, const no_deduce<Vec<state_dim(N)>>& x,
-                                const no_deduce<Vec<N>>& u, const no_deduce<Vec<N>>& c,
-                                Mat<state_dim(N), state_dim(N)>& H_xx, Mat<N, state_dim(N)>& H_ux) {
+void free_dynamics_second_order(const Chain<N>& chain, const VecIn<state_dim(N)>& x, const VecIn<N>& u,
+                                const VecIn<N>& c, Mat<state_dim(N), state_dim(N)>& H_xx,
+                                Mat<N, state_dim(N)>& H_ux) {
+  using VecN = typename Chain<N>::VecN;
+  using MatN = typename Chain<N>::MatN;
   detail::check_state(chain, x.size(), u.size(), "free_dynamics_second_order");
   if (N == Dynamic) detail::require_size(c.size(), chain.dof(), "free_dynamics_second_order", "c");
   const int n = chain.dof();
-  const Vec<N> q = x.head(n), qd = x.tail(n);
+  const VecN q = x.head(n), qd = x.tail(n);
   const auto trig = chain.link_trig(q);
-  const SmallSpdSolver<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
-  const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
-  const Vec<N> mu = chol.solve(c);
+  const detail::InertiaSolver<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
+  const VecN qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
+  const VecN mu = chol.solve(c);
   const Vec2 no_force = Vec2::Zero();
-  Mat<N, N> W_qq(n, n), W_qv(n, n), W_vv(n, n), D_q(n, n), D_v(n, n), Y(n, n);
+  MatN W_qq(n, n), W_qv(n, n), W_vv(n, n), D_q(n, n), D_v(n, n), Y(n, n);
   chain.inverse_dynamics_hessian(trig, qd, qdd, no_force, mu, W_qq, W_qv, W_vv);
   chain.inverse_dynamics_derivatives(trig, qd, qdd, no_force, &D_q, &D_v);
   chain.mass_matrix_product_derivative(trig, mu, Y);
-  const Mat<N, N> Z = chol.solve(Y);
-  Mat<N, N> ZD(n, n);
+  const MatN Z = chol.solve(Y);
+  MatN ZD(n, n);
   ZD.noalias() = Z.transpose() * D_q;
   H_xx.resize(2 * n, 2 * n);
   // W_qq and W_vv are symmetric up to the round-off of their cumulative sums: mirror them, so that
@@ -127,26 +156,26 @@ void free_dynamics_second_order(const Chain<N>& chain, const no_deduce<Vec<state
 //! Forward dynamics with a given multiplier, xdot = F(x, u, lambda) (eq. 17):
 //! thetaddot = M^-1 (u - C - G - J_Phi^T lambda). lambda > 0 presses on the surface.
 template <int N, int M>
-Vec<state_dim(N)> constrained_dynamics(const Chain<N>& chain, const Constraint<M>& constraint,
-                                       const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u,
-                                       const no_deduce<Vec<M>>& lambda, Mat<state_dim(N), state_dim(N)>* F_x = nullptr,
-                                       Mat<state_dim(N), N>* F_u = nullptr, Mat<state_dim(N), M>* F_lambda = nullptr) {
+StateVec<N> constrained_dynamics(const Chain<N>& chain, const Constraint<M>& constraint,
+                                 const VecIn<state_dim(N)>& x, const VecIn<N>& u, const VecIn<M>& lambda,
+                                 Mat<state_dim(N), state_dim(N)>* F_x = nullptr, Mat<state_dim(N), N>* F_u = nullptr,
+                                 Mat<state_dim(N), M>* F_lambda = nullptr) {
+  using VecN = typename Chain<N>::VecN;
   detail::check_state(chain, x.size(), u.size(), "constrained_dynamics");
   if (M == Dynamic) detail::require_size(lambda.size(), constraint.count(), "constrained_dynamics", "lambda");
   const int n = chain.dof();
-  const Vec<N> q = x.head(n), qd = x.tail(n);
+  const VecN q = x.head(n), qd = x.tail(n);
   const Vec2 f = constraint.jacobian().transpose() * lambda;  // eq. 5
   const auto trig = chain.link_trig(q);
-  const Eigen::LLT<Mat<N, N>> chol(
-      chain.mass_matrix(trig));  // Eigen's round-off kept for the contact design (see above)
-  const Vec<N> qdd = chol.solve(u - chain.nonlinear_effects(trig, qd) - chain.tip_force_torque(trig, f));
+  const detail::InertiaLlt<N> chol(chain.mass_matrix(trig));  // Eigen's round-off kept for the contact design (see above)
+  const VecN qdd = chol.solve(u - chain.nonlinear_effects(trig, qd) - chain.tip_force_torque(trig, f));
   detail::forward_dynamics_jacobians(chain, trig, qd, qdd, f, chol, F_x, F_u);
   if (F_lambda) {
     F_lambda->setZero(2 * n, constraint.count());
-    const Mat<M, N> JPhi = constraint.jacobian() * chain.jacobian(trig);  // constraint_jacobian, same trig
+    const ConstraintJointMat<M, N> JPhi = constraint.jacobian() * chain.jacobian(trig);  // constraint_jacobian
     F_lambda->bottomRows(n) = -chol.solve(JPhi.transpose());
   }
-  Vec<state_dim(N)> xdot(2 * n);
+  StateVec<N> xdot(2 * n);
   xdot << qd, qdd;
   return xdot;
 }
@@ -154,8 +183,8 @@ Vec<state_dim(N)> constrained_dynamics(const Chain<N>& chain, const Constraint<M
 //! The solution of the contact DAE at one instant.
 template <int N, int M>
 struct ContactSolution {
-  Vec<state_dim(N)> xdot;  //!< (thetadot, thetaddot) [rad/s, rad/s^2] (2n)
-  Vec<M> lambda;           //!< multipliers [N] (m); lambda > 0 presses
+  StateVec<N> xdot;         //!< (thetadot, thetaddot) [rad/s, rad/s^2] (2n); bounded for N = Dynamic
+  ConstraintVec<M> lambda;  //!< multipliers [N] (m); lambda > 0 presses; bounded for M = Dynamic
 };
 
 //! Solves the constrained dynamics (eqs. 3-5) for (thetaddot, lambda):
@@ -166,24 +195,26 @@ struct ContactSolution {
 //! Throws NumericalError naming the rank if rank(J_Phi) < m at theta.
 template <int N, int M>
 ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M>& constraint,
-                                       const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u,
-                                       const no_deduce<Vec<M>>& phi_ddot_target) {
+                                       const VecIn<state_dim(N)>& x, const VecIn<N>& u,
+                                       const VecIn<M>& phi_ddot_target) {
+  using VecN = typename Chain<N>::VecN;
+  using MatMM = BoundedMat<M, M, max_constraints(M), max_constraints(M)>;
   detail::check_state(chain, x.size(), u.size(), "contact_dynamics");
   const int n = chain.dof(), m = constraint.count();
   if (M == Dynamic) detail::require_size(phi_ddot_target.size(), m, "contact_dynamics", "phi_ddot_target");
-  const Vec<N> q = x.head(n), qd = x.tail(n);
+  const VecN q = x.head(n), qd = x.tail(n);
   const auto trig = chain.link_trig(q);  // once for the kinematics, M, C and G
   const typename Chain<N>::Mat2N J = chain.jacobian(trig);
-  const Mat<M, N> JPhi = constraint.jacobian() * J;  // constraint_jacobian
+  const ConstraintJointMat<M, N> JPhi = constraint.jacobian() * J;  // constraint_jacobian
   const Vec2 p = chain.fingertip(trig);
   const Vec2 pdot = J * qd;
-  const Vec<M> gamma =
+  const ConstraintVec<M> gamma =
       constraint.jacobian() * chain.jacobian_dot_times_velocity(trig, qd) + constraint.curvature(p, pdot);
-  const Eigen::LLT<Mat<N, N>> chol(chain.mass_matrix(trig));  // as constrained_dynamics
-  const Vec<N> qdd_free = chol.solve(u - chain.nonlinear_effects(trig, qd));
-  const Mat<N, M> Y = chol.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
-  const Mat<M, M> S = JPhi * Y;                      // Schur complement (m x m), SPD iff rank m
-  const Eigen::LDLT<Mat<M, M>> ldlt(S);
+  const detail::InertiaLlt<N> chol(chain.mass_matrix(trig));  // as constrained_dynamics
+  const VecN qdd_free = chol.solve(u - chain.nonlinear_effects(trig, qd));
+  const JointConstraintMat<N, M> Y = chol.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
+  const MatMM S = JPhi * Y;  // Schur complement (m x m), SPD iff rank m
+  const Eigen::LDLT<MatMM> ldlt(S);
   const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
   const Scalar dmin = ldlt.vectorD().minCoeff();
   if (!(dmin > 1e-14 * dmax) || !(dmax > 0)) {
@@ -205,29 +236,29 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
 //! contact_dynamics with phi_ddot_target = 0: the ideal DAE.
 template <int N, int M>
 ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M>& constraint,
-                                       const no_deduce<Vec<state_dim(N)>>& x, const no_deduce<Vec<N>>& u) {
-  return contact_dynamics(chain, constraint, x, u, Vec<M>::Zero(constraint.count()).eval());
+                                       const VecIn<state_dim(N)>& x, const VecIn<N>& u) {
+  return contact_dynamics(chain, constraint, x, u, ConstraintVec<M>::Zero(constraint.count()).eval());
 }
 
 // Explicit instantiations for n = 3 and Dynamic (the contact functions for m = 1, and for m = Dynamic
 // with n = Dynamic, the Python bindings' sizes): declared extern here, defined once in the library
 // (config.hpp, cpp/src/instantiate/).
-#define FINGER_LQ_DYNAMICS_INSTANTIATIONS(EXTERN, N)                                                             \
-  EXTERN template Vec<state_dim(N)> free_dynamics<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&,       \
-                                                     const no_deduce<Vec<N>>&, Mat<state_dim(N), state_dim(N)>*, \
-                                                     Mat<state_dim(N), N>*);                                     \
-  EXTERN template void free_dynamics_second_order<N>(const Chain<N>&, const no_deduce<Vec<state_dim(N)>>&,       \
-                                                     const no_deduce<Vec<N>>&, const no_deduce<Vec<N>>&,         \
-                                                     Mat<state_dim(N), state_dim(N)>&, Mat<N, state_dim(N)>&);
-#define FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(EXTERN, N, M)                                                     \
-  EXTERN template Vec<state_dim(N)> constrained_dynamics<N, M>(                                                     \
-      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&,         \
-      const no_deduce<Vec<M>>&, Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*, Mat<state_dim(N), M>*);    \
-  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(const Chain<N>&, const Constraint<M>&,               \
-                                                               const no_deduce<Vec<state_dim(N)>>&,                 \
-                                                               const no_deduce<Vec<N>>&, const no_deduce<Vec<M>>&); \
-  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(                                                     \
-      const Chain<N>&, const Constraint<M>&, const no_deduce<Vec<state_dim(N)>>&, const no_deduce<Vec<N>>&);
+#define FINGER_LQ_DYNAMICS_INSTANTIATIONS(EXTERN, N)                                                              \
+  EXTERN template StateVec<N> free_dynamics<N>(const Chain<N>&, const VecIn<state_dim(N)>&, const VecIn<N>&,       \
+                                               Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*);           \
+  EXTERN template void free_dynamics_second_order<N>(const Chain<N>&, const VecIn<state_dim(N)>&, const VecIn<N>&, \
+                                                     const VecIn<N>&, Mat<state_dim(N), state_dim(N)>&,           \
+                                                     Mat<N, state_dim(N)>&);
+#define FINGER_LQ_CONTACT_DYNAMICS_INSTANTIATIONS(EXTERN, N, M)                                                       \
+  EXTERN template StateVec<N> constrained_dynamics<N, M>(const Chain<N>&, const Constraint<M>&,                      \
+                                                         const VecIn<state_dim(N)>&, const VecIn<N>&, const VecIn<M>&, \
+                                                         Mat<state_dim(N), state_dim(N)>*, Mat<state_dim(N), N>*,      \
+                                                         Mat<state_dim(N), M>*);                                       \
+  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(const Chain<N>&, const Constraint<M>&,                 \
+                                                               const VecIn<state_dim(N)>&, const VecIn<N>&,           \
+                                                               const VecIn<M>&);                                      \
+  EXTERN template ContactSolution<N, M> contact_dynamics<N, M>(const Chain<N>&, const Constraint<M>&,                 \
+                                                               const VecIn<state_dim(N)>&, const VecIn<N>&);
 #if FINGER_LQ_EXTERN_TEMPLATES
 FINGER_LQ_DYNAMICS_INSTANTIATIONS(extern, 3)
 FINGER_LQ_DYNAMICS_INSTANTIATIONS(extern, Dynamic)

@@ -7,7 +7,8 @@
 //! triangular_solve_matrix with GEMM packing, and its factorisation through the blocked
 //! llt_inplace; for 3 x 3 both cost several times the arithmetic (benchmarks/bench_model:
 //! "factor + solve"). Backward stable for SPD matrices, as Cholesky is.
-//! Allocation-free for a fixed N; for Dynamic, the first compute() of a size allocates.
+//! Allocation-free for a fixed N, and for N = Dynamic with a compile-time bound MaxN (stack storage,
+//! as the Dynamic chain's M(theta)); with MaxN = Dynamic, the first compute() of a size allocates.
 #include <cmath>
 #include <limits>
 
@@ -15,14 +16,17 @@
 
 namespace finger_lq {
 
-template <int N>
+template <int N, int MaxN = N>
 class SpdFactor {
  public:
-  using MatN = Mat<N, N>;
-  using VecN = Vec<N>;
+  using MatN = BoundedMat<N, N, MaxN, MaxN>;
+  using VecN = BoundedVec<N, MaxN>;
 
   SpdFactor() = default;
-  explicit SpdFactor(const MatN& A) { compute(A); }
+  template <class MatA>
+  explicit SpdFactor(const Eigen::MatrixBase<MatA>& A) {
+    compute(A);
+  }
 
   //! Factorises A = L D L^T (L unit lower triangular, D diagonal), reading only A's lower
   //! triangle. Square-root free: on the dynamics' critical path (theta -> M -> thetaddot -> the
@@ -30,7 +34,8 @@ class SpdFactor {
   //! Returns false (and `ok()` is false) when A is not numerically positive definite: a pivot
   //! <= 0 or not finite. The factor is then filled with NaN, so every solve returns NaN and a
   //! caller's non-finite check sees the failure.
-  bool compute(const MatN& A) {
+  template <class MatA>
+  bool compute(const Eigen::MatrixBase<MatA>& A) {
     const Eigen::Index n = A.rows();
     L_.resize(n, n);
     inv_d_.resize(n);
@@ -84,10 +89,16 @@ class SpdFactor {
     solve_in_place(B);
   }
 
-  //! A^-1 B as a new vector or matrix.
+  //! A^-1 B as a new vector or matrix: Rhs's plain type, its rows bounded by MaxN where Rhs's are not
+  //! (so that a bounded factor's solve of a run-time-sized expression stays on the stack).
   template <class Rhs>
-  typename Rhs::PlainObject solve(const Eigen::MatrixBase<Rhs>& B) const {
-    typename Rhs::PlainObject X = B;
+  using SolveResult = Eigen::Matrix<Scalar, Rhs::RowsAtCompileTime, Rhs::ColsAtCompileTime,
+                                    int(Rhs::PlainObject::Options),
+                                    Rhs::MaxRowsAtCompileTime == Eigen::Dynamic ? MaxN : Rhs::MaxRowsAtCompileTime,
+                                    Rhs::MaxColsAtCompileTime>;
+  template <class Rhs>
+  SolveResult<Rhs> solve(const Eigen::MatrixBase<Rhs>& B) const {
+    SolveResult<Rhs> X = B;
     solve_in_place(X);
     return X;
   }

@@ -106,6 +106,110 @@ class SpdInverse {
   bool ok_ = false;
 };
 
+//! The run-time-sized counterpart of SmallSpdSolver, for Chain<Dynamic>'s M(theta): chosen by the run-time
+//! size n, the closed-form SpdInverse<n> for n = 1, 2, 3 (computed by the very fixed-size code, on fixed-size
+//! copies, so a Dynamic chain of the paper's n = 3 solves with M as Chain<3> does), SpdFactor's LDL^T above.
+//! Storage bounded by MaxN (no heap allocation); A and the right-hand sides must have at most MaxN rows.
+template <int MaxN>
+class BoundedSpdSolver {
+ public:
+  using MatN = BoundedMat<Eigen::Dynamic, Eigen::Dynamic, MaxN, MaxN>;
+
+  BoundedSpdSolver() = default;
+  template <class MatA>
+  explicit BoundedSpdSolver(const Eigen::MatrixBase<MatA>& A) {
+    compute(A);
+  }
+
+  template <class MatA>
+  bool compute(const Eigen::MatrixBase<MatA>& A) {
+    n_ = A.rows();
+    switch (n_) {
+      case 1:
+        return ok_ = inv1_.compute(A.template topLeftCorner<1, 1>());
+      case 2:
+        return ok_ = inv2_.compute(A.template topLeftCorner<2, 2>());
+      case 3:
+        return ok_ = inv3_.compute(A.template topLeftCorner<3, 3>());
+      default:
+        return ok_ = ldlt_.compute(A);
+    }
+  }
+
+  bool ok() const { return ok_; }
+  Eigen::Index size() const { return n_; }
+  //! Whether A^-1 is at hand (n <= 3: the closed form), so that inverse() costs a copy only.
+  bool inverse_at_hand() const { return n_ <= 3; }
+
+  //! B <- A^-1 B for any number of columns.
+  template <class Rhs>
+  void solve_in_place(Eigen::MatrixBase<Rhs>& B) const {
+    switch (n_) {
+      case 1:
+        solve_fixed<1>(inv1_, B);
+        return;
+      case 2:
+        solve_fixed<2>(inv2_, B);
+        return;
+      case 3:
+        solve_fixed<3>(inv3_, B);
+        return;
+      default:
+        ldlt_.solve_in_place(B);
+    }
+  }
+  template <class Rhs>
+  void solve_in_place(Eigen::MatrixBase<Rhs>&& B) const {
+    solve_in_place(B);
+  }
+
+  //! A^-1 B as a new vector or matrix (rows bounded by MaxN, as SpdFactor::solve).
+  template <class Rhs>
+  typename SpdFactor<Eigen::Dynamic, MaxN>::template SolveResult<Rhs> solve(const Eigen::MatrixBase<Rhs>& B) const {
+    typename SpdFactor<Eigen::Dynamic, MaxN>::template SolveResult<Rhs> X = B;
+    solve_in_place(X);
+    return X;
+  }
+
+  //! Ainv = A^-1, exactly symmetric.
+  template <class MatT>
+  void inverse(MatT& Ainv) const {
+    switch (n_) {
+      case 1:
+        Ainv = inv1_.matrix_inverse();
+        return;
+      case 2:
+        Ainv = inv2_.matrix_inverse();
+        return;
+      case 3:
+        Ainv = inv3_.matrix_inverse();
+        return;
+      default: {
+        MatN W(n_, n_);
+        ldlt_.inverse(W);
+        Ainv = W;
+      }
+    }
+  }
+
+ private:
+  // B <- inv B column by column through a fixed-size vector: the fixed-size SpdInverse<K>::solve's product.
+  template <int K, class Rhs>
+  static void solve_fixed(const SpdInverse<K>& inv, Eigen::MatrixBase<Rhs>& B) {
+    for (Eigen::Index c = 0; c < B.cols(); ++c) {
+      const Vec<K> b = B.col(c);
+      B.col(c) = inv.solve(b);
+    }
+  }
+
+  Eigen::Index n_ = 0;
+  SpdInverse<1> inv1_;
+  SpdInverse<2> inv2_;
+  SpdInverse<3> inv3_;
+  SpdFactor<Eigen::Dynamic, MaxN> ldlt_;
+  bool ok_ = false;
+};
+
 //! The SPD solver the free dynamics use for M(theta): the closed-form SpdInverse for a fixed
 //! N <= 3 (the paper's finger), SpdFactor's LDL^T for larger or run-time sizes.
 template <int N>

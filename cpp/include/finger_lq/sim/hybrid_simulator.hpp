@@ -21,7 +21,9 @@
 //!   g(s) = -lambda(x(s), tau). Bilateral contact never lifts off; pulling is flagged.
 //!
 //! The step loop is allocation-free for fixed N and M: the output is sized before it
-//! (prepare), the events vector reserved (a full one stops the run with TooManyEvents).
+//! (prepare), the events vector reserved (a full one stops the run with TooManyEvents). For Dynamic
+//! sizes its temporaries are bounded (fwd.hpp), so a step without a contact event allocates nothing
+//! either; an event's record (ContactEvent, its samples' run-time-sized vectors) allocates when made.
 #include <cmath>
 #include <type_traits>
 #include <utility>
@@ -66,6 +68,10 @@ class HybridSimulator {
   using Event = ContactEvent<N, M>;
   using Events = std::vector<Event>;
   using TrajectoryT = Trajectory<N, M>;
+  // The step's temporaries: VecN, VecS, VecM themselves for fixed sizes, bounded for Dynamic ones.
+  using WVecN = JointVec<N>;
+  using WVecS = StateVec<N>;
+  using WVecM = ConstraintVec<M>;
 
   //! Validates the settings (InvalidArgument names the field). Copies the chain and surface.
   HybridSimulator(const Chain<N>& chain, const Constraint<M>& surface, const SimSettings& settings = SimSettings());
@@ -161,14 +167,17 @@ class HybridSimulator {
   bool unilateral() const { return settings_.contact_model == ContactModel::Unilateral; }
   Scalar time_of(int k) const { return k * settings_.dt; }
   template <class X>
-  VecN theta_of(const X& x) const {
+  WVecN theta_of(const X& x) const {
     return x.head(dof());
   }
   template <class X>
-  VecN thetadot_of(const X& x) const {
+  WVecN thetadot_of(const X& x) const {
     return x.tail(dof());
   }
-  Scalar phi0(const VecS& x) const { return surface_.value(chain_.fingertip(theta_of(x)))[0]; }
+  template <class X>
+  Scalar phi0(const X& x) const {
+    return surface_.value(chain_.fingertip(theta_of(x)))[0];
+  }
 
   template <class Policy>
   void call_policy(Policy& policy, const VecS& x, Scalar t, int k, VecN& tau, int& controller) const {
@@ -188,20 +197,21 @@ class HybridSimulator {
   void record(const State& st, const VecN& tau, int controller, TrajectoryT& out) const noexcept;
 
   //! Free dynamics xdot (eq. 6).
-  VecS free_xdot(const VecS& x, const VecN& tau) const { return free_dynamics(chain_, x, tau); }
+  WVecS free_xdot(const WVecS& x, const VecN& tau) const { return free_dynamics(chain_, x, tau); }
 
   //! Contact dynamics xdot with the Baumgarte target; false if the DAE is singular.
-  bool contact_xdot(const VecS& x, const VecN& tau, VecM* lambda, VecS* xdot) const noexcept;
+  bool contact_xdot(const VecIn<S>& x, const VecN& tau, WVecM* lambda, WVecS* xdot) const noexcept;
 
-  VecS rk4_free(const VecS& x, const VecN& tau, Scalar H) const {
-    return rk4_step([&](const VecS& y) { return free_xdot(y, tau); }, x, H);
+  WVecS rk4_free(const WVecS& x, const VecN& tau, Scalar H) const {
+    return rk4_step([&](const WVecS& y) { return free_xdot(y, tau); }, x, H);
   }
 
   //! RK4 step of the contact dynamics; false if any stage is singular.
-  bool rk4_contact(const VecS& x, const VecN& tau, Scalar H, VecS& x1) const noexcept;
+  bool rk4_contact(const WVecS& x, const VecN& tau, Scalar H, WVecS& x1) const noexcept;
 
-  //! Projects x onto Phi = 0 and J_Phi thetadot = 0 (in place); false if it fails.
-  bool project_state(VecS& x) const noexcept;
+  //! Projects x onto Phi = 0 and J_Phi thetadot = 0 (in place); false if it fails. X: VecS or WVecS.
+  template <class X>
+  bool project_state(X& x) const noexcept;
 
   bool push(Events& events, const Event& ev) const noexcept {
     if (events.size() >= events.capacity()) return false;
@@ -221,7 +231,7 @@ class HybridSimulator {
   SimStatus liftoff(State& st, Event& ev, const VecN& tau, int controller, Events& events) const noexcept;
 
   //! Fills a sample; false if the contact system is singular (lambda NaN then).
-  bool fill_sample(Scalar t, int k, Phase phase, const VecS& x, const VecN& tau, int controller,
+  bool fill_sample(Scalar t, int k, Phase phase, const VecIn<S>& x, const VecN& tau, int controller,
                    SampleT& s) const noexcept;
 
   Chain<N> chain_;
@@ -251,7 +261,7 @@ auto HybridSimulator<N, M>::initial_state(const no_deduce<VecS>& x0) const -> St
   State st;
   st.k = 0;
   st.x = x0;
-  const VecM phi = surface_.value(chain_.fingertip(theta_of(st.x)));
+  const WVecM phi = surface_.value(chain_.fingertip(theta_of(st.x)));
   if (!settings_.start_in_contact) {
     if (surface_.count() != 1)
       throw InvalidArgument("HybridSimulator: a free start needs a single constraint (m = 1), got m = " +
@@ -278,7 +288,7 @@ auto HybridSimulator<N, M>::begin_interval(State& st, const no_deduce<VecN>& tau
                                            Events& events) const noexcept -> SimStatus {
   if (!tau.allFinite()) return SimStatus::NonFiniteTorque;
   if (st.phase == Phase::Contact && unilateral()) {
-    VecM lambda;
+    WVecM lambda;
     if (!contact_xdot(st.x, tau, &lambda, nullptr)) return SimStatus::SingularConstraint;
     if (lambda.minCoeff() < 0) {
       Event ev;
@@ -324,13 +334,13 @@ auto HybridSimulator<N, M>::record(const State& st, const VecN& tau, int control
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::contact_xdot(const VecS& x, const VecN& tau, VecM* lambda, VecS* xdot) const noexcept
+auto HybridSimulator<N, M>::contact_xdot(const VecIn<S>& x, const VecN& tau, WVecM* lambda, WVecS* xdot) const noexcept
     -> bool {
-  const VecN q = theta_of(x), qd = thetadot_of(x);
+  const WVecN q = theta_of(x), qd = thetadot_of(x);
   const Scalar a = settings_.baumgarte_alpha;
-  const VecM phi = surface_.value(chain_.fingertip(q));
-  const VecM phidot = constraint_jacobian(chain_, surface_, q) * qd;
-  const VecM target = -2 * a * phidot - a * a * phi;
+  const WVecM phi = surface_.value(chain_.fingertip(q));
+  const WVecM phidot = constraint_jacobian(chain_, surface_, q) * qd;
+  const WVecM target = -2 * a * phidot - a * a * phi;
   try {
     const auto sol = contact_dynamics(chain_, surface_, x, tau, target);
     if (lambda) *lambda = sol.lambda;
@@ -342,11 +352,12 @@ auto HybridSimulator<N, M>::contact_xdot(const VecS& x, const VecN& tau, VecM* l
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::rk4_contact(const VecS& x, const VecN& tau, Scalar H, VecS& x1) const noexcept -> bool {
+auto HybridSimulator<N, M>::rk4_contact(const WVecS& x, const VecN& tau, Scalar H, WVecS& x1) const noexcept
+    -> bool {
   bool ok = true;
   x1 = rk4_step(
-      [&](const VecS& y) {
-        VecS f;
+      [&](const WVecS& y) {
+        WVecS f;
         if (!contact_xdot(y, tau, nullptr, &f)) {
           ok = false;
           f.setZero(y.size());
@@ -358,7 +369,8 @@ auto HybridSimulator<N, M>::rk4_contact(const VecS& x, const VecN& tau, Scalar H
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::project_state(VecS& x) const noexcept -> bool {
+template <class X>
+auto HybridSimulator<N, M>::project_state(X& x) const noexcept -> bool {
   const int n = dof();
   const auto pr = project_onto_surface(chain_, surface_, theta_of(x), settings_.projection_tolerance,
                                        settings_.projection_max_iterations);
@@ -374,7 +386,7 @@ template <int N, int M>
 auto HybridSimulator<N, M>::free_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller,
                                          Events& events) const noexcept -> SimStatus {
   const Scalar H = tb - t;
-  const VecS x1 = rk4_free(st.x, tau, H);
+  const WVecS x1 = rk4_free(st.x, tau, H);
   if (!x1.allFinite()) return SimStatus::NonFiniteState;
   const Scalar g0 = phi0(st.x), g1 = phi0(x1);
   if (!(g0 < 0 && g1 >= 0)) {
@@ -382,7 +394,7 @@ auto HybridSimulator<N, M>::free_substep(State& st, Scalar& t, Scalar tb, const 
     t = tb;
     return SimStatus::Ok;
   }
-  const VecS x0 = st.x;
+  const WVecS x0 = st.x;
   const EventBracket br = locate_event([&](Scalar s) { return phi0(rk4_free(x0, tau, s)); }, Scalar(0), g0, H, g1,
                                        settings_.event_tolerance, settings_.event_max_iterations);
   Event ev;
@@ -390,7 +402,7 @@ auto HybridSimulator<N, M>::free_substep(State& st, Scalar& t, Scalar tb, const 
   ev.t = (br.hi >= H) ? tb : t + br.hi;
   ev.bracket = br.hi - br.lo;
   ev.step = st.k;
-  VecS xe = (br.hi >= H) ? x1 : rk4_free(x0, tau, br.hi);
+  WVecS xe = (br.hi >= H) ? x1 : rk4_free(x0, tau, br.hi);
   if (!xe.allFinite()) return SimStatus::NonFiniteState;
   fill_sample(ev.t, st.k, Phase::Free, xe, tau, controller, ev.before);
   // Posture onto Phi = 0 (the bracket leaves Phi of order tolerance * Phidot >= 0), then the impact.
@@ -399,8 +411,8 @@ auto HybridSimulator<N, M>::free_substep(State& st, Scalar& t, Scalar tb, const 
                                        settings_.projection_max_iterations);
   if (!pr.converged) return SimStatus::ProjectionFailed;
   xe.head(n) = pr.theta;
-  const VecN qd_minus = thetadot_of(xe);
-  const VecM v_minus = constraint_jacobian(chain_, surface_, pr.theta) * qd_minus;
+  const WVecN qd_minus = thetadot_of(xe);
+  const WVecM v_minus = constraint_jacobian(chain_, surface_, pr.theta) * qd_minus;
   const bool bounce = settings_.restitution > 0 && v_minus.maxCoeff() >= settings_.min_bounce_velocity;
   const auto im = apply_impact(chain_, surface_, pr.theta, qd_minus, bounce ? settings_.restitution : Scalar(0));
   if (!im.ok) return SimStatus::SingularConstraint;
@@ -431,20 +443,20 @@ template <int N, int M>
 auto HybridSimulator<N, M>::contact_substep(State& st, Scalar& t, Scalar tb, const VecN& tau, int controller,
                                             Events& events) const noexcept -> SimStatus {
   const Scalar H = tb - t;
-  VecS x1;
+  WVecS x1;
   if (!rk4_contact(st.x, tau, H, x1)) return SimStatus::SingularConstraint;
   if (!x1.allFinite()) return SimStatus::NonFiniteState;
   if (settings_.project && !project_state(x1)) return SimStatus::ProjectionFailed;
   if (unilateral()) {
-    VecM l0, l1;
+    WVecM l0, l1;
     if (!contact_xdot(st.x, tau, &l0, nullptr) || !contact_xdot(x1, tau, &l1, nullptr))
       return SimStatus::SingularConstraint;
     if (l1[0] < 0) {
-      const VecS x0 = st.x;
+      const WVecS x0 = st.x;
       // g = -lambda: < 0 (pressing) at the substep start, >= 0 (pulling) at the end.
       auto g = [&](Scalar s) {
-        VecS xs;
-        VecM ls;
+        WVecS xs;
+        WVecM ls;
         if (!rk4_contact(x0, tau, s, xs) || !contact_xdot(xs, tau, &ls, nullptr)) return Scalar(NAN);
         return -ls[0];
       };
@@ -455,7 +467,7 @@ auto HybridSimulator<N, M>::contact_substep(State& st, Scalar& t, Scalar tb, con
       ev.t = (br.hi >= H) ? tb : t + br.hi;
       ev.bracket = br.hi - br.lo;
       ev.step = st.k;
-      VecS xe = x1;
+      WVecS xe = x1;
       if (br.hi < H) {
         if (!rk4_contact(x0, tau, br.hi, xe)) return SimStatus::SingularConstraint;
         if (settings_.project && !project_state(xe)) return SimStatus::ProjectionFailed;
@@ -485,9 +497,9 @@ auto HybridSimulator<N, M>::liftoff(State& st, Event& ev, const VecN& tau, int c
 }
 
 template <int N, int M>
-auto HybridSimulator<N, M>::fill_sample(Scalar t, int k, Phase phase, const VecS& x, const VecN& tau, int controller,
-                                        SampleT& s) const noexcept -> bool {
-  const VecN q = theta_of(x), qd = thetadot_of(x);
+auto HybridSimulator<N, M>::fill_sample(Scalar t, int k, Phase phase, const VecIn<S>& x, const VecN& tau,
+                                        int controller, SampleT& s) const noexcept -> bool {
+  const WVecN q = theta_of(x), qd = thetadot_of(x);
   s.t = t;
   s.step = k;
   s.phase = phase;
@@ -502,7 +514,7 @@ auto HybridSimulator<N, M>::fill_sample(Scalar t, int k, Phase phase, const VecS
   s.phidot = surface_.jacobian() * s.tip_velocity;
   bool ok = true;
   if (phase == Phase::Contact) {
-    VecM lambda;
+    WVecM lambda;
     ok = contact_xdot(x, tau, &lambda, nullptr);
     if (ok)
       s.lambda = lambda;

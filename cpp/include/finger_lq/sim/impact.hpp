@@ -24,22 +24,23 @@ namespace finger_lq {
 //! The velocity jump of an impact.
 template <int N, int M = 1>
 struct ImpactResult {
-  Vec<N> thetadot;     //!< thetadot+ [rad/s] (n)
-  Vec<M> impulse;      //!< P [N s] (m); > 0 presses on the surface
+  JointVec<N> thetadot;     //!< thetadot+ [rad/s] (n); bounded for Dynamic sizes (fwd.hpp)
+  ConstraintVec<M> impulse;  //!< P [N s] (m); > 0 presses on the surface
   Scalar energy_loss;  //!< T- - T+ = (1 - e^2)/2 (J_Phi thetadot-)^T S^-1 (J_Phi thetadot-) [J] >= 0
   bool ok;             //!< false if S = J_Phi M^-1 J_Phi^T is singular (nothing changed then)
 };
 
 //! Impact of the chain at posture theta with pre-impact velocity thetadot- on `constraint`,
-//! restitution e in [0, 1] (0: plastic). Allocation-free for fixed N, M.
+//! restitution e in [0, 1] (0: plastic). Allocation-free (Dynamic sizes: bounded temporaries, fwd.hpp).
 template <int N, int M>
-ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& constraint, const no_deduce<Vec<N>>& theta,
-                                const no_deduce<Vec<N>>& thetadot_minus, Scalar restitution = 0) {
-  const Mat<M, N> JPhi = constraint_jacobian(chain, constraint, theta);
-  const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(theta));
-  const Mat<N, M> Y = llt.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
-  const Mat<M, M> S = JPhi * Y;                     // (m x m), SPD iff rank m
-  const Eigen::LDLT<Mat<M, M>> ldlt(S);
+ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& constraint, const VecIn<N>& theta,
+                                const VecIn<N>& thetadot_minus, Scalar restitution = 0) {
+  using MatMM = BoundedMat<M, M, max_constraints(M), max_constraints(M)>;
+  const ConstraintJointMat<M, N> JPhi = constraint_jacobian(chain, constraint, theta);
+  const detail::InertiaLlt<N> llt(chain.mass_matrix(theta));
+  const JointConstraintMat<N, M> Y = llt.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
+  const MatMM S = JPhi * Y;                                         // (m x m), SPD iff rank m
+  const Eigen::LDLT<MatMM> ldlt(S);
   ImpactResult<N, M> r;
   const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
   r.ok = (ldlt.vectorD().minCoeff() > 1e-14 * dmax) && (dmax > 0);
@@ -49,9 +50,9 @@ ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& cons
     r.energy_loss = 0;
     return r;
   }
-  const Vec<M> v_minus = JPhi * thetadot_minus;
+  const ConstraintVec<M> v_minus = JPhi * thetadot_minus;
   r.impulse = (1 + restitution) * ldlt.solve(v_minus);
-  r.thetadot = thetadot_minus - Y * r.impulse;
+  r.thetadot.noalias() = thetadot_minus - Y * r.impulse;  // no aliasing; for Dynamic sizes no heap temporary
   r.energy_loss = Scalar(0.5) * (1 - restitution * restitution) * v_minus.dot(ldlt.solve(v_minus));
   return r;
 }
@@ -59,7 +60,7 @@ ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& cons
 //! Result of the position projection onto Phi(H(theta)) = 0.
 template <int N>
 struct SurfaceProjection {
-  Vec<N> theta;     //!< projected joint angles [rad] (n)
+  JointVec<N> theta;  //!< projected joint angles [rad] (n); bounded for Dynamic sizes (fwd.hpp)
   Scalar residual;  //!< max |Phi_i| after the projection [m]
   int iterations;   //!< Gauss-Newton iterations used
   bool converged;   //!< residual <= tolerance
@@ -67,21 +68,22 @@ struct SurfaceProjection {
 
 //! Gauss-Newton projection of theta onto the surface: theta <- theta - M^-1 J_Phi^T S^-1 Phi,
 //! the correction of least kinetic-metric norm (M-weighted), until max |Phi| <= tolerance [m].
-//! Allocation-free for fixed N, M.
+//! Allocation-free (Dynamic sizes: bounded temporaries, fwd.hpp).
 template <int N, int M>
 SurfaceProjection<N> project_onto_surface(const Chain<N>& chain, const Constraint<M>& constraint,
-                                          const no_deduce<Vec<N>>& theta, Scalar tolerance, int max_iterations) {
+                                          const VecIn<N>& theta, Scalar tolerance, int max_iterations) {
+  using MatMM = BoundedMat<M, M, max_constraints(M), max_constraints(M)>;
   SurfaceProjection<N> r;
   r.theta = theta;
   r.iterations = 0;
-  Vec<M> phi = constraint.value(chain.fingertip(r.theta));
+  ConstraintVec<M> phi = constraint.value(chain.fingertip(r.theta));
   r.residual = phi.cwiseAbs().maxCoeff();
   while (!(r.residual <= tolerance) && r.iterations < max_iterations) {
-    const Mat<M, N> JPhi = constraint_jacobian(chain, constraint, r.theta);
-    const Eigen::LLT<Mat<N, N>> llt(chain.mass_matrix(r.theta));
-    const Mat<N, M> Y = llt.solve(JPhi.transpose());
-    const Mat<M, M> S = JPhi * Y;
-    r.theta -= Y * Eigen::LDLT<Mat<M, M>>(S).solve(phi);
+    const ConstraintJointMat<M, N> JPhi = constraint_jacobian(chain, constraint, r.theta);
+    const detail::InertiaLlt<N> llt(chain.mass_matrix(r.theta));
+    const JointConstraintMat<N, M> Y = llt.solve(JPhi.transpose());
+    const MatMM S = JPhi * Y;
+    r.theta -= Y * Eigen::LDLT<MatMM>(S).solve(phi);
     ++r.iterations;
     phi = constraint.value(chain.fingertip(r.theta));
     r.residual = phi.cwiseAbs().maxCoeff();
