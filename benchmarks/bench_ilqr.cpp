@@ -13,6 +13,10 @@
 //                         iterations, cost and cost history (compare_ilqr.py against Crocoddyl; start:
 //                         paper or second, mode: robust or ddp, max_iterations -1: the default limit)
 //   bench_ilqr --peer-check n   M(q) and F(x, u) at three states (compare_ilqr.py checks the peer's model)
+//   bench_ilqr --dynamic [solves [6]]   the run-time-sized engine (Ilqr<Dynamic>, Python's engine="dynamic")
+//                         against the fixed-size one on the same problem (robust, from zero torque, N = 500;
+//                         n = 3: the paper's free phase; with 6, also n = 6), their solves interleaved one by one
+//                         (default 45 each); medians and their ratio (issue 17, item 1)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -116,6 +120,38 @@ int peer_check() {
 }
 
 #ifndef BENCH_ILQR_PEER_ONLY  // the other tables (build/peer builds without them: a 4x shorter compile)
+
+// The run-time-sized engine against the fixed-size one: the same problem (Problem<N>), the same settings, their
+// solves alternating so that the machine's load falls on both alike; the median of each and their ratio.
+template <int N>
+void dynamic_against_fixed(int solves) {
+  const Problem<N> P;
+  Ilqr<N> fixed(EulerChainModel<N>(P.chain), QuadraticCost<2 * N, N>::terminal_and_effort(P.target, 1e-4), 1e-3,
+                500);
+  const Chain<Dynamic> chain(P.chain.params());
+  const VecX x0 = P.x0, target = P.target;
+  Ilqr<Dynamic> dynamic(EulerChainModel<Dynamic>(chain),
+                        QuadraticCost<Dynamic, Dynamic>::terminal_and_effort(target, 1e-4), 1e-3, 500);
+  auto ms = [](auto& solver, const auto& x) {
+    const auto t0 = std::chrono::steady_clock::now();
+    solver.solve(x);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3;
+  };
+  std::vector<double> tf, td;
+  for (int r = 0; r < solves; ++r) {
+    tf.push_back(ms(fixed, P.x0));
+    td.push_back(ms(dynamic, x0));
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double mf = median(tf), md = median(td);
+  const auto &rf = fixed.result(), &rd = dynamic.result();
+  std::printf("| n=%d | Ilqr<%d> | %d | %s | %.15e | %.3f | |\n", N, N, rf.iterations, to_string(rf.status), rf.cost, mf);
+  std::printf("| n=%d | Ilqr<Dynamic> | %d | %s | %.15e | %.3f | %.2fx |\n", N, rd.iterations, to_string(rd.status),
+              rd.cost, md, md / mf);
+}
 
 struct Row {
   int n, horizon, iterations;
@@ -322,6 +358,15 @@ int main(int argc, char** argv) {
     const int n = std::atoi(argv[2]), horizon = std::atoi(argv[3]);
     return std::strcmp(argv[1], "--explicit") == 0 ? one_line<EulerChainModel>(n, horizon, 15)
                                                    : one_line<SemiImplicitEulerChainModel>(n, horizon, 15);
+  }
+  if ((argc >= 2 && argc <= 4) && std::strcmp(argv[1], "--dynamic") == 0) {
+    const int solves = argc >= 3 ? std::atoi(argv[2]) : 45;
+    std::printf("| chain | engine | iters | status | cost | median solve [ms] (%d solves, interleaved) | Dynamic / fixed |\n",
+                solves);
+    std::printf("|---|---|---|---|---|---|---|\n");
+    dynamic_against_fixed<3>(solves);
+    if (argc == 4 && std::atoi(argv[3]) == 6) dynamic_against_fixed<6>(solves);  // ~2 s a solve (~160 iterations)
+    return 0;
   }
   if (argc == 2 && std::strcmp(argv[1], "--optimum") == 0) {
     print_optimum(9);

@@ -3,8 +3,16 @@
 // tapping run under the task's own laws (the free-phase iLQR plan, then the contact regulator of eq. 24),
 // which bench_python.py times from Python with the same laws as native policies.
 //   build/bench/benchmarks/bench_sim
+//   build/bench/benchmarks/bench_sim --dynamic [runs]   the tapping run (bilateral and unilateral) by
+//       HybridSimulator<3, 1> and by the run-time-sized HybridSimulator<Dynamic, Dynamic> (Python's simulate),
+//       runs interleaved one by one (default 31 each): medians and their ratio (issue 17, item 1)
+#include <algorithm>
+#include <chrono>
+#include <cstring>
+#include <vector>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "bench_timer.hpp"
 #include "finger_lq/control/constrained_lq.hpp"
@@ -119,9 +127,76 @@ void task_laws_scenario() {
   print_row("tapping, task laws (iLQR, eq. 24)", s, static_cast<int>(tr.events.size()), ns);
 }
 
+
+// The PD press of `scenario` returning its torque as a plain vector (no Command: for Dynamic sizes a Command's
+// run-time-sized torque would allocate in the policy, which is not the simulator's cost).
+template <int N>
+struct PdPressVector {
+  Vec<N> theta0, u0;
+  int k_switch;
+  template <class X>
+  JointVec<N> operator()(const X& x, double, int k) const {
+    JointVec<N> tau = 0.05 * (theta0 - x.head(theta0.size())) - 0.004 * x.tail(theta0.size());
+    if (k >= k_switch) tau += u0;
+    return tau;
+  }
+};
+
+template <int N, int M>
+struct TappingRun {
+  HybridSimulator<N, M> sim;
+  PdPressVector<N> policy;
+  Vec<state_dim(N)> x0;
+  typename HybridSimulator<N, M>::TrajectoryT tr;
+  explicit TappingRun(const SimSettings& s)
+      : sim(Chain<N>(ChainParams::paper()), Constraint<M>::paper_surface(), s), x0(6) {
+    Vec<N> theta0(3), start(3);
+    theta0 << 60 * kDeg, 30 * kDeg, std::acos(-0.6) - 90 * kDeg;
+    start << 78.41 * kDeg, 28.04 * kDeg, 28.09 * kDeg;
+    policy = {theta0,
+              constraint_jacobian(sim.chain(), sim.surface(), theta0).transpose() * Vec<M>::Constant(1, 0.1), 350};
+    x0 << start, Vec<N>::Zero(3);
+    sim.prepare(tr);
+    sim.run(x0, policy, tr);
+  }
+  double ms() {
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.run(x0, policy, tr);
+    do_not_optimize(tr.samples.back().theta[0]);
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() * 1e3;
+  }
+};
+
+void dynamic_against_fixed(int runs) {
+  std::printf("| tapping (0.6 s, 10 substeps) | events | HybridSimulator<3, 1> [ms] | HybridSimulator<Dynamic, Dynamic> [ms] "
+              "| Dynamic / fixed |\n|---|---|---|---|---|\n");
+  for (ContactModel model : {ContactModel::Bilateral, ContactModel::Unilateral}) {
+    SimSettings s;
+    s.contact_model = model;
+    TappingRun<3, 1> fixed(s);
+    TappingRun<Dynamic, Dynamic> dynamic(s);
+    std::vector<double> tf, td;
+    for (int r = 0; r < runs; ++r) {
+      tf.push_back(fixed.ms());
+      td.push_back(dynamic.ms());
+    }
+    auto median = [](std::vector<double> v) {
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      return v[v.size() / 2];
+    };
+    const double mf = median(tf), md = median(td);
+    std::printf("| %s | %zu / %zu | %.3f | %.3f | %.2fx |\n", model == ContactModel::Bilateral ? "bilateral" : "unilateral",
+                fixed.tr.events.size(), dynamic.tr.events.size(), mf, md, md / mf);
+  }
+}
+
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  if ((argc == 2 || argc == 3) && std::strcmp(argv[1], "--dynamic") == 0) {
+    dynamic_against_fixed(argc == 3 ? std::atoi(argv[2]) : 31);
+    return 0;
+  }
   const auto paper = Constraint<1>::paper_surface();
   const auto far = Constraint<1>::line(Vec2(1, 0), 1.0);  // out of reach: free motion only
   std::printf("| scenario (0.6 s, dt = 1 ms)        | substeps | events | run [ms] | steps/s     | ns/substep |\n");
