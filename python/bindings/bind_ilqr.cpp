@@ -168,6 +168,7 @@ void bind_ilqr(nb::module_& m) {
       .def_rw("full_box", &IlqrSettings::full_box)
       .def_rw("end_game", &IlqrSettings::end_game)
       .def_rw("end_game_contraction", &IlqrSettings::end_game_contraction)
+      .def_rw("end_game_stall", &IlqrSettings::end_game_stall)
       .def("validate", &IlqrSettings::validate,
            "Raises finger_lq.InvalidArgument (a ValueError) naming the field if a value is out of range.")
       .def("__repr__", [](const IlqrSettings& s) {

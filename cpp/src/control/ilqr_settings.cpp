@@ -29,6 +29,7 @@ void IlqrSettings::validate() const {
   req(reg_factor > 1 && std::isfinite(reg_factor), "reg_factor", "> 1", reg_factor);
   req(end_game_contraction >= 0 && end_game_contraction <= 1, "end_game_contraction", "in [0, 1]",
       end_game_contraction);
+  req(end_game_stall >= 0 && end_game_stall <= 1, "end_game_stall", "in [0, 1]", end_game_stall);
 }
 
 }  // namespace finger_lq

@@ -219,15 +219,26 @@ class IlqrSolver {
   //! needs no help). From then on the second-order terms are tried first, and they stay on while
   //! their steps are full Newton steps (alpha = 1, mu = 0); the first iteration whose Newton step
   //! fails at alpha = 1 (then redone with Gauss-Newton: run_regularised), or that needs damping, is
-  //! not yet in Newton's region: back to Gauss-Newton, which must stall afresh.
-  void end_game(const IlqrIteration& info, bool& second_order, Scalar& last_change) const {
+  //! not yet in Newton's region: back to Gauss-Newton, which must stall afresh. The second trigger
+  //! (IlqrSettings::end_game_stall): `stalls` counts successive Gauss-Newton steps that backtracked at
+  //! mu = 0 with a relative reduction <= end_game_stall; two of them switch the second-order terms on;
+  //! any full step or a Newton trial rejected at alpha = 1 resets the count.
+  void end_game(const IlqrIteration& info, bool& second_order, Scalar& last_change, int& stalls) const {
     constexpr Scalar none = std::numeric_limits<Scalar>::infinity();  // no full step to compare with
     const bool full_step = info.step == 1 && info.regularization == 0;
     if (!full_step) {
-      second_order = false;
+      // A Gauss-Newton step that backtracked at mu = 0 with a small relative reduction: a stall.
+      if (!info.second_order && info.step > 0) {
+        const bool stalled = info.regularization == 0 && info.cost_change <= settings_.end_game_stall * info.cost;
+        stalls = stalled ? stalls + 1 : 0;
+      } else if (info.second_order) {
+        stalls = 0;  // a Newton trial rejected at alpha = 1
+      }
+      second_order = settings_.end_game && settings_.end_game_stall > 0 && stalls >= 2;
       last_change = none;
       return;
     }
+    stalls = 0;
     const Scalar ratio = info.cost_change / last_change;
     second_order = second_order ||
                    (settings_.end_game && ratio >= settings_.end_game_contraction && ratio <= 1);
@@ -375,6 +386,9 @@ class IlqrSolver {
   // resolve_from: the first optimised step (0 in every other solve) and the feedback warm start; both reset after it
   int k0_ = 0;
   bool feedback_warm_ = false;
+  // The value Hessian in Joseph form (backward_ilqr), from the first Gauss-Newton pass whose Q_uu failed to
+  // factor at the current mu on, until the solve ends (start() resets it).
+  bool joseph_ = false;
 
   Result result_;  // the nominal trajectory lives here
   Workspace ws_;   // every other buffer a solve writes (ilqr_workspace.hpp)
@@ -505,6 +519,7 @@ auto IlqrSolver<Model>::start(const VecS& x0) -> Scalar {
   ws_.dtR = dt_ * cost_.R;
   q_zero_ = cost_.Q.isZero(0);
   result_.mode = settings_.mode;
+  joseph_ = false;
   result_.dt = dt_;
   result_.iterations = 0;
   result_.cost_history.clear();
@@ -585,6 +600,7 @@ auto IlqrSolver<Model>::run_regularised(const VecS& x0, Scalar J) -> const Resul
   // Second-order terms tried first: always in Ddp, in Robust from its end game on.
   bool second_order = settings_.mode == IlqrMode::Ddp;
   Scalar last_change = std::numeric_limits<Scalar>::infinity();  // the previous accepted reduction
+  int stalls = 0;
   for (int iter = 0;; ++iter) {
     if (last_pass_skipped(iter)) return finish(IlqrStatus::IterationLimit);
     IlqrIteration info;
@@ -619,7 +635,7 @@ auto IlqrSolver<Model>::run_regularised(const VecS& x0, Scalar J) -> const Resul
     switch (trial.outcome) {
       case StepOutcome::Accepted:
         small_step = accept_step(J, trial.cost, info);
-        if (settings_.mode == IlqrMode::Robust) end_game(info, second_order, last_change);
+        if (settings_.mode == IlqrMode::Robust) end_game(info, second_order, last_change, stalls);
         decrease_mu(mu, dmu);
         break;
       case StepOutcome::AtRoundOff:  // no verifiable decrease left: the nominal is the optimum
@@ -627,7 +643,7 @@ auto IlqrSolver<Model>::run_regularised(const VecS& x0, Scalar J) -> const Resul
         return finish(IlqrStatus::Converged);
       case StepOutcome::Rejected:
         result_.trace.push_back(info);
-        if (settings_.mode == IlqrMode::Robust) end_game(info, second_order, last_change);
+        if (settings_.mode == IlqrMode::Robust) end_game(info, second_order, last_change, stalls);
         if (newton_trial) break;  // back to Gauss-Newton at the same mu (end_game switched it off)
         increase_mu(mu, dmu);
         if (mu > settings_.reg_max) return finish(IlqrStatus::LineSearchFailed);
@@ -658,6 +674,13 @@ auto IlqrSolver<Model>::compute_direction(Scalar& mu, Scalar& dmu, bool second_o
     if (!ok) {
       info.second_order = false;
       ok = backward_ilqr(false, mu);
+      if (!ok && !joseph_) {
+        // Gauss-Newton's Q_uu = B^T V' B + dt R is positive definite in exact arithmetic: a failed
+        // factor is round-off in V' (see backward_ilqr's `joseph_`). Redo the pass in Joseph form,
+        // for the rest of the solve, before damping the step with mu.
+        joseph_ = true;
+        ok = backward_ilqr(false, mu);
+      }
     }
     if (ok) break;
     increase_mu(mu, dmu);

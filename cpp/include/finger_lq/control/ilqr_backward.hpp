@@ -119,7 +119,11 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     w.Qu.noalias() += w.dtR * w.du;
     w.SA.noalias() = w.Vxx * A;
     w.SB.noalias() = w.Vxx * B;
-    w.Qxx.noalias() = A.transpose() * w.SA;
+    const bool joseph = joseph_;
+    if (joseph)
+      w.Qxx.setZero();
+    else
+      w.Qxx.noalias() = A.transpose() * w.SA;
     if (!q_zero_) w.Qxx += w.dtQ;
     if (penalty) {
       w.Qx += w.pg;
@@ -166,6 +170,35 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     if (!kff.allFinite() || !K.allFinite()) return false;
     w.dV1 += kff.dot(w.Qu);
     w.dV2 += Scalar(0.5) * kff.dot(w.Quu * kff);
+    if (joseph) {
+      // The same value function in Joseph form (Bierman, Factorization Methods for Discrete Sequential
+      // Estimation, 1977): V_xx = (A - B K)^T V' (A - B K) + K^T dt R K + dt Q (+ penalty, + ddp's
+      // H_xx - K^T H_ux - H_ux^T K), a sum of positive semi-definite terms for Gauss-Newton, equal to
+      // eq. 11's form below for any K. Eq. 11 subtracts K^T Q_uu K from Q_xx: with cheap control and
+      // a badly conditioned M(q) (the uniform 12-link chain: cond M ~ 3e4, dt R = 1e-7 against
+      // |B^T V' B| ~ 1e7) the difference loses every digit, V_xx turns indefinite, a Q_uu upstream
+      // fails to factor, and the mu it takes (~1e7) stalls the solve. Only after such a failure
+      // (compute_direction), so that every problem that never fails keeps its round-off.
+      w.tmp_u.noalias() = w.Quu * kff;
+      w.Vx = w.Qx;
+      w.Vx.noalias() -= K.transpose() * w.tmp_u;
+      w.Vx.noalias() -= K.transpose() * w.Qu;
+      w.Vx.noalias() += w.Qxu * kff;
+      // Vxx = (A - B K)^T V' (A - B K) + K^T dtR K + extras (dtQ, penalty, ddp's Hxx - K^T Hux - Hux^T K)
+      w.Acl = A;
+      w.Acl.noalias() -= B * K;
+      w.SA.noalias() -= w.SB * K;
+      w.Qxx.noalias() += w.Acl.transpose() * w.SA;
+      w.RK.noalias() = w.dtR * K;
+      w.Qxx.noalias() += K.transpose() * w.RK;
+      if (ddp) {
+        w.Acl.noalias() = K.transpose() * w.Hux;
+        w.Qxx -= w.Acl;
+        w.Qxx -= w.Acl.transpose();
+      }
+      w.Vxx = Scalar(0.5) * (w.Qxx + w.Qxx.transpose());
+      continue;
+    }
     if (exact) {
       w.Vx = w.Qx;
       w.Vx.noalias() -= K.transpose() * w.Qu;

@@ -69,6 +69,14 @@ struct IlqrSettings {
   //! (IlqrSolver::end_game). The line search still never lets the cost rise.
   bool end_game = true;
   Scalar end_game_contraction = 0.1;  //!< in [0, 1]: the reduction ratio that counts as a linear rate
+  //! The end game's second trigger (issue 16, longer chains): Gauss-Newton also stalls when two
+  //! successive iterations backtrack (alpha < 1 at mu = 0) and each lowers J by at most
+  //! `end_game_stall` times J: its model then misses curvature that the second-order terms hold (on the
+  //! uniform 6-link chain every step from the tenth on backtracks to alpha 0.125-0.5 and the solve
+  //! creeps for 135 iterations). The second-order pass is then tried, under the same rules as above
+  //! (alpha = 1 only, Gauss-Newton where its Q_uu is not positive definite or its step is rejected); a
+  //! rejected Newton trial needs two fresh stalls before the next. In [0, 1]; 0 turns this trigger off.
+  Scalar end_game_stall = 1e-3;
 
   //! Throws InvalidArgument naming the field if a value is out of range.
   void validate() const;

@@ -48,6 +48,8 @@ struct IlqrWorkspace {
   MatSS Hxx;                //!< ddp: V_x . f_xx (nx x nx)
   MatUS Hux;                //!< ddp: V_x . f_ux (nu x nx)
   MatSS SA;                 //!< S_{k+1} A (nx x nx)
+  MatSS Acl;                //!< A - B K of the Joseph-form value update, then K^T H_ux (ddp)
+  MatUS RK;                 //!< dt R K of the Joseph-form value update
   MatSU SB;                 //!< S_{k+1} B, then reused for K^T Q_uu (nx x nu)
   MatUS Qux;                //!< B^T S_{k+1} A of the paper's pass (nu x nx)
   MatSU Qxu;                //!< Q_ux^T of the regularised pass (nx x nu)
@@ -93,6 +95,8 @@ void IlqrWorkspace<NX, NU>::resize(int nx, int nu, int horizon) {
   Hxx = MatSS::Zero(nx, nx);
   Hux = MatUS::Zero(nu, nx);
   SA = MatSS::Zero(nx, nx);
+  Acl = MatSS::Zero(nx, nx);
+  RK = MatUS::Zero(nu, nx);
   SB = MatSU::Zero(nx, nu);
   Qux = MatUS::Zero(nu, nx);
   Qxu = MatSU::Zero(nx, nu);
