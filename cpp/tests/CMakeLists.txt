@@ -57,6 +57,8 @@ finger_lq_add_test(test_dynamics)
 finger_lq_add_test(test_lagged_ilqr finger_lq_allocation_counter)
 finger_lq_add_test(test_constrained_lq finger_lq_contact_designs finger_lq_dense_oracle)
 finger_lq_add_test(test_ilqr_end_game)
+# Longer chains (n = 6, 12; run-time sized, so the library's compiled engine: no fixed-size engine to compile).
+finger_lq_add_test(test_ilqr_long_chain)
 finger_lq_add_test(test_chain)
 finger_lq_add_test(test_model_errors)
 finger_lq_add_test(test_actuator finger_lq_allocation_counter finger_lq_dense_oracle)

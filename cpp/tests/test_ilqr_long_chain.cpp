@@ -1,0 +1,147 @@
+// Longer chains (issue 16, item 5): the uniform 6-link chain's curl of bench_ilqr.cpp (N = 500, r = 1e-4)
+// converges in robust mode within 100 iterations, to a minimum checked by the test's own rollouts; and on the
+// 12-link chain the Gauss-Newton pass no longer fails to factor from round-off (the Joseph-form value update).
+// Run-time sized (Ilqr<Dynamic>, the library's compiled instantiation): no n = 6 or 12 engine to compile here.
+// Run time in the Release build: ~0.6 s (the two 6-link solves) and ~0.1 s (one 12-link iteration).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "finger_lq/control/ilqr.hpp"
+#include "test_utils.hpp"
+
+using namespace finger_lq;
+
+namespace {
+const double deg = M_PI / 180.0;
+
+// bench_ilqr.cpp's Problem<n> for n != 3: ChainParams::uniform(n), first joint 78.41 -> 60 deg, the others
+// 28 * 3 / n -> 33 * 3 / n deg, at rest; r = 1e-4, dt = 1 ms, N = 500.
+struct UniformCurl {
+  int n;
+  Chain<Dynamic> chain;
+  EulerChainModel<Dynamic> model;
+  VecX x0, target;
+  double dt = 1e-3, r = 1e-4;
+  int N = 500;
+  explicit UniformCurl(int n_) : n(n_), chain(ChainParams::uniform(n_)), model(chain) {
+    x0 = VecX::Zero(2 * n);
+    target = VecX::Zero(2 * n);
+    for (int i = 0; i < n; ++i) {
+      x0[i] = (i == 0 ? 78.41 : 28.0 * 3 / n) * deg;
+      target[i] = (i == 0 ? 60.0 : 33.0 * 3 / n) * deg;
+    }
+  }
+  QuadraticCost<Dynamic, Dynamic> cost() const { return QuadraticCost<Dynamic, Dynamic>::terminal_and_effort(target, r); }
+  // The test's own rollout of J (docs/reference_problem.md's cost): explicit Euler of free_dynamics.
+  double J(const std::vector<VecX>& u) const {
+    VecX x = x0;
+    double c = 0;
+    for (int k = 0; k < N; ++k) {
+      c += 0.5 * dt * r * u[k].squaredNorm();
+      x = x + dt * free_dynamics(chain, x, u[k]);
+    }
+    return c + 0.5 * (x - target).squaredNorm();
+  }
+};
+
+IlqrResult<Dynamic, Dynamic> solve(const UniformCurl& P, IlqrMode mode) {
+  IlqrSettings s;
+  s.mode = mode;
+  Ilqr<Dynamic> solver(P.model, P.cost(), P.dt, P.N, s);
+  return solver.solve(P.x0);
+}
+}  // namespace
+
+TEST_CASE("SixLinkCurlConvergesWithin100IterationsToAVerifiedMinimum") {
+  const UniformCurl P(6);
+  const auto robust = solve(P, IlqrMode::Robust);
+  const auto ddp = solve(P, IlqrMode::Ddp);
+  INFO("robust: " << robust.brief_report());
+  INFO("ddp: " << ddp.brief_report());
+  REQUIRE(robust.converged());
+  REQUIRE(ddp.converged());
+  // Issue 16's target. Measured 53 (the end game's stall trigger; 145 before it, every step from the tenth
+  // backtracking), so round-off that moves the count a little does not reach the bound.
+  CHECK(robust.iterations <= 100);
+  // Robust mode never increases the cost.
+  for (std::size_t i = 1; i < robust.cost_history.size(); ++i)
+    CHECK(robust.cost_history[i] <= robust.cost_history[i - 1]);
+  // The same minimum as full DDP: both stop with an expected reduction <= 1e-15 J (cost_tolerance) and the
+  // rollouts agree to ~1e-13 J, so 1e-10 leaves 1000x room (test_ilqr's bound for the paper's finger).
+  CHECK(std::abs(robust.cost - ddp.cost) <= 1e-10 * ddp.cost);
+
+  // First-order optimality, from the test's own rollouts: along a direction d, J(u + h d) =
+  // J + g h + c h^2 / 2 + O(h^3); the decrease a step along d can still make is g^2 / (2 c). Within 1e-9 of
+  // the optimum (issue 16's mark) it must be <= 1e-9 J for every d, with c > 0 (a minimum along d). Central
+  // differences give g and c; h is grown until the second difference is 1e-4 J (so that J's round-off,
+  // ~1e-14 J over 500 steps, is 1e-10 of it), which keeps h d small enough for the O(h^3) term (~1e-4 of
+  // c h^2 relative, for a curvature that varies on the scale of u itself). The directions: each joint's torque
+  // over the whole horizon (smooth, the directions the proximal and the distal joints move in), and a
+  // late-horizon one on the distal joint (where B = dt M^-1 is largest: the stiffest direction).
+  const std::vector<VecX>& u = robust.u;
+  const double J0 = P.J(u);
+  CHECK(std::abs(J0 - robust.cost) <= 1e-12 * robust.cost);  // the test's rollout is the solver's J
+  std::vector<std::vector<VecX>> dirs;
+  for (int j = 0; j < P.n; ++j) {
+    std::vector<VecX> d(P.N, VecX::Zero(P.n));
+    for (int k = 0; k < P.N; ++k) d[k][j] = std::sin(M_PI * (k + 0.5) / P.N * (1 + j % 3));
+    dirs.push_back(d);
+  }
+  {
+    std::vector<VecX> d(P.N, VecX::Zero(P.n));
+    for (int k = P.N - 20; k < P.N; ++k) d[k][P.n - 1] = 1;
+    dirs.push_back(d);
+  }
+  for (std::size_t i = 0; i < dirs.size(); ++i) {
+    auto at = [&](double h) {
+      std::vector<VecX> v = u;
+      for (int k = 0; k < P.N; ++k) v[k] += h * dirs[i][k];
+      return P.J(v);
+    };
+    double h = 1e-12, Jp = 0, Jm = 0;
+    for (; h < 1; h *= 4) {
+      Jp = at(h);
+      Jm = at(-h);
+      if (Jp + Jm - 2 * J0 >= 1e-4 * J0) break;
+    }
+    const double g = (Jp - Jm) / (2 * h), c = (Jp + Jm - 2 * J0) / (h * h);
+    INFO("direction " << i << ": h " << h << ", g " << g << ", c " << c);
+    REQUIRE(c > 0);
+    CHECK(g * g / (2 * c) <= 1e-9 * J0);
+  }
+}
+
+TEST_CASE("TwelveLinkGaussNewtonPassFactorsWithoutDamping") {
+  // Before the Joseph-form value update, the first backward pass on this chain failed to factor a Q_uu
+  // (round-off in V_xx; ilqr_backward.hpp) until mu = 1.85e7, and the damped step at alpha = 0.5 left
+  // J = 2.0e-2 of the initial 5.4e-2. Now the first iteration takes the full Gauss-Newton step at mu = 0
+  // and lands at 3.5e-5 (measured): 1e-3 J0 is a bound 15x above it and 20x below the damped step's.
+  const UniformCurl P(12);
+  IlqrSettings s;
+  s.max_iterations = 1;
+  Ilqr<Dynamic> solver(P.model, P.cost(), P.dt, P.N, s);
+  const auto& r = solver.solve(P.x0);
+  REQUIRE(r.trace.size() >= 1);
+  CHECK(r.trace[0].regularization == 0);  // exact: mu starts at reg_init = 0 and was never raised
+  CHECK(r.trace[0].step == 1);            // exact: the line search's first trial
+  CHECK(r.cost_history[1] <= 1e-3 * r.cost_history[0]);
+}
+
+TEST_CASE("EndGameStallOutOfRangeNamesTheField") {
+  const UniformCurl P(6);
+  for (double v : {-1e-3, 1.5, std::numeric_limits<double>::quiet_NaN()}) {
+    IlqrSettings s;
+    s.end_game_stall = v;
+    bool thrown = false;
+    try {
+      Ilqr<Dynamic> solver(P.model, P.cost(), P.dt, P.N, s);
+    } catch (const InvalidArgument& e) {
+      thrown = true;
+      CHECK(std::string(e.what()).find("end_game_stall") != std::string::npos);
+    }
+    CHECK(thrown);
+  }
+}
