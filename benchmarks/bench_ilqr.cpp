@@ -8,7 +8,8 @@
 //   bench_ilqr --modes    the three modes on the paper's free phase and the DDP second derivatives
 //   bench_ilqr --optimum  iterations and time to 1e-9 relative of the optimum, each mode (and robust
 //                         with its end game off), the paper's start and a second one (n = 3, N = 500)
-//   bench_ilqr --explicit|--semi-implicit n N    one key=value line (for compare_ilqr.py)
+//   bench_ilqr --explicit|--semi-implicit n N [reps]   one key=value line (for compare_ilqr.py; median of
+//                         reps solves, default 15: `--explicit 12 500 1` for the slow 12-link row)
 //   bench_ilqr --peer n start mode max_iterations reps   explicit Euler, N = 500: each solve's time, the
 //                         iterations, cost and cost history (compare_ilqr.py against Crocoddyl; start:
 //                         paper or second, mode: robust or ddp, max_iterations -1: the default limit)
@@ -318,10 +319,12 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "--peer-check") == 0)
     return std::atoi(argv[2]) == 3 ? peer_check<3>() : std::atoi(argv[2]) == 6 ? peer_check<6>() : 2;
 #ifndef BENCH_ILQR_PEER_ONLY
-  if (argc == 4 && (std::strcmp(argv[1], "--semi-implicit") == 0 || std::strcmp(argv[1], "--explicit") == 0)) {
-    const int n = std::atoi(argv[2]), horizon = std::atoi(argv[3]);
-    return std::strcmp(argv[1], "--explicit") == 0 ? one_line<EulerChainModel>(n, horizon, 15)
-                                                   : one_line<SemiImplicitEulerChainModel>(n, horizon, 15);
+  if ((argc == 4 || argc == 5) &&
+      (std::strcmp(argv[1], "--semi-implicit") == 0 || std::strcmp(argv[1], "--explicit") == 0)) {
+    const int n = std::atoi(argv[2]), horizon = std::atoi(argv[3]), reps = argc == 5 ? std::atoi(argv[4]) : 15;
+    if (reps < 1) return 2;
+    return std::strcmp(argv[1], "--explicit") == 0 ? one_line<EulerChainModel>(n, horizon, reps)
+                                                   : one_line<SemiImplicitEulerChainModel>(n, horizon, reps);
   }
   if (argc == 2 && std::strcmp(argv[1], "--optimum") == 0) {
     print_optimum(9);

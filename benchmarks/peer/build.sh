@@ -10,8 +10,9 @@ VENV=${VENV:-/work/venv-ilqr}
 mkdir -p build/peer
 # Only --peer and --peer-check (BENCH_ILQR_PEER_ONLY): the n = 12 tables would make the compile 4x longer.
 common=(-std=c++17 -O3 -DNDEBUG -DFINGER_LQ_HEADER_ONLY -DBENCH_ILQR_PEER_ONLY -Icpp/include -I/usr/include/eigen3)
-g++ "${common[@]}" benchmarks/bench_ilqr.cpp cpp/src/control/ilqr_settings.cpp -o build/peer/bench_ilqr-generic
-g++ "${common[@]}" -march=native benchmarks/bench_ilqr.cpp cpp/src/control/ilqr_settings.cpp -o build/peer/bench_ilqr-native
+srcs=(benchmarks/bench_ilqr.cpp cpp/src/control/ilqr_settings.cpp cpp/src/errors.cpp cpp/src/model/chain_params.cpp)
+g++ "${common[@]}" "${srcs[@]}" -o build/peer/bench_ilqr-generic
+g++ "${common[@]}" -march=native "${srcs[@]}" -o build/peer/bench_ilqr-native
 # Crocoddyl's wheel and pin's may sit in different site-packages: every cmeel prefix the environment sees.
 # (Compiled directly: pin's CMake config wants urdfdom_headers, which the wheels do not ship.) The
 # definitions are those of the crocoddyl::crocoddyl and pinocchio::pinocchio CMake targets.
