@@ -63,8 +63,9 @@ TEST_CASE("SixLinkCurlConvergesWithin100IterationsToAVerifiedMinimum") {
   INFO("ddp: " << ddp.brief_report());
   REQUIRE(robust.converged());
   REQUIRE(ddp.converged());
-  // Issue 16's target. Measured 53 (the end game's stall trigger; 145 before it, every step from the tenth
-  // backtracking), so round-off that moves the count a little does not reach the bound.
+  // Issue 16's target. Measured 60 here (run-time sized; the fixed-size engine of bench_ilqr: 53, 145 before
+  // the end game's stall trigger, every step from the tenth backtracking): the count moves with round-off on
+  // this chain, and 100 leaves it 40 iterations of room.
   CHECK(robust.iterations <= 100);
   // Robust mode never increases the cost.
   for (std::size_t i = 1; i < robust.cost_history.size(); ++i)
@@ -95,6 +96,7 @@ TEST_CASE("SixLinkCurlConvergesWithin100IterationsToAVerifiedMinimum") {
     for (int k = P.N - 20; k < P.N; ++k) d[k][P.n - 1] = 1;
     dirs.push_back(d);
   }
+  double worst = 0;  // the largest g^2 / (2 c J) over the directions, reported
   for (std::size_t i = 0; i < dirs.size(); ++i) {
     auto at = [&](double h) {
       std::vector<VecX> v = u;
@@ -111,7 +113,10 @@ TEST_CASE("SixLinkCurlConvergesWithin100IterationsToAVerifiedMinimum") {
     INFO("direction " << i << ": h " << h << ", g " << g << ", c " << c);
     REQUIRE(c > 0);
     CHECK(g * g / (2 * c) <= 1e-9 * J0);
+    worst = std::max(worst, g * g / (2 * c) / J0);
   }
+  MESSAGE("6-link curl: robust " << robust.iterations << " iterations, ddp " << ddp.iterations << ", J "
+                                 << robust.cost << ", largest decrease left along a direction " << worst << " J");
 }
 
 TEST_CASE("TwelveLinkGaussNewtonPassFactorsWithoutDamping") {
