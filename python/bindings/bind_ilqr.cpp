@@ -185,6 +185,20 @@ struct PySolver {
   decltype(auto) visit(F&& f) {
     return fixed ? f(*fixed) : f(*dynamic);
   }
+  //! Sets one free-phase term of the engine in use: `build(terms, solver, chain, line)` replaces its term (nullptr
+  //! when the settings turn it off, after validating them), then the solver is given the sum of those on. A build
+  //! that throws leaves the terms and the solver's penalty as they were.
+  template <class Settings, class Build>
+  void set_free_term(const Constraint<Dynamic>& surface, const Settings& settings, const char* where, Build&& build) {
+    visit([&](auto& sv) {
+      using Solver = std::decay_t<decltype(sv)>;
+      auto& t = terms<Solver>();
+      const Constraint<1> line = line_surface(surface, where);
+      if (!settings.enabled()) settings.validate(where);
+      build(t, sv, chain_for<Solver>(params), line);
+      sv.set_running_penalty(t.active());
+    });
+  }
   template <class F>
   decltype(auto) visit(F&& f) const {
     return fixed ? f(std::as_const(*fixed)) : f(std::as_const(*dynamic));
@@ -351,18 +365,13 @@ void bind_ilqr(nb::module_& m) {
       .def(
           "set_surface_clearance",
           [](PySolver& s, const Constraint<Dynamic>& surface, const SurfaceClearanceSettings& settings) {
-            s.visit([&](auto& sv) {
-              using Solver = std::decay_t<decltype(sv)>;
-              auto& t = s.terms<Solver>();
-              const Constraint<1> line = line_surface(surface, "Ilqr.set_surface_clearance");
-              t.clearance.reset();
-              if (settings.enabled())
-                t.clearance = std::make_unique<SurfaceClearance<Solver::NU, 1>>(
-                    PySolver::chain_for<Solver>(s.params), line, settings, sv.dt(), sv.horizon());
-              else
-                settings.validate("Ilqr.set_surface_clearance");
-              sv.set_running_penalty(t.active());
-            });
+            s.set_free_term(surface, settings, "Ilqr.set_surface_clearance",
+                            [&](auto& t, const auto& sv, const auto& chain, const Constraint<1>& line) {
+                              using Term = typename std::decay_t<decltype(t.clearance)>::element_type;
+                              t.clearance = settings.enabled()
+                                                ? std::make_unique<Term>(chain, line, settings, sv.dt(), sv.horizon())
+                                                : nullptr;
+                            });
           },
           nb::arg("surface"), nb::arg("settings"),
           "Adds the clearance penalty dt w/2 max(0, Phi + margin_k)^2 to the running cost (the task's\n"
@@ -370,18 +379,11 @@ void bind_ilqr(nb::module_& m) {
       .def(
           "set_landing_speed",
           [](PySolver& s, const Constraint<Dynamic>& surface, const LandingSpeedSettings& settings) {
-            s.visit([&](auto& sv) {
-              using Solver = std::decay_t<decltype(sv)>;
-              auto& t = s.terms<Solver>();
-              const Constraint<1> line = line_surface(surface, "Ilqr.set_landing_speed");
-              t.landing.reset();
-              if (settings.enabled())
-                t.landing = std::make_unique<LandingSpeed<Solver::NU, 1>>(PySolver::chain_for<Solver>(s.params),
-                                                                                line, settings);
-              else
-                settings.validate("Ilqr.set_landing_speed");
-              sv.set_running_penalty(t.active());
-            });
+            s.set_free_term(surface, settings, "Ilqr.set_landing_speed",
+                            [&](auto& t, const auto&, const auto& chain, const Constraint<1>& line) {
+                              using Term = typename std::decay_t<decltype(t.landing)>::element_type;
+                              t.landing = settings.enabled() ? std::make_unique<Term>(chain, line, settings) : nullptr;
+                            });
           },
           nb::arg("surface"), nb::arg("settings"),
           "Adds the soft-landing term (the task's free_phase.landing_weight, landing_band); weight 0 removes it.")
