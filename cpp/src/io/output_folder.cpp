@@ -104,6 +104,41 @@ int open_staging(const fs::path& target, const fs::path& staging) {
   return fd;
 }
 
+//! The run's files written into its private, locked staging folder and flushed as a set: every file's
+//! writeback is started as it is written (sync_file_range, a Linux hint), then each is fsync'ed. The
+//! first fsync then commits one journal transaction holding every file's blocks, and the others find
+//! theirs committed: about one disk flush for the set instead of one per file (the paper's task writes
+//! five). No per-file atomicity is needed here: the folder becomes visible only whole, by the rename,
+//! and a file a kill left half-written is cleared by the next run (open_staging).
+void write_staged(const fs::path& staging, const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<int> fds;
+  fds.reserve(files.size());
+  struct CloseAll {
+    std::vector<int>& fds;
+    ~CloseAll() {
+      for (const int fd : fds) ::close(fd);
+    }
+  } close_all{fds};
+  const auto cannot_write = [](const fs::path& path, int err) {
+    throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(err));
+  };
+  for (const auto& [name, content] : files) {
+    const fs::path path = staging / name;
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
+    if (fd < 0) cannot_write(path, errno);
+    fds.push_back(fd);
+    for (std::size_t done = 0; done < content.size();) {
+      const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
+      if (w < 0 && errno == EINTR) continue;
+      if (w < 0) cannot_write(path, errno);
+      done += static_cast<std::size_t>(w);
+    }
+    ::sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);  // a hint: its failure only costs time
+  }
+  for (std::size_t i = 0; i < fds.size(); ++i)
+    if (::fsync(fds[i]) != 0) cannot_write(staging / files[i].first, errno);
+}
+
 }  // namespace
 
 bool is_output_name(const std::string& name) {
@@ -142,15 +177,16 @@ std::vector<std::string> write_folder_atomic(const std::string& dir,
   } unlock{lock};
   try {
     check_replaceable(target);  // again, now that no other run can write it
-    for (const auto& [name, content] : files) write_file_atomic((staging / name).string(), content);
+    write_staged(staging, files);
     fsync_dir(staging);
     const fs::path parent = parent_of(target);
     std::error_code ec;
+    fs::path old_set;
     if (!fs::exists(fs::symlink_status(target, ec))) {
       if (std::rename(staging.c_str(), target.c_str()) != 0)
         fail(target, std::string("cannot be created: ") + std::strerror(errno));
     } else if (::renameat2(AT_FDCWD, staging.c_str(), AT_FDCWD, target.c_str(), RENAME_EXCHANGE) == 0) {
-      fs::remove_all(staging, ec);  // the old set, now under the staging name
+      old_set = staging;  // the old set, now under the staging name: removed once the new one is durable
     } else if (errno == EINVAL || errno == ENOSYS || errno == EOPNOTSUPP) {
       // No atomic exchange on this file system: move the old set aside, then the new one in. A
       // reader in between sees no folder, never a mix.
@@ -163,6 +199,9 @@ std::vector<std::string> write_folder_atomic(const std::string& dir,
       fail(target, std::string("cannot be replaced: ") + std::strerror(errno));
     }
     fsync_dir(parent);
+    // After the flush, so that removing the old set waits on no journal commit of ours. A crash
+    // before it leaves the old set under the staging name, which the next run clears.
+    if (!old_set.empty()) fs::remove_all(old_set, ec);
   } catch (...) {
     std::error_code ec;
     fs::remove_all(staging, ec);  // nothing of this run is left; the old set is untouched
