@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include "finger_lq/control/clearance_lagrangian.hpp"
@@ -369,6 +370,54 @@ TEST_CASE("StifferPenaltiesConvergeToTheLagrangianPlan") {
   // The controls converge at the rate 1/w (measured ratio 0.100): ten times the weight, a tenth of the gap, to 20 %.
   CHECK(du[1] / du[0] == doctest::Approx(0.1).epsilon(0.2));
   CHECK(du[1] <= 1e-3 * u_max);  // measured 3.9e-6 of 1.07e-2 N m
+}
+
+TEST_CASE("AugmentedLagrangianTermSkipsItsTrigonometryOnlyWhereItIsZero") {
+  // ClearanceLagrangian::value and accumulate skip the fingertip where a bound from the last exact c_k at the node
+  // proves max(0, lambda_k + rho c_k) = 0. Checked against the formula at every 7th node of the solved plan and
+  // every node with a multiplier > 0 (the touch point, the last steps; the term's multipliers and rho as the
+  // solve left them), at random states
+  // around the plan from 1e-9 rad (inside the bound) to 0.3 rad (through the surface), in an order that
+  // reuses the term's memory. value: the same expression evaluated with the exact c_k (constraint() never
+  // skips), so equal to the bit; accumulate: the test's own closed-form dc/dtheta, to 1e-12 relative (the
+  // two gradients' round-off, ~1e-16 of terms of 0.1 m), and exactly nothing added where m = 0.
+  const ConstrainedSolve& S = constrained();
+  const ConstrainedFreePhase& F = S.F;
+  ClearanceLagrangian<3, 1> al = F.al;
+  const double rho = al.penalty();
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  int active = 0, checked = 0;
+  int with_multiplier = 0;
+  for (int k = 0; k < F.P.N; ++k) {
+    const double l = al.multipliers()[k];
+    if (l == 0 && k % 7 != 0) continue;
+    with_multiplier += l > 0;
+    for (const double scale : {0.0, 1e-9, 1e-6, 1e-3, 1e-9, 3e-2, 0.3, 1e-6}) {
+      Vec<6> x = S.plan.x[k];
+      for (int j = 0; j < 3; ++j) x[j] += scale * unit(gen);
+      const double m = std::max(0.0, l + rho * al.constraint(x, k));
+      CHECK(al.value(x, k) == (m * m - l * l) / (2 * rho));
+      Vec<6> g = Vec<6>::Zero();
+      Mat<6, 6> H = Mat<6, 6>::Zero();
+      al.accumulate(x, k, 0.5, g, H);
+      const double m_own = std::max(0.0, l + rho * F.c(x, k));
+      if (m == 0 && m_own == 0) {
+        CHECK(g.isZero(0));
+        CHECK(H.isZero(0));
+      } else {
+        ++active;
+        const Vec<3> d = F.dc_dtheta(x);
+        CHECK((g.head<3>() - 0.5 * m_own * d).norm() <= 1e-12 * std::max(1e-30, 0.5 * m_own * d.norm()));
+        CHECK((H.topLeftCorner<3, 3>() - 0.5 * rho * d * d.transpose()).norm() <= 1e-12 * 0.5 * rho * d.squaredNorm());
+      }
+      ++checked;
+    }
+  }
+  MESSAGE(checked << " states, " << active << " with the term active, " << with_multiplier << " nodes with lambda > 0");
+  CHECK(with_multiplier > 0);
+  CHECK(active > 0);
+  CHECK(active < checked);
 }
 
 TEST_CASE("AugmentedLagrangianSettingsAreValidated") {
