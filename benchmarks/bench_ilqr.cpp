@@ -8,11 +8,13 @@
 //   bench_ilqr --modes    the three modes on the paper's free phase and the DDP second derivatives
 //   bench_ilqr --optimum  iterations and time to 1e-9 relative of the optimum, each mode (and robust
 //                         with its end game off), the paper's start and a second one (n = 3, N = 500)
-//   bench_ilqr --explicit|--semi-implicit n N [reps]   one key=value line (for compare_ilqr.py; median of
-//                         reps solves, default 15: `--explicit 12 500 1` for the slow 12-link row)
-//   bench_ilqr --peer n start mode max_iterations reps   explicit Euler, N = 500: each solve's time, the
+//   bench_ilqr --explicit|--semi-implicit n N [reps [w]]   one key=value line (for compare_ilqr.py; median of
+//                         reps solves, default 15; w: the uniform chains' running velocity weight, default
+//                         kWellPosedVelocityWeight for n = 12, 0 for n = 6)
+//   bench_ilqr --peer n start mode max_iterations reps [w]   explicit Euler, N = 500: each solve's time, the
 //                         iterations, cost and cost history (compare_ilqr.py against Crocoddyl; start:
-//                         paper or second, mode: robust or ddp, max_iterations -1: the default limit)
+//                         paper or second (n = 3 only), mode: robust or ddp, max_iterations -1: the default
+//                         limit; n = 3, 6 or 12, w as above)
 //   bench_ilqr --peer-check n   M(q) and F(x, u) at three states (compare_ilqr.py checks the peer's model)
 //   bench_ilqr --dynamic [solves [6]]   the run-time-sized engine (Ilqr<Dynamic>, Python's engine="dynamic")
 //                         against the fixed-size one on the same problem (robust, from zero torque, N = 500;
@@ -36,12 +38,29 @@ using namespace finger_lq;
 namespace {
 const double deg = M_PI / 180.0;
 
+// The uniform chains' running velocity weight w [per (rad/s)^2 per s, a diagonal of Q's velocity block]: J gains
+// 1/2 dt w |thetadot_k|^2 per step. Without it (terminal posture and effort only) the optimum of the
+// discrete problem is an artefact of the integrator: the light distal links (11 g on 1.4 cm for n = 12) are
+// whirled at 37 (n = 6) and 70-250 rad/s (n = 12), where dt = 1 ms no longer resolves the chain's fast modes
+// (|eig(dt F_x)| up to 0.26, the rollout's sensitivity |Phi(N, 0)| 1e7-1e8), and the same controls applied
+// to the continuous chain (RK4, 10 substeps per step) end 50 (n = 6) to 220 (n = 12) away from the target
+// in x. With w = 1e-8 a joint speed of 1 rad/s costs what a torque of sqrt(w / r) = 10 mN m costs (the
+// task's peak torque): the optimum is a smooth curl (joint speeds <= 0.8 rad/s, |eig(dt F_x)| <= 0.05) that
+// the continuous chain follows to explicit Euler's O(dt) error (RK4 of its controls ends 2e-3 (n = 6) and
+// 8e-3 (n = 12) from x*). BENCHMARKS.md, "Longer chains". n = 12 uses it by default; n = 6 keeps the
+// terminal-only problem (its rows show the end game's stall trigger) unless a weight is given.
+constexpr double kWellPosedVelocityWeight = 1e-8;
+
 template <int N>
 struct Problem {
   Chain<N> chain;
   Vec<2 * N> x0, target;
+  double velocity_weight;  //!< w above; 0: the terminal-only problem (always for n = 3)
   //! `second`: n = 3 from a second start posture (70, 45, 20) deg, also at rest ~4 cm from the surface.
-  explicit Problem(bool second = false) : chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N)) {
+  //! `w` < 0: the default velocity weight (kWellPosedVelocityWeight for n = 12, else 0).
+  explicit Problem(bool second = false, double w = -1)
+      : chain(N == 3 ? ChainParams::paper() : ChainParams::uniform(N)),
+        velocity_weight(N == 3 ? 0.0 : w >= 0 ? w : N == 12 ? kWellPosedVelocityWeight : 0.0) {
     x0.setZero();
     target.setZero();
     if (N == 3) {
@@ -58,18 +77,24 @@ struct Problem {
       }
     }
   }
+  //! terminal_and_effort (r = 1e-4), plus the running velocity weight.
+  QuadraticCost<2 * N, N> cost() const {
+    auto c = QuadraticCost<2 * N, N>::terminal_and_effort(target, 1e-4);
+    c.Q.template bottomRightCorner<N, N>().diagonal().setConstant(velocity_weight);
+    return c;
+  }
 };
 
 // compare_ilqr.py's finger_lq side of the Crocoddyl comparison: `reps` solves of one problem from zero
 // torque, the same solver object each time (as a user re-solving would), one key=value line.
 template <int N>
-int peer_solves(bool second, IlqrMode mode, int max_iterations, int reps) {
-  const Problem<N> P(second);
+int peer_solves(bool second, IlqrMode mode, int max_iterations, int reps, double w = -1) {
+  const Problem<N> P(second, w);
   const EulerChainModel<N> model(P.chain);
   IlqrSettings s;
   s.mode = mode;
   if (max_iterations >= 0) s.max_iterations = max_iterations;
-  Ilqr<N> solver(model, QuadraticCost<2 * N, N>::terminal_and_effort(P.target, 1e-4), 1e-3, 500, s);
+  Ilqr<N> solver(model, P.cost(), 1e-3, 500, s);
   std::vector<double> ms, cpu;
   // This thread's CPU time besides the wall time: on the loaded shared machine it leaves out the time the
   // solve waits for a core.
@@ -127,12 +152,13 @@ int peer_check() {
 template <int N>
 void dynamic_against_fixed(int solves) {
   const Problem<N> P;
-  Ilqr<N> fixed(EulerChainModel<N>(P.chain), QuadraticCost<2 * N, N>::terminal_and_effort(P.target, 1e-4), 1e-3,
-                500);
+  const auto cost = P.cost();
+  Ilqr<N> fixed(EulerChainModel<N>(P.chain), cost, 1e-3, 500);
   const Chain<Dynamic> chain(P.chain.params());
   const VecX x0 = P.x0, target = P.target;
-  Ilqr<Dynamic> dynamic(EulerChainModel<Dynamic>(chain),
-                        QuadraticCost<Dynamic, Dynamic>::terminal_and_effort(target, 1e-4), 1e-3, 500);
+  auto dcost = QuadraticCost<Dynamic, Dynamic>::terminal_and_effort(target, 1e-4);
+  dcost.Q = cost.Q;
+  Ilqr<Dynamic> dynamic(EulerChainModel<Dynamic>(chain), dcost, 1e-3, 500);
   auto ms = [](auto& solver, const auto& x) {
     const auto t0 = std::chrono::steady_clock::now();
     solver.solve(x);
@@ -161,10 +187,10 @@ struct Row {
 };
 
 template <int N, template <int> class ModelT = EulerChainModel>
-Row run(int horizon, IlqrMode mode, int reps) {
-  Problem<N> P;
+Row run(int horizon, IlqrMode mode, int reps, double w = -1) {
+  Problem<N> P(false, w);
   const ModelT<N> model(P.chain);
-  const auto cost = QuadraticCost<2 * N, N>::terminal_and_effort(P.target, 1e-4);
+  const auto cost = P.cost();
   IlqrSettings s;
   s.mode = mode;
   // N steps of 1 ms: horizons of 0.1, 0.5 and 2 s.
@@ -202,14 +228,14 @@ Row run(int horizon, IlqrMode mode, int reps) {
 
 // One machine-readable line for compare_ilqr.py: key=value pairs.
 template <template <int> class ModelT>
-int one_line(int n, int horizon, int reps) {
+int one_line(int n, int horizon, int reps, double w) {
   Row r{};
   if (n == 3)
     r = run<3, ModelT>(horizon, IlqrMode::Robust, reps);
   else if (n == 6)
-    r = run<6, ModelT>(horizon, IlqrMode::Robust, reps);
+    r = run<6, ModelT>(horizon, IlqrMode::Robust, reps, w);
   else if (n == 12)
-    r = run<12, ModelT>(horizon, IlqrMode::Robust, reps);
+    r = run<12, ModelT>(horizon, IlqrMode::Robust, reps, w);
   else
     return 2;
   std::printf("iters=%d solve_ms=%.6f iter_us=%.6f backward_ns_node=%.3f cost=%.15e converged=%d\n", r.iterations,
@@ -290,7 +316,7 @@ double backward_ns_per_node(int horizon) {
   const EulerChainModel<N> model(P.chain);
   IlqrSettings s;
   s.max_iterations = 0;
-  Ilqr<N> solver(model, QuadraticCost<2 * N, N>::terminal_and_effort(P.target, 1e-4), 1e-3, horizon, s);
+  Ilqr<N> solver(model, P.cost(), 1e-3, horizon, s);
   std::vector<double> v;
   for (int r = 0; r < 51; ++r) v.push_back(solver.solve(P.x0).trace[0].backward_s / horizon * 1e9);
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -344,23 +370,28 @@ void print_second_order() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 7 && std::strcmp(argv[1], "--peer") == 0) {
+  if ((argc == 7 || argc == 8) && std::strcmp(argv[1], "--peer") == 0) {
     const int n = std::atoi(argv[2]), max_it = std::atoi(argv[5]), reps = std::atoi(argv[6]);
     const bool second = std::strcmp(argv[3], "second") == 0;
     const IlqrMode mode = std::strcmp(argv[4], "ddp") == 0 ? IlqrMode::Ddp : IlqrMode::Robust;
+    const double w = argc == 8 ? std::atof(argv[7]) : -1;  // the uniform chains' velocity weight
     if (n == 3) return peer_solves<3>(second, mode, max_it, reps);
-    if (n == 6 && !second) return peer_solves<6>(false, mode, max_it, reps);
+    if (n == 6 && !second) return peer_solves<6>(false, mode, max_it, reps, w);
+    if (n == 12 && !second) return peer_solves<12>(false, mode, max_it, reps, w);
     return 2;
   }
-  if (argc == 3 && std::strcmp(argv[1], "--peer-check") == 0)
-    return std::atoi(argv[2]) == 3 ? peer_check<3>() : std::atoi(argv[2]) == 6 ? peer_check<6>() : 2;
+  if (argc == 3 && std::strcmp(argv[1], "--peer-check") == 0) {
+    const int n = std::atoi(argv[2]);
+    return n == 3 ? peer_check<3>() : n == 6 ? peer_check<6>() : n == 12 ? peer_check<12>() : 2;
+  }
 #ifndef BENCH_ILQR_PEER_ONLY
-  if ((argc == 4 || argc == 5) &&
+  if ((argc >= 4 && argc <= 6) &&
       (std::strcmp(argv[1], "--semi-implicit") == 0 || std::strcmp(argv[1], "--explicit") == 0)) {
-    const int n = std::atoi(argv[2]), horizon = std::atoi(argv[3]), reps = argc == 5 ? std::atoi(argv[4]) : 15;
+    const int n = std::atoi(argv[2]), horizon = std::atoi(argv[3]), reps = argc >= 5 ? std::atoi(argv[4]) : 15;
+    const double w = argc == 6 ? std::atof(argv[5]) : -1;  // the uniform chains' velocity weight
     if (reps < 1) return 2;
-    return std::strcmp(argv[1], "--explicit") == 0 ? one_line<EulerChainModel>(n, horizon, reps)
-                                                   : one_line<SemiImplicitEulerChainModel>(n, horizon, reps);
+    return std::strcmp(argv[1], "--explicit") == 0 ? one_line<EulerChainModel>(n, horizon, reps, w)
+                                                   : one_line<SemiImplicitEulerChainModel>(n, horizon, reps, w);
   }
   if ((argc >= 2 && argc <= 4) && std::strcmp(argv[1], "--dynamic") == 0) {
     const int solves = argc >= 3 ? std::atoi(argv[2]) : 45;

@@ -5,7 +5,7 @@ Benchmark-only dependencies: `crocoddyl` and `pin` (PyPI). Figures, not assertio
 
 Like for like (issue 16; BENCHMARKS.md's table): after `benchmarks/peer/build.sh`,
 
-    python benchmarks/compare_ilqr.py --peer build/peer [--rounds 7] [--reps 3] [--n6]
+    python benchmarks/compare_ilqr.py --peer build/peer [--rounds 7] [--reps 3] [--n6] [--n12]
 
 runs Crocoddyl's SolverDDP in C++ on the SAME discrete problem as finger_lq (explicit Euler,
 benchmarks/peer/croc_explicit_euler.cpp), tuned as its users tune it for this problem, interleaved
@@ -33,6 +33,8 @@ import time
 import numpy as np
 
 DEG = math.pi / 180.0
+# bench_ilqr.cpp's kWellPosedVelocityWeight: the uniform chains' running velocity weight (--n12)
+W_CHAIN = 1e-8
 
 
 def paper_problem(n):
@@ -228,7 +230,7 @@ def peer_compare(args):
     print(f"# like-for-like peer comparison, n = 3, N = 500, dt = 1e-3, r = 1e-4; load {load0[0]:.2f} "
           f"{load0[1]:.2f} {load0[2]:.2f} (1, 5, 15 min) at the start")
     # The same model: M(q) and F(x, u) of both programs at three states.
-    for n in (3, 6):
+    for n in (3, 6) + ((12,) if args.n12 else ()):
         a, b = _check_lines([fl["generic"], "--peer-check", str(n)]), _check_lines([croc, "--check", str(n)])
         eM = max(np.abs(x[0] - y[0]).max() / np.abs(x[0]).max() for x, y in zip(a, b))
         eF = max(np.abs(x[1] - y[1]).max() / np.abs(x[1]).max() for x, y in zip(a, b))
@@ -268,6 +270,35 @@ def peer_compare(args):
         print(f"  iteration limits that end within 1e-9: finger_lq robust {plan[start]['k_robust']}, ddp "
               f"{plan[start]['k_ddp']}; Crocoddyl {plan[start]['k_croc']}")
 
+    # --n12: the uniform chains with bench_ilqr's running velocity weight (well posed; BENCHMARKS.md, "Longer
+    # chains"), n = 6 and 12, each solver to its own stop and capped within 1e-9 of J*, as the n = 3 problems.
+    chains = [(6, W_CHAIN), (12, W_CHAIN)] if args.n12 else []
+    for n, w in chains:
+        key = f"n={n} w={w:g}"
+        fcmd = lambda mode, k, reps, n=n, w=w: [fl["generic"], "--peer", str(n), "paper", mode, str(k), str(reps), str(w)]
+        ccmd = lambda th, k, reps, n=n, w=w: [croc, "--solve", str(n), "paper", str(th), str(k), str(reps), str(w)]
+        runs = {"finger_lq robust": _run_kv(fcmd("robust", -1, 1)), "Crocoddyl tuned": _run_kv(ccmd(TUNED, 1000, 1)),
+                "Crocoddyl tight": _run_kv(ccmd(TIGHT, 1000, 1))}
+        J_star = min(r["cost"] for r in runs.values())
+        print(f"\n{key}: J* = {J_star:.12e}")
+        for name, r in runs.items():
+            print(f"  {name}: stops after {int(r['iters'])} iterations, cost {r['cost']:.12e} "
+                  f"({r['cost'] / J_star - 1:.1e} above J*), within 1e-9 of J* at iteration "
+                  f"{_first_within(r['history'], J_star)}")
+
+        def cap_chain(cmd, k):
+            while True:
+                if _run_kv(cmd(k))["cost"] <= J_star * (1 + 1e-9):
+                    return k
+                k += 1
+        plan[key] = {"J*": J_star, "n": n, "w": w,
+                     "k_robust": cap_chain(lambda k: fcmd("robust", k, 1),
+                                           _first_within(runs["finger_lq robust"]["history"], J_star)),
+                     "k_croc": cap_chain(lambda k: ccmd(NEVER, k, 1),
+                                         _first_within(runs["Crocoddyl tight"]["history"], J_star))}
+        print(f"  iteration limits that end within 1e-9: finger_lq robust {plan[key]['k_robust']}; Crocoddyl "
+              f"{plan[key]['k_croc']}")
+
     # The timed configurations: (label, command); all interleaved round by round.
     configs = []
     for start in problems:
@@ -290,6 +321,18 @@ def peer_compare(args):
                             [fl[build], "--peer", "6", "paper", "robust", "20", str(args.reps)]))
         configs.append((("n=6", "Crocoddyl", "20 iterations", 20),
                         [croc, "--solve", "6", "paper", str(NEVER), "20", str(args.reps)]))
+    for n, w in chains:
+        key = f"n={n} w={w:g}"
+        P = plan[key]
+        for build in ("generic", "native"):
+            configs.append(((key, f"finger_lq robust {build}", "to 1e-9", P["k_robust"]),
+                            [fl[build], "--peer", str(n), "paper", "robust", str(P["k_robust"]), str(args.reps), str(w)]))
+            configs.append(((key, f"finger_lq robust {build}", "stop", None),
+                            [fl[build], "--peer", str(n), "paper", "robust", "-1", str(args.reps), str(w)]))
+        configs.append(((key, "Crocoddyl", "to 1e-9", P["k_croc"]),
+                        [croc, "--solve", str(n), "paper", str(NEVER), str(P["k_croc"]), str(args.reps), str(w)]))
+        configs.append(((key, "Crocoddyl tuned", "stop", None),
+                        [croc, "--solve", str(n), "paper", str(TUNED), "1000", str(args.reps), str(w)]))
     times = {key: [] for key, _ in configs}  # wall time [ms]
     cpus = {key: [] for key, _ in configs}  # the solving thread's CPU time [ms]
     iters, steps = {}, {}
@@ -351,6 +394,14 @@ def peer_compare(args):
             f6 = ("n=6", f"finger_lq robust {build}", "20 iterations", 20)
             print(f"| n = 6 | robust {build} | {ratio(c, f6, True)} "
                   "| | | |")
+    for n, w in chains:
+        key = f"n={n} w={w:g}"
+        c9 = (key, "Crocoddyl", "to 1e-9", plan[key]["k_croc"])
+        for build in ("generic", "native"):
+            f9 = (key, f"finger_lq robust {build}", "to 1e-9", plan[key]["k_robust"])
+            fs = (key, f"finger_lq robust {build}", "stop", None)
+            print(f"| {key} | robust {build} | {ratio(c9, f9, True)} | {ratio(c9, f9)} | "
+                  f"{ratio((key, 'Crocoddyl tuned', 'stop', None), fs)} | |")
 
 
 def main():
@@ -364,6 +415,9 @@ def main():
     ap.add_argument("--peer", help="folder of benchmarks/peer/build.sh's programs: the like-for-like comparison")
     ap.add_argument("--rounds", type=int, default=7, help="--peer: interleaved rounds")
     ap.add_argument("--n6", action="store_true", help="--peer: also n = 6 per iteration")
+    ap.add_argument("--n12", action="store_true",
+                    help=f"--peer: also the uniform n = 6 and n = 12 chains with the running velocity weight "
+                         f"{W_CHAIN:g} (well posed): per iteration, to 1e-9 and to the stops")
     args = ap.parse_args()
     if args.peer:
         if args.reps == 5:  # --reps' default is the older comparison's

@@ -9,8 +9,9 @@
 // IntegratedActionModelEuler is semi-implicit (q' = q + dt v'): another discrete problem, so the
 // integrated model here overrides its calc/calcDiff with the explicit scheme and keeps everything else.
 //
-//   croc_explicit_euler --solve n start th_stop max_iter reps   one key=value line: each solve's time,
-//                          iterations, cost and cost history (start: paper or second; n = 3 or 6)
+//   croc_explicit_euler --solve n start th_stop max_iter reps [w]   one key=value line: each solve's time,
+//                          iterations, cost and cost history (start: paper or second; n = 3, 6 or 12; w: a
+//                          running velocity weight, 1/2 dt w |v_k|^2 per step, as bench_ilqr's; default 0)
 //   croc_explicit_euler --check n      M(q) and F(x, u) at bench_ilqr --peer-check's three states
 //
 // The solver is set up as its users tune it for this problem: reg_min = init_reg = 1e-20. Crocoddyl's
@@ -25,6 +26,7 @@
 #include <memory>
 #include <vector>
 
+#include <crocoddyl/core/activations/weighted-quadratic.hpp>
 #include <crocoddyl/core/costs/cost-sum.hpp>
 #include <crocoddyl/core/costs/residual.hpp>
 #include <crocoddyl/core/integrator/euler.hpp>
@@ -137,7 +139,7 @@ struct Peer {
   std::shared_ptr<crocoddyl::ShootingProblem> problem;
 };
 
-Peer peer(const Setup& s) {
+Peer peer(const Setup& s, double velocity_weight = 0) {
   using namespace crocoddyl;
   Peer p;
   p.state = std::make_shared<StateMultibody>(chain(s));
@@ -147,6 +149,15 @@ Peer peer(const Setup& s) {
   auto running = std::make_shared<CostModelSum>(p.state, nu);
   auto effort_residual = std::make_shared<ResidualModelControl>(p.state, nu);
   running->addCost("effort", std::make_shared<CostModelResidual>(p.state, effort_residual), effort);
+  if (velocity_weight > 0) {  // bench_ilqr's running velocity weight w: 1/2 w |v|^2 per second
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(2 * static_cast<Eigen::Index>(nu));
+    w.tail(nu).setConstant(velocity_weight);
+    auto velocity_residual = std::make_shared<ResidualModelState>(p.state, Eigen::VectorXd::Zero(2 * nu), nu);
+    running->addCost("velocity",
+                     std::make_shared<CostModelResidual>(p.state, std::make_shared<ActivationModelWeightedQuad>(w),
+                                                         velocity_residual),
+                     1.0);
+  }
   auto terminal = std::make_shared<CostModelSum>(p.state, nu);
   auto target_residual = std::make_shared<ResidualModelState>(p.state, s.target, nu);
   terminal->addCost("target", std::make_shared<CostModelResidual>(p.state, target_residual), 1.0);
@@ -173,9 +184,9 @@ struct History : crocoddyl::CallbackAbstract {
   void operator()(crocoddyl::SolverAbstract& solver) override { costs.push_back(solver.get_cost()); }
 };
 
-int solve(int n, bool second, double th_stop, int max_iter, int reps) {
+int solve(int n, bool second, double th_stop, int max_iter, int reps, double velocity_weight) {
   const Setup s = setup(n, second);
-  Peer p = peer(s);
+  Peer p = peer(s, velocity_weight);
   crocoddyl::SolverDDP solver(p.problem);
   solver.set_th_stop(th_stop);
   solver.set_reg_min(1e-20);
@@ -240,10 +251,10 @@ int check(int n) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc == 7 && std::strcmp(argv[1], "--solve") == 0)
+  if ((argc == 7 || argc == 8) && std::strcmp(argv[1], "--solve") == 0)
     return solve(std::atoi(argv[2]), std::strcmp(argv[3], "second") == 0, std::atof(argv[4]), std::atoi(argv[5]),
-                 std::atoi(argv[6]));
+                 std::atoi(argv[6]), argc == 8 ? std::atof(argv[7]) : 0.0);
   if (argc == 3 && std::strcmp(argv[1], "--check") == 0) return check(std::atoi(argv[2]));
-  std::fprintf(stderr, "usage: croc_explicit_euler --solve n paper|second th_stop max_iter reps | --check n\n");
+  std::fprintf(stderr, "usage: croc_explicit_euler --solve n paper|second th_stop max_iter reps [w] | --check n\n");
   return 2;
 }
