@@ -39,16 +39,17 @@ namespace {
 const double deg = M_PI / 180.0;
 
 // The uniform chains' running velocity weight w [per (rad/s)^2 per s, a diagonal of Q's velocity block]: J gains
-// 1/2 dt w |thetadot_k|^2 per step. Without it (terminal posture and effort only) the optimum of the
-// discrete problem is an artefact of the integrator: the light distal links (11 g on 1.4 cm for n = 12) are
-// whirled at 37 (n = 6) and 70-250 rad/s (n = 12), where dt = 1 ms no longer resolves the chain's fast modes
-// (|eig(dt F_x)| up to 0.26, the rollout's sensitivity |Phi(N, 0)| 1e7-1e8), and the same controls applied
-// to the continuous chain (RK4, 10 substeps per step) end 50 (n = 6) to 220 (n = 12) away from the target
-// in x. With w = 1e-8 a joint speed of 1 rad/s costs what a torque of sqrt(w / r) = 10 mN m costs (the
-// task's peak torque): the optimum is a smooth curl (joint speeds <= 0.8 rad/s, |eig(dt F_x)| <= 0.05) that
-// the continuous chain follows to explicit Euler's O(dt) error (RK4 of its controls ends 2e-3 (n = 6) and
-// 8e-3 (n = 12) from x*). BENCHMARKS.md, "Longer chains". n = 12 uses it by default; n = 6 keeps the
-// terminal-only problem (its rows show the end game's stall trigger) unless a weight is given.
+// 1/2 dt w |thetadot_k|^2 per step. Without it (terminal posture and effort only) the optimum whirls the light
+// distal links (11 g on 1.4 cm for n = 12), whose torque costs almost nothing: 37 (n = 6) and 70-250 rad/s
+// (n = 12), on any grid (dt = 1, 0.5, 0.25 ms alike). Such motions are unstable open loop (the rollout's
+// sensitivity |Phi(N, 0)| 1e4 for n = 6, 1e8 for n = 12), so Gauss-Newton's model holds only for tiny steps
+// (n = 12 crawls to the iteration limit) and the same controls applied to the continuous chain (RK4, 10
+// substeps per step) end 30-50 (n = 6) to 90-220 (n = 12) away from the target in x. With w = 1e-8 a joint
+// speed of 1 rad/s costs what a torque of sqrt(w / r) = 10 mN m costs (the task's peak torque): the optimum is
+// a smooth curl (joint speeds <= 0.8 rad/s, |Phi(N, 0)| <= 154) that the continuous chain follows to explicit
+// Euler's O(dt) error (RK4 of its controls ends 2e-3 (n = 6) and 8e-3 (n = 12) from x*). BENCHMARKS.md,
+// "Longer chains, continued". n = 12 uses it by default; n = 6 keeps the terminal-only problem (its rows show
+// the end game's stall trigger) unless a weight is given.
 constexpr double kWellPosedVelocityWeight = 1e-8;
 
 template <int N>

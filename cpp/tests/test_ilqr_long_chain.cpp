@@ -150,10 +150,10 @@ TEST_CASE("TwelveLinkGaussNewtonPassFactorsWithoutDamping") {
 }
 
 TEST_CASE("WellPosedTwelveLinkCurlConvergesWithin300IterationsToAVerifiedMinimum") {
-  // Without a running state cost the 12-link curl is not well posed on this grid: the discrete optimum whirls
-  // the light distal links (11 g on 1.4 cm) at 70-250 rad/s, where dt = 1 ms no longer resolves the chain's
-  // fast modes, and the controls it finds, applied to the continuous chain, end ~220 away from the target in x
-  // (BENCHMARKS.md, "Longer chains"); robust mode then ends at the iteration limit. With the running velocity
+  // Without a running state cost the 12-link curl is not well posed: its optimum whirls the light distal links
+  // (11 g on 1.4 cm) at 70-250 rad/s on any grid, a motion so unstable open loop (|Phi(N, 0)| ~1e8) that
+  // robust mode ends at the iteration limit and the controls it finds, applied to the continuous chain, end
+  // ~220 away from the target in x (BENCHMARKS.md, "Longer chains, continued"). With the running velocity
   // weight w = 1e-8 (a speed of 1 rad/s costs what 10 mN m of torque costs) the optimum is a smooth curl.
   const UniformCurl P(12, 1e-8);
   const auto robust = solve(P, IlqrMode::Robust);
