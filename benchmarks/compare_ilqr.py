@@ -51,7 +51,10 @@ def paper_problem(n):
 
 # --------------------------------------------------------------------------- finger_lq (C++)
 def run_bench(bench, scheme, n, N):
-    out = subprocess.run([bench, scheme, str(n), str(N)], check=True, capture_output=True, text=True).stdout
+    # 15 solves (bench_ilqr's default) and velocity weight 0: the terminal-only problem of paper_problem(n), which
+    # this older comparison's Crocoddyl and NumPy solvers use (bench_ilqr's n = 12 default carries a weight).
+    out = subprocess.run([bench, scheme, str(n), str(N), "15", "0"], check=True, capture_output=True,
+                         text=True).stdout
     fields = dict(kv.split("=") for kv in out.split())
     return {k: float(v) for k, v in fields.items()}
 
