@@ -278,7 +278,8 @@ def peer_compare(args):
     chains = [(6, W_CHAIN), (12, W_CHAIN)] if args.n12 else []
     for n, w in chains:
         key = f"n={n} w={w:g}"
-        fcmd = lambda mode, k, reps, n=n, w=w: [fl["generic"], "--peer", str(n), "paper", mode, str(k), str(reps), str(w)]
+        fcmd = lambda mode, k, reps, n=n, w=w: [fl["generic"], "--peer", str(n), "paper", mode, str(k), str(reps),
+                                                str(w)]
         ccmd = lambda th, k, reps, n=n, w=w: [croc, "--solve", str(n), "paper", str(th), str(k), str(reps), str(w)]
         runs = {"finger_lq robust": _run_kv(fcmd("robust", -1, 1)), "Crocoddyl tuned": _run_kv(ccmd(TUNED, 1000, 1)),
                 "Crocoddyl tight": _run_kv(ccmd(TIGHT, 1000, 1))}
@@ -329,7 +330,8 @@ def peer_compare(args):
         P = plan[key]
         for build in ("generic", "native"):
             configs.append(((key, f"finger_lq robust {build}", "to 1e-9", P["k_robust"]),
-                            [fl[build], "--peer", str(n), "paper", "robust", str(P["k_robust"]), str(args.reps), str(w)]))
+                            [fl[build], "--peer", str(n), "paper", "robust", str(P["k_robust"]), str(args.reps),
+                             str(w)]))
             configs.append(((key, f"finger_lq robust {build}", "stop", None),
                             [fl[build], "--peer", str(n), "paper", "robust", "-1", str(args.reps), str(w)]))
         configs.append(((key, "Crocoddyl", "to 1e-9", P["k_croc"]),
