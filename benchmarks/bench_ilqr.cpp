@@ -44,7 +44,7 @@ const double deg = M_PI / 180.0;
 // (n = 12), on any grid (dt = 1, 0.5, 0.25 ms alike). Such motions are unstable open loop (the rollout's
 // sensitivity |Phi(N, 0)| 1e4 for n = 6, 1e8 for n = 12), so Gauss-Newton's model holds only for tiny steps
 // (n = 12 crawls to the iteration limit) and the same controls applied to the continuous chain (RK4, 10
-// substeps per step) end 30-50 (n = 6) to 90-220 (n = 12) away from the target in x. With w = 1e-8 a joint
+// substeps per step) end 30-50 (n = 6) to 87-220 (n = 12) away from the target in x. With w = 1e-8 a joint
 // speed of 1 rad/s costs what a torque of sqrt(w / r) = 10 mN m costs (the task's peak torque): the optimum is
 // a smooth curl (joint speeds <= 0.8 rad/s, |Phi(N, 0)| <= 154) that the continuous chain follows to explicit
 // Euler's O(dt) error (RK4 of its controls ends 2e-3 (n = 6) and 8e-3 (n = 12) from x*). BENCHMARKS.md,
