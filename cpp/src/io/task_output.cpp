@@ -15,11 +15,19 @@ namespace {
 // %.17g (enough digits to read every double back exactly) by std::to_chars, which the standard defines to
 // give printf's characters: the same bytes at a fifth of snprintf's time (170-230 ns against 860-990 ns per
 // number over 200000 random doubles, no byte different; series.csv holds ~10^4 numbers).
-std::string num(double v) {
-  if (!std::isfinite(v)) return std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+void append_num(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += std::isnan(v) ? "nan" : (v > 0 ? "inf" : "-inf");
+    return;
+  }
   char buf[40];
   const auto end = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 17).ptr;
-  return std::string(buf, end);
+  out.append(buf, end);
+}
+std::string num(double v) {
+  std::string s;
+  append_num(s, v);
+  return s;
 }
 std::string json_num(double v) { return std::isfinite(v) ? num(v) : "null"; }
 std::string json_str(const std::string& s) {
@@ -34,6 +42,9 @@ std::string json_str(const std::string& s) {
 std::string table_csv(const std::vector<std::string>& columns, const MatX& data,
                       const std::vector<std::pair<int, std::vector<std::string>>>& labelled) {
   std::string out;
+  // ~24 characters a number: one allocation for the whole table (series.csv is ~200 kB), and the numbers
+  // appended in place (a 17-digit number is past std::string's short-string buffer: one allocation each).
+  out.reserve(static_cast<std::size_t>(data.rows() + 1) * static_cast<std::size_t>(data.cols() + 1) * 24);
   for (std::size_t c = 0; c < columns.size(); ++c) out += (c ? "," : "") + columns[c];
   out += "\n";
   for (Eigen::Index r = 0; r < data.rows(); ++r) {
@@ -47,7 +58,7 @@ std::string table_csv(const std::vector<std::string>& columns, const MatX& data,
           done = true;
         }
       }
-      if (!done) out += num(data(r, c));
+      if (!done) append_num(out, data(r, c));
     }
     out += "\n";
   }
