@@ -372,50 +372,95 @@ TEST_CASE("StifferPenaltiesConvergeToTheLagrangianPlan") {
   CHECK(du[1] <= 1e-3 * u_max);  // measured 3.9e-6 of 1.07e-2 N m
 }
 
+namespace {
+// The clearance terms skip the fingertip where clearance_bound.hpp's bound proves them zero. The states they are
+// checked at: random ones around a solved plan, every 7th node and every node `always(k)` picks, from 1e-9 rad
+// (inside the bound) to 0.3 rad (through the surface) away, in an order that reuses the terms' memory (a state
+// close to the last exact one, then far, then close again). `check(x, k)` returns whether the term was active.
+template <class Always, class Check>
+std::pair<int, int> around_plan(const std::vector<Vec<6>>& plan, int N, Always always, Check check) {
+  std::mt19937 gen(7);
+  std::uniform_real_distribution<double> unit(-1, 1);
+  int active = 0, checked = 0;
+  for (int k = 0; k < N; ++k) {
+    if (k % 7 != 0 && !always(k)) continue;
+    for (const double scale : {0.0, 1e-9, 1e-6, 1e-3, 1e-9, 3e-2, 0.3, 1e-6}) {
+      Vec<6> x = plan[k];
+      for (int j = 0; j < 3; ++j) x[j] += scale * unit(gen);
+      active += check(x, k);
+      ++checked;
+    }
+  }
+  return {active, checked};
+}
+}  // namespace
+
 TEST_CASE("AugmentedLagrangianTermSkipsItsTrigonometryOnlyWhereItIsZero") {
-  // ClearanceLagrangian::value and accumulate skip the fingertip where a bound from the last exact c_k at the node
-  // proves max(0, lambda_k + rho c_k) = 0. Checked against the formula at every 7th node of the solved plan and
-  // every node with a multiplier > 0 (the touch point, the last steps; the term's multipliers and rho as the
-  // solve left them), at random states
-  // around the plan from 1e-9 rad (inside the bound) to 0.3 rad (through the surface), in an order that
-  // reuses the term's memory. value: the same expression evaluated with the exact c_k (constraint() never
-  // skips), so equal to the bit; accumulate: the test's own closed-form dc/dtheta, to 1e-12 relative (the
+  // Against the formula, with the term's multipliers and rho as the solve left them (> 0 at the touch point and
+  // the last steps: those nodes are always checked). value: the same expression with the exact c_k (constraint()
+  // never skips), so equal to the bit; accumulate: the test's own closed-form dc/dtheta, to 1e-12 relative (the
   // two gradients' round-off, ~1e-16 of terms of 0.1 m), and exactly nothing added where m = 0.
   const ConstrainedSolve& S = constrained();
   const ConstrainedFreePhase& F = S.F;
   ClearanceLagrangian<3, 1> al = F.al;
   const double rho = al.penalty();
-  std::mt19937 gen(7);
-  std::uniform_real_distribution<double> unit(-1, 1);
-  int active = 0, checked = 0;
   int with_multiplier = 0;
-  for (int k = 0; k < F.P.N; ++k) {
-    const double l = al.multipliers()[k];
-    if (l == 0 && k % 7 != 0) continue;
-    with_multiplier += l > 0;
-    for (const double scale : {0.0, 1e-9, 1e-6, 1e-3, 1e-9, 3e-2, 0.3, 1e-6}) {
-      Vec<6> x = S.plan.x[k];
-      for (int j = 0; j < 3; ++j) x[j] += scale * unit(gen);
-      const double m = std::max(0.0, l + rho * al.constraint(x, k));
-      CHECK(al.value(x, k) == (m * m - l * l) / (2 * rho));
-      Vec<6> g = Vec<6>::Zero();
-      Mat<6, 6> H = Mat<6, 6>::Zero();
-      al.accumulate(x, k, 0.5, g, H);
-      const double m_own = std::max(0.0, l + rho * F.c(x, k));
-      if (m == 0 && m_own == 0) {
-        CHECK(g.isZero(0));
-        CHECK(H.isZero(0));
-      } else {
-        ++active;
+  for (int k = 0; k < F.P.N; ++k) with_multiplier += al.multipliers()[k] > 0;
+  const auto [active, checked] = around_plan(
+      S.plan.x, F.P.N, [&](int k) { return al.multipliers()[k] > 0; },
+      [&](const Vec<6>& x, int k) {
+        const double l = al.multipliers()[k];
+        const double m = std::max(0.0, l + rho * al.constraint(x, k));
+        CHECK(al.value(x, k) == (m * m - l * l) / (2 * rho));
+        Vec<6> g = Vec<6>::Zero();
+        Mat<6, 6> H = Mat<6, 6>::Zero();
+        al.accumulate(x, k, 0.5, g, H);
+        const double m_own = std::max(0.0, l + rho * F.c(x, k));
+        if (m == 0 && m_own == 0) {
+          CHECK(g.isZero(0));
+          CHECK(H.isZero(0));
+          return false;
+        }
         const Vec<3> d = F.dc_dtheta(x);
         CHECK((g.head<3>() - 0.5 * m_own * d).norm() <= 1e-12 * std::max(1e-30, 0.5 * m_own * d.norm()));
         CHECK((H.topLeftCorner<3, 3>() - 0.5 * rho * d * d.transpose()).norm() <= 1e-12 * 0.5 * rho * d.squaredNorm());
-      }
-      ++checked;
-    }
-  }
+        return true;
+      });
   MESSAGE(checked << " states, " << active << " with the term active, " << with_multiplier << " nodes with lambda > 0");
   CHECK(with_multiplier > 0);
+  CHECK(active > 0);
+  CHECK(active < checked);
+}
+
+TEST_CASE("ClearancePenaltySkipsItsTrigonometryOnlyWhereItIsZero") {
+  // The penalty (w = 1e4, margin 1 mm) around its own solved plan, whose touch nodes sit within nanometres of the
+  // kink (always checked: the nodes with Phi + margin_k > -1e-6 m). value: the same expression with the exact
+  // violation() (which never skips), so equal to the bit, and the test's own pen() to kRoundOff (its Phi is
+  // chain.fingertip's x, the class's normal p - offset: equal to round-off); accumulate against the closed form
+  // dpen_dx to kRoundOff, and nothing added where the violation is 0.
+  const Solved& S = solved();
+  const PenalisedFreePhase& P = S.P;
+  SurfaceClearance<3, 1> pen = P.penalty;
+  const auto [active, checked] = around_plan(
+      S.robust.x, P.N, [&](int k) { return P.phi(S.robust.x[k]) + P.margin(k) > -1e-6; },
+      [&](const Vec<6>& x, int k) {
+        const double s_own = std::max(0.0, P.phi(x) + P.margin(k));
+        Vec<6> g = Vec<6>::Zero();
+        Mat<6, 6> H = Mat<6, 6>::Zero();
+        const double v = pen.value(x, k);
+        pen.accumulate(x, k, 1.0, g, H);
+        const double sv = pen.violation(x, k);  // never skips
+        CHECK(v == 0.5 * pen.settings().weight * sv * sv);  // the same expression: to the bit
+        if (sv == 0) {
+          CHECK(g.isZero(0));
+          CHECK(H.isZero(0));
+          return false;
+        }
+        CHECK(v == doctest::Approx(P.pen(x, k)).epsilon(kRoundOff));
+        if (s_own > 0) CHECK(close_rel(g, P.dpen_dx(x, k), kRoundOff));
+        return true;
+      });
+  MESSAGE(checked << " states, " << active << " with the penalty active");
   CHECK(active > 0);
   CHECK(active < checked);
 }

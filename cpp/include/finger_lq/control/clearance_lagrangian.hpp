@@ -38,6 +38,7 @@
 #include <string>
 #include <vector>
 
+#include "finger_lq/control/clearance_bound.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/running_penalty.hpp"
 #include "finger_lq/control/surface_clearance_settings.hpp"
@@ -116,22 +117,11 @@ class ClearanceLagrangian final : public RunningPenalty<NX> {
         lambda_(static_cast<std::size_t>(std::max(horizon, 1)), Scalar(0)),
         rho_(settings.penalty_init),
         jphi_(Vec<N>::Zero(chain.dof())),
-        reach_(Vec<N>::Zero(chain.dof())),
-        c_seen_(lambda_.size(), std::numeric_limits<Scalar>::quiet_NaN()),
-        theta_seen_(lambda_.size() * static_cast<std::size_t>(chain.dof()), Scalar(0)) {
+        bound_(chain, surface.jacobian().row(0).norm(), horizon) {
     clearance_.validate("ClearanceLagrangian");
     settings_.validate("ClearanceLagrangian");
     detail::require(dt > 0 && std::isfinite(dt), "ClearanceLagrangian: dt must be > 0, got " + detail::fmt(dt));
     detail::require(horizon >= 1, "ClearanceLagrangian: horizon must be >= 1, got " + std::to_string(horizon));
-    // reach_j = |grad_p Phi| (l_j + ... + l_n): when theta moves by dtheta the fingertip moves by at most
-    // sum_j (l_j + ... + l_n) |dtheta_j| (link i's unit vector by at most |phi_i - phi_i'| <= sum_{j<=i} |dtheta_j|),
-    // and Phi is affine in p (Constraint: normal p - offset).
-    const Scalar grad = surface_.jacobian().row(0).norm();
-    Scalar beyond = 0;
-    for (int j = chain_.dof() - 1; j >= 0; --j) {
-      beyond += chain_.params().lengths[j];
-      reach_[j] = grad * beyond;
-    }
   }
 
   const ClearanceLagrangianSettings& settings() const { return settings_; }
@@ -191,30 +181,17 @@ class ClearanceLagrangian final : public RunningPenalty<NX> {
   //! max(0, lambda_k + rho c): the multiplier the term applies at c.
   Scalar shifted(Scalar c, int k) const { return std::max<Scalar>(0, lambda_[k] + rho_ * c); }
 
-  //! c_k(x), remembered with its theta for provably_inactive.
+  //! c_k(x), remembered for provably_inactive.
   Scalar seen_constraint(const VecS& x, int k) const {
-    const int n = chain_.dof();
     const Scalar c = constraint(x, k);
-    c_seen_[k] = c;
-    std::copy_n(x.data(), n, theta_seen_.data() + static_cast<std::size_t>(k) * n);
+    bound_.remember(x, k, c);
     return c;
   }
 
-  //! True when max(0, lambda_k + rho c_k(x)) = 0 follows, without the fingertip's trigonometry, from the last
-  //! c_k computed at node k: c_k(x) <= c_seen + sum_j reach_j |theta_j - theta_seen_j| (the constructor).
-  //! Most of the swing is far from the surface, so most of the rollouts' and backward passes' nodes skip
-  //! the sincos; where the bound proves nothing the term is computed exactly, so that the value is the
-  //! same to the bit (m = 0 either way). The slack, 1e-12 m, is far above the round-off of c (~1e-17 m
-  //! at 0.1 m) and, times rho, of lambda + rho c: the test decides only where the exact m is 0 by a margin.
-  bool provably_inactive(const VecS& x, int k) const {
-    const Scalar seen = c_seen_[k];
-    if (!(seen < 0)) return false;  // not computed yet (NaN), or at or over the surface
-    const int n = chain_.dof();
-    const Scalar* t0 = theta_seen_.data() + static_cast<std::size_t>(k) * n;
-    Scalar bound = seen + Scalar(1e-12);
-    for (int j = 0; j < n; ++j) bound += reach_[j] * std::abs(x[j] - t0[j]);
-    return lambda_[k] + rho_ * bound < 0;
-  }
+  //! True when max(0, lambda_k + rho c_k(x)) = 0 follows from clearance_bound.hpp's bound, without the
+  //! fingertip: then value and accumulate return what the exact term gives (m = 0) to the bit. The bound's
+  //! slack times rho is far above the round-off of lambda + rho c too (rho <= penalty_max).
+  bool provably_inactive(const VecS& x, int k) const { return lambda_[k] + rho_ * bound_.upper(x, k) < 0; }
 
   Chain<N> chain_;
   Constraint<MC> surface_;
@@ -224,10 +201,8 @@ class ClearanceLagrangian final : public RunningPenalty<NX> {
   int horizon_;
   std::vector<Scalar> lambda_;  // per step, sized once
   Scalar rho_;
-  mutable Vec<N> jphi_;  // scratch: grad_theta c_k
-  Vec<N> reach_;         // |grad Phi| (l_j + ... + l_n) [m/rad]: provably_inactive's bound
-  mutable std::vector<Scalar> c_seen_;      // per node: the last c_k computed exactly (NaN: none yet)
-  mutable std::vector<Scalar> theta_seen_;  // per node: its theta, n per node
+  mutable Vec<N> jphi_;               // scratch: grad_theta c_k
+  mutable ClearanceBound<N> bound_;  // the last exact c_k per node (provably_inactive)
 };
 
 //! The outer loop (above) around `solver`, whose running penalty must already include `al` (alone or in a sum):

@@ -18,6 +18,7 @@
 #include <cmath>
 #include <string>
 
+#include "finger_lq/control/clearance_bound.hpp"
 #include "finger_lq/control/running_penalty.hpp"
 #include "finger_lq/control/surface_clearance_settings.hpp"
 #include "finger_lq/errors.hpp"
@@ -44,7 +45,8 @@ class SurfaceClearance final : public RunningPenalty<state_dim(N)> {
         settings_(settings),
         dt_(dt),
         horizon_(horizon),
-        jphi_(Vec<N>::Zero(chain.dof())) {
+        jphi_(Vec<N>::Zero(chain.dof())),
+        bound_(chain, surface.jacobian().row(0).norm(), horizon) {
     settings_.validate("SurfaceClearance");
     detail::require(dt > 0 && std::isfinite(dt), "SurfaceClearance: dt must be > 0, got " + detail::fmt(dt));
     detail::require(horizon >= 1, "SurfaceClearance: horizon must be >= 1, got " + std::to_string(horizon));
@@ -67,7 +69,7 @@ class SurfaceClearance final : public RunningPenalty<state_dim(N)> {
 
   //! w/2 s^2 (per second: the solver multiplies by dt, as eq. 9 does the running cost).
   Scalar value(const VecS& x, int k) const override {
-    const Scalar s = violation(x, k);
+    const Scalar s = remembered_violation(x, k);
     return Scalar(0.5) * settings_.weight * s * s;
   }
 
@@ -80,7 +82,17 @@ class SurfaceClearance final : public RunningPenalty<state_dim(N)> {
   SurfaceClearanceSettings settings_;
   Scalar dt_;
   int horizon_;
-  mutable Vec<N> jphi_;  // scratch: J_Phi^T
+  mutable Vec<N> jphi_;              // scratch: J_Phi^T
+  mutable ClearanceBound<N> bound_;  // the last exact Phi + margin_k per node
+
+  //! violation(x, k), but 0 without the fingertip where clearance_bound.hpp's bound proves Phi + margin_k < 0
+  //! (the same value to the bit); else computed and remembered.
+  Scalar remembered_violation(const VecS& x, int k) const {
+    if (bound_.upper(x, k) < 0) return 0;
+    const Scalar c = surface_.value(chain_.fingertip(x.head(chain_.dof())))[0] + margin(k);
+    bound_.remember(x, k, c);
+    return std::max<Scalar>(0, c);
+  }
 };
 
 // SurfaceClearance: member definitions, out of the class so that they are not inline: the extern
@@ -89,7 +101,7 @@ class SurfaceClearance final : public RunningPenalty<state_dim(N)> {
 template <int N, int MC>
 auto SurfaceClearance<N, MC>::accumulate(const VecS& x, int k, Scalar scale, VecS& g, MatSS& H) const -> void {
   const int n = chain_.dof();
-  const Scalar s = violation(x, k);
+  const Scalar s = remembered_violation(x, k);
   if (s <= 0) return;
   const auto theta = x.head(n);
   // J_Phi^T = J^T (dPhi/dp)^T for the first constraint row (n)
