@@ -11,6 +11,7 @@
 #include "finger_lq/model/numdiff.hpp"
 #include "finger_lq/model/spd_factor.hpp"
 #include "finger_lq/model/spd_inverse.hpp"
+#include "finger_lq/sim/impact.hpp"
 #include "test_utils.hpp"
 
 using namespace finger_lq;
@@ -290,6 +291,57 @@ void check_spd_inverse() {
   }
 }
 }  // namespace
+
+// A run-time-sized chain of three links computes by the fixed-size code (Chain::fixed_size_twin, issue 17 item 1).
+TEST_CASE("RunTimeSizedThreeLinkChainDispatchesToTheFixedSizeCode") {
+  const Chain<3> fixed(ChainParams::paper());
+  const Chain<Dynamic> dyn(ChainParams::paper());
+  REQUIRE(dyn.fixed_size_twin() != nullptr);
+  CHECK(Chain<Dynamic>(rich_params(4)).fixed_size_twin() == nullptr);
+  CHECK(fixed.fixed_size_twin() == nullptr);
+  const Chain<Dynamic> copy = dyn;
+  CHECK(copy.fixed_size_twin() == dyn.fixed_size_twin());  // shared, not rebuilt
+  for (int trial = 0; trial < 5; ++trial) {
+    const Vec<6> x = random_vector(6, -1, 1);
+    const Vec<3> u = random_vector(3, -0.1, 0.1), c = random_vector(3, -1, 1);
+    // Free dynamics: the same compiled function on the same numbers, so equal bit for bit.
+    Mat<6, 6> Fx3, Hxx3;
+    Mat<6, 3> Fu3;
+    Mat<3, 6> Hux3;
+    MatX FxX, FuX, HxxX, HuxX;
+    const Vec<6> a = free_dynamics(fixed, x, u, &Fx3, &Fu3);
+    const VecX b = free_dynamics(dyn, VecX(x), VecX(u), &FxX, &FuX);
+    CHECK(VecX(a) == b);
+    CHECK(MatX(Fx3) == FxX);
+    CHECK(MatX(Fu3) == FuX);
+    free_dynamics_second_order(fixed, x, u, c, Hxx3, Hux3);
+    free_dynamics_second_order(dyn, VecX(x), VecX(u), VecX(c), HxxX, HuxX);
+    CHECK(MatX(Hxx3) == HxxX);
+    CHECK(MatX(Hux3) == HuxX);
+    // Contact dynamics and the impact on the paper's line (m = 1) and pinned (m = 2), the constraint count fixed
+    // or run-time: Eigen's LLT and LDLT of the same fixed sizes; the Schur complement's products and M^-1 J_Phi^T
+    // column by column for a run-time m may sum in another order, so within round-off (kRoundOff, relative).
+    const Vec<3> theta = x.head<3>(), thetadot = x.tail<3>();
+    const Vec2 tip = fixed.fingertip(theta);
+    const auto sol1 = contact_dynamics(fixed, Constraint<1>::paper_surface(), x, u);
+    const auto sol1x = contact_dynamics(dyn, Constraint<Dynamic>::paper_surface(), VecX(x), VecX(u));
+    CHECK(close_rel(VecX(sol1.xdot), VecX(sol1x.xdot), kRoundOff));
+    CHECK(close_rel(VecX(sol1.lambda), VecX(sol1x.lambda), kRoundOff));
+    const auto sol2 = contact_dynamics(fixed, Constraint<2>::pinned(tip), x, u);
+    const auto sol2x = contact_dynamics(dyn, Constraint<Dynamic>::pinned(tip), VecX(x), VecX(u));
+    CHECK(close_rel(VecX(sol2.xdot), VecX(sol2x.xdot), kRoundOff));
+    CHECK(close_rel(VecX(sol2.lambda), VecX(sol2x.lambda), kRoundOff));
+    const auto im = apply_impact(fixed, Constraint<2>::pinned(tip), theta, thetadot, 0.3);
+    const auto imx = apply_impact(dyn, Constraint<Dynamic>::pinned(tip), VecX(theta), VecX(thetadot), 0.3);
+    REQUIRE(imx.ok);
+    CHECK(close_rel(VecX(im.thetadot), VecX(imx.thetadot), kRoundOff));
+    CHECK(close_rel(VecX(im.impulse), VecX(imx.impulse), kRoundOff));
+    CHECK(std::abs(im.energy_loss - imx.energy_loss) <= kRoundOff * std::abs(im.energy_loss));
+  }
+  // The run-time-sized SpdFactor dispatches n <= 3 to loops over a compile-time size: as accurate.
+  check_spd_factor<Dynamic>(2);
+  check_spd_factor<Dynamic>(3);
+}
 
 TEST_CASE("SpdInverseMatchesADenseCholeskyAndRejectsNonPositiveDefinite") {
   check_spd_inverse<1>();

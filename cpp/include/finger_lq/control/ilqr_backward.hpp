@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/small_product.hpp"
 
 namespace finger_lq {
 
@@ -35,7 +36,7 @@ auto IlqrSolver<Model>::begin_backward() -> void {
 template <class Model>
 auto IlqrSolver<Model>::costate_node(int k, const MatSS& A, const MatSU& B, bool penalty) -> void {
   Workspace& w = ws_;
-  w.gu.noalias() = B.transpose() * w.p;
+  detail::mul_set(w.gu, B.transpose(), w.p);
   w.tmp_u = result_.u[k] - cost_.u_ref;  // evaluated first: for Dynamic sizes a product's operand expression
   w.gr.noalias() = dt_ * (cost_.R * w.tmp_u);  // would be a heap temporary (issue 17); the same numbers
   w.gscale = std::max({w.gscale, w.gu.template lpNorm<Eigen::Infinity>(), w.gr.template lpNorm<Eigen::Infinity>()});
@@ -46,11 +47,11 @@ auto IlqrSolver<Model>::costate_node(int k, const MatSS& A, const MatSU& B, bool
       if ((result_.u[k][i] <= lower_[i] && w.gu[i] > 0) || (result_.u[k][i] >= upper_[i] && w.gu[i] < 0)) w.gu[i] = 0;
   }
   w.gmax = std::max(w.gmax, w.gu.template lpNorm<Eigen::Infinity>());
-  w.gs.noalias() = A.transpose() * w.p;
+  detail::mul_set(w.gs, A.transpose(), w.p);
   w.p = w.gs;
   if (!q_zero_) {
     w.tmp_s = result_.x[k] - cost_.x_ref;  // as tmp_u above
-    w.p.noalias() += w.dtQ * w.tmp_s;
+    detail::mul_add(w.p, w.dtQ, w.tmp_s);
   }
   if (penalty) w.p += w.pg;
 }
@@ -128,21 +129,21 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     const bool penalty = penalty_derivatives(result_.x[k], k);
     costate_node(k, A, B, penalty);
     // Q-function derivatives (Tassa 2012, eq. 5; Gauss-Newton drops the f_xx terms)
-    w.Qx.noalias() = A.transpose() * w.Vx;
+    detail::mul_set(w.Qx, A.transpose(), w.Vx);
     if (!q_zero_) {
       w.tmp_s = result_.x[k] - cost_.x_ref;  // as in costate_node
-      w.Qx.noalias() += w.dtQ * w.tmp_s;
+      detail::mul_add(w.Qx, w.dtQ, w.tmp_s);
     }
-    w.Qu.noalias() = B.transpose() * w.Vx;
+    detail::mul_set(w.Qu, B.transpose(), w.Vx);
     w.du = result_.u[k] - cost_.u_ref;
-    w.Qu.noalias() += w.dtR * w.du;
-    w.SA.noalias() = w.Vxx * A;
-    w.SB.noalias() = w.Vxx * B;
+    detail::mul_add(w.Qu, w.dtR, w.du);
+    detail::mul_set(w.SA, w.Vxx, A);
+    detail::mul_set(w.SB, w.Vxx, B);
     const bool joseph = joseph_;
     if (joseph)
       w.Qxx.setZero();
     else
-      w.Qxx.noalias() = A.transpose() * w.SA;
+      detail::mul_set(w.Qxx, A.transpose(), w.SA);
     if (!q_zero_) w.Qxx += w.dtQ;
     if (penalty) {
       w.Qx += w.pg;
@@ -150,8 +151,8 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     }
     // Q_ux held transposed (nx x nu): the value update's rank-nu products then read whole
     // columns (Eigen vectorises those), not rows of a transpose.
-    w.Qxu.noalias() = w.SA.transpose() * B;
-    w.Quu.noalias() = B.transpose() * w.SB;
+    detail::mul_set(w.Qxu, w.SA.transpose(), B);
+    detail::mul_set(w.Quu, B.transpose(), w.SB);
     w.Quu += w.dtR;
     if (ddp) {
       model_.second_order(result_.x[k], result_.u[k], dt_, w.Vx, w.Hxx, w.Hux);
@@ -188,7 +189,7 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     }
     if (!kff.allFinite() || !K.allFinite()) return false;
     w.dV1 += kff.dot(w.Qu);
-    w.tmp_u.noalias() = w.Quu * kff;  // not a temporary inside the dot (Dynamic: the heap)
+    detail::mul_set(w.tmp_u, w.Quu, kff);  // not a temporary inside the dot (Dynamic: the heap)
     w.dV2 += Scalar(0.5) * kff.dot(w.tmp_u);
     if (joseph) {
       // The same value function in Joseph form (Bierman, Factorization Methods for Discrete Sequential
@@ -220,22 +221,22 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     }
     if (exact) {
       w.Vx = w.Qx;
-      w.Vx.noalias() -= K.transpose() * w.Qu;
-      w.Qxx.noalias() -= w.Qxu * K;
-      w.Vxx = Scalar(0.5) * (w.Qxx + w.Qxx.transpose());
+      detail::mul_sub(w.Vx, K.transpose(), w.Qu);
+      detail::mul_sub(w.Qxx, w.Qxu, K);
+      detail::symmetric_part(w.Vxx, w.Qxx);
       continue;
     }
     // Value function (Tassa 2012, eq. 11) with Kt = -K.
-    w.tmp_u.noalias() = w.Quu * kff;
+    detail::mul_set(w.tmp_u, w.Quu, kff);
     w.Vx = w.Qx;
-    w.Vx.noalias() -= K.transpose() * w.tmp_u;
-    w.Vx.noalias() -= K.transpose() * w.Qu;
-    w.Vx.noalias() += w.Qxu * kff;
-    w.SB.noalias() = K.transpose() * w.Quu;  // reuse (nx x nu)
-    w.Qxx.noalias() += w.SB * K;
-    w.Qxx.noalias() -= K.transpose() * w.Qxu.transpose();
-    w.Qxx.noalias() -= w.Qxu * K;
-    w.Vxx = Scalar(0.5) * (w.Qxx + w.Qxx.transpose());
+    detail::mul_sub(w.Vx, K.transpose(), w.tmp_u);
+    detail::mul_sub(w.Vx, K.transpose(), w.Qu);
+    detail::mul_add(w.Vx, w.Qxu, kff);
+    detail::mul_set(w.SB, K.transpose(), w.Quu);  // reuse (nx x nu)
+    detail::mul_add(w.Qxx, w.SB, K);
+    detail::mul_sub(w.Qxx, K.transpose(), w.Qxu.transpose());
+    detail::mul_sub(w.Qxx, w.Qxu, K);
+    detail::symmetric_part(w.Vxx, w.Qxx);
   }
   end_costate();
   return true;

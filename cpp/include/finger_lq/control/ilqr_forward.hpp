@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "finger_lq/control/ilqr.hpp"
+#include "finger_lq/control/small_product.hpp"
 
 namespace finger_lq {
 
@@ -40,7 +41,7 @@ auto IlqrSolver<Model>::rollout_feedback(const VecS& x0, Scalar alpha, bool deri
   for (int k = k0_; k < N_; ++k) {
     w.tmp_s = w.x_new[k] - result_.x[k];
     w.u_new[k] = result_.u[k] + alpha * result_.k[k];
-    w.u_new[k].noalias() -= result_.K[k] * w.tmp_s;
+    detail::mul_sub(w.u_new[k], result_.K[k], w.tmp_s);  // small_product.hpp: fixed-size kernels for n = 3
     if (has_bounds_) w.u_new[k] = clamp(w.u_new[k]);
     model_.step(w.x_new[k], w.u_new[k], dt_, w.x_new[k + 1], derivatives ? &w.A[k] : nullptr,
                 derivatives ? &w.B[k] : nullptr);

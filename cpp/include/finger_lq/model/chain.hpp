@@ -9,7 +9,9 @@
 //! quantities are M = L^T Mabs L, C = L^T Cabs, G = L^T Gabs, where multiplying by L^T is a
 //! reverse cumulative sum. For point masses at the distal ends and n = 3 these are eqs. 40-51
 //! (with the M11 correction of docs/reference_problem.md).
+#include <memory>
 #include <string>
+#include <type_traits>
 
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
@@ -214,6 +216,18 @@ class Chain {
   //! Gravitational potential energy -sum_i m_i g . c_i [J] (zero without gravity).
   Scalar potential_energy(const ArgN& theta) const;
 
+  //! For a run-time-sized chain of n = 3 links, the same chain with its size fixed (Chain<3>, built from the same
+  //! parameters at construction); else null. The free functions of dynamics.hpp dispatch a Chain<Dynamic> of three
+  //! links to the fixed-size engine through it, at run time (as BoundedSpdSolver does for M^-1): the paper's finger
+  //! run-time-sized (Python's engine="dynamic") then computes its dynamics by the fixed-size code, bit for bit
+  //! (issue 17, item 1). Always null for a fixed N.
+  const Chain<3>* fixed_size_twin() const {
+    if constexpr (N == Dynamic)
+      return twin_.get();
+    else
+      return nullptr;
+  }
+
  private:
   template <class V>
   void check(const V& v, const char* field) const {
@@ -224,6 +238,10 @@ class Chain {
   VecN lengths_;    // l_i [m] (n)
   MatN h_;          // mass-weighted lever products h_jk [kg m^2] (n x n), inertias on the diagonal
   VecN lever_sum_;  // sum_{i >= j} m_i a_ij [kg m] (n), for gravity
+  // fixed_size_twin(): for N = Dynamic a shared immutable Chain<3> when n = 3 (copies of the chain share it; no
+  // per-evaluation cost), for a fixed N an empty member.
+  struct NoTwin {};
+  std::conditional_t<N == Dynamic, std::shared_ptr<const Chain<3>>, NoTwin> twin_{};
 };
 
 // Chain: member definitions, out of the class so that they are not inline: the extern
@@ -254,6 +272,8 @@ Chain<N>::Chain(const ChainParams& params) : params_(params) {
     }
     h_(i, i) += params_.inertias[i];
   }
+  if constexpr (N == Dynamic)
+    if (n == 3) twin_ = std::make_shared<const Chain<3>>(params_);
 }
 
 template <int N>

@@ -80,6 +80,57 @@ void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::
   }
 }
 
+//! Y = M^-1 J_Phi^T (n x m) through the factor of M. For M = Dynamic (m <= 2) column by column: the factor then
+//! solves vectors, where a matrix right-hand side of run-time width went through Eigen's blocked
+//! triangular_solve_matrix (perf: 7 % of HybridSimulator<Dynamic, Dynamic>'s contact phase). For a fixed M the
+//! one solve as before.
+template <int N, int M, class Factor>
+JointConstraintMat<N, M> solve_constraint_transpose(const Factor& chol, const ConstraintJointMat<M, N>& JPhi) {
+  if constexpr (M == Dynamic) {
+    JointConstraintMat<N, M> Y(JPhi.cols(), JPhi.rows());
+    for (Eigen::Index c = 0; c < JPhi.rows(); ++c) Y.col(c) = chol.solve(JPhi.row(c).transpose());
+    return Y;
+  } else {
+    return chol.solve(JPhi.transpose());
+  }
+}
+
+//! Eigen's LDLT of a run-time-sized Schur complement S (m x m, m = 1 or 2: the constraints of a planar
+//! fingertip), by the run-time m on the fixed-size LDLT<Mat<m, m>> (the very factor of a fixed M, with the
+//! same round-off), as BoundedSpdSolver does for M^-1. The part of Eigen::LDLT's interface used here.
+class ConstraintLdlt {
+ public:
+  template <class MatS>
+  explicit ConstraintLdlt(const Eigen::MatrixBase<MatS>& S) : m_(S.rows()) {
+    if (m_ == 1)
+      l1_.compute(S.template topLeftCorner<1, 1>());
+    else
+      l2_.compute(S.template topLeftCorner<2, 2>());
+  }
+  //! The pivots D (m).
+  ConstraintVec<Dynamic> vectorD() const {
+    if (m_ == 1) return l1_.vectorD();
+    return l2_.vectorD();
+  }
+  //! S^-1 b (m).
+  template <class Rhs>
+  ConstraintVec<Dynamic> solve(const Eigen::MatrixBase<Rhs>& b) const {
+    const ConstraintVec<Dynamic> r = b;
+    if (m_ == 1) return l1_.solve(r.template head<1>());
+    return l2_.solve(r.template head<2>());
+  }
+
+ private:
+  Eigen::Index m_;
+  Eigen::LDLT<Mat<1, 1>> l1_;
+  Eigen::LDLT<Mat<2, 2>> l2_;
+};
+//! The factor of the m x m Schur complement J_Phi M^-1 J_Phi^T: Eigen's LDLT for a fixed M, ConstraintLdlt for
+//! M = Dynamic.
+template <int M>
+using SchurLdlt = std::conditional_t<M == Dynamic, ConstraintLdlt,
+                                     Eigen::LDLT<BoundedMat<M, M, max_constraints(M), max_constraints(M)>>>;
+
 template <int N>
 void check_state(const Chain<N>& chain, Eigen::Index x_size, Eigen::Index u_size, const char* where) {
   if (N == Dynamic) {
@@ -99,6 +150,15 @@ StateVec<N> free_dynamics(const Chain<N>& chain, const VecIn<state_dim(N)>& x, c
                           Mat<state_dim(N), state_dim(N)>* F_x = nullptr, Mat<state_dim(N), N>* F_u = nullptr) {
   using VecN = typename Chain<N>::VecN;
   detail::check_state(chain, x.size(), u.size(), "free_dynamics");
+  if constexpr (N == Dynamic)
+    if (const Chain<3>* c3 = chain.fixed_size_twin()) {  // n = 3: the fixed-size code (Chain::fixed_size_twin)
+      Mat<6, 6> A;
+      Mat<6, 3> B;
+      const StateVec<N> xdot = free_dynamics<3>(*c3, Vec<6>(x), Vec<3>(u), F_x ? &A : nullptr, F_u ? &B : nullptr);
+      if (F_x) *F_x = A;
+      if (F_u) *F_u = B;
+      return xdot;
+    }
   const int n = chain.dof();
   const VecN q = x.head(n), qd = x.tail(n);
   const auto trig = chain.link_trig(q);                           // once for M, C, G and the Jacobians
@@ -126,6 +186,15 @@ void free_dynamics_second_order(const Chain<N>& chain, const VecIn<state_dim(N)>
   using MatN = typename Chain<N>::MatN;
   detail::check_state(chain, x.size(), u.size(), "free_dynamics_second_order");
   if (N == Dynamic) detail::require_size(c.size(), chain.dof(), "free_dynamics_second_order", "c");
+  if constexpr (N == Dynamic)
+    if (const Chain<3>* c3 = chain.fixed_size_twin()) {  // n = 3: the fixed-size code (Chain::fixed_size_twin)
+      Mat<6, 6> Hxx;
+      Mat<3, 6> Hux;
+      free_dynamics_second_order<3>(*c3, Vec<6>(x), Vec<3>(u), Vec<3>(c), Hxx, Hux);
+      H_xx = Hxx;
+      H_ux = Hux;
+      return;
+    }
   const int n = chain.dof();
   const VecN q = x.head(n), qd = x.tail(n);
   const auto trig = chain.link_trig(q);
@@ -202,6 +271,14 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
   detail::check_state(chain, x.size(), u.size(), "contact_dynamics");
   const int n = chain.dof(), m = constraint.count();
   if (M == Dynamic) detail::require_size(phi_ddot_target.size(), m, "contact_dynamics", "phi_ddot_target");
+  if constexpr (N == Dynamic)
+    if (const Chain<3>* c3 = chain.fixed_size_twin()) {  // n = 3: the fixed-size chain (Chain::fixed_size_twin)
+      const ContactSolution<3, M> sol = contact_dynamics<3, M>(*c3, constraint, Vec<6>(x), Vec<3>(u), phi_ddot_target);
+      ContactSolution<N, M> out;
+      out.xdot = sol.xdot;
+      out.lambda = sol.lambda;
+      return out;
+    }
   const VecN q = x.head(n), qd = x.tail(n);
   const auto trig = chain.link_trig(q);  // once for the kinematics, M, C and G
   const typename Chain<N>::Mat2N J = chain.jacobian(trig);
@@ -212,9 +289,9 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
       constraint.jacobian() * chain.jacobian_dot_times_velocity(trig, qd) + constraint.curvature(p, pdot);
   const detail::InertiaLlt<N> chol(chain.mass_matrix(trig));  // as constrained_dynamics
   const VecN qdd_free = chol.solve(u - chain.nonlinear_effects(trig, qd));
-  const JointConstraintMat<N, M> Y = chol.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
+  const JointConstraintMat<N, M> Y = detail::solve_constraint_transpose<N, M>(chol, JPhi);  // M^-1 J_Phi^T (n x m)
   const MatMM S = JPhi * Y;  // Schur complement (m x m), SPD iff rank m
-  const Eigen::LDLT<MatMM> ldlt(S);
+  const detail::SchurLdlt<M> ldlt(S);
   const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
   const Scalar dmin = ldlt.vectorD().minCoeff();
   if (!(dmin > 1e-14 * dmax) || !(dmax > 0)) {

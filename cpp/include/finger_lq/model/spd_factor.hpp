@@ -36,7 +36,48 @@ class SpdFactor {
   //! caller's non-finite check sees the failure.
   template <class MatA>
   bool compute(const Eigen::MatrixBase<MatA>& A) {
-    const Eigen::Index n = A.rows();
+    if constexpr (N == Eigen::Dynamic) {
+      switch (A.rows()) {  // a run-time n <= 3: the same loops over a compile-time size (unrolled)
+        case 1: return factor<1>(A);
+        case 2: return factor<2>(A);
+        case 3: return factor<3>(A);
+        default: break;
+      }
+    }
+    return factor<N>(A);
+  }
+
+  bool ok() const { return ok_; }
+  Eigen::Index size() const { return L_.rows(); }
+  //! The unit lower-triangular factor L (only its lower triangle is meaningful).
+  const MatN& matrixL() const { return L_; }
+  //! The pivots' reciprocals 1 / D_j.
+  const VecN& inverse_pivots() const { return inv_d_; }
+
+  //! B <- A^-1 B for any number of columns: L y = b, z = D^-1 y, L^T x = z.
+  template <class Rhs>
+  void solve_in_place(Eigen::MatrixBase<Rhs>& B) const {
+    if constexpr (N == Eigen::Dynamic) {
+      switch (L_.rows()) {  // as compute()
+        case 1: return substitute<1>(B);
+        case 2: return substitute<2>(B);
+        case 3: return substitute<3>(B);
+        default: break;
+      }
+    }
+    substitute<N>(B);
+  }
+  template <class Rhs>
+  void solve_in_place(Eigen::MatrixBase<Rhs>&& B) const {
+    solve_in_place(B);
+  }
+
+ private:
+  // compute() and solve_in_place() for the size K, known at compile time (K = Dynamic: the run-time size).
+  // For N = Dynamic and n <= 3 the same operations in the same order as K = Dynamic, so the same numbers.
+  template <int K, class MatA>
+  bool factor(const Eigen::MatrixBase<MatA>& A) {
+    const Eigen::Index n = K == Eigen::Dynamic ? A.rows() : K;
     L_.resize(n, n);
     inv_d_.resize(n);
     for (Eigen::Index j = 0; j < n; ++j) {
@@ -59,18 +100,9 @@ class SpdFactor {
     }
     return ok_ = true;
   }
-
-  bool ok() const { return ok_; }
-  Eigen::Index size() const { return L_.rows(); }
-  //! The unit lower-triangular factor L (only its lower triangle is meaningful).
-  const MatN& matrixL() const { return L_; }
-  //! The pivots' reciprocals 1 / D_j.
-  const VecN& inverse_pivots() const { return inv_d_; }
-
-  //! B <- A^-1 B for any number of columns: L y = b, z = D^-1 y, L^T x = z.
-  template <class Rhs>
-  void solve_in_place(Eigen::MatrixBase<Rhs>& B) const {
-    const Eigen::Index n = L_.rows();
+  template <int K, class Rhs>
+  void substitute(Eigen::MatrixBase<Rhs>& B) const {
+    const Eigen::Index n = K == Eigen::Dynamic ? L_.rows() : K;
     for (Eigen::Index c = 0; c < B.cols(); ++c) {
       for (Eigen::Index i = 0; i < n; ++i) {
         Scalar s = B(i, c);
@@ -84,11 +116,8 @@ class SpdFactor {
       }
     }
   }
-  template <class Rhs>
-  void solve_in_place(Eigen::MatrixBase<Rhs>&& B) const {
-    solve_in_place(B);
-  }
 
+ public:
   //! A^-1 B as a new vector or matrix: Rhs's plain type, its rows bounded by MaxN where Rhs's are not
   //! (so that a bounded factor's solve of a run-time-sized expression stays on the stack).
   template <class Rhs>

@@ -36,11 +36,22 @@ template <int N, int M>
 ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& constraint, const VecIn<N>& theta,
                                 const VecIn<N>& thetadot_minus, Scalar restitution = 0) {
   using MatMM = BoundedMat<M, M, max_constraints(M), max_constraints(M)>;
+  if constexpr (N == Dynamic)
+    if (const Chain<3>* c3 = chain.fixed_size_twin()) {  // n = 3: the fixed-size chain (Chain::fixed_size_twin)
+      const ImpactResult<3, M> r3 =
+          apply_impact<3, M>(*c3, constraint, Vec<3>(theta), Vec<3>(thetadot_minus), restitution);
+      ImpactResult<N, M> r;
+      r.thetadot = r3.thetadot;
+      r.impulse = r3.impulse;
+      r.energy_loss = r3.energy_loss;
+      r.ok = r3.ok;
+      return r;
+    }
   const ConstraintJointMat<M, N> JPhi = constraint_jacobian(chain, constraint, theta);
   const detail::InertiaLlt<N> llt(chain.mass_matrix(theta));
-  const JointConstraintMat<N, M> Y = llt.solve(JPhi.transpose());  // M^-1 J_Phi^T (n x m)
-  const MatMM S = JPhi * Y;                                         // (m x m), SPD iff rank m
-  const Eigen::LDLT<MatMM> ldlt(S);
+  const JointConstraintMat<N, M> Y = detail::solve_constraint_transpose<N, M>(llt, JPhi);  // M^-1 J_Phi^T (n x m)
+  const MatMM S = JPhi * Y;                                                               // (m x m), SPD iff rank m
+  const detail::SchurLdlt<M> ldlt(S);
   ImpactResult<N, M> r;
   const Scalar dmax = ldlt.vectorD().cwiseAbs().maxCoeff();
   r.ok = (ldlt.vectorD().minCoeff() > 1e-14 * dmax) && (dmax > 0);
@@ -81,9 +92,9 @@ SurfaceProjection<N> project_onto_surface(const Chain<N>& chain, const Constrain
   while (!(r.residual <= tolerance) && r.iterations < max_iterations) {
     const ConstraintJointMat<M, N> JPhi = constraint_jacobian(chain, constraint, r.theta);
     const detail::InertiaLlt<N> llt(chain.mass_matrix(r.theta));
-    const JointConstraintMat<N, M> Y = llt.solve(JPhi.transpose());
+    const JointConstraintMat<N, M> Y = detail::solve_constraint_transpose<N, M>(llt, JPhi);
     const MatMM S = JPhi * Y;
-    r.theta -= Y * Eigen::LDLT<MatMM>(S).solve(phi);
+    r.theta -= Y * detail::SchurLdlt<M>(S).solve(phi);
     ++r.iterations;
     phi = constraint.value(chain.fingertip(r.theta));
     r.residual = phi.cwiseAbs().maxCoeff();
