@@ -301,6 +301,10 @@ TEST_CASE("RunTimeSizedThreeLinkChainDispatchesToTheFixedSizeCode") {
   CHECK(fixed.fixed_size_twin() == nullptr);
   const Chain<Dynamic> copy = dyn;
   CHECK(copy.fixed_size_twin() == dyn.fixed_size_twin());  // shared, not rebuilt
+  CHECK(Constraint<Dynamic>::paper_surface().fixed_size_twin1() != nullptr);
+  CHECK(Constraint<Dynamic>::paper_surface().fixed_size_twin2() == nullptr);
+  CHECK(Constraint<Dynamic>::pinned(Vec2(0.1, 0.05)).fixed_size_twin2() != nullptr);
+  CHECK(Constraint<1>::paper_surface().fixed_size_twin1() == nullptr);
   for (int trial = 0; trial < 5; ++trial) {
     const Vec<6> x = random_vector(6, -1, 1);
     const Vec<3> u = random_vector(3, -0.1, 0.1), c = random_vector(3, -1, 1);

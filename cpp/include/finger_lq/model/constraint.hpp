@@ -9,7 +9,9 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
+#include <type_traits>
 
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
@@ -43,6 +45,28 @@ class Constraint {
     if (normal_.rows() == 2 && !rows_independent(normal_))
       throw InvalidArgument("Constraint: normal rows must be linearly independent (rank " +
                             std::to_string(normal_.rows()) + "), got rank 1");
+    if constexpr (M == Dynamic) {
+      if (normal_.rows() == 1)
+        twin1_ = std::make_shared<const Constraint<1>>(Mat<1, 2>(normal_), Vec<1>(offset_));
+      else
+        twin2_ = std::make_shared<const Constraint<2>>(Mat<2, 2>(normal_), Vec<2>(offset_));
+    }
+  }
+
+  //! For a run-time count m (M = Dynamic), the same constraint with m fixed (Constraint<1> or <2>, built at
+  //! construction, shared by copies); else null. contact_dynamics dispatches a run-time-sized chain of three links
+  //! on a run-time-sized constraint to the fixed-size code through it (as Chain::fixed_size_twin).
+  const Constraint<1>* fixed_size_twin1() const {
+    if constexpr (M == Dynamic)
+      return twin1_.get();
+    else
+      return nullptr;
+  }
+  const Constraint<2>* fixed_size_twin2() const {
+    if constexpr (M == Dynamic)
+      return twin2_.get();
+    else
+      return nullptr;
   }
 
   //! The line {p : n . p = offset} with normal n != 0 (normalised here, offset scaled with it,
@@ -100,6 +124,9 @@ class Constraint {
   }
   MatM2 normal_;  // dPhi/dp (m x 2)
   VecM offset_;   // b [m] (m)
+  struct NoTwin {};
+  std::conditional_t<M == Dynamic, std::shared_ptr<const Constraint<1>>, NoTwin> twin1_{};
+  std::conditional_t<M == Dynamic, std::shared_ptr<const Constraint<2>>, NoTwin> twin2_{};
 };
 
 }  // namespace finger_lq

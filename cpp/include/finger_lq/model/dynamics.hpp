@@ -28,7 +28,15 @@ using JointConstraintMat = BoundedMat<N, M, max_joints(N), max_constraints(M)>;
 template <int N, int M>
 ConstraintJointMat<M, N> constraint_jacobian(const Chain<N>& chain, const Constraint<M>& constraint,
                                              const VecIn<N>& theta) {
-  return constraint.jacobian() * chain.jacobian(theta);
+  if constexpr (N == Dynamic) {
+    // n = 3: the fixed-size Jacobian (Chain::fixed_size_twin). Else coefficient by coefficient: with a 16-column
+    // bound Eigen classes the product as large and may take its packed GEMM path for a 1 x 2 times 2 x n product
+    // (perf of HybridSimulator<Dynamic, Dynamic>'s tapping run: gemm_pack_lhs and this function, 3 %).
+    if (const Chain<3>* c3 = chain.fixed_size_twin()) return constraint.jacobian() * c3->jacobian(Vec<3>(theta));
+    return constraint.jacobian().lazyProduct(chain.jacobian(theta));
+  } else {
+    return constraint.jacobian() * chain.jacobian(theta);
+  }
 }
 
 namespace detail {
@@ -273,6 +281,23 @@ ContactSolution<N, M> contact_dynamics(const Chain<N>& chain, const Constraint<M
   if (M == Dynamic) detail::require_size(phi_ddot_target.size(), m, "contact_dynamics", "phi_ddot_target");
   if constexpr (N == Dynamic)
     if (const Chain<3>* c3 = chain.fixed_size_twin()) {  // n = 3: the fixed-size chain (Chain::fixed_size_twin)
+      if constexpr (M == Dynamic) {  // and m fixed too (Constraint::fixed_size_twin1/2): the fixed-size code
+        ContactSolution<N, M> out;
+        if (const Constraint<1>* k1 = constraint.fixed_size_twin1()) {
+          const ContactSolution<3, 1> sol = contact_dynamics<3, 1>(*c3, *k1, Vec<6>(x), Vec<3>(u),
+                                                                   Vec<1>(phi_ddot_target));
+          out.xdot = sol.xdot;
+          out.lambda = sol.lambda;
+          return out;
+        }
+        if (const Constraint<2>* k2 = constraint.fixed_size_twin2()) {
+          const ContactSolution<3, 2> sol =
+              contact_dynamics<3, 2>(*c3, *k2, Vec<6>(x), Vec<3>(u), Vec<2>(phi_ddot_target));
+          out.xdot = sol.xdot;
+          out.lambda = sol.lambda;
+          return out;
+        }
+      }
       const ContactSolution<3, M> sol = contact_dynamics<3, M>(*c3, constraint, Vec<6>(x), Vec<3>(u), phi_ddot_target);
       ContactSolution<N, M> out;
       out.xdot = sol.xdot;

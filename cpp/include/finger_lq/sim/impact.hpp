@@ -38,6 +38,17 @@ ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& cons
   using MatMM = BoundedMat<M, M, max_constraints(M), max_constraints(M)>;
   if constexpr (N == Dynamic)
     if (const Chain<3>* c3 = chain.fixed_size_twin()) {  // n = 3: the fixed-size chain (Chain::fixed_size_twin)
+      if constexpr (M == Dynamic)
+        if (const Constraint<1>* k1 = constraint.fixed_size_twin1()) {  // and m = 1 fixed (Constraint's twin)
+          const ImpactResult<3, 1> r1 =
+              apply_impact<3, 1>(*c3, *k1, Vec<3>(theta), Vec<3>(thetadot_minus), restitution);
+          ImpactResult<N, M> r;
+          r.thetadot = r1.thetadot;
+          r.impulse = r1.impulse;
+          r.energy_loss = r1.energy_loss;
+          r.ok = r1.ok;
+          return r;
+        }
       const ImpactResult<3, M> r3 =
           apply_impact<3, M>(*c3, constraint, Vec<3>(theta), Vec<3>(thetadot_minus), restitution);
       ImpactResult<N, M> r;
