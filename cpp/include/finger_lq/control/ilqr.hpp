@@ -394,6 +394,12 @@ class IlqrSolver {
   // The value Hessian in Joseph form (backward_ilqr), from the first Gauss-Newton pass whose Q_uu failed to
   // factor at the current mu on, until the solve ends (start() resets it).
   bool joseph_ = false;
+  // Whether the last accepted step was full (alpha = 1): then the next line search's first trial computes the
+  // candidate's A_k, B_k as it rolls out (the accepted rollout's derivatives are the next nominal's). After a
+  // shortened step the next full trial is mostly rejected too (the clearance's active set: the paper task's
+  // trace), and derivatives of a rejected candidate are wasted; an accepted one is then linearised once by the
+  // next iteration, the same numbers (the same model.step at the same x_k, u_k).
+  bool expect_full_step_ = true;
 
   Result result_;  // the nominal trajectory lives here
   Workspace ws_;   // every other buffer a solve writes (ilqr_workspace.hpp)
@@ -524,6 +530,7 @@ auto IlqrSolver<Model>::start(const VecS& x0) -> Scalar {
   q_zero_ = cost_.Q.isZero(0);
   result_.mode = settings_.mode;
   joseph_ = false;
+  expect_full_step_ = true;
   result_.dt = dt_;
   result_.iterations = 0;
   result_.cost_history.clear();
@@ -719,7 +726,7 @@ auto IlqrSolver<Model>::try_step(const VecS& x0, Scalar J, Scalar noise, int tri
   const IlqrSettings& st = settings_;
   Scalar alpha = 1, J_new = 0;
   for (int ls = 0; ls < trials; ++ls, alpha *= st.line_search_factor) {
-    J_new = rollout_feedback(x0, alpha, ls == 0);
+    J_new = rollout_feedback(x0, alpha, ls == 0 && expect_full_step_);
     info.line_search_trials = ls + 1;
     const Scalar expected = -(alpha * ws_.dV1 + alpha * alpha * ws_.dV2);
     const Scalar actual = J - J_new;
@@ -736,6 +743,7 @@ auto IlqrSolver<Model>::try_step(const VecS& x0, Scalar J, Scalar noise, int tri
 template <class Model>
 auto IlqrSolver<Model>::accept_step(Scalar& J, Scalar J_new, IlqrIteration& info) -> bool {
   const Scalar change = J - J_new;
+  expect_full_step_ = info.step == 1;
   swap_candidate();
   ws_.derivatives_current = ws_.candidate_derivatives;  // then the rollout's A_k, B_k are the new nominal's
   const bool small_step = info.step == 1 && std::abs(change) <= settings_.cost_tolerance * std::abs(J_new);
