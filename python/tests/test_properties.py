@@ -42,7 +42,7 @@ def arrays(draw, size):
         return np.asfortranarray(take(2 * size).reshape(size, 2))
     if kind == "dtype":
         dtype = draw(st.sampled_from([np.int64, np.float32, np.complex128, np.bool_, object]))
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):  # huge floats cast to int64 overflow: the point
             return np.nan_to_num(take(size)).astype(dtype) if dtype is not object else take(size).astype(object)
     if kind == "none":
         return None
