@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "finger_lq/control/ilqr.hpp"
@@ -107,26 +108,31 @@ IlqrResult<Dynamic, Dynamic> solve(const UniformCurl& P, IlqrMode mode) {
   Ilqr<Dynamic> solver(P.model, P.cost(), P.dt, P.N, s);
   return solver.solve(P.x0);
 }
-}  // namespace
 
-TEST_CASE("SixLinkCurlConvergesWithin100IterationsToAVerifiedMinimum") {
-  const UniformCurl P(6);
-  const auto robust = solve(P, IlqrMode::Robust);
-  const auto ddp = solve(P, IlqrMode::Ddp);
+//! Robust and full DDP on the curl, both converged; robust never increases the cost and ends at DDP's minimum:
+//! both stop with an expected reduction <= 1e-15 J (cost_tolerance) and the rollouts agree to ~1e-13 J, so 1e-10
+//! leaves 1000x room (test_ilqr's bound for the paper's finger).
+std::pair<IlqrResult<Dynamic, Dynamic>, IlqrResult<Dynamic, Dynamic>> solve_robust_and_ddp(const UniformCurl& P) {
+  auto robust = solve(P, IlqrMode::Robust);
+  auto ddp = solve(P, IlqrMode::Ddp);
   INFO("robust: " << robust.brief_report());
   INFO("ddp: " << ddp.brief_report());
   REQUIRE(robust.converged());
   REQUIRE(ddp.converged());
+  for (std::size_t i = 1; i < robust.cost_history.size(); ++i)
+    CHECK(robust.cost_history[i] <= robust.cost_history[i - 1]);  // robust mode never increases the cost
+  CHECK(std::abs(robust.cost - ddp.cost) <= 1e-10 * ddp.cost);
+  return {std::move(robust), std::move(ddp)};
+}
+}  // namespace
+
+TEST_CASE("SixLinkCurlConvergesWithin100IterationsToAVerifiedMinimum") {
+  const UniformCurl P(6);
+  const auto [robust, ddp] = solve_robust_and_ddp(P);
   // Issue 16's target. Measured 60 here (run-time sized; the fixed-size engine of bench_ilqr: 53, 145 before
   // the end game's stall trigger, every step from the tenth backtracking): the count moves with round-off on
   // this chain, and 100 leaves it 40 iterations of room.
   CHECK(robust.iterations <= 100);
-  // Robust mode never increases the cost.
-  for (std::size_t i = 1; i < robust.cost_history.size(); ++i)
-    CHECK(robust.cost_history[i] <= robust.cost_history[i - 1]);
-  // The same minimum as full DDP: both stop with an expected reduction <= 1e-15 J (cost_tolerance) and the
-  // rollouts agree to ~1e-13 J, so 1e-10 leaves 1000x room (test_ilqr's bound for the paper's finger).
-  CHECK(std::abs(robust.cost - ddp.cost) <= 1e-10 * ddp.cost);
 
   const double worst = check_directional_minimum(P, robust.u, robust.cost);
   MESSAGE("6-link curl: robust " << robust.iterations << " iterations, ddp " << ddp.iterations << ", J "
@@ -156,20 +162,11 @@ TEST_CASE("WellPosedTwelveLinkCurlConvergesWithin300IterationsToAVerifiedMinimum
   // ~220 away from the target in x (BENCHMARKS.md, "Longer chains, continued"). With the running velocity
   // weight w = 1e-8 (a speed of 1 rad/s costs what 10 mN m of torque costs) the optimum is a smooth curl.
   const UniformCurl P(12, 1e-8);
-  const auto robust = solve(P, IlqrMode::Robust);
-  const auto ddp = solve(P, IlqrMode::Ddp);
-  INFO("robust: " << robust.brief_report());
-  INFO("ddp: " << ddp.brief_report());
-  REQUIRE(robust.converged());
-  REQUIRE(ddp.converged());
+  const auto [robust, ddp] = solve_robust_and_ddp(P);
   // Issue 16's target is 300. Measured 5 (bench_ilqr's fixed-size engine: 5 as well); 20 is a regression bound
   // with room for the few iterations round-off can move the count by (the n = 6 row's count moved by 7).
   CHECK(robust.iterations <= 300);
   CHECK(robust.iterations <= 20);
-  for (std::size_t i = 1; i < robust.cost_history.size(); ++i)
-    CHECK(robust.cost_history[i] <= robust.cost_history[i - 1]);  // robust mode never increases the cost
-  // The same minimum as full DDP, to the bound of the 6-link case (same stopping tests, same argument).
-  CHECK(std::abs(robust.cost - ddp.cost) <= 1e-10 * ddp.cost);
   const double worst = check_directional_minimum(P, robust.u, robust.cost);
 
   // Well posed: moderate speeds, and a motion the continuous chain follows. The curl moves joint 1 by 18 deg

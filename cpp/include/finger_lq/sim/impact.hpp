@@ -30,6 +30,19 @@ struct ImpactResult {
   bool ok;             //!< false if S = J_Phi M^-1 J_Phi^T is singular (nothing changed then)
 };
 
+namespace detail {
+//! A fixed-size impact's result as the run-time-sized one (the dispatch of apply_impact below).
+template <int N, int M, int N3, int M3>
+ImpactResult<N, M> widened(const ImpactResult<N3, M3>& fixed) {
+  ImpactResult<N, M> r;
+  r.thetadot = fixed.thetadot;
+  r.impulse = fixed.impulse;
+  r.energy_loss = fixed.energy_loss;
+  r.ok = fixed.ok;
+  return r;
+}
+}  // namespace detail
+
 //! Impact of the chain at posture theta with pre-impact velocity thetadot- on `constraint`,
 //! restitution e in [0, 1] (0: plastic). Allocation-free (Dynamic sizes: bounded temporaries, fwd.hpp).
 template <int N, int M>
@@ -40,23 +53,11 @@ ImpactResult<N, M> apply_impact(const Chain<N>& chain, const Constraint<M>& cons
     if (const Chain<3>* c3 = chain.fixed_size_twin()) {  // n = 3: the fixed-size chain (Chain::fixed_size_twin)
       if constexpr (M == Dynamic)
         if (const Constraint<1>* k1 = constraint.fixed_size_twin1()) {  // and m = 1 fixed (Constraint's twin)
-          const ImpactResult<3, 1> r1 =
-              apply_impact<3, 1>(*c3, *k1, Vec<3>(theta), Vec<3>(thetadot_minus), restitution);
-          ImpactResult<N, M> r;
-          r.thetadot = r1.thetadot;
-          r.impulse = r1.impulse;
-          r.energy_loss = r1.energy_loss;
-          r.ok = r1.ok;
-          return r;
+          return detail::widened<N, M>(
+              apply_impact<3, 1>(*c3, *k1, Vec<3>(theta), Vec<3>(thetadot_minus), restitution));
         }
-      const ImpactResult<3, M> r3 =
-          apply_impact<3, M>(*c3, constraint, Vec<3>(theta), Vec<3>(thetadot_minus), restitution);
-      ImpactResult<N, M> r;
-      r.thetadot = r3.thetadot;
-      r.impulse = r3.impulse;
-      r.energy_loss = r3.energy_loss;
-      r.ok = r3.ok;
-      return r;
+      return detail::widened<N, M>(
+          apply_impact<3, M>(*c3, constraint, Vec<3>(theta), Vec<3>(thetadot_minus), restitution));
     }
   const ConstraintJointMat<M, N> JPhi = constraint_jacobian(chain, constraint, theta);
   const detail::InertiaLlt<N> llt(chain.mass_matrix(theta));
