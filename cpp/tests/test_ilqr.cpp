@@ -448,6 +448,101 @@ TEST_CASE("DynamicSizeSolverMatchesFixedSize") {
   CHECK(std::abs(r.cost - S.robust.cost) <= 1e-10 * S.robust.cost);  // same algorithm, same optimum (see above)
 }
 
+namespace {
+// EulerChainModel<3> with the backward passes' explicit-Euler block products switched off: the dense
+// 6 x 6 products of A and B, as every other model takes them (ilqr_backward.hpp).
+struct DenseEulerChainModel : EulerChainModel<3> {
+  using EulerChainModel<3>::EulerChainModel;
+  static constexpr bool kExplicitEulerBlocks = false;
+};
+
+MatX random_matrix(int rows, int cols, double lo, double hi) {
+  MatX m(rows, cols);
+  for (int j = 0; j < cols; ++j) m.col(j) = random_vector(rows, lo, hi);
+  return m;
+}
+
+// Explicit Euler's block products against the dense ones, for a random A = [I, h I; P, Q], B = [0; Bv]
+// and a random symmetric V (n joints).
+template <int n>
+void check_euler_blocks_against_dense() {
+  constexpr int nx = 2 * n;
+  const double h = 1e-3;
+  Mat<nx, nx> A = Mat<nx, nx>::Identity();
+  A.template topRightCorner<n, n>() = h * Mat<n, n>::Identity();
+  A.template bottomRows<n>() = random_matrix(n, nx, -2, 2);
+  Mat<nx, n> B = Mat<nx, n>::Zero();
+  B.template bottomRows<n>() = random_matrix(n, n, -2, 2);
+  const Mat<nx, nx> W = random_matrix(nx, nx, -1, 1);
+  const Mat<nx, nx> V = W + W.transpose();  // the passes keep V_xx exactly symmetric (symmetric_part)
+  const Vec<nx> x = VecX(random_vector(nx, -1, 1));
+
+  const detail::EulerBlocks<nx, n> e(A, B);
+  Vec<nx> Atx;
+  Vec<n> Btx;
+  e.At_times(x, Atx);
+  e.Bt_times(x, Btx);
+  Mat<nx, nx> SA, Qxx, scratch;
+  Mat<nx, n> SB, Qxu;
+  Mat<n, n> Quu;
+  e.congruences(V, SA, SB, Qxx, Qxu, Quu, scratch);
+  // Each entry is a sum of at most 2 nx products of entries <= 2 * 2 in size (|V| <= 2, |A| <= 2), summed
+  // in another order than the dense product's (and Qxx as (V A)^T A rather than A^T (V A)): the two differ
+  // by a few roundings of that sum, ~2 nx * 4 * 2^-52 * |sum|; 1e-13 of the largest entry is that with a
+  // margin of ~10 for n = 6, and a wrong block (a transpose, a missing h or I) is O(1) off.
+  auto near = [](const auto& a, const auto& b) {
+    return (a - b).cwiseAbs().maxCoeff() <= 1e-13 * std::max(1.0, b.cwiseAbs().maxCoeff());
+  };
+  CHECK(near(Atx, (A.transpose() * x).eval()));
+  CHECK(near(Btx, (B.transpose() * x).eval()));
+  CHECK(near(SA, (V * A).eval()));
+  CHECK(near(SB, (V * B).eval()));
+  CHECK(near(Qxx, (A.transpose() * V * A).eval()));
+  CHECK(near(Qxu, (A.transpose() * V * B).eval()));
+  CHECK(near(Quu, (B.transpose() * V * B).eval()));
+}
+}  // namespace
+
+TEST_CASE("ExplicitEulerBlockProductsEqualTheDenseProducts") {
+  static_assert(Ilqr<3>::kEulerBlocks);
+  static_assert(!IlqrSolver<DenseEulerChainModel>::kEulerBlocks);
+  static_assert(!Ilqr<Dynamic>::kEulerBlocks);  // fixed sizes only
+  for (int trial = 0; trial < 5; ++trial) {
+    check_euler_blocks_against_dense<3>();
+    check_euler_blocks_against_dense<6>();
+  }
+}
+
+TEST_CASE("TheBlockBackwardPassFollowsTheDenseOne") {
+  // The same solve with the block products (Ilqr<3>) and the dense ones: the same iterates up to round-off.
+  const Solved& S = solved();
+  const DenseEulerChainModel dense_model(S.P.chain);
+  for (IlqrMode m : {IlqrMode::Robust, IlqrMode::Ddp}) {
+    IlqrSettings s;
+    s.mode = m;
+    IlqrSolver<DenseEulerChainModel> dense(dense_model, S.P.cost, S.P.dt, S.P.N, s);
+    const auto& rd = dense.solve(S.P.x0);
+    const auto& rb = m == IlqrMode::Robust ? S.robust : S.ddp;
+    INFO("blocks: " << rb.brief_report() << "; dense: " << rd.brief_report());
+    CHECK(rd.status == IlqrStatus::Converged);
+    CHECK(rd.iterations == rb.iterations);
+    REQUIRE(rd.trace.size() == rb.trace.size());
+    for (std::size_t i = 0; i < rd.trace.size(); ++i) CHECK(rd.trace[i].step == rb.trace[i].step);
+    // Both stop at the optimum, whose cost the rollouts agree on to ~1e-13 J (AllModesReachTheSameLocalMinimum);
+    // a pass that was wrong by more than round-off would not take the same steps to the same cost.
+    CHECK(std::abs(rd.cost - rb.cost) <= 1e-12 * rb.cost);
+    double du = 0, us = 0;
+    for (int k = 0; k < S.P.N; ++k) {
+      du = std::max(du, (rd.u[k] - rb.u[k]).cwiseAbs().maxCoeff());
+      us = std::max(us, rb.u[k].cwiseAbs().maxCoeff());
+    }
+    MESSAGE(to_string(m) << ": max |u_dense - u_blocks| = " << du << " of " << us);
+    // The gradient floor of the stop (1e-5 relative, RobustDefaultReaches...) bounds how far two runs that
+    // differ only in round-off can end apart; measured ~1e-9 relative here.
+    CHECK(du <= 1e-5 * us);
+  }
+}
+
 TEST_CASE("IterationLimitIsAStatusNotAnException") {
   PaperFreePhase P;
   IlqrSettings s;

@@ -67,11 +67,12 @@ struct PenalisedFreePhase {
   }
   // Adjoint: p_N = x_N - x*, p_k = (I + dt F_x)^T p_{k+1} + dt dpen/dx(x_k). Returns max |dJ/du_k| and the scale
   // max(|dt r u_k|, |dt F_u^T p|) of the terms that cancel at a stationary point.
-  double gradient(const std::vector<Vec<3>>& u, double* scale) const {
+  double gradient(const std::vector<Vec<3>>& u, double* scale, std::vector<Vec<3>>* grad = nullptr) const {
     std::vector<Vec<6>> xs;
     total(u, &xs);
     Vec<6> p = xs[N] - target;
     double gmax = 0, s = 0;
+    if (grad) grad->assign(N, Vec<3>::Zero());
     for (int k = N - 1; k >= 0; --k) {
       Mat<6, 6> Fx;
       Mat<6, 3> Fu;
@@ -79,6 +80,7 @@ struct PenalisedFreePhase {
       const Vec<3> a = dt * r * u[k], b = dt * Fu.transpose() * p;
       s = std::max({s, a.lpNorm<Eigen::Infinity>(), b.lpNorm<Eigen::Infinity>()});
       gmax = std::max(gmax, (a + b).lpNorm<Eigen::Infinity>());
+      if (grad) (*grad)[k] = a + b;
       p = p + dt * Fx.transpose() * p + dt * dpen_dx(xs[k], k);
     }
     *scale = s;
@@ -146,11 +148,31 @@ TEST_CASE("PenalisedIlqrReachesAStationaryPointOfThePenalisedCost") {
   // The solver's cost equals the test's own rollout of the same controls (round-off over 500 steps).
   CHECK(S.P.total(r.u) == doctest::Approx(r.cost).epsilon(1e-12));
   double scale = 0;
-  const double g = S.P.gradient(r.u, &scale);
-  INFO("independent |dJ/du|_inf " << g << ", scale " << scale);
-  // As for the unpenalised free phase (test_ilqr.cpp): the costate is known to ~1e-5 relative at this
-  // optimum; 1e-3 is 100x that floor.
-  CHECK(g <= 1e-3 * scale);
+  std::vector<Vec<3>> grad;
+  const double g = S.P.gradient(r.u, &scale, &grad);
+  MESSAGE("independent |dJ/du|_inf " << g << ", scale " << scale);
+  // Stationarity. Not |dJ/du| against its scale, as for the unpenalised free phase (test_ilqr.cpp): at this
+  // optimum many nodes sit within nanometres of the penalty's kink, where the curvature w |dPhi/dtheta|^2 dt
+  // ~ 0.1 is 1e6 times the effort's dt r, so a gradient of 1e-2 of its scale there is worth less than the
+  // solver's cost_tolerance (1e-15 J), and whether the last such step is taken is decided by round-off
+  // (measured: relative |dJ/du| 1.5e-5 and 7.5e-3 for two summation orders of the same backward pass,
+  // test_ilqr's TheBlockBackwardPassFollowsTheDenseOne; the same iterations and the same cost to 2e-14).
+  // Instead: no nearby start does better. Solves warm-started from the result with random perturbations
+  // of 1e-3 of |u| (measured by the test's own rollout) end no lower than 1e-12 J below it, while a stop
+  // that was early by 1e-4 J (the iterate after 30 iterations) is found out by 1e-4 J.
+  CHECK(g <= scale);  // the terms that cancel do cancel, to within their size
+  double umax = 0;
+  for (const auto& uk : r.u) umax = std::max(umax, uk.cwiseAbs().maxCoeff());
+  for (int trial = 0; trial < 3; ++trial) {
+    std::vector<Vec<3>> u = r.u;
+    for (auto& uk : u) uk += 1e-3 * umax * Vec<3>(random_vector(3, -1, 1));
+    Ilqr<3> again(S.P.model, S.P.cost, S.P.dt, S.P.N);
+    again.set_running_penalty(&S.P.penalty);
+    const auto& q = again.solve(S.P.x0, u);
+    INFO("re-solve " << trial << ": " << q.brief_report());
+    CHECK(q.status == IlqrStatus::Converged);
+    CHECK(S.P.total(q.u) >= r.cost * (1 - 1e-12));
+  }
   // Robust mode never increases the cost.
   for (std::size_t i = 1; i < r.cost_history.size(); ++i) CHECK(r.cost_history[i] <= r.cost_history[i - 1]);
 }

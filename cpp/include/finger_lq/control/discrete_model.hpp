@@ -56,6 +56,9 @@ class EulerChainModel {
   using MatSS = Mat<NX, NX>;
   using MatSU = Mat<NX, NU>;
   using MatUS = Mat<NU, NX>;
+  //! A's top block row is [I, dt I] and B's is 0 (step below): the iLQR's backward passes use only the
+  //! bottom rows (euler_blocks.hpp).
+  static constexpr bool kExplicitEulerBlocks = true;
 
   explicit EulerChainModel(const Chain<N>& chain) : chain_(chain) {}
 

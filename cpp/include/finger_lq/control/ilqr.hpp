@@ -46,6 +46,7 @@
 #include <vector>
 
 #include "finger_lq/control/discrete_model.hpp"
+#include "finger_lq/control/euler_blocks.hpp"
 #include "finger_lq/control/ilqr_result.hpp"
 #include "finger_lq/control/ilqr_settings.hpp"
 #include "finger_lq/control/ilqr_workspace.hpp"
@@ -78,6 +79,10 @@ class IlqrSolver {
   using Cost = QuadraticCost<NX, NU>;
   using Result = IlqrResult<NX, NU>;
   using ControlSequence = std::vector<VecU>;
+  //! Whether the backward passes take A and B through explicit Euler's bottom block rows (euler_blocks.hpp).
+  static constexpr bool kEulerBlocks = detail::has_explicit_euler_blocks<Model>::value;
+  //! The same for a run-time-sized model of three joints (dispatched at run time, as small_product.hpp).
+  static constexpr bool kRunTimeEulerBlocks = detail::has_run_time_euler_blocks<Model>::value;
 
   //! `horizon` N >= 1 steps of `dt` > 0 [s]. InvalidArgument names the field on bad input.
   IlqrSolver(const Model& model, const Cost& cost, Scalar dt, int horizon, const IlqrSettings& settings = {});
@@ -295,6 +300,12 @@ class IlqrSolver {
   //! Node k of the costate pass; `penalty`: ws_.pg holds dt times the penalty gradient at x_k.
   void costate_node(int k, const MatSS& A, const MatSU& B, bool penalty);
   void end_costate();
+  //! The costate's products at a node: gu = B^T p, gs = A^T p.
+  void costate_products(const MatSS& A, const MatSU& B);
+  //! The Q-function's products at a node (Tassa 2012, eq. 5, Gauss-Newton part): Q_x = A^T V_x,
+  //! Q_u = B^T V_x, S A, S B, Q_xx = A^T S A (zero if joseph), Q_xu = A^T S B, Q_uu = B^T S B.
+  //! Explicit Euler's A and B through their bottom block rows where the model has them (euler_blocks.hpp).
+  void q_products(const MatSS& A, const MatSU& B, bool joseph);
 
   //! Theorem 1's backward recursion (eqs. 11-16). Stores K_k (eq. 11) and the feedforward
   //! k_k = -K_v v_{k+1} - K_u (u_k - u_ref) (eqs. 12-13). Returns false if B^T S B + dt R is not PD.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "finger_lq/control/euler_blocks.hpp"
 #include "finger_lq/control/ilqr.hpp"
 #include "finger_lq/control/small_product.hpp"
 
@@ -36,7 +37,7 @@ auto IlqrSolver<Model>::begin_backward() -> void {
 template <class Model>
 auto IlqrSolver<Model>::costate_node(int k, const MatSS& A, const MatSU& B, bool penalty) -> void {
   Workspace& w = ws_;
-  detail::mul_set(w.gu, B.transpose(), w.p);
+  costate_products(A, B);
   w.tmp_u = result_.u[k] - cost_.u_ref;  // evaluated first: for Dynamic sizes a product's operand expression
   w.gr.noalias() = dt_ * (cost_.R * w.tmp_u);  // would be a heap temporary (issue 17); the same numbers
   w.gscale = std::max({w.gscale, w.gu.template lpNorm<Eigen::Infinity>(), w.gr.template lpNorm<Eigen::Infinity>()});
@@ -47,13 +48,69 @@ auto IlqrSolver<Model>::costate_node(int k, const MatSS& A, const MatSU& B, bool
       if ((result_.u[k][i] <= lower_[i] && w.gu[i] > 0) || (result_.u[k][i] >= upper_[i] && w.gu[i] < 0)) w.gu[i] = 0;
   }
   w.gmax = std::max(w.gmax, w.gu.template lpNorm<Eigen::Infinity>());
-  detail::mul_set(w.gs, A.transpose(), w.p);
   w.p = w.gs;
   if (!q_zero_) {
     w.tmp_s = result_.x[k] - cost_.x_ref;  // as tmp_u above
     detail::mul_add(w.p, w.dtQ, w.tmp_s);
   }
   if (penalty) w.p += w.pg;
+}
+
+template <class Model>
+auto IlqrSolver<Model>::costate_products(const MatSS& A, const MatSU& B) -> void {
+  Workspace& w = ws_;
+  if constexpr (kEulerBlocks) {
+    const detail::EulerBlocks<NX, NU> euler(A, B);
+    euler.Bt_times(w.p, w.gu);
+    euler.At_times(w.p, w.gs);
+    return;
+  } else if constexpr (kRunTimeEulerBlocks) {
+    if (nu_ == 3 && nx_ == 6) {  // the fixed-size kernels on maps of the run-time-sized storage
+      const detail::EulerBlocks<6, 3> euler(detail::fixed_view<6, 6>(A), detail::fixed_view<6, 3>(B));
+      const auto p = detail::fixed_view<6, 1>(w.p);
+      euler.Bt_times(p, Eigen::Map<Vec<3>>(w.gu.data()));
+      euler.At_times(p, Eigen::Map<Vec<6>>(w.gs.data()));
+      return;
+    }
+  }
+  detail::mul_set(w.gu, B.transpose(), w.p);
+  detail::mul_set(w.gs, A.transpose(), w.p);
+}
+
+template <class Model>
+auto IlqrSolver<Model>::q_products(const MatSS& A, const MatSU& B, bool joseph) -> void {
+  Workspace& w = ws_;
+  if constexpr (kEulerBlocks) {
+    const detail::EulerBlocks<NX, NU> euler(A, B);
+    euler.At_times(w.Vx, w.Qx);
+    euler.Bt_times(w.Vx, w.Qu);
+    euler.congruences(w.Vxx, w.SA, w.SB, w.Qxx, w.Qxu, w.Quu, w.Acl);  // Acl: scratch until the Joseph form
+    if (joseph) w.Qxx.setZero();
+    return;
+  } else if constexpr (kRunTimeEulerBlocks) {
+    if (nu_ == 3 && nx_ == 6) {  // as costate_products
+      const detail::EulerBlocks<6, 3> euler(detail::fixed_view<6, 6>(A), detail::fixed_view<6, 3>(B));
+      const auto Vx = detail::fixed_view<6, 1>(w.Vx);
+      euler.At_times(Vx, Eigen::Map<Vec<6>>(w.Qx.data()));
+      euler.Bt_times(Vx, Eigen::Map<Vec<3>>(w.Qu.data()));
+      euler.congruences(detail::fixed_view<6, 6>(w.Vxx), Eigen::Map<Mat<6, 6>>(w.SA.data()),
+                        Eigen::Map<Mat<6, 3>>(w.SB.data()), Eigen::Map<Mat<6, 6>>(w.Qxx.data()),
+                        Eigen::Map<Mat<6, 3>>(w.Qxu.data()), Eigen::Map<Mat<3, 3>>(w.Quu.data()),
+                        Eigen::Map<Mat<6, 6>>(w.Acl.data()));
+      if (joseph) w.Qxx.setZero();
+      return;
+    }
+  }
+  detail::mul_set(w.Qx, A.transpose(), w.Vx);
+  detail::mul_set(w.Qu, B.transpose(), w.Vx);
+  detail::mul_set(w.SA, w.Vxx, A);
+  detail::mul_set(w.SB, w.Vxx, B);
+  if (joseph)
+    w.Qxx.setZero();
+  else
+    detail::mul_set(w.Qxx, A.transpose(), w.SA);
+  detail::mul_set(w.Qxu, w.SA.transpose(), B);
+  detail::mul_set(w.Quu, B.transpose(), w.SB);
 }
 
 template <class Model>
@@ -128,31 +185,22 @@ auto IlqrSolver<Model>::backward_ilqr(bool ddp, Scalar mu) -> bool {
     const MatSU& B = w.B[k];
     const bool penalty = penalty_derivatives(result_.x[k], k);
     costate_node(k, A, B, penalty);
-    // Q-function derivatives (Tassa 2012, eq. 5; Gauss-Newton drops the f_xx terms)
-    detail::mul_set(w.Qx, A.transpose(), w.Vx);
+    // Q-function derivatives (Tassa 2012, eq. 5; Gauss-Newton drops the f_xx terms). Q_ux is held
+    // transposed (nx x nu): the value update's rank-nu products then read whole columns (Eigen
+    // vectorises those), not rows of a transpose.
+    const bool joseph = joseph_;
+    q_products(A, B, joseph);
     if (!q_zero_) {
       w.tmp_s = result_.x[k] - cost_.x_ref;  // as in costate_node
       detail::mul_add(w.Qx, w.dtQ, w.tmp_s);
     }
-    detail::mul_set(w.Qu, B.transpose(), w.Vx);
     w.du = result_.u[k] - cost_.u_ref;
     detail::mul_add(w.Qu, w.dtR, w.du);
-    detail::mul_set(w.SA, w.Vxx, A);
-    detail::mul_set(w.SB, w.Vxx, B);
-    const bool joseph = joseph_;
-    if (joseph)
-      w.Qxx.setZero();
-    else
-      detail::mul_set(w.Qxx, A.transpose(), w.SA);
     if (!q_zero_) w.Qxx += w.dtQ;
     if (penalty) {
       w.Qx += w.pg;
       w.Qxx += w.pH;
     }
-    // Q_ux held transposed (nx x nu): the value update's rank-nu products then read whole
-    // columns (Eigen vectorises those), not rows of a transpose.
-    detail::mul_set(w.Qxu, w.SA.transpose(), B);
-    detail::mul_set(w.Quu, B.transpose(), w.SB);
     w.Quu += w.dtR;
     if (ddp) {
       model_.second_order(result_.x[k], result_.u[k], dt_, w.Vx, w.Hxx, w.Hux);
