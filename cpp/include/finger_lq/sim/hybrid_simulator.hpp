@@ -22,8 +22,8 @@
 //!
 //! The step loop is allocation-free for fixed N and M: the output is sized before it
 //! (prepare), the events vector reserved (a full one stops the run with TooManyEvents). For Dynamic
-//! sizes its temporaries are bounded (fwd.hpp), so a step without a contact event allocates nothing
-//! either; an event's record (ContactEvent, its samples' run-time-sized vectors) allocates when made.
+//! sizes its temporaries and the events' records (ContactEvent, Sample: JointVec, ConstraintVec) are
+//! bounded (fwd.hpp), so a step allocates nothing either, one that records an event included.
 #include <cmath>
 #include <type_traits>
 #include <utility>
@@ -99,7 +99,7 @@ class HybridSimulator {
 
   //! Integrates one control period [k dt, (k+1) dt] with `tau` held, handling every event
   //! inside it (appended to `events`, which must have spare capacity). On success st.k is k+1.
-  //! Allocation-free for fixed N, M.
+  //! Allocation-free, for Dynamic N, M too (bounded temporaries and events).
   SimStatus integrate_interval(State& st, const no_deduce<VecN>& tau, int controller, Events& events) const noexcept;
 
   //! begin_interval then integrate_interval: one control period of a fixed-rate loop.
@@ -215,7 +215,7 @@ class HybridSimulator {
 
   bool push(Events& events, const Event& ev) const noexcept {
     if (events.size() >= events.capacity()) return false;
-    events.push_back(ev);  // within capacity: no allocation for fixed N, M
+    events.push_back(ev);  // within capacity: no allocation (the event's vectors are bounded for Dynamic sizes)
     return true;
   }
 
