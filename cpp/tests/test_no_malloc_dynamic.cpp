@@ -5,6 +5,8 @@
 // their results equal the fixed-size engine's for the paper's finger (n = 3), to round-off.
 #include <algorithm>
 #include <cmath>
+#include <tuple>
+#include <type_traits>
 #include <vector>
 
 #include "finger_lq/control/ilqr.hpp"
@@ -149,9 +151,9 @@ TEST_CASE("DynamicIlqrSolvesThePaperFreePhaseAsTheFixedSizeOne") {
 namespace {
 //! The step-wise loop of a fixed-rate controller on the paper's task, the fixed-size simulator and the
 //! run-time-sized one side by side under the same torque (press_pull_press of the fixed state: touchdown,
-//! contact, a unilateral liftoff and re-contact). Counts the Dynamic steps' allocations, leaving out the steps
-//! that record a contact event (the event's record, ContactEvent<Dynamic, Dynamic>, holds run-time-sized
-//! vectors); returns the largest state difference between the two simulators, relative to the state's size.
+//! contact, a unilateral liftoff and re-contact). Counts the Dynamic steps' allocations, every step's, those
+//! that record a contact event into the reserved events vector included (event_steps counts these); returns
+//! the largest state difference between the two simulators, relative to the state's size.
 template <int M>
 double lockstep(ContactModel model, long& dynamic_allocations, int& event_steps, int& events_fixed,
                 int& events_dynamic) {
@@ -186,10 +188,8 @@ double lockstep(ContactModel model, long& dynamic_allocations, int& event_steps,
     const long made = test::allocation_count() - before;
     REQUIRE(status == SimStatus::Ok);
     REQUIRE(sampled);
-    if (evx.size() == before_events)
-      dynamic_allocations += made;
-    else
-      ++event_steps;
+    dynamic_allocations += made;
+    if (evx.size() != before_events) ++event_steps;
     worst = std::max(worst, (st3.x - Vec<6>(stx.x)).cwiseAbs().maxCoeff() / std::max(1.0, st3.x.cwiseAbs().maxCoeff()));
   }
   events_fixed = static_cast<int>(ev3.size());
@@ -206,12 +206,15 @@ TEST_CASE("DynamicSimulatorStepsMakeNoHeapAllocationAndFollowTheFixedSizeOne") {
     const double diff1 = lockstep<1>(model, made1, event_steps1, e31, ex1);
     INFO("contact model " << int(model) << ": " << e3 << " events, " << event_steps << " event steps, state diff "
                           << diff << " / " << diff1);
-    CHECK(made == 0);
+    CHECK(made == 0);  // every step, the event steps included
     CHECK(made1 == 0);
+    CHECK(event_steps >= 1);  // an event step was counted: the zeros above are not vacuous
+    CHECK(event_steps1 >= 1);
     CHECK(e3 >= 1);
     CHECK(ex == e3);
     CHECK(ex1 == e3);
     CHECK(event_steps <= ex);
+    CHECK(event_steps1 <= ex1);
     // Same formulas on the same torques, different round-off: the fixed-size kernels against Eigen's
     // run-time-sized ones (LLT of M, products; other summation orders), a few ulps of the O(1) state per
     // evaluation, which the stable closed loop does not grow (measured: 1.2e-15 to 1.5e-15 over the 1000 steps).
@@ -221,4 +224,41 @@ TEST_CASE("DynamicSimulatorStepsMakeNoHeapAllocationAndFollowTheFixedSizeOne") {
     CHECK(diff <= 1e-8);
     CHECK(diff1 <= 1e-8);
   }
+}
+
+TEST_CASE("ARunTimeSizedSampleIsBoundedAndRefusesASizeBeyondItsBound") {
+  // The fixed-size engine's records are the very types they were (its code and outputs unchanged)...
+  static_assert(std::is_same_v<JointVec<3>, Vec<3>> && std::is_same_v<ConstraintVec<1>, Vec<1>> &&
+                std::is_same_v<ConstraintVec<2>, Vec<2>>);
+  static_assert(std::is_same_v<decltype(Sample<3, 1>::theta), Vec<3>> &&
+                std::is_same_v<decltype(ContactEvent<3, 1>::impulse), Vec<1>>);
+  // ...and the run-time-sized ones hold stack storage bounded by kMaxDynamicJoints joints and 2 constraints.
+  static_assert(decltype(Sample<Dynamic, Dynamic>::theta)::MaxRowsAtCompileTime == kMaxDynamicJoints &&
+                decltype(Sample<Dynamic, Dynamic>::lambda)::MaxRowsAtCompileTime == 2 &&
+                decltype(ContactEvent<Dynamic, Dynamic>::phidot_before)::MaxRowsAtCompileTime == 2);
+  Sample<Dynamic, Dynamic> s;
+  {
+    const test::AllocationWindow window;
+    s.reset(kMaxDynamicJoints, 2);  // the largest sizes fit, on the stack
+    ContactEvent<Dynamic, Dynamic> ev;
+    ev.impulse.setZero(2);
+    ev.before = s;
+    ev.after = s;
+    const ContactEvent<Dynamic, Dynamic> copy = ev;  // as HybridSimulator::push records it
+    const long made = window.made();
+    CHECK(made == 0);
+    CHECK(copy.before.theta.size() == kMaxDynamicJoints);
+  }
+  for (const auto& [n, m, field] : {std::tuple{kMaxDynamicJoints + 1, 1, "n"}, std::tuple{3, 3, "m"}}) {
+    try {
+      s.reset(n, m);
+      FAIL("Sample::reset accepted n = " << n << ", m = " << m);
+    } catch (const InvalidArgument& e) {
+      CHECK(e.field() == field);
+    }
+  }
+  Sample<3, 1> fixed;
+  CHECK_THROWS_AS(fixed.reset(4, 1), InvalidArgument);  // a fixed size takes exactly its own n, m
+  fixed.reset(3, 1);
+  CHECK(std::isnan(fixed.theta[2]));
 }
