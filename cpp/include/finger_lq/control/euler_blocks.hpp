@@ -94,6 +94,22 @@ class EulerBlocks {
     Quu.noalias() = b_u_.transpose() * SB.template bottomRows<n>();
   }
 
+  //! The costate pass's products at a node: gu = B^T p, gs = A^T p.
+  template <class P, class GU, class GS>
+  void costate(const P& p, GU&& gu, GS&& gs) const {
+    Bt_times(p, gu);
+    At_times(p, gs);
+  }
+
+  //! The Gauss-Newton backward pass's products at a node: Q_x = A^T V_x, Q_u = B^T V_x and congruences().
+  template <class VX, class VXX, class QX, class QU, class MSA, class MSB, class MQxx, class MQxu, class MQuu, class MT>
+  void q_products(const VX& Vx, const VXX& Vxx, QX&& Qx, QU&& Qu, MSA&& SA, MSB&& SB, MQxx&& Qxx, MQxu&& Qxu,
+                  MQuu&& Quu, MT&& tmp) const {
+    At_times(Vx, Qx);
+    Bt_times(Vx, Qu);
+    congruences(Vxx, SA, SB, Qxx, Qxu, Quu, tmp);
+  }
+
  private:
   Mat<NU, NU> a_q_;  // dt a_q
   Mat<NU, NU> a_v_;  // I + dt a_v

@@ -60,16 +60,13 @@ template <class Model>
 auto IlqrSolver<Model>::costate_products(const MatSS& A, const MatSU& B) -> void {
   Workspace& w = ws_;
   if constexpr (kEulerBlocks) {
-    const detail::EulerBlocks<NX, NU> euler(A, B);
-    euler.Bt_times(w.p, w.gu);
-    euler.At_times(w.p, w.gs);
+    detail::EulerBlocks<NX, NU>(A, B).costate(w.p, w.gu, w.gs);
     return;
   } else if constexpr (kRunTimeEulerBlocks) {
     if (nu_ == 3 && nx_ == 6) {  // the fixed-size kernels on maps of the run-time-sized storage
-      const detail::EulerBlocks<6, 3> euler(detail::fixed_view<6, 6>(A), detail::fixed_view<6, 3>(B));
-      const auto p = detail::fixed_view<6, 1>(w.p);
-      euler.Bt_times(p, Eigen::Map<Vec<3>>(w.gu.data()));
-      euler.At_times(p, Eigen::Map<Vec<6>>(w.gs.data()));
+      using detail::fixed_view;
+      detail::EulerBlocks<6, 3>(fixed_view<6, 6>(A), fixed_view<6, 3>(B))
+          .costate(fixed_view<6, 1>(w.p), Eigen::Map<Vec<3>>(w.gu.data()), Eigen::Map<Vec<6>>(w.gs.data()));
       return;
     }
   }
@@ -81,22 +78,19 @@ template <class Model>
 auto IlqrSolver<Model>::q_products(const MatSS& A, const MatSU& B, bool joseph) -> void {
   Workspace& w = ws_;
   if constexpr (kEulerBlocks) {
-    const detail::EulerBlocks<NX, NU> euler(A, B);
-    euler.At_times(w.Vx, w.Qx);
-    euler.Bt_times(w.Vx, w.Qu);
-    euler.congruences(w.Vxx, w.SA, w.SB, w.Qxx, w.Qxu, w.Quu, w.Acl);  // Acl: scratch until the Joseph form
+    // w.Acl: scratch here, until the Joseph form's value update writes it.
+    detail::EulerBlocks<NX, NU>(A, B).q_products(w.Vx, w.Vxx, w.Qx, w.Qu, w.SA, w.SB, w.Qxx, w.Qxu, w.Quu, w.Acl);
     if (joseph) w.Qxx.setZero();
     return;
   } else if constexpr (kRunTimeEulerBlocks) {
     if (nu_ == 3 && nx_ == 6) {  // as costate_products
-      const detail::EulerBlocks<6, 3> euler(detail::fixed_view<6, 6>(A), detail::fixed_view<6, 3>(B));
-      const auto Vx = detail::fixed_view<6, 1>(w.Vx);
-      euler.At_times(Vx, Eigen::Map<Vec<6>>(w.Qx.data()));
-      euler.Bt_times(Vx, Eigen::Map<Vec<3>>(w.Qu.data()));
-      euler.congruences(detail::fixed_view<6, 6>(w.Vxx), Eigen::Map<Mat<6, 6>>(w.SA.data()),
-                        Eigen::Map<Mat<6, 3>>(w.SB.data()), Eigen::Map<Mat<6, 6>>(w.Qxx.data()),
-                        Eigen::Map<Mat<6, 3>>(w.Qxu.data()), Eigen::Map<Mat<3, 3>>(w.Quu.data()),
-                        Eigen::Map<Mat<6, 6>>(w.Acl.data()));
+      using detail::fixed_view;
+      detail::EulerBlocks<6, 3>(fixed_view<6, 6>(A), fixed_view<6, 3>(B))
+          .q_products(fixed_view<6, 1>(w.Vx), fixed_view<6, 6>(w.Vxx), Eigen::Map<Vec<6>>(w.Qx.data()),
+                      Eigen::Map<Vec<3>>(w.Qu.data()), Eigen::Map<Mat<6, 6>>(w.SA.data()),
+                      Eigen::Map<Mat<6, 3>>(w.SB.data()), Eigen::Map<Mat<6, 6>>(w.Qxx.data()),
+                      Eigen::Map<Mat<6, 3>>(w.Qxu.data()), Eigen::Map<Mat<3, 3>>(w.Quu.data()),
+                      Eigen::Map<Mat<6, 6>>(w.Acl.data()));
       if (joseph) w.Qxx.setZero();
       return;
     }
