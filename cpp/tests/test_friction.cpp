@@ -2,9 +2,10 @@
 // contact dynamics against the library's pinned-fingertip DAE and the equations of motion, the sticking
 // contact under the force-vector design of Theorem 2 (control/point_contact_design.hpp), the touchdown
 // impacts against impact.hpp and the momentum balance, slip, re-stick and lift-off, and no heap
-// allocation in a step.
+// allocation in a step, for n = 3 and for the run-time-sized simulator (which follows the fixed one).
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
 
 #include "finger_lq/control/point_contact_design.hpp"
 #include "finger_lq/model/dynamics.hpp"
@@ -493,6 +494,106 @@ TEST_CASE("AStepMakesNoHeapAllocation") {
   CHECK(ok == 30);
   CHECK(tr.count(FrictionEventKind::Slip) >= 1);
   CHECK(tr.count(FrictionEventKind::Liftoff) == 1);
+}
+
+TEST_CASE("ARunTimeSizedStepMakesNoHeapAllocationAndFollowsTheFixedSizeOne") {
+  // 0.5 mm off the surface, moving onto it at 50 mm/s with 10 mm/s along it, no torque: free flight under
+  // gravity and a touchdown whose sticking impulse lies outside the cone (mu = 0.5), so it slides; a press
+  // along the normal (friction stops the slide: re-stick), a push at 45 deg outside the cone (slip), the
+  // press again (re-stick), a pull (unilateral lift-off), free flight. The same torques drive
+  // FrictionSimulator<3> and FrictionSimulator<Dynamic> side by side; every step and sample of both is
+  // counted, the steps that record events into the reserved events vectors included.
+  using SimX = FrictionSimulator<Dynamic>;
+  // The fixed size's records are the types they were (Vec<3>: its outputs unchanged), the Dynamic ones bounded.
+  static_assert(std::is_same_v<decltype(FrictionSample<3>::theta), Vec<3>>);
+  static_assert(std::is_same_v<decltype(FrictionEvent<3>::thetadot_after), Vec<3>>);
+  static_assert(decltype(FrictionSample<Dynamic>::tau)::MaxRowsAtCompileTime == kMaxDynamicJoints);
+  static_assert(decltype(FrictionEvent<Dynamic>::theta)::MaxRowsAtCompileTime == kMaxDynamicJoints);
+  const SimSettings ss = settings(0.08, false, ContactModel::Unilateral);
+  const Sim sim3(paper_chain(), paper_surface(), 0.5, ss);
+  const SimX simx(Chain<Dynamic>(ChainParams::paper()), paper_surface(), 0.5, ss);
+  Vec<3> q = paper_theta0();
+  q[0] -= 0.5e-3 / paper_chain().jacobian(q)(0, 0);  // first order: Phi = -0.5 mm
+  Vec<6> x0;
+  x0 << q, joint_velocity_for(q, Vec2(0.05, 0.01));
+  auto st3 = sim3.initial_state(x0);
+  auto stx = simx.initial_state(VecX(x0));
+  Sim::Events ev3;
+  SimX::Events evx;
+  ev3.reserve(32);
+  evx.reserve(32);
+  FrictionSample<3> s3;
+  FrictionSample<Dynamic> sx;
+  const Vec<3> zero = Vec<3>::Zero();
+  const Vec<3> press = holding_torque(paper_theta0(), Vec2(0.1, 0));
+  const Vec<3> push = holding_torque(paper_theta0(), force_from_direction(0.1, 45 * kDeg));
+  const Vec<3> pull = holding_torque(paper_theta0(), Vec2(-0.05, 0));
+  VecX taux = VecX::Zero(3);
+  long made3 = 0, madex = 0, most_in_a_step = 0;
+  int mode_steps[3] = {0, 0, 0};  // steps ending in free flight, sticking, slipping (fixed simulator)
+  int event_steps = 0, ok = 0, same_mode = 0;
+  double worst = 0;
+  for (int k = 0; k < sim3.steps(); ++k) {
+    const Vec<3>& tau = k < 15 ? zero : (k < 25 ? press : (k < 35 ? push : (k < 55 ? press : pull)));
+    taux = tau;  // same size: no reallocation
+    const std::size_t events_before = evx.size();
+    long before = allocation_count();
+    const SimStatus status3 = sim3.step(st3, tau, 0, ev3);
+    const bool sampled3 = sim3.sample(st3, tau, 0, s3);
+    made3 += allocation_count() - before;
+    before = allocation_count();
+    const SimStatus statusx = simx.step(stx, taux, 0, evx);
+    const bool sampledx = simx.sample(stx, taux, 0, sx);
+    const long made = allocation_count() - before;
+    madex += made;
+    most_in_a_step = std::max(most_in_a_step, made);
+    ok += status3 == SimStatus::Ok && statusx == SimStatus::Ok && sampled3 && sampledx;
+    event_steps += evx.size() != events_before;
+    ++mode_steps[static_cast<int>(st3.mode)];
+    same_mode += stx.mode == st3.mode;
+    worst = std::max(worst, (st3.x - Vec<6>(stx.x)).cwiseAbs().maxCoeff() / std::max(1.0, st3.x.cwiseAbs().maxCoeff()));
+  }
+  const int steps = sim3.steps();
+  INFO("free/stick/slip steps " << mode_steps[0] << "/" << mode_steps[1] << "/" << mode_steps[2] << ", "
+                                << ev3.size() << " events in " << event_steps << " steps, allocations " << made3
+                                << " (n = 3) and " << madex << " (Dynamic, at most " << most_in_a_step
+                                << " in a step), state diff " << worst);
+  CHECK(made3 == 0);
+  CHECK(madex == 0);
+  REQUIRE(ok == steps);
+  // The scenario went through what it says, so the zeros above are not vacuous: free flight, sticking and
+  // slipping steps, the touchdown, slip, re-stick and lift-off events, and steps that recorded events.
+  CHECK(mode_steps[static_cast<int>(ContactMode::Free)] >= 2);
+  CHECK(mode_steps[static_cast<int>(ContactMode::Stick)] >= 1);
+  CHECK(mode_steps[static_cast<int>(ContactMode::Slip)] >= 1);
+  const auto count = [](const Sim::Events& ev, FrictionEventKind kind) {
+    return std::count_if(ev.begin(), ev.end(), [&](const auto& e) { return e.kind == kind; });
+  };
+  REQUIRE(!ev3.empty());
+  CHECK(ev3.front().kind == FrictionEventKind::Touchdown);
+  CHECK(ev3.front().after == ContactMode::Slip);
+  CHECK(count(ev3, FrictionEventKind::Stick) >= 1);
+  CHECK(count(ev3, FrictionEventKind::Slip) >= 1);
+  CHECK(count(ev3, FrictionEventKind::Liftoff) == 1);
+  CHECK(event_steps >= 3);
+  // The run-time-sized simulator takes the same path: the same modes and the same events.
+  CHECK(same_mode == steps);
+  REQUIRE(evx.size() == ev3.size());
+  for (std::size_t i = 0; i < ev3.size(); ++i) {
+    CHECK(evx[i].kind == ev3[i].kind);
+    CHECK(evx[i].step == ev3[i].step);
+    // Each event time is the upper end of a bracket of width <= event_tolerance around the crossing of its
+    // event function; the two functions differ by round-off, so their crossings agree to far below that.
+    CHECK(std::abs(evx[i].t - ev3[i].t) <= 2 * ss.event_tolerance);
+  }
+  // Same formulas on the same torques, different round-off: the fixed-size kernels against Eigen's
+  // run-time-sized ones (LLT of M, products; other summation orders), a few ulps of the O(1) state per
+  // evaluation (measured: 1.6e-16 over the 80 steps). The event locator brackets each event (touchdown, slip,
+  // re-stick, lift-off) to event_tolerance = 1e-9 s; a round-off difference in an event function that moved a
+  // bracket by its width would leave a state difference of 1e-9 s times the rates at the event (velocities
+  // <~ 1 rad/s) without anything being wrong: 1e-8 allows for that, and still catches a real divergence (a
+  // different mode or a missed event is checked above).
+  CHECK(worst <= 1e-8);
 }
 
 TEST_CASE("BadInputIsRejected") {

@@ -29,8 +29,10 @@
 //! After every contact substep the posture is projected onto the mode's constraints (Gauss-Newton,
 //! mass-weighted) and the velocity onto B J thetadot = 0, as SimSettings::project does for the line.
 //!
-//! The step loop makes no heap allocation for fixed N: the output is sized before it (prepare), the events
-//! vector reserved (a full one stops the run with TooManyEvents), no Constraint is built inside it.
+//! The step loop makes no heap allocation: the output is sized before it (prepare), the events vector
+//! reserved (a full one stops the run with TooManyEvents), no Constraint is built inside it. For N = Dynamic
+//! its temporaries and the records (FrictionSample, FrictionEvent: JointVec) are bounded (fwd.hpp), so a
+//! step allocates nothing either, free, sticking, sliding or recording an event.
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
@@ -94,9 +96,9 @@ struct FrictionSample {
   int step = -1;                             //!< control interval k
   ContactMode mode = ContactMode::Free;      //!< mode from t on
   int controller = -1;                       //!< id of the controller whose torque is applied
-  Vec<N> theta;                              //!< [rad] (n)
-  Vec<N> thetadot;                           //!< [rad/s] (n)
-  Vec<N> tau;                                //!< torque held from t on [N m] (n)
+  JointVec<N> theta;                         //!< [rad] (n)
+  JointVec<N> thetadot;                      //!< [rad/s] (n)
+  JointVec<N> tau;                           //!< torque held from t on [N m] (n)
   Vec2 lambda = Vec2::Constant(nan);         //!< (lambda_n, lambda_t) [N]: the force in the surface frame; 0 when free
   Vec2 force = Vec2::Constant(nan);          //!< lambda_n n + lambda_t t: the force the fingertip applies [N]
   Vec2 tip = Vec2::Constant(nan);            //!< fingertip [m]
@@ -119,9 +121,9 @@ struct FrictionEvent {
   Vec2 lambda = Vec2::Constant(nan);        //!< (lambda_n, lambda_t) just before the event [N] (touchdown: 0)
   Vec2 tip = Vec2::Constant(nan);           //!< fingertip at the event [m]
   Vec2 tip_velocity = Vec2::Constant(nan);  //!< just after the event [m/s]
-  Vec<N> theta;                             //!< posture at the event [rad] (n)
-  Vec<N> thetadot_before;                   //!< [rad/s] (n)
-  Vec<N> thetadot_after;                    //!< [rad/s] (n): after the impact (touchdown), else the same
+  JointVec<N> theta;                        //!< posture at the event [rad] (n)
+  JointVec<N> thetadot_before;              //!< [rad/s] (n)
+  JointVec<N> thetadot_after;               //!< [rad/s] (n): after the impact (touchdown), else the same
 };
 
 //! The simulator's state at a control instant.
@@ -160,6 +162,9 @@ class FrictionSimulator {
   using SampleT = FrictionSample<N>;
   using Events = std::vector<FrictionEvent<N>>;
   using TrajectoryT = FrictionTrajectory<N>;
+  // The step's temporaries: VecN, VecS, Mat<...> themselves for a fixed N, bounded for N = Dynamic.
+  using WVecN = JointVec<N>;
+  using WVecS = StateVec<N>;
 
   //! Validates the settings (InvalidArgument names the field): mu >= 0 finite, restitution 0.
   FrictionSimulator(const Chain<N>& chain, const Constraint<1>& surface, Scalar mu,
@@ -239,20 +244,29 @@ class FrictionSimulator {
 
  private:
   static constexpr int kMaxEventsPerSubstep = 16;
-  using Mat2N = Mat<2, N>;
+  // Mat<2, N>, Mat<N, 2> and Eigen::LLT<Mat<N, N>> (of M(theta)) for a fixed N, bounded for N = Dynamic.
+  using Mat2N = typename Chain<N>::Mat2N;
+  using MatN2 = BoundedMat<N, 2, max_joints(N), 2>;
+  using Llt = Eigen::LLT<typename Chain<N>::MatN>;
+  // The `tau` of the private functions is always the caller's own VecN (step's, run's), never a temporary.
 
   bool unilateral() const { return settings_.contact_model == ContactModel::Unilateral; }
-  Scalar phi_of(const VecS& x) const { return n_.dot(chain_.fingertip(VecN(x.head(dof())))) - offset_; }
+  Scalar phi_of(const VecIn<S>& x) const { return n_.dot(chain_.fingertip(WVecN(x.head(dof())))) - offset_; }
 
   //! xdot and lambda of the mode (point, s) at x under tau; false if the DAE is singular.
-  bool xdot_of(ContactMode mode, const Vec2& point, Scalar s, const VecS& x, const VecN& tau, VecS& xdot,
+  bool xdot_of(ContactMode mode, const Vec2& point, Scalar s, const VecIn<S>& x, const VecN& tau, WVecS& xdot,
                Vec2& lambda) const noexcept;
-  bool rk4(ContactMode mode, const Vec2& point, Scalar s, const VecS& x, const VecN& tau, Scalar H,
-           VecS& x1) const noexcept;
+  bool rk4(ContactMode mode, const Vec2& point, Scalar s, const WVecS& x, const VecN& tau, Scalar H,
+           WVecS& x1) const noexcept;
   //! Projects x onto the mode's constraints (position, then velocity); false if it fails.
-  bool project(ContactMode mode, const Vec2& point, VecS& x) const noexcept;
-  //! The mode's event function at x (< 0: stays in the mode); `which` says which condition is the largest.
-  Scalar event_value(const State& st, const VecS& x, const VecN& tau, int& which, bool& ok) const noexcept;
+  bool project(ContactMode mode, const Vec2& point, WVecS& x) const noexcept;
+  //! The event function at x of the mode (point, s) (< 0: stays in the mode); `which` says which condition
+  //! is the largest.
+  Scalar event_value(ContactMode mode, const Vec2& point, Scalar s, const VecIn<S>& x, const VecN& tau, int& which,
+                     bool& ok) const noexcept;
+  Scalar event_value(const State& st, const VecIn<S>& x, const VecN& tau, int& which, bool& ok) const noexcept {
+    return event_value(st.mode, st.point, st.slip_sign, x, tau, which, ok);
+  }
   //! Applies the transitions whose conditions hold at the state's own instant t (bracket 0).
   SimStatus settle(State& st, Scalar t, const VecN& tau, Events& events) const noexcept;
   //! The transition `which` (event_value's) at st, time t.
@@ -261,7 +275,7 @@ class FrictionSimulator {
   SimStatus touchdown(State& st, Scalar t, Scalar bracket, Events& events) const noexcept;
   bool push(Events& events, const FrictionEvent<N>& ev) const noexcept {
     if (events.size() >= events.capacity()) return false;
-    events.push_back(ev);
+    events.push_back(ev);  // within capacity: no allocation (the event's vectors are bounded for N = Dynamic)
     return true;
   }
   bool fill_sample(Scalar t, const State& st, const VecN& tau, int controller, SampleT& s) const noexcept;
@@ -308,24 +322,26 @@ auto FrictionSimulator<N>::initial_state(const no_deduce<VecS>& x0) const -> Sta
     throw InvalidArgument("FrictionSimulator: start_in_contact needs |Phi(x0)| <= start_contact_tolerance, got " +
                           detail::fmt(phi) + " m");
   // Onto the line first, then held where the fingertip is.
-  const Vec2 p = chain_.fingertip(VecN(st.x.head(dof())));
-  if (!project(ContactMode::Slip, p, st.x))
+  WVecS x = st.x;
+  const Vec2 p = chain_.fingertip(WVecN(x.head(dof())));
+  if (!project(ContactMode::Slip, p, x))
     throw InvalidArgument("FrictionSimulator: x0 could not be projected onto the surface");
-  st.point = chain_.fingertip(VecN(st.x.head(dof())));
-  if (!project(ContactMode::Stick, st.point, st.x))
+  st.point = chain_.fingertip(WVecN(x.head(dof())));
+  if (!project(ContactMode::Stick, st.point, x))
     throw InvalidArgument("FrictionSimulator: x0 could not be held at its contact point (singular J)");
+  st.x = x;
   st.mode = ContactMode::Stick;
   return st;
 }
 
 template <int N>
-bool FrictionSimulator<N>::xdot_of(ContactMode mode, const Vec2& point, Scalar s, const VecS& x, const VecN& tau,
-                                   VecS& xdot, Vec2& lambda) const noexcept {
+bool FrictionSimulator<N>::xdot_of(ContactMode mode, const Vec2& point, Scalar s, const VecIn<S>& x,
+                                   const VecN& tau, WVecS& xdot, Vec2& lambda) const noexcept {
   const int n = dof();
-  const VecN q = x.head(n), qd = x.tail(n);
+  const WVecN q = x.head(n), qd = x.tail(n);
   const auto trig = chain_.link_trig(q);
-  const Eigen::LLT<Mat<N, N>> chol(chain_.mass_matrix(trig));
-  const VecN qdd_free = chol.solve(tau - chain_.nonlinear_effects(trig, qd));
+  const Llt chol(chain_.mass_matrix(trig));
+  const WVecN qdd_free = chol.solve(tau - chain_.nonlinear_effects(trig, qd));
   xdot.resize(2 * n);
   lambda.setZero();
   if (mode == ContactMode::Free) {
@@ -340,8 +356,8 @@ bool FrictionSimulator<N>::xdot_of(ContactMode mode, const Vec2& point, Scalar s
     Mat<2, 2> B;
     B.row(0) = n_.transpose();
     B.row(1) = t_.transpose();
-    const Mat<2, N> JB = B * J;
-    const Mat<N, 2> Y = chol.solve(JB.transpose());  // M^-1 J^T B^T
+    const Mat2N JB = B * J;
+    const MatN2 Y = chol.solve(JB.transpose());  // M^-1 J^T B^T
     const Mat<2, 2> Sc = JB * Y;
     const Scalar det = Sc.determinant();
     if (!(std::abs(det) > 1e-14 * Sc.squaredNorm())) return false;
@@ -353,8 +369,8 @@ bool FrictionSimulator<N>::xdot_of(ContactMode mode, const Vec2& point, Scalar s
   }
   // Slip: B = n^T, A = (n + s mu t)^T, lambda_t = s mu lambda_n.
   const Vec2 w = n_ + s * mu_ * t_;
-  const Vec<N> JBt = J.transpose() * n_, JAt = J.transpose() * w;
-  const VecN Y = chol.solve(JAt);
+  const WVecN JBt = J.transpose() * n_, JAt = J.transpose() * w;
+  const WVecN Y = chol.solve(JAt);
   const Scalar Sc = JBt.dot(Y);
   if (!(std::abs(Sc) > 1e-14 * JBt.norm() * Y.norm())) return false;
   const Scalar phi = n_.dot(p) - offset_, phidot = n_.dot(pdot);
@@ -366,12 +382,12 @@ bool FrictionSimulator<N>::xdot_of(ContactMode mode, const Vec2& point, Scalar s
 }
 
 template <int N>
-bool FrictionSimulator<N>::rk4(ContactMode mode, const Vec2& point, Scalar s, const VecS& x, const VecN& tau, Scalar H,
-                               VecS& x1) const noexcept {
+bool FrictionSimulator<N>::rk4(ContactMode mode, const Vec2& point, Scalar s, const WVecS& x, const VecN& tau,
+                               Scalar H, WVecS& x1) const noexcept {
   bool ok = true;
   x1 = rk4_step(
-      [&](const VecS& y) {
-        VecS f;
+      [&](const WVecS& y) {
+        WVecS f;
         Vec2 l;
         if (!xdot_of(mode, point, s, y, tau, f, l)) {
           ok = false;
@@ -384,7 +400,7 @@ bool FrictionSimulator<N>::rk4(ContactMode mode, const Vec2& point, Scalar s, co
 }
 
 template <int N>
-bool FrictionSimulator<N>::project(ContactMode mode, const Vec2& point, VecS& x) const noexcept {
+bool FrictionSimulator<N>::project(ContactMode mode, const Vec2& point, WVecS& x) const noexcept {
   if (mode == ContactMode::Free) return true;
   const int n = dof();
   const int m = mode == ContactMode::Stick ? 2 : 1;
@@ -393,27 +409,27 @@ bool FrictionSimulator<N>::project(ContactMode mode, const Vec2& point, VecS& x)
   B.row(1) = t_.transpose();
   Vec2 b(offset_, t_.dot(point));
   if (mode == ContactMode::Stick) b[0] = n_.dot(point);
-  VecN q = x.head(n);
+  WVecN q = x.head(n);
   // Gauss-Newton on B p(theta) = b (rows 0..m-1), the M-weighted least-norm correction (impact.hpp).
-  auto solve = [&](const VecN& qq, const Vec2& rhs, VecN& dq) {
+  auto solve = [&](const WVecN& qq, const Vec2& rhs, WVecN& dq) {
     const Mat2N J = chain_.jacobian(qq);
-    const Eigen::LLT<Mat<N, N>> chol(chain_.mass_matrix(qq));
+    const Llt chol(chain_.mass_matrix(qq));
     if (m == 2) {
-      const Mat<2, N> JB = B * J;
-      const Mat<N, 2> Y = chol.solve(JB.transpose());
+      const Mat2N JB = B * J;
+      const MatN2 Y = chol.solve(JB.transpose());
       const Mat<2, 2> Sc = JB * Y;
       if (!(std::abs(Sc.determinant()) > 1e-14 * Sc.squaredNorm())) return false;
       dq = Y * (Sc.inverse() * rhs);
     } else {
-      const VecN JBt = J.transpose() * n_;
-      const VecN Y = chol.solve(JBt);
+      const WVecN JBt = J.transpose() * n_;
+      const WVecN Y = chol.solve(JBt);
       const Scalar Sc = JBt.dot(Y);
       if (!(Sc > 0)) return false;
       dq = Y * (rhs[0] / Sc);
     }
     return true;
   };
-  VecN dq(n);
+  WVecN dq(n);
   for (int it = 0;; ++it) {
     const Vec2 r = B * chain_.fingertip(q) - b;
     const Scalar res = m == 2 ? r.cwiseAbs().maxCoeff() : std::abs(r[0]);
@@ -423,7 +439,7 @@ bool FrictionSimulator<N>::project(ContactMode mode, const Vec2& point, VecS& x)
   }
   x.head(n) = q;
   // Velocity onto B J thetadot = 0: the plastic impulse of the mode's constraints.
-  const Vec2 v = B * (chain_.jacobian(q) * VecN(x.tail(n)));
+  const Vec2 v = B * (chain_.jacobian(q) * WVecN(x.tail(n)));
   if (!solve(q, v, dq)) return false;
   x.tail(n) -= dq;
   return true;
@@ -431,29 +447,29 @@ bool FrictionSimulator<N>::project(ContactMode mode, const Vec2& point, VecS& x)
 
 template <int N>
 bool FrictionSimulator<N>::contact_force(const State& st, const no_deduce<VecN>& tau, Vec2& lambda) const noexcept {
-  VecS f;
+  WVecS f;
   return xdot_of(st.mode, st.point, st.slip_sign, st.x, tau, f, lambda);
 }
 
 // Event conditions, as g < 0 while the mode holds. which: 0 none/phi, 1 slip (stick), 2 stop (slip), 3 lift-off.
 template <int N>
-Scalar FrictionSimulator<N>::event_value(const State& st, const VecS& x, const VecN& tau, int& which,
-                                         bool& ok) const noexcept {
+Scalar FrictionSimulator<N>::event_value(ContactMode mode, const Vec2& point, Scalar s, const VecIn<S>& x,
+                                         const VecN& tau, int& which, bool& ok) const noexcept {
   ok = true;
   which = 0;
-  if (st.mode == ContactMode::Free) return phi_of(x);
-  VecS f;
+  if (mode == ContactMode::Free) return phi_of(x);
+  WVecS f;
   Vec2 l;
-  if (!xdot_of(st.mode, st.point, st.slip_sign, x, tau, f, l)) {
+  if (!xdot_of(mode, point, s, x, tau, f, l)) {
     ok = false;
     return NAN;
   }
   Scalar g = -INFINITY;
-  if (st.mode == ContactMode::Stick) {
+  if (mode == ContactMode::Stick) {
     g = std::abs(l[1]) - mu_ * l[0];
     which = 1;
   } else {
-    g = -st.slip_sign * t_.dot(chain_.jacobian(VecN(x.head(dof()))) * VecN(x.tail(dof())));
+    g = -s * t_.dot(chain_.jacobian(WVecN(x.head(dof()))) * WVecN(x.tail(dof())));
     which = 2;
   }
   if (unilateral() && -l[0] > g) {
@@ -472,7 +488,7 @@ SimStatus FrictionSimulator<N>::transition(State& st, int which, Scalar t, Scala
   ev.step = st.k;
   ev.before = st.mode;
   ev.thetadot_before = st.x.tail(dof());
-  VecS f;
+  WVecS f;
   if (!xdot_of(st.mode, st.point, st.slip_sign, st.x, tau, f, ev.lambda)) return SimStatus::SingularConstraint;
   const int n = dof();
   if (which == 3) {  // lift-off
@@ -486,9 +502,9 @@ SimStatus FrictionSimulator<N>::transition(State& st, int which, Scalar t, Scala
     st.slip_sign = ev.lambda[1] >= 0 ? 1 : -1;
     st.point.setConstant(NAN);
   } else {  // the slide stopped: stick here if the cone holds the sticking force, else slide back
-    const Vec2 p = chain_.fingertip(VecN(st.x.head(n)));
+    const Vec2 p = chain_.fingertip(WVecN(st.x.head(n)));
     Vec2 l;
-    VecS xs = st.x;
+    WVecS xs = st.x;
     bool holds = project(ContactMode::Stick, p, xs) && xdot_of(ContactMode::Stick, p, 0, xs, tau, f, l) &&
                  std::abs(l[1]) <= mu_ * l[0];
     if (holds) {
@@ -505,8 +521,8 @@ SimStatus FrictionSimulator<N>::transition(State& st, int which, Scalar t, Scala
   ev.after = st.mode;
   ev.theta = st.x.head(n);
   ev.thetadot_after = st.x.tail(n);
-  ev.tip = chain_.fingertip(VecN(st.x.head(n)));
-  ev.tip_velocity = chain_.jacobian(VecN(st.x.head(n))) * VecN(st.x.tail(n));
+  ev.tip = chain_.fingertip(WVecN(st.x.head(n)));
+  ev.tip_velocity = chain_.jacobian(WVecN(st.x.head(n))) * WVecN(st.x.tail(n));
   return push(events, ev) ? SimStatus::Ok : SimStatus::TooManyEvents;
 }
 
@@ -539,19 +555,19 @@ SimStatus FrictionSimulator<N>::touchdown(State& st, Scalar t, Scalar bracket, E
   ev.before = ContactMode::Free;
   ev.lambda.setZero();
   // Onto the line (the bracket leaves Phi of order tolerance * Phidot >= 0), keeping the velocity.
-  const VecN qd_minus = st.x.tail(n);
-  VecS xe = st.x;
+  const WVecN qd_minus = st.x.tail(n);
+  WVecS xe = st.x;
   if (!project(ContactMode::Slip, Vec2::Zero(), xe)) return SimStatus::ProjectionFailed;
   xe.tail(n) = qd_minus;
-  const VecN q = xe.head(n);
+  const WVecN q = xe.head(n);
   const Mat2N J = chain_.jacobian(q);
-  const Eigen::LLT<Mat<N, N>> chol(chain_.mass_matrix(q));
+  const Llt chol(chain_.mass_matrix(q));
   Mat<2, 2> B;
   B.row(0) = n_.transpose();
   B.row(1) = t_.transpose();
   // The sticking impact: the plastic impulse that stops both components (impact.hpp with m = 2).
-  const Mat<2, N> JB = B * J;
-  const Mat<N, 2> Y = chol.solve(JB.transpose());
+  const Mat2N JB = B * J;
+  const MatN2 Y = chol.solve(JB.transpose());
   const Mat<2, 2> Sc = JB * Y;
   if (!(std::abs(Sc.determinant()) > 1e-14 * Sc.squaredNorm())) return SimStatus::SingularConstraint;
   const Vec2 P = Sc.inverse() * (JB * qd_minus);
@@ -564,8 +580,8 @@ SimStatus FrictionSimulator<N>::touchdown(State& st, Scalar t, Scalar bracket, E
   } else {
     // Sliding impact: the impulse P_n (n + s mu t) on the cone's edge that stops the normal velocity only.
     const Scalar s = P[1] >= 0 ? 1 : -1;
-    const VecN JAt = J.transpose() * (n_ + s * mu_ * t_);
-    const VecN Ya = chol.solve(JAt);
+    const WVecN JAt = J.transpose() * (n_ + s * mu_ * t_);
+    const WVecN Ya = chol.solve(JAt);
     const Scalar Sn = n_.dot(J * Ya);
     if (!(std::abs(Sn) > 0)) return SimStatus::SingularConstraint;
     const Scalar Pn = n_.dot(J * qd_minus) / Sn;
@@ -581,7 +597,7 @@ SimStatus FrictionSimulator<N>::touchdown(State& st, Scalar t, Scalar bracket, E
   ev.thetadot_before = qd_minus;
   ev.thetadot_after = xe.tail(n);
   ev.tip = chain_.fingertip(q);
-  ev.tip_velocity = J * VecN(xe.tail(n));
+  ev.tip_velocity = J * WVecN(xe.tail(n));
   return push(events, ev) ? SimStatus::Ok : SimStatus::TooManyEvents;
 }
 
@@ -589,7 +605,7 @@ template <int N>
 SimStatus FrictionSimulator<N>::substep(State& st, Scalar& t, Scalar tb, const VecN& tau,
                                         Events& events) const noexcept {
   const Scalar H = tb - t;
-  VecS x1;
+  WVecS x1;
   if (!rk4(st.mode, st.point, st.slip_sign, st.x, tau, H, x1)) return SimStatus::NonFiniteState;
   if (st.mode != ContactMode::Free && !project(st.mode, st.point, x1)) return SimStatus::ProjectionFailed;
   int which0 = 0, which1 = 0;
@@ -604,21 +620,23 @@ SimStatus FrictionSimulator<N>::substep(State& st, Scalar& t, Scalar tb, const V
   }
   // Locate the first crossing of g on the RK4 step of length s from the substep start (g0 <= 0 here: a
   // condition that held at the start was settled there; a just-started slide has g0 = 0, taken as -0).
-  const VecS x0 = st.x;
-  const State st0 = st;
+  const WVecS x0 = st.x;
+  const ContactMode mode0 = st.mode;  // st is not modified before the crossing is located
+  const Vec2 point0 = st.point;
+  const Scalar sign0 = st.slip_sign;
   auto g = [&](Scalar s) {
-    VecS xs;
-    if (!rk4(st0.mode, st0.point, st0.slip_sign, x0, tau, s, xs)) return Scalar(NAN);
-    if (st0.mode != ContactMode::Free && !project(st0.mode, st0.point, xs)) return Scalar(NAN);
+    WVecS xs;
+    if (!rk4(mode0, point0, sign0, x0, tau, s, xs)) return Scalar(NAN);
+    if (mode0 != ContactMode::Free && !project(mode0, point0, xs)) return Scalar(NAN);
     int w = 0;
     bool okk = true;
-    const Scalar v = event_value(st0, xs, tau, w, okk);
+    const Scalar v = event_value(mode0, point0, sign0, xs, tau, w, okk);
     return okk ? v : Scalar(NAN);
   };
   const Scalar ga = g0 < 0 ? g0 : -std::numeric_limits<Scalar>::min();
   const EventBracket br =
       locate_event(g, Scalar(0), ga, H, g1, settings_.event_tolerance, settings_.event_max_iterations);
-  VecS xe = x1;
+  WVecS xe = x1;
   if (br.hi < H) {
     if (!rk4(st.mode, st.point, st.slip_sign, x0, tau, br.hi, xe)) return SimStatus::NonFiniteState;
     if (st.mode != ContactMode::Free && !project(st.mode, st.point, xe)) return SimStatus::ProjectionFailed;
@@ -665,7 +683,7 @@ template <int N>
 bool FrictionSimulator<N>::fill_sample(Scalar t, const State& st, const VecN& tau, int controller,
                                        SampleT& s) const noexcept {
   const int n = dof();
-  const VecN q = st.x.head(n), qd = st.x.tail(n);
+  const WVecN q = st.x.head(n), qd = st.x.tail(n);
   s.t = t;
   s.step = st.k;
   s.mode = st.mode;
@@ -677,7 +695,7 @@ bool FrictionSimulator<N>::fill_sample(Scalar t, const State& st, const VecN& ta
   s.tip_velocity = chain_.jacobian(q) * qd;
   s.phi = n_.dot(s.tip) - offset_;
   s.contact_point = st.point;
-  VecS f;
+  WVecS f;
   const bool ok = xdot_of(st.mode, st.point, st.slip_sign, st.x, tau, f, s.lambda);
   if (!ok) s.lambda.setConstant(SampleT::nan);
   s.force = s.lambda[0] * n_ + s.lambda[1] * t_;
