@@ -1,13 +1,17 @@
 // Kinematics and dynamics of the chain against closed forms, finite differences and
 // energy conservation.
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <random>
 #include <vector>
 
 #include "finger_lq/model/chain.hpp"
 #include "finger_lq/model/dynamics.hpp"
 #include "finger_lq/model/integrators.hpp"
 #include "finger_lq/model/numdiff.hpp"
+#include "finger_lq/model/sin_cos.hpp"
 #include "test_utils.hpp"
 
 using namespace finger_lq;
@@ -185,5 +189,46 @@ TEST_CASE("ZeroTorqueEnergyDriftShrinksAtFourthOrder") {
     INFO("n = " << n << ", drift " << d1 << " -> " << d2);
     CHECK(d2 > 1e-14);
     CHECK(d1 / d2 == doctest::Approx(16).epsilon(0.25));
+  }
+}
+
+// The link angles' sincos (model/sin_cos.hpp) against libm's sin and cos, which glibc rounds to within an ulp.
+// Bound: Cephes documents a peak relative error of 2.2e-16 (one eps) for |x| <= 1.07e9, so two eps relative is one
+// eps of the method plus one of libm's rounding. Near a zero of sin or cos away from x = 0 the relative error is the
+// reduction's absolute error over a tiny value: z = ((|x| - y DP1) - y DP2) - y DP3 is exact but for the rounding of
+// y DP3 (DP3 = 2.7e-15, y ~ 4|x|/pi), at most eps/2 of it, which the bound adds. Beyond 2^30, and for NaN and
+// infinities, it must be libm's values exactly.
+TEST_CASE("TheLinkAnglesSinCosMatchesLibmToTwoUlp") {
+  const double eps = std::numeric_limits<double>::epsilon();
+  auto check = [&](double x) {
+    double s = 0, c = 0;
+    detail::sin_cos(x, s, c);
+    const double s_ref = std::sin(x), c_ref = std::cos(x);
+    const double reduction = eps * 2.7e-15 * (std::abs(x) * 4 / M_PI + 1);
+    INFO("x = " << x);
+    CHECK(std::abs(s - s_ref) <= 2 * eps * std::abs(s_ref) + reduction);
+    CHECK(std::abs(c - c_ref) <= 2 * eps * std::abs(c_ref) + reduction);
+  };
+  std::mt19937_64 rng(7);
+  for (double range : {1.0, 10.0, 1e3, 1e6}) {
+    std::uniform_real_distribution<double> d(-range, range);
+    for (int i = 0; i < 20000; ++i) check(d(rng));
+  }
+  // The octant boundaries k pi/4 (where the polynomials swap and the signs flip) and their neighbours in ulps.
+  for (int k = -64; k <= 64; ++k) {
+    double x = k * std::atan(1.0);
+    for (int u = 0; u < 3; ++u) x = std::nextafter(x, -1e300);
+    for (int u = 0; u < 7; ++u, x = std::nextafter(x, 1e300)) check(x);
+  }
+  for (double x : {0.0, -0.0, 1e-300, -1e-300, 4.9e-324, 1e-8, 1.073741824e9}) check(x);
+  double s = 1, c = 1;
+  detail::sin_cos(-0.0, s, c);
+  CHECK(std::signbit(s));  // sin(-0) = -0, as libm
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double x : {1.1e9, -3e12, 1e300, inf, -inf, std::numeric_limits<double>::quiet_NaN()}) {
+    detail::sin_cos(x, s, c);
+    const double s_ref = std::sin(x), c_ref = std::cos(x);
+    CHECK((s == s_ref || (std::isnan(s) && std::isnan(s_ref))));
+    CHECK((c == c_ref || (std::isnan(c) && std::isnan(c_ref))));
   }
 }

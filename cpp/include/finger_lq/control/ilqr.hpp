@@ -382,7 +382,14 @@ class IlqrSolver {
     if (mu < settings_.reg_min) mu = 0;
   }
 
+  //! Whether every A_k, B_k is finite. One sum of all their entries first: finite only if every entry is (a NaN or
+  //! an infinity propagates, Inf - Inf being NaN); a non-finite sum of finite entries (an overflow) is told apart
+  //! by the exact test. The sum vectorises; allFinite's test entry by entry, with its early exits, took 4 % of the
+  //! paper's free-phase solve (perf, BENCHMARKS.md).
   bool allFinite_AB() const {
+    Scalar sum = 0;
+    for (int k = k0_; k < N_; ++k) sum += ws_.A[k].sum() + ws_.B[k].sum();
+    if (std::isfinite(sum)) return true;
     for (int k = k0_; k < N_; ++k)
       if (!ws_.A[k].allFinite() || !ws_.B[k].allFinite()) return false;
     return true;

@@ -16,6 +16,7 @@
 #include "finger_lq/errors.hpp"
 #include "finger_lq/fwd.hpp"
 #include "finger_lq/model/chain_params.hpp"
+#include "finger_lq/model/sin_cos.hpp"
 
 namespace finger_lq {
 
@@ -108,6 +109,11 @@ class Chain {
     VecN c, s;
   };
   LinkTrig link_trig(const ArgN& theta) const;
+  //! The same by the inline sin_cos (sin_cos.hpp: within 2 ulp of libm, ~1.5x faster): the free dynamics, which
+  //! the solvers and the simulator evaluate at every node and substep. link_trig keeps libm's values for the contact
+  //! functions, whose design's dense-QP test sits at the edge of its conditioning (test_constrained_lq: one ulp in
+  //! the trigonometry (sin_cos there too) moved the paper design's controls by 4e-5 relative, against its 1e-5).
+  LinkTrig fast_link_trig(const ArgN& theta) const;
 
   // ---------------------------------------------------------------- kinematics
 
@@ -229,6 +235,10 @@ class Chain {
   }
 
  private:
+  //! link_trig and fast_link_trig: the cumulative link angles, their sine and cosine by `sin_cos(phi, s, c)`.
+  template <class SinCos>
+  LinkTrig link_trig_by(const ArgN& theta, SinCos sin_cos) const;
+
   template <class V>
   void check(const V& v, const char* field) const {
     if (N == Dynamic) detail::require_size(v.size(), dof(), "Chain", field);
@@ -277,16 +287,29 @@ Chain<N>::Chain(const ChainParams& params) : params_(params) {
 }
 
 template <int N>
-auto Chain<N>::link_trig(const ArgN& theta) const -> LinkTrig {
+template <class SinCos>
+auto Chain<N>::link_trig_by(const ArgN& theta, SinCos sin_cos) const -> LinkTrig {
   check(theta, "theta");
   LinkTrig t{VecN(dof()), VecN(dof())};
   Scalar phi = 0;
   for (int i = 0; i < dof(); ++i) {
     phi += theta[i];
-    t.c[i] = std::cos(phi);
-    t.s[i] = std::sin(phi);
+    sin_cos(phi, t.s[i], t.c[i]);
   }
   return t;
+}
+
+template <int N>
+auto Chain<N>::link_trig(const ArgN& theta) const -> LinkTrig {
+  return link_trig_by(theta, [](Scalar phi, Scalar& s, Scalar& c) {
+    c = std::cos(phi);
+    s = std::sin(phi);
+  });
+}
+
+template <int N>
+auto Chain<N>::fast_link_trig(const ArgN& theta) const -> LinkTrig {
+  return link_trig_by(theta, [](Scalar phi, Scalar& s, Scalar& c) { detail::sin_cos(phi, s, c); });
 }
 
 template <int N>

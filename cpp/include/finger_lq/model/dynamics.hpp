@@ -169,7 +169,7 @@ StateVec<N> free_dynamics(const Chain<N>& chain, const VecIn<state_dim(N)>& x, c
     }
   const int n = chain.dof();
   const VecN q = x.head(n), qd = x.tail(n);
-  const auto trig = chain.link_trig(q);                           // once for M, C, G and the Jacobians
+  const auto trig = chain.fast_link_trig(q);                      // once for M, C, G and the Jacobians
   const detail::InertiaSolver<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
   const VecN qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
   detail::forward_dynamics_jacobians(chain, trig, qd, qdd, Vec2::Zero().eval(), chol, F_x, F_u);
@@ -205,7 +205,7 @@ void free_dynamics_second_order(const Chain<N>& chain, const VecIn<state_dim(N)>
     }
   const int n = chain.dof();
   const VecN q = x.head(n), qd = x.tail(n);
-  const auto trig = chain.link_trig(q);
+  const auto trig = chain.fast_link_trig(q);  // as free_dynamics: the derivatives of the same function
   const detail::InertiaSolver<N> chol(chain.mass_matrix(trig));  // M > 0 for valid parameters; NaN in, NaN out
   const VecN qdd = chol.solve(u - chain.nonlinear_effects(trig, qd));
   const VecN mu = chol.solve(c);
