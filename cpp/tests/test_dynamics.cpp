@@ -46,6 +46,30 @@ TEST_CASE("FreeDynamicsJacobiansMatchCentralDifferences") {
   }
 }
 
+TEST_CASE("FixedSizeLongChainJacobiansMatchCentralDifferencesAndTheRunTimeSizedOnes") {
+  // n > 3 forms F_x and F_u from one inverse of M's LDL^T and two products (forward_dynamics_jacobians), for a
+  // fixed N and for the run-time-sized chain alike: both against central differences (kCentralDiff: their
+  // truncation and round-off, as above) and against each other (kRoundOff: the same arithmetic, regrouped at
+  // most by the products' vectorisation).
+  const Chain<6> fixed(rich_params(6));
+  const Chain<Dynamic> dyn(rich_params(6));
+  for (int trial = 0; trial < 5; ++trial) {
+    const Vec<12> x = random_vector(12, -2, 2);
+    const Vec<6> u = random_vector(6, -0.05, 0.05);
+    Mat<12, 12> Fx;
+    Mat<12, 6> Fu;
+    MatX FxX, FuX, Fx_fd, Fu_fd;
+    free_dynamics(fixed, x, u, &Fx, &Fu);
+    free_dynamics(dyn, VecX(x), VecX(u), &FxX, &FuX);
+    free_dynamics_numdiff(fixed, x, u, &Fx_fd, &Fu_fd);
+    INFO("rel err F_x " << rel_err(MatX(Fx), Fx_fd) << ", F_u " << rel_err(MatX(Fu), Fu_fd));
+    CHECK(close_rel(MatX(Fx), Fx_fd, kCentralDiff));
+    CHECK(close_rel(MatX(Fu), Fu_fd, kCentralDiff));
+    CHECK(close_rel(MatX(Fx), FxX, kRoundOff));
+    CHECK(close_rel(MatX(Fu), FuX, kRoundOff));
+  }
+}
+
 TEST_CASE("FixedSizeDynamicsEqualsRunTimeSize") {
   const Chain<3> fixed(ChainParams::paper());
   const Chain<Dynamic> dyn(ChainParams::paper());

@@ -62,22 +62,43 @@ void forward_dynamics_jacobians(const Chain<N>& chain, const typename Chain<N>::
                                 const Vec2& tip_force, const Factor& chol,
                                 Mat<state_dim(N), state_dim(N)>* F_x, Mat<state_dim(N), N>* F_u) {
   const int n = chain.dof();
+  // SpdFactor's LDL^T (n > 3, fixed or run-time) solves by substitution, column by column: F_x and F_u would
+  // take 3n of them. One inverse and two products cost less (perf of the n = 12 chain's iLQR: the substitutions
+  // were 29 % of it; BENCHMARKS.md, "Against Crocoddyl"). n <= 3 keeps the closed-form inverse's products.
+  typename Chain<N>::MatN Minv;
+  bool via_inverse = false;
+  if constexpr (std::is_same_v<Factor, SpdFactor<N>> || std::is_same_v<Factor, BoundedSpdSolver<kMaxDynamicJoints>>) {
+    via_inverse = F_x != nullptr;
+    if constexpr (std::is_same_v<Factor, BoundedSpdSolver<kMaxDynamicJoints>>) via_inverse &= !chol.inverse_at_hand();
+    if (via_inverse) {
+      Minv.resize(n, n);
+      chol.inverse(Minv);
+    }
+  }
   if (F_x) {
     typename Chain<N>::MatN d_q(n, n), d_qd(n, n);
     chain.inverse_dynamics_derivatives(trig, qd, qdd, tip_force, &d_q, &d_qd);
     F_x->resize(2 * n, 2 * n);
     F_x->topLeftCorner(n, n).setZero();
     F_x->topRightCorner(n, n).setIdentity();
-    F_x->bottomLeftCorner(n, n) = -chol.solve(d_q);
-    F_x->bottomRightCorner(n, n) = -chol.solve(d_qd);
+    if (via_inverse) {
+      // Coefficient-based products: no packed GEMM (its blocking would allocate for the bounded run-time sizes).
+      F_x->bottomLeftCorner(n, n).noalias() = -Minv.lazyProduct(d_q);
+      F_x->bottomRightCorner(n, n).noalias() = -Minv.lazyProduct(d_qd);
+    } else {
+      F_x->bottomLeftCorner(n, n) = -chol.solve(d_q);
+      F_x->bottomRightCorner(n, n) = -chol.solve(d_qd);
+    }
   }
   if (F_u) {
     F_u->resize(2 * n, n);
     F_u->topRows(n).setZero();
-    if constexpr (std::is_same_v<Factor, SpdInverse<N>>) {
+    if (via_inverse) {
+      F_u->bottomRows(n) = Minv;
+    } else if constexpr (std::is_same_v<Factor, SpdInverse<N>>) {
       F_u->bottomRows(n) = chol.matrix_inverse();  // already at hand
     } else if constexpr (std::is_same_v<Factor, BoundedSpdSolver<kMaxDynamicJoints>>) {
-      typename Chain<N>::MatN Minv(n, n);
+      Minv.resize(n, n);
       if (chol.inverse_at_hand())
         chol.inverse(Minv);
       else
