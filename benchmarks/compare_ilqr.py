@@ -7,6 +7,10 @@ Like for like (issue 16; BENCHMARKS.md's table): after `benchmarks/peer/build.sh
 
     python benchmarks/compare_ilqr.py --peer build/peer [--rounds 7] [--reps 3] [--n6] [--n12]
 
+`--instructions` adds the instructions each solver executes per solve and per backward pass (valgrind's
+callgrind on the generic build, capped within 1e-9 of J*): a machine-independent ratio beside the wall-time
+ones, which follow each program's instructions per cycle on the machine at hand. `--rounds 0` prints only it.
+
 runs Crocoddyl's SolverDDP in C++ on the SAME discrete problem as finger_lq (explicit Euler,
 benchmarks/peer/croc_explicit_euler.cpp), tuned as its users tune it for this problem, interleaved
 with finger_lq's generic (-O3) and -march=native builds of bench_ilqr; see `peer_compare`.
@@ -27,7 +31,10 @@ its default regularisation; it is kept for the NumPy row:
 """
 import argparse
 import math
+import re
+import shutil
 import subprocess
+import tempfile
 import time
 
 import numpy as np
@@ -211,6 +218,60 @@ def _stats(v):
     return float(np.median(v)), float(np.min(v))
 
 
+def _instructions(cmd):
+    """The instructions one solve executes: callgrind's totals for 1 and 3 solves in one process, the
+    difference halved (which removes start-up, set-up and teardown; the solves from the same start are
+    the same computation, so each executes the same instructions)."""
+    counts = []
+    for reps in (1, 3):
+        with tempfile.TemporaryDirectory() as tmp:
+            p = subprocess.run(["valgrind", "--tool=callgrind", f"--callgrind-out-file={tmp}/callgrind.out",
+                                *cmd(reps)], capture_output=True, text=True, check=True)
+        m = re.search(r"Collected : (\d+)", p.stderr)
+        if m is None:
+            raise SystemExit(f"compare_ilqr: no instruction count in callgrind's output of {cmd(reps)}")
+        counts.append(int(m.group(1)))
+    return (counts[1] - counts[0]) / 2
+
+
+def instruction_table(plan, fl, croc, NEVER, problems, chains):
+    """Per problem, capped within 1e-9 of J*: finger_lq robust and ddp (generic) and Crocoddyl."""
+    if shutil.which("valgrind") is None:
+        raise SystemExit("compare_ilqr: --instructions needs valgrind (apt-get install valgrind)")
+    print("\nInstructions (callgrind, generic build, each solve capped within 1e-9 of J*; per pass: over "
+          "finger_lq's backward passes, Crocoddyl's iterations)\n")
+    print("| problem | solver | iterations (backward passes) | instructions per solve | per pass | "
+          "Crocoddyl / finger_lq, per pass | to 1e-9 |")
+    print("|---|---|---|---|---|---|---|")
+    rows = []
+    for start in problems:
+        P = plan[start]
+        for mode in ("robust", "ddp"):
+            rows.append((start, f"finger_lq {mode}", lambda r, s=start, m=mode, k=P[f"k_{mode}"]:
+                         [fl["generic"], "--peer", "3", s, m, str(k), str(r)]))
+        rows.append((start, "Crocoddyl", lambda r, s=start, k=P["k_croc"]:
+                     [croc, "--solve", "3", s, str(NEVER), str(k), str(r)]))
+    for n, w in chains:
+        key = f"n={n} w={w:g}"
+        P = plan[key]
+        rows.append((key, "finger_lq robust", lambda r, n=n, w=w, k=P["k_robust"]:
+                     [fl["generic"], "--peer", str(n), "paper", "robust", str(k), str(r), str(w)]))
+        rows.append((key, "Crocoddyl", lambda r, n=n, w=w, k=P["k_croc"]:
+                     [croc, "--solve", str(n), "paper", str(NEVER), str(k), str(r), str(w)]))
+    counted = {}
+    for problem, name, cmd in rows:
+        r = _run_kv(cmd(1))
+        passes = int(r.get("backward_passes", r["iters"]))
+        counted[(problem, name)] = (int(r["iters"]), passes, _instructions(cmd))
+    for (problem, name), (steps, passes, ins) in counted.items():
+        ratio_pass = ratio_solve = ""
+        if name != "Crocoddyl":
+            _, cp, ci = counted[(problem, "Crocoddyl")]
+            ratio_pass, ratio_solve = f"{ci / cp / (ins / passes):.1f}x", f"{ci / ins:.1f}x"
+        print(f"| {problem} | {name} | {steps} ({passes}) | {ins / 1e6:.2f} M | {ins / passes / 1e6:.3f} M | "
+              f"{ratio_pass} | {ratio_solve} |", flush=True)
+
+
 def peer_compare(args):
     """Crocoddyl SolverDDP (C++, explicit Euler, reg_min = init_reg = 1e-20) against finger_lq, interleaved.
 
@@ -303,6 +364,10 @@ def peer_compare(args):
         print(f"  iteration limits that end within 1e-9: finger_lq robust {plan[key]['k_robust']}; Crocoddyl "
               f"{plan[key]['k_croc']}")
 
+    if args.instructions:
+        instruction_table(plan, fl, croc, NEVER, problems, chains)
+    if args.rounds == 0:
+        return
     # The timed configurations: (label, command); all interleaved round by round.
     configs = []
     for start in problems:
@@ -418,7 +483,9 @@ def main():
     ap.add_argument("--skip-numpy", action="store_true")
     ap.add_argument("--croc-threads", type=int, default=1, help="Crocoddyl's ShootingProblem.nthreads")
     ap.add_argument("--peer", help="folder of benchmarks/peer/build.sh's programs: the like-for-like comparison")
-    ap.add_argument("--rounds", type=int, default=7, help="--peer: interleaved rounds")
+    ap.add_argument("--rounds", type=int, default=7, help="--peer: interleaved rounds (0: none)")
+    ap.add_argument("--instructions", action="store_true",
+                    help="--peer: also each solver's instructions per solve and per pass (callgrind)")
     ap.add_argument("--n6", action="store_true", help="--peer: also n = 6 per iteration")
     ap.add_argument("--n12", action="store_true",
                     help=f"--peer: also the uniform n = 6 and n = 12 chains with the running velocity weight "
