@@ -218,6 +218,31 @@ def _stats(v):
     return float(np.median(v)), float(np.min(v))
 
 
+def _problem(n, start, w=None):
+    """A problem as both programs name it: n links, the start posture, the running velocity weight (None:
+    bench_ilqr's default for n, which the n = 3 problems and the terminal-only n = 6 chain use)."""
+    return {"n": n, "start": start, "w": w}
+
+
+def _finger_lq(exe, P, mode, k, reps):
+    """bench_ilqr's peer solves of problem P: `reps` solves, at most k iterations (-1: its own stop)."""
+    return ([exe, "--peer", str(P["n"]), P["start"], mode, str(k), str(reps)] +
+            ([] if P["w"] is None else [str(P["w"])]))
+
+
+def _crocoddyl(croc, P, th_stop, k, reps):
+    """croc_explicit_euler's solves of problem P: `reps` solves, th_stop, at most k iterations."""
+    return ([croc, "--solve", str(P["n"]), P["start"], str(th_stop), str(k), str(reps)] +
+            ([] if P["w"] is None else [str(P["w"])]))
+
+
+def _cap(cmd, k, J_star):
+    """The first iteration limit from k up whose solve (cmd(limit)) ends within 1e-9 of J*."""
+    while _run_kv(cmd(k))["cost"] > J_star * (1 + 1e-9):
+        k += 1
+    return k
+
+
 def _instructions(cmd):
     """The instructions one solve executes: callgrind's totals for 1 and 3 solves in one process, the
     difference halved (which removes start-up, set-up and teardown; the solves from the same start are
@@ -244,20 +269,12 @@ def instruction_table(plan, fl, croc, NEVER, problems, chains):
           "Crocoddyl / finger_lq, per pass | to 1e-9 |")
     print("|---|---|---|---|---|---|---|")
     rows = []
-    for start in problems:
-        P = plan[start]
-        for mode in ("robust", "ddp"):
-            rows.append((start, f"finger_lq {mode}", lambda r, s=start, m=mode, k=P[f"k_{mode}"]:
-                         [fl["generic"], "--peer", "3", s, m, str(k), str(r)]))
-        rows.append((start, "Crocoddyl", lambda r, s=start, k=P["k_croc"]:
-                     [croc, "--solve", "3", s, str(NEVER), str(k), str(r)]))
-    for n, w in chains:
-        key = f"n={n} w={w:g}"
+    for key in problems + [f"n={n} w={w:g}" for n, w in chains]:
         P = plan[key]
-        rows.append((key, "finger_lq robust", lambda r, n=n, w=w, k=P["k_robust"]:
-                     [fl["generic"], "--peer", str(n), "paper", "robust", str(k), str(r), str(w)]))
-        rows.append((key, "Crocoddyl", lambda r, n=n, w=w, k=P["k_croc"]:
-                     [croc, "--solve", str(n), "paper", str(NEVER), str(k), str(r), str(w)]))
+        for mode in ("robust", "ddp") if key in problems else ("robust",):
+            rows.append((key, f"finger_lq {mode}",
+                         lambda r, P=P, m=mode: _finger_lq(fl["generic"], P, m, P[f"k_{m}"], r)))
+        rows.append((key, "Crocoddyl", lambda r, P=P: _crocoddyl(croc, P, NEVER, P["k_croc"], r)))
     counted = {}
     for problem, name, cmd in rows:
         r = _run_kv(cmd(1))
@@ -304,11 +321,12 @@ def peer_compare(args):
     # Iterates and optima (untimed): one solve each.
     plan = {}
     for start in problems:
+        P = _problem(3, start)
         runs = {
-            "finger_lq robust": _run_kv([fl["generic"], "--peer", "3", start, "robust", "-1", "1"]),
-            "finger_lq ddp": _run_kv([fl["generic"], "--peer", "3", start, "ddp", "-1", "1"]),
-            "Crocoddyl tuned": _run_kv([croc, "--solve", "3", start, str(TUNED), "1000", "1"]),
-            "Crocoddyl tight": _run_kv([croc, "--solve", "3", start, str(TIGHT), "1000", "1"]),
+            "finger_lq robust": _run_kv(_finger_lq(fl["generic"], P, "robust", -1, 1)),
+            "finger_lq ddp": _run_kv(_finger_lq(fl["generic"], P, "ddp", -1, 1)),
+            "Crocoddyl tuned": _run_kv(_crocoddyl(croc, P, TUNED, 1000, 1)),
+            "Crocoddyl tight": _run_kv(_crocoddyl(croc, P, TIGHT, 1000, 1)),
         }
         J_star = min(r["cost"] for r in runs.values())
         print(f"\n{start}: J* = {J_star:.12e}")
@@ -319,18 +337,12 @@ def peer_compare(args):
         # The iteration limit that ends within 1e-9 of J*: from the history's index upwards (finger_lq's
         # history indexes the steps taken; an end-game Newton trial rejected at alpha = 1 is a loop
         # iteration without a step, and the limit counts loop iterations).
-        def cap(cmd, k):
-            while True:
-                r = _run_kv(cmd(k))
-                if r["cost"] <= J_star * (1 + 1e-9):
-                    return k
-                k += 1
-        plan[start] = {"J*": J_star, "runs": runs}
+        plan[start] = {**P, "J*": J_star, "runs": runs}
         for mode in ("robust", "ddp"):
-            plan[start][f"k_{mode}"] = cap(lambda k: [fl["generic"], "--peer", "3", start, mode, str(k), "1"],
-                                           _first_within(runs[f"finger_lq {mode}"]["history"], J_star))
-        plan[start]["k_croc"] = cap(lambda k: [croc, "--solve", "3", start, str(NEVER), str(k), "1"],
-                                    _first_within(runs["Crocoddyl tight"]["history"], J_star))
+            plan[start][f"k_{mode}"] = _cap(lambda k: _finger_lq(fl["generic"], P, mode, k, 1),
+                                            _first_within(runs[f"finger_lq {mode}"]["history"], J_star), J_star)
+        plan[start]["k_croc"] = _cap(lambda k: _crocoddyl(croc, P, NEVER, k, 1),
+                                     _first_within(runs["Crocoddyl tight"]["history"], J_star), J_star)
         print(f"  iteration limits that end within 1e-9: finger_lq robust {plan[start]['k_robust']}, ddp "
               f"{plan[start]['k_ddp']}; Crocoddyl {plan[start]['k_croc']}")
 
@@ -339,28 +351,21 @@ def peer_compare(args):
     chains = [(6, W_CHAIN), (12, W_CHAIN)] if args.n12 else []
     for n, w in chains:
         key = f"n={n} w={w:g}"
-        fcmd = lambda mode, k, reps, n=n, w=w: [fl["generic"], "--peer", str(n), "paper", mode, str(k), str(reps),
-                                                str(w)]
-        ccmd = lambda th, k, reps, n=n, w=w: [croc, "--solve", str(n), "paper", str(th), str(k), str(reps), str(w)]
-        runs = {"finger_lq robust": _run_kv(fcmd("robust", -1, 1)), "Crocoddyl tuned": _run_kv(ccmd(TUNED, 1000, 1)),
-                "Crocoddyl tight": _run_kv(ccmd(TIGHT, 1000, 1))}
+        P = _problem(n, "paper", w)
+        runs = {"finger_lq robust": _run_kv(_finger_lq(fl["generic"], P, "robust", -1, 1)),
+                "Crocoddyl tuned": _run_kv(_crocoddyl(croc, P, TUNED, 1000, 1)),
+                "Crocoddyl tight": _run_kv(_crocoddyl(croc, P, TIGHT, 1000, 1))}
         J_star = min(r["cost"] for r in runs.values())
         print(f"\n{key}: J* = {J_star:.12e}")
         for name, r in runs.items():
             print(f"  {name}: stops after {int(r['iters'])} iterations, cost {r['cost']:.12e} "
                   f"({r['cost'] / J_star - 1:.1e} above J*), within 1e-9 of J* at iteration "
                   f"{_first_within(r['history'], J_star)}")
-
-        def cap_chain(cmd, k):
-            while True:
-                if _run_kv(cmd(k))["cost"] <= J_star * (1 + 1e-9):
-                    return k
-                k += 1
-        plan[key] = {"J*": J_star, "n": n, "w": w,
-                     "k_robust": cap_chain(lambda k: fcmd("robust", k, 1),
-                                           _first_within(runs["finger_lq robust"]["history"], J_star)),
-                     "k_croc": cap_chain(lambda k: ccmd(NEVER, k, 1),
-                                         _first_within(runs["Crocoddyl tight"]["history"], J_star))}
+        plan[key] = {**P, "J*": J_star,
+                     "k_robust": _cap(lambda k: _finger_lq(fl["generic"], P, "robust", k, 1),
+                                      _first_within(runs["finger_lq robust"]["history"], J_star), J_star),
+                     "k_croc": _cap(lambda k: _crocoddyl(croc, P, NEVER, k, 1),
+                                    _first_within(runs["Crocoddyl tight"]["history"], J_star), J_star)}
         print(f"  iteration limits that end within 1e-9: finger_lq robust {plan[key]['k_robust']}; Crocoddyl "
               f"{plan[key]['k_croc']}")
 
@@ -370,39 +375,35 @@ def peer_compare(args):
         return
     # The timed configurations: (label, command); all interleaved round by round.
     configs = []
+    reps = args.reps
     for start in problems:
         P = plan[start]
         for build in ("generic", "native"):
             for mode in ("robust", "ddp"):
                 k = P[f"k_{mode}"]
                 configs.append(((start, f"finger_lq {mode} {build}", "to 1e-9", k),
-                                [fl[build], "--peer", "3", start, mode, str(k), str(args.reps)]))
+                                _finger_lq(fl[build], P, mode, k, reps)))
                 configs.append(((start, f"finger_lq {mode} {build}", "stop", None),
-                                [fl[build], "--peer", "3", start, mode, "-1", str(args.reps)]))
-        configs.append(((start, "Crocoddyl", "to 1e-9", P["k_croc"]),
-                        [croc, "--solve", "3", start, str(NEVER), str(P["k_croc"]), str(args.reps)]))
+                                _finger_lq(fl[build], P, mode, -1, reps)))
+        configs.append(((start, "Crocoddyl", "to 1e-9", P["k_croc"]), _crocoddyl(croc, P, NEVER, P["k_croc"], reps)))
         for name, th in (("tuned", TUNED), ("tight", TIGHT)):
-            configs.append(((start, f"Crocoddyl {name}", "stop", None),
-                            [croc, "--solve", "3", start, str(th), "1000", str(args.reps)]))
+            configs.append(((start, f"Crocoddyl {name}", "stop", None), _crocoddyl(croc, P, th, 1000, reps)))
     if args.n6:  # per iteration only: 20 iterations of each from zero torque (neither converges in 20)
+        P = _problem(6, "paper")
         for build in ("generic", "native"):
             configs.append((("n=6", f"finger_lq robust {build}", "20 iterations", 20),
-                            [fl[build], "--peer", "6", "paper", "robust", "20", str(args.reps)]))
-        configs.append((("n=6", "Crocoddyl", "20 iterations", 20),
-                        [croc, "--solve", "6", "paper", str(NEVER), "20", str(args.reps)]))
+                            _finger_lq(fl[build], P, "robust", 20, reps)))
+        configs.append((("n=6", "Crocoddyl", "20 iterations", 20), _crocoddyl(croc, P, NEVER, 20, reps)))
     for n, w in chains:
         key = f"n={n} w={w:g}"
         P = plan[key]
         for build in ("generic", "native"):
             configs.append(((key, f"finger_lq robust {build}", "to 1e-9", P["k_robust"]),
-                            [fl[build], "--peer", str(n), "paper", "robust", str(P["k_robust"]), str(args.reps),
-                             str(w)]))
+                            _finger_lq(fl[build], P, "robust", P["k_robust"], reps)))
             configs.append(((key, f"finger_lq robust {build}", "stop", None),
-                            [fl[build], "--peer", str(n), "paper", "robust", "-1", str(args.reps), str(w)]))
-        configs.append(((key, "Crocoddyl", "to 1e-9", P["k_croc"]),
-                        [croc, "--solve", str(n), "paper", str(NEVER), str(P["k_croc"]), str(args.reps), str(w)]))
-        configs.append(((key, "Crocoddyl tuned", "stop", None),
-                        [croc, "--solve", str(n), "paper", str(TUNED), "1000", str(args.reps), str(w)]))
+                            _finger_lq(fl[build], P, "robust", -1, reps)))
+        configs.append(((key, "Crocoddyl", "to 1e-9", P["k_croc"]), _crocoddyl(croc, P, NEVER, P["k_croc"], reps)))
+        configs.append(((key, "Crocoddyl tuned", "stop", None), _crocoddyl(croc, P, TUNED, 1000, reps)))
     times = {key: [] for key, _ in configs}  # wall time [ms]
     cpus = {key: [] for key, _ in configs}  # the solving thread's CPU time [ms]
     iters, steps = {}, {}
